@@ -1,0 +1,39 @@
+#pragma once
+/// @file donnelly_distance.h
+/// @brief Donnelly's distance map (W. Donnelly, "Per-Pixel Displacement Mapping with Distance
+/// Functions", GPU Gems 2, ch. 8, 2005): every voxel stores the Euclidean distance, in texels, from
+/// its centre to the relief solid (0 inside), baked in linear time and conservatively.
+///
+/// The exact distance from P = (p, z) to the solid of a height field with depth d(x) is
+///     E(P)^2 = min over x of |p - x|^2 + max(0, d(x) - z)^2,
+/// a continuous minimisation over the triangulated surface. For P above a sample c, and a lattice cell
+/// Q with corner c nearest to P, every q in Q has |p - q|^2 >= |p - c|^2 + |c - q|^2 (P lies in the
+/// quadrant opposite Q seen from c). Hence
+///     E(P)^2 >= min over samples c of |p - c|^2 + F(c, z),
+/// with F(c, z) a lower bound of the distance from (c, z) to the solid over the four cells at c
+/// (the larger of a shallowest-corner bound and half-space bounds of the cells' triangles). That is
+/// a distance transform of a sampled function, which Felzenszwalb & Huttenlocher ("Distance
+/// Transforms of Sampled Functions", Theory of Computing 8, 2012) compute exactly and separably with
+/// lower envelopes of parabolas, in linear time per slice. Within two texels of the surface the
+/// bound is then replaced by the exact distance to the 4x4 cells around P (exact there; see
+/// README "Accuracy" for the measured underestimate beyond).
+
+#include <functional>
+#include <vector>
+
+#include "reliefdf/bake/height_field.h"
+#include "reliefdf/volume.h"
+
+namespace reliefdf {
+
+struct DonnellyOptions {
+    /// Called after each finished slice with (slices done, total); may be called from any thread.
+    std::function<void(int, int)> progress;
+};
+
+/// Dense W x H x D distances (x fastest), conservative: never above the exact distance to the
+/// triangulated surface. Runs on the calling TBB arena (limit threads with tbb::global_control);
+/// the result is identical for any thread count.
+std::vector<float> bake_donnelly(const HeightField& field, const VolumeShape& shape, const DonnellyOptions& options = {});
+
+}  // namespace reliefdf

@@ -1,0 +1,43 @@
+#pragma once
+/// @file height_map_loader.h
+/// @brief Reads height maps with OpenImageIO (any format it reads) into normalised heights in [0,1].
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace reliefdf {
+
+/// What the file header says, before any pixel is read (lets callers apply memory guards first).
+struct HeightMapInfo {
+    int width = 0, height = 0, channels = 0;
+    std::string format;  ///< OIIO format name, e.g. "png".
+    std::string pixel_type;  ///< e.g. "uint8", "uint16", "float".
+};
+
+struct HeightMapOptions {
+    /// Channel to read; unset = luminance (Rec. 709) of RGB(A), channel 0 otherwise.
+    std::optional<int> channel;
+    /// Resample to this size (OIIO's default filtered resize), heights clamped back to [0,1].
+    std::optional<std::pair<int, int>> resize;
+    /// Largest source image (width*height) the loader will allocate for.
+    std::size_t max_pixels = std::size_t(1) << 30;
+};
+
+struct HeightMap {
+    int width = 0, height = 0;
+    std::vector<float> heights;  ///< Row-major, row 0 = image row 0 (j = 0); 1 = top of the relief.
+    HeightMapInfo source;
+};
+
+/// Throws reliefdf::Error with a one-line message on a missing, unreadable, corrupt, empty or
+/// volumetric image, a channel out of range, or a NaN/Inf/out-of-[0,1] sample.
+HeightMapInfo probe_height_map(const std::filesystem::path& path);
+HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOptions& options = {});
+
+/// Depths in texels for a relief of `depth_texels`: depth = R*(1-h), or R*h when `invert`
+/// (the image stores depth, 1 = deepest, as relief-mapping tools do).
+std::vector<float> heights_to_depths(const std::vector<float>& heights, double depth_texels, bool invert);
+
+}  // namespace reliefdf

@@ -1,0 +1,108 @@
+#include "reliefdf/bake/height_map_loader.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <system_error>
+
+#include "reliefdf/error.h"
+
+namespace reliefdf {
+namespace {
+
+std::string first_line(std::string text) {
+    if (auto nl = text.find('\n'); nl != std::string::npos) text.resize(nl);
+    while (!text.empty() && (text.back() == ' ' || text.back() == '\r')) text.pop_back();
+    return text.empty() ? "unknown error" : text;
+}
+
+std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+std::unique_ptr<OIIO::ImageInput> open_image(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw Error("cannot open " + quoted(path) + ": no such file");
+    if (std::filesystem::is_directory(path, ec)) throw Error("cannot read " + quoted(path) + ": is a directory");
+    auto in = OIIO::ImageInput::open(path.string());
+    if (!in) throw Error("cannot read image " + quoted(path) + ": " + first_line(OIIO::geterror()));
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+        throw Error("image " + quoted(path) + " is empty (" + std::to_string(spec.width) + "x" +
+                    std::to_string(spec.height) + ", " + std::to_string(spec.nchannels) + " channels)");
+    if (spec.depth > 1) throw Error("image " + quoted(path) + " is a volume image; a 2D height map is needed");
+    return in;
+}
+
+}  // namespace
+
+HeightMapInfo probe_height_map(const std::filesystem::path& path) {
+    auto in = open_image(path);
+    const OIIO::ImageSpec& spec = in->spec();
+    return {spec.width, spec.height, spec.nchannels, in->format_name(), spec.format.c_str()};
+}
+
+HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOptions& options) {
+    auto in = open_image(path);
+    const OIIO::ImageSpec spec = in->spec();
+    HeightMap map;
+    map.source = {spec.width, spec.height, spec.nchannels, in->format_name(), spec.format.c_str()};
+    if (std::size_t(spec.width) * std::size_t(spec.height) > options.max_pixels)
+        throw Error("image " + quoted(path) + " has " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                    " pixels, more than the memory guard allows");
+    if (options.channel && (*options.channel < 0 || *options.channel >= spec.nchannels))
+        throw Error("channel " + std::to_string(*options.channel) + " is out of range: " + quoted(path) + " has " +
+                    std::to_string(spec.nchannels) + " channel(s) (0.." + std::to_string(spec.nchannels - 1) + ")");
+
+    const std::size_t npix = std::size_t(spec.width) * std::size_t(spec.height);
+    std::vector<float> pixels(npix * std::size_t(spec.nchannels));
+    // OIIO converts integer formats to [0,1] floats; no colour transform is applied (heights are data).
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
+        throw Error("cannot read pixels of " + quoted(path) + ": " + first_line(in->geterror()));
+    in->close();
+
+    std::vector<float> heights(npix);
+    const int nc = spec.nchannels;
+    const bool luminance = !options.channel && nc >= 3;
+    const int channel = options.channel.value_or(0);
+    for (std::size_t p = 0; p < npix; ++p) {
+        const float* px = &pixels[p * nc];
+        float h = luminance ? 0.2126f * px[0] + 0.7152f * px[1] + 0.0722f * px[2] : px[channel];
+        if (!std::isfinite(h))
+            throw Error("image " + quoted(path) + " has a non-finite sample at pixel (" + std::to_string(p % spec.width) +
+                        ", " + std::to_string(p / spec.width) + ")");
+        // A float image's values are trusted only inside [0,1]; a small tolerance absorbs the
+        // luminance weights' rounding on white pixels.
+        if (h < -1e-6f || h > 1.0f + 1e-6f)
+            throw Error("image " + quoted(path) + " has sample " + std::to_string(h) + " at pixel (" +
+                        std::to_string(p % spec.width) + ", " + std::to_string(p / spec.width) +
+                        ") outside [0, 1]; normalise the height map first");
+        heights[p] = std::clamp(h, 0.0f, 1.0f);
+    }
+
+    map.width = spec.width;
+    map.height = spec.height;
+    if (options.resize && (options.resize->first != spec.width || options.resize->second != spec.height)) {
+        const auto [w, h] = *options.resize;
+        OIIO::ImageBuf src(OIIO::ImageSpec(spec.width, spec.height, 1, OIIO::TypeDesc::FLOAT), heights.data());
+        OIIO::ImageBuf dst;
+        if (!OIIO::ImageBufAlgo::resize(dst, src, "", 0.0f, OIIO::ROI(0, w, 0, h, 0, 1, 0, 1)))
+            throw Error("cannot resize " + quoted(path) + ": " + first_line(dst.geterror()));
+        heights.assign(std::size_t(w) * std::size_t(h), 0.0f);
+        dst.get_pixels(OIIO::ROI(0, w, 0, h, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, heights.data());
+        for (float& v : heights) v = std::clamp(v, 0.0f, 1.0f);  // filter ringing
+        map.width = w;
+        map.height = h;
+    }
+    map.heights = std::move(heights);
+    return map;
+}
+
+std::vector<float> heights_to_depths(const std::vector<float>& heights, double depth_texels, bool invert) {
+    std::vector<float> depth(heights.size());
+    for (std::size_t p = 0; p < heights.size(); ++p)
+        depth[p] = float(depth_texels * (invert ? double(heights[p]) : 1.0 - double(heights[p])));
+    return depth;
+}
+
+}  // namespace reliefdf

@@ -1,0 +1,168 @@
+// `reliefdf bake`: height map -> distance volume file.
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "commands.h"
+#include "progress_bar.h"
+#include "reliefdf/bake/donnelly_distance.h"
+#include "reliefdf/bake/exact_distance.h"
+#include "reliefdf/bake/height_field.h"
+#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/volume_io.h"
+
+namespace reliefdf::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BakeArgs {
+    std::string input;
+    std::string output;
+    std::string variant = "donnelly";
+    int slices = 16;
+    std::optional<double> depth;
+    std::string resize;
+    std::optional<int> channel;
+    bool invert = false;
+    std::string wrap = "repeat";
+    bool exact = false;
+    int threads = 0;
+    bool half = false;
+    bool quiet = false;
+    std::uint64_t max_voxels = std::uint64_t(1) << 30;
+};
+
+std::optional<std::pair<int, int>> parse_size(const std::string& text) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) return std::nullopt;
+    if (w < 1 || h < 1 || w > 65536 || h > 65536) return std::nullopt;
+    return std::pair{w, h};
+}
+
+/// Fails before any work when the output could not be written at the end.
+void check_output_path(const fs::path& out) {
+    if (!volume_format_from_path(out))
+        throw UsageError("unknown output extension '" + out.extension().string() + "' for '" + out.string() +
+                         "' (use .vdb or .exr)");
+    std::error_code ec;
+    if (fs::is_directory(out, ec)) throw Error("cannot write '" + out.string() + "': is a directory");
+    const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+    if (!fs::is_directory(dir, ec))
+        throw Error("cannot write '" + out.string() + "': directory '" + dir.string() + "' does not exist");
+}
+
+int run_bake(const BakeArgs& args) {
+    const auto start = std::chrono::steady_clock::now();
+    const fs::path output(args.output);
+    check_output_path(output);
+
+    std::optional<tbb::global_control> thread_limit;
+    if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
+
+    const HeightMapInfo info = probe_height_map(args.input);
+    const auto resize = args.resize.empty() ? std::nullopt : parse_size(args.resize);
+    const int width = resize ? resize->first : info.width, height = resize ? resize->second : info.height;
+    const std::uint64_t voxels = std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(args.slices);
+    if (voxels > args.max_voxels)
+        throw Error("volume " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(args.slices) +
+                    " has " + std::to_string(voxels) + " voxels, more than --max-voxels " +
+                    std::to_string(args.max_voxels));
+
+    HeightMapOptions load;
+    load.channel = args.channel;
+    load.resize = resize;
+    load.max_pixels = std::max<std::uint64_t>(args.max_voxels, 1);
+    const HeightMap map = load_height_map(args.input, load);
+
+    VolumeShape shape{map.width, map.height, args.slices, args.depth.value_or(std::max(map.width, map.height) / 16.0)};
+    const WrapMode wrap = *parse_wrap_mode(args.wrap);
+    const HeightField field(map.width, map.height, heights_to_depths(map.heights, shape.depth_texels, args.invert), wrap);
+
+    Volume volume;
+    volume.shape = shape;
+    volume.wrap = wrap;
+    volume.source = fs::path(args.input).filename().string();
+    volume.bake = {{"invert", std::int64_t(args.invert)},
+                   {"channel", args.channel ? ParameterValue(std::int64_t(*args.channel)) : ParameterValue("luminance")},
+                   {"source_width", std::int64_t(info.width)},
+                   {"source_height", std::int64_t(info.height)},
+                   {"reliefdf_version", std::string(RELIEFDF_VERSION)}};
+
+    Grid grid;
+    grid.name = "donnelly";
+    {
+        ProgressBar bar("baking " + grid.name, !args.quiet);
+        if (args.exact) {
+            grid.values = bake_donnelly_exact(field, shape);
+            grid.parameters = {{"method", std::string("exact_cgal_aabb")}};
+        } else {
+            DonnellyOptions options;
+            options.progress = [&bar](int done, int total) { bar.update(done, total); };
+            grid.values = bake_donnelly(field, shape, options);
+            grid.parameters = {{"method", std::string("lower_envelope_bound")},
+                               {"exact_band_texels", 2.0}};
+        }
+    }
+    volume.grids.push_back(std::move(grid));
+
+    VolumeWriteOptions write;
+    write.half = args.half;
+    write_volume(volume, output, write);
+
+    if (!args.quiet) {
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::cerr << "wrote " << output.string() << ": " << shape.width << "x" << shape.height << "x" << shape.slices
+                  << " voxels, depth " << shape.depth_texels << " texels, variant " << args.variant << " ("
+                  << seconds << " s)\n";
+    }
+    return 0;
+}
+
+}  // namespace
+
+std::function<int()> add_bake_command(CLI::App& app) {
+    auto args = std::make_shared<BakeArgs>();
+    CLI::App* cmd = app.add_subcommand("bake", "Bake a height map into a distance volume (.vdb or .exr)");
+    cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
+    cmd->add_option("input", args->input, "Height map (any format OpenImageIO reads)")->required();
+    cmd->add_option("-o,--output", args->output, "Output volume: .vdb (OpenVDB grids) or .exr (flipbook atlas)")
+        ->required();
+    cmd->add_option("--variant", args->variant, "Map variant to bake")
+        ->check(CLI::IsMember({"donnelly"}))
+        ->capture_default_str();
+    cmd->add_option("--slices", args->slices, "Number of depth slices D")
+        ->check(CLI::Range(1, 4096))
+        ->capture_default_str();
+    cmd->add_option("--depth", args->depth, "Relief depth R in texels (default: max(width, height) / 16)")
+        ->check(CLI::Range(1e-6, 1e6));
+    cmd->add_option("--resize", args->resize, "Resample the height map to WxH first")
+        ->check(CLI::Validator(
+            [](const std::string& s) { return parse_size(s) ? std::string() : "expected WxH with 1 <= W, H <= 65536"; },
+            "WxH"));
+    cmd->add_option("--channel", args->channel, "Image channel to read (default: luminance of RGB, else channel 0)")
+        ->check(CLI::Range(0, 1023));
+    cmd->add_flag("--invert", args->invert, "The image stores depth (1 = deepest) instead of height");
+    cmd->add_option("--wrap", args->wrap, "Tiling at the borders")
+        ->check(CLI::IsMember({"repeat", "clamp"}))
+        ->capture_default_str();
+    cmd->add_flag("--exact", args->exact, "Exact distances with a CGAL AABB tree (slow; for verification)");
+    cmd->add_option("--threads", args->threads, "Worker threads, 0 = all cores")
+        ->check(CLI::Range(0, 1024))
+        ->capture_default_str();
+    cmd->add_flag("--half", args->half, "Store 16-bit floats");
+    cmd->add_flag("-q,--quiet", args->quiet, "No progress bar or summary");
+    cmd->add_option("--max-voxels", args->max_voxels, "Refuse volumes (and source images) larger than this")
+        ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 40))
+        ->capture_default_str();
+    return [args] { return run_bake(*args); };
+}
+
+}  // namespace reliefdf::cli

@@ -1,0 +1,99 @@
+// `reliefdf info`: what a baked volume holds.
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "reliefdf/volume_io.h"
+
+namespace reliefdf::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct InfoArgs {
+    std::string file;
+    bool json = false;
+};
+
+nlohmann::json to_json(const Parameters& params) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [key, value] : params) std::visit([&, &k = key](const auto& v) { j[k] = v; }, value);
+    return j;
+}
+
+std::string format_parameters(const Parameters& params) {
+    std::string text;
+    for (const auto& [key, value] : params) text += (text.empty() ? "" : ", ") + key + "=" + to_string(value);
+    return text.empty() ? "-" : text;
+}
+
+std::string mebibytes(double bytes) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f MiB", bytes / (1024.0 * 1024.0));
+    return buf;
+}
+
+int run_info(const InfoArgs& args) {
+    const fs::path path(args.file);
+    const Volume volume = read_volume(path);
+    const VolumeShape& s = volume.shape;
+    std::error_code ec;
+    const auto file_bytes = fs::file_size(path, ec);
+    const std::size_t memory_bytes = s.voxel_count() * sizeof(float) * volume.grids.size();
+    const char* format = *volume_format_from_path(path) == VolumeFormat::Vdb ? "vdb" : "exr";
+
+    if (args.json) {
+        nlohmann::json j;
+        j["file"] = path.string();
+        j["format"] = format;
+        j["format_version"] = kFormatVersion;
+        j["file_bytes"] = ec ? 0 : file_bytes;
+        j["width"] = s.width;
+        j["height"] = s.height;
+        j["slices"] = s.slices;
+        j["depth_texels"] = s.depth_texels;
+        j["slice_thickness_texels"] = s.slice_thickness();
+        j["wrap"] = std::string(to_string(volume.wrap));
+        j["source"] = volume.source;
+        j["bake"] = to_json(volume.bake);
+        j["memory_bytes"] = memory_bytes;
+        j["grids"] = nlohmann::json::array();
+        for (const Grid& g : volume.grids) {
+            const GridStats st = compute_stats(g);
+            j["grids"].push_back({{"name", g.name}, {"min", st.min}, {"max", st.max}, {"mean", st.mean},
+                                  {"parameters", to_json(g.parameters)}});
+        }
+        std::cout << j.dump(2) << "\n";
+        return 0;
+    }
+
+    std::cout << "file:    " << path.string() << " (" << format << ", " << (ec ? 0 : file_bytes) << " bytes)\n"
+              << "volume:  " << s.width << " x " << s.height << " x " << s.slices << " voxels, depth "
+              << s.depth_texels << " texels (slice " << s.slice_thickness() << " texels), wrap "
+              << to_string(volume.wrap) << "\n"
+              << "source:  " << volume.source << " (" << format_parameters(volume.bake) << ")\n"
+              << "memory:  " << mebibytes(double(memory_bytes)) << " as dense float32\n";
+    for (const Grid& g : volume.grids) {
+        const GridStats st = compute_stats(g);
+        std::printf("grid %-10s min %.6g  max %.6g  mean %.6g texels  (%s)\n", g.name.c_str(), st.min, st.max,
+                    st.mean, format_parameters(g.parameters).c_str());
+    }
+    return 0;
+}
+
+}  // namespace
+
+std::function<int()> add_info_command(CLI::App& app) {
+    auto args = std::make_shared<InfoArgs>();
+    CLI::App* cmd = app.add_subcommand("info", "Describe a baked volume: dimensions, parameters, per-grid statistics");
+    cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
+    cmd->add_option("file", args->file, "A .vdb or .exr volume written by reliefdf bake")->required();
+    cmd->add_flag("--json", args->json, "Print JSON instead of text");
+    return [args] { return run_info(*args); };
+}
+
+}  // namespace reliefdf::cli

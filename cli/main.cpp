@@ -1,0 +1,57 @@
+// reliefdf: bake height maps into distance volumes and inspect them.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "commands.h"
+#include "reliefdf/error.h"
+
+namespace {
+
+std::string one_line(std::string s) {
+    for (char& c : s)
+        if (c == '\n' || c == '\r') c = ' ';
+    while (!s.empty() && s.back() == ' ') s.pop_back();
+    return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace reliefdf;
+    CLI::App app{"reliefdf: bakes height maps into distance volumes for per-pixel displacement mapping", "reliefdf"};
+    app.set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
+    app.require_subcommand(1);
+    std::function<int()> run_bake = cli::add_bake_command(app);
+    std::function<int()> run_info = cli::add_info_command(app);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::cerr << "reliefdf: usage error: " << one_line(e.what()) << " (see reliefdf --help)\n";
+        return cli::kExitUsage;
+    }
+
+    try {
+        if (app.got_subcommand("bake")) return run_bake();
+        return run_info();
+    } catch (const cli::UsageError& e) {
+        std::cerr << "reliefdf: usage error: " << one_line(e.what()) << " (see reliefdf --help)\n";
+        return cli::kExitUsage;
+    } catch (const Error& e) {
+        std::cerr << "reliefdf: error: " << one_line(e.what()) << "\n";
+    } catch (const std::bad_alloc&) {
+        std::cerr << "reliefdf: error: out of memory (lower --max-voxels or the volume size)\n";
+    } catch (const std::exception& e) {
+        std::cerr << "reliefdf: error: " << one_line(e.what()) << "\n";
+    }
+    return cli::kExitFailure;
+}

@@ -1,0 +1,78 @@
+#pragma once
+/// @file volume.h
+/// @brief The baked distance volume: shape, wrap mode, one grid per map variant, and metadata.
+///
+/// Geometry convention (shared by every tool; see README "Geometry"):
+///  - x, y in texels; z = depth below the top plane in texels, 0 at the top, depth_texels at the floor.
+///  - Voxel (i, j, k) has its centre at (i + 0.5, j + 0.5, (k + 0.5) * depth_texels / slices).
+///  - Values are Euclidean distances in texels (the metric is not assumed cubic).
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+namespace reliefdf {
+
+/// Version of the on-disk layout written by this library (VDB metadata / EXR attributes).
+inline constexpr int kFormatVersion = 1;
+
+/// How the height field continues outside the tile.
+enum class WrapMode { Repeat, Clamp };
+std::optional<WrapMode> parse_wrap_mode(std::string_view text);
+std::string_view to_string(WrapMode mode);
+
+/// Voxel grid dimensions and the relief depth they span.
+struct VolumeShape {
+    int width = 0;
+    int height = 0;
+    int slices = 0;
+    double depth_texels = 0.0;  ///< R: depth of the relief (and of the volume) in texels.
+
+    double slice_thickness() const { return depth_texels / slices; }
+    /// Depth of the centre of slice k, in texels.
+    double slice_depth(int k) const { return (k + 0.5) * depth_texels / slices; }
+    std::size_t voxel_count() const {
+        return std::size_t(width) * std::size_t(height) * std::size_t(slices);
+    }
+    std::size_t index(int i, int j, int k) const {
+        return (std::size_t(k) * std::size_t(height) + std::size_t(j)) * std::size_t(width) + std::size_t(i);
+    }
+    bool operator==(const VolumeShape&) const = default;
+};
+
+/// A typed metadata value; maps onto VDB Int64/Double/String metadata and EXR attributes.
+using ParameterValue = std::variant<std::int64_t, double, std::string>;
+using Parameters = std::map<std::string, ParameterValue>;
+std::string to_string(const ParameterValue& value);
+
+/// One map variant ("donnelly", "refined", ...): a dense x-fastest array of shape.voxel_count().
+struct Grid {
+    std::string name;
+    Parameters parameters;  ///< Parameters of the variant (how it was baked).
+    std::vector<float> values;
+};
+
+struct Volume {
+    VolumeShape shape;
+    WrapMode wrap = WrapMode::Repeat;
+    std::string source;     ///< File name of the height map it was baked from.
+    Parameters bake;        ///< Source-side parameters shared by all grids (invert, channel, ...).
+    std::vector<Grid> grids;
+
+    const Grid* find(std::string_view name) const;
+    Grid* find(std::string_view name);
+    float at(const Grid& grid, int i, int j, int k) const { return grid.values[shape.index(i, j, k)]; }
+};
+
+/// Summary statistics of a grid, as `reliefdf info` prints them.
+struct GridStats {
+    double min = 0, max = 0, mean = 0;
+};
+GridStats compute_stats(const Grid& grid);
+
+}  // namespace reliefdf

@@ -1,0 +1,63 @@
+#pragma once
+/// @file volume_io.h
+/// @brief Reading and writing baked volumes as OpenVDB grids (.vdb) or an OpenEXR flipbook atlas (.exr).
+///
+/// Both layouts are specified in README.md ("File formats"). In short:
+///  - .vdb: one openvdb::FloatGrid per variant, named after it; index (i,j,k) = voxel (i,j,k); the
+///    transform maps index space to texel space (voxel size 1, 1, R/D, voxel centres at
+///    (i+0.5, j+0.5, (k+0.5)R/D)); metadata on every grid (see kMeta* below).
+///  - .exr: single-part scanline image, one FLOAT (or HALF) channel per variant named after it; slice k
+///    is the W x H tile at column k mod cols, row k div cols, cols = ceil(sqrt(D)), rows = ceil(D/cols);
+///    unused tiles hold 0; the metadata as "reliefdf:*" header attributes.
+/// Writes are atomic (temporary file in the target directory + rename). Reads validate every field and
+/// size and throw reliefdf::Error with a one-line message on anything malformed.
+
+#include <filesystem>
+#include <optional>
+#include <string_view>
+
+#include "reliefdf/volume.h"
+
+namespace reliefdf {
+
+enum class VolumeFormat { Vdb, Exr };
+/// The format named by a path's extension (.vdb / .exr, case-insensitive), or nullopt.
+std::optional<VolumeFormat> volume_format_from_path(const std::filesystem::path& path);
+
+struct VolumeWriteOptions {
+    bool half = false;  ///< Store 16-bit floats (VDB: saveFloatAsHalf; EXR: HALF channels).
+};
+
+/// Writes `volume` in the format named by the extension of `path`. Throws reliefdf::Error.
+void write_volume(const Volume& volume, const std::filesystem::path& path, const VolumeWriteOptions& options = {});
+/// Reads a volume written by write_volume (format from the extension). Throws reliefdf::Error.
+Volume read_volume(const std::filesystem::path& path);
+
+/// Atlas layout of the EXR flipbook for D slices.
+struct AtlasLayout {
+    int cols = 1, rows = 1;
+};
+AtlasLayout atlas_layout(int slices);
+
+/// Largest voxel count a reader accepts (guards against allocation bombs in malformed headers).
+inline constexpr std::size_t kMaxReadableVoxels = std::size_t(1) << 32;
+
+/// Names of the metadata on every grid of a .vdb (the EXR header holds the same fields as "reliefdf:*"
+/// attributes, see exr_format.cpp). Grid parameters are stored as kMetaParamPrefix + key, Volume::bake
+/// entries as kMetaBakePrefix + key, each as Int64, Double or String metadata.
+inline constexpr std::string_view kMetaFormatVersion = "reliefdf_format_version";  ///< Int64
+inline constexpr std::string_view kMetaVariant = "variant";                       ///< String, = grid name
+inline constexpr std::string_view kMetaWidth = "width";                           ///< Int64
+inline constexpr std::string_view kMetaHeight = "height";                         ///< Int64
+inline constexpr std::string_view kMetaSlices = "slices";                         ///< Int64
+inline constexpr std::string_view kMetaDepthTexels = "depth_texels";              ///< Double
+inline constexpr std::string_view kMetaWrap = "wrap";                             ///< String
+inline constexpr std::string_view kMetaSource = "source";                         ///< String
+inline constexpr std::string_view kMetaBakePrefix = "bake:";
+inline constexpr std::string_view kMetaParamPrefix = "param:";
+/// File-level .vdb metadata: "reliefdf", and the grid names comma-separated in Volume::grids order
+/// (OpenVDB hands grids back sorted by name).
+inline constexpr std::string_view kMetaCreator = "creator";
+inline constexpr std::string_view kMetaVariants = "variants";
+
+}  // namespace reliefdf

@@ -1,0 +1,285 @@
+// The .exr layout: a flipbook atlas of the slices, one channel per variant, metadata as attributes.
+#include <ImfChannelList.h>
+#include <ImfDoubleAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfIntAttribute.h>
+#include <ImfOutputFile.h>
+#include <ImfStdIO.h>
+#include <ImfStringAttribute.h>
+#include <ImfTestFile.h>
+
+#include <algorithm>
+#include <climits>
+#include <cstdint>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "formats.h"
+#include "reliefdf/error.h"
+
+namespace reliefdf::detail {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Attribute names; parameters are "reliefdf:bake:<key>" and "reliefdf:<variant>:<key>".
+constexpr std::string_view kPrefix = "reliefdf:";
+const std::string kAttrFormatVersion = "reliefdf:format_version";
+const std::string kAttrWidth = "reliefdf:width";
+const std::string kAttrHeight = "reliefdf:height";
+const std::string kAttrSlices = "reliefdf:slices";
+const std::string kAttrAtlasCols = "reliefdf:atlas_cols";
+const std::string kAttrAtlasRows = "reliefdf:atlas_rows";
+const std::string kAttrDepthTexels = "reliefdf:depth_texels";
+const std::string kAttrWrap = "reliefdf:wrap";
+const std::string kAttrSource = "reliefdf:source";
+// EXR stores channels sorted by name; this list keeps Volume::grids order.
+const std::string kAttrVariants = "reliefdf:variants";
+const std::string kAttrBakePrefix = "reliefdf:bake:";
+
+std::string variant_prefix(const std::string& variant) { return std::string(kPrefix) + variant + ":"; }
+
+// The atlas is read and written one row of tiles (H scanlines) at a time, so the only buffer beside the
+// grids is one band per channel.
+struct Atlas {
+    VolumeShape shape;
+    AtlasLayout layout;
+    int width = 0, height = 0;  // in pixels
+
+    std::size_t band_size() const { return std::size_t(width) * std::size_t(shape.height); }
+    // Frame buffer slice for band `row`; pixel (x, y) of the image lands at band[(y - row H) width + x].
+    Imf::Slice band_slice(std::vector<float>& band, int row) const {
+        return Imf::Slice::Make(Imf::FLOAT, band.data(), Imath::V2i(0, row * shape.height), width, shape.height);
+    }
+    // Calls f(k, j, band offset of texel (0, j) of slice k) for every slice of band `row`.
+    template <class F>
+    void for_each_slice_row(int row, F&& f) const {
+        for (int col = 0; col < layout.cols; ++col) {
+            const int k = row * layout.cols + col;
+            if (k >= shape.slices) break;
+            for (int j = 0; j < shape.height; ++j) f(k, j, std::size_t(j) * std::size_t(width) + std::size_t(col) * std::size_t(shape.width));
+        }
+    }
+};
+
+// --- writing ---
+
+void insert_parameter(Imf::Header& header, const std::string& name, const ParameterValue& value) {
+    struct Inserter {
+        Imf::Header& header;
+        const std::string& name;
+        void operator()(std::int64_t v) const {
+            if (v < INT_MIN || v > INT_MAX)
+                throw Error("parameter '" + name + "' = " + std::to_string(v) + " does not fit in a 32-bit EXR int attribute");
+            header.insert(name, Imf::IntAttribute(static_cast<int>(v)));
+        }
+        void operator()(double v) const { header.insert(name, Imf::DoubleAttribute(v)); }
+        void operator()(const std::string& v) const { header.insert(name, Imf::StringAttribute(v)); }
+    };
+    std::visit(Inserter{header, name}, value);
+}
+
+std::string join_names(const std::vector<Grid>& grids) {
+    std::string names;
+    for (const Grid& grid : grids) names += (names.empty() ? "" : ",") + grid.name;
+    return names;
+}
+
+// --- reading ---
+
+template <class AttributeT>
+const auto& required(const Imf::Header& header, const std::string& name, const fs::path& path) {
+    const auto it = header.find(name);
+    if (it == header.end()) throw_invalid(path, "attribute '" + name + "' is missing");
+    const auto* typed = dynamic_cast<const AttributeT*>(&it.attribute());
+    if (typed == nullptr)
+        throw_invalid(path, "attribute '" + name + "' has type " + it.attribute().typeName() + ", expected " +
+                                AttributeT::staticTypeName());
+    return typed->value();
+}
+
+int required_dimension(const Imf::Header& header, const std::string& name, const fs::path& path) {
+    const int value = required<Imf::IntAttribute>(header, name, path);
+    if (value < 1) throw_invalid(path, "attribute '" + name + "' is " + std::to_string(value) + ", expected >= 1");
+    return value;
+}
+
+ParameterValue parameter_value(const Imf::Attribute& attribute, const std::string& name, const fs::path& path) {
+    if (const auto* v = dynamic_cast<const Imf::IntAttribute*>(&attribute)) return std::int64_t(v->value());
+    if (const auto* v = dynamic_cast<const Imf::DoubleAttribute*>(&attribute)) return v->value();
+    if (const auto* v = dynamic_cast<const Imf::StringAttribute*>(&attribute)) return v->value();
+    throw_invalid(path, "attribute '" + name + "' has type " + attribute.typeName() + ", expected int, double or string");
+}
+
+std::vector<std::string> split_names(const std::string& list) {
+    std::vector<std::string> names;
+    for (std::string_view rest = list;;) {
+        const auto comma = rest.find(',');
+        names.emplace_back(rest.substr(0, comma));
+        if (comma == std::string_view::npos) return names;
+        rest.remove_prefix(comma + 1);
+    }
+}
+
+Volume read_exr_file(const fs::path& path) {
+    bool tiled = false, deep = false, multi_part = false;
+    if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multi_part))
+        throw Error(quoted(path) + " is not a readable EXR file: not an OpenEXR image");
+    if (tiled || deep || multi_part)
+        throw_invalid(path, std::string("it is a ") + (multi_part ? "multi-part" : deep ? "deep" : "tiled") +
+                                " image, expected single-part scanline");
+
+    Imf::InputFile file(path.c_str());
+    const Imf::Header& header = file.header();
+
+    // The version first: a later version may mean anything by the other attributes.
+    const int version = required<Imf::IntAttribute>(header, kAttrFormatVersion, path);
+    if (version != kFormatVersion)
+        throw_invalid(path, "format version " + std::to_string(version) + ", this build reads " +
+                                std::to_string(kFormatVersion));
+
+    Atlas atlas;
+    VolumeShape& shape = atlas.shape;
+    shape.width = required_dimension(header, kAttrWidth, path);
+    shape.height = required_dimension(header, kAttrHeight, path);
+    shape.slices = required_dimension(header, kAttrSlices, path);
+    shape.depth_texels = required<Imf::DoubleAttribute>(header, kAttrDepthTexels, path);
+    if (auto problem = shape_problem(shape)) throw_invalid(path, *problem);
+
+    atlas.layout = atlas_layout(shape.slices);
+    const int cols = required<Imf::IntAttribute>(header, kAttrAtlasCols, path);
+    const int rows = required<Imf::IntAttribute>(header, kAttrAtlasRows, path);
+    if (cols != atlas.layout.cols || rows != atlas.layout.rows)
+        throw_invalid(path, "atlas layout " + std::to_string(cols) + " x " + std::to_string(rows) + ", expected " +
+                                std::to_string(atlas.layout.cols) + " x " + std::to_string(atlas.layout.rows) +
+                                " for " + std::to_string(shape.slices) + " slices");
+    const std::int64_t atlas_width = std::int64_t(shape.width) * cols;
+    const std::int64_t atlas_height = std::int64_t(shape.height) * rows;
+    const Imath::Box2i& window = header.dataWindow();
+    if (window.min.x != 0 || window.min.y != 0 || window.max.x != atlas_width - 1 || window.max.y != atlas_height - 1)
+        throw_invalid(path, "data window (" + std::to_string(window.min.x) + "," + std::to_string(window.min.y) +
+                                ")-(" + std::to_string(window.max.x) + "," + std::to_string(window.max.y) +
+                                ") does not match a " + std::to_string(cols) + " x " + std::to_string(rows) +
+                                " atlas of " + std::to_string(shape.width) + " x " + std::to_string(shape.height) +
+                                " slices");
+    atlas.width = static_cast<int>(atlas_width);  // equal to a window coordinate + 1, so it fits
+    atlas.height = static_cast<int>(atlas_height);
+
+    Volume volume;
+    volume.shape = shape;
+    const std::string& wrap = required<Imf::StringAttribute>(header, kAttrWrap, path);
+    const auto wrap_mode = parse_wrap_mode(wrap);
+    if (!wrap_mode) throw_invalid(path, "attribute '" + kAttrWrap + "' is '" + wrap + "', expected 'repeat' or 'clamp'");
+    volume.wrap = *wrap_mode;
+    volume.source = required<Imf::StringAttribute>(header, kAttrSource, path);
+
+    for (const std::string& name : split_names(required<Imf::StringAttribute>(header, kAttrVariants, path))) {
+        if (volume.find(name) != nullptr) throw_invalid(path, "attribute '" + kAttrVariants + "' lists '" + name + "' twice");
+        const Imf::Channel* channel = header.channels().findChannel(name);
+        if (channel == nullptr) throw_invalid(path, "variant '" + name + "' has no channel");
+        if (channel->type != Imf::FLOAT && channel->type != Imf::HALF)
+            throw_invalid(path, "channel '" + name + "' holds unsigned ints, expected float or half");
+        if (channel->xSampling != 1 || channel->ySampling != 1)
+            throw_invalid(path, "channel '" + name + "' is subsampled");
+        volume.grids.emplace_back().name = name;
+    }
+    for (auto it = header.begin(); it != header.end(); ++it) {
+        const std::string name = it.name();
+        if (name.starts_with(kAttrBakePrefix)) {
+            volume.bake[name.substr(kAttrBakePrefix.size())] = parameter_value(it.attribute(), name, path);
+            continue;
+        }
+        for (Grid& grid : volume.grids) {
+            const std::string prefix = variant_prefix(grid.name);
+            if (name.starts_with(prefix)) grid.parameters[name.substr(prefix.size())] = parameter_value(it.attribute(), name, path);
+        }
+    }
+
+    // The library converts HALF channels into these FLOAT slices.
+    std::vector<std::vector<float>> bands(volume.grids.size(), std::vector<float>(atlas.band_size()));
+    for (Grid& grid : volume.grids) grid.values.resize(shape.voxel_count());
+    for (int row = 0; row < atlas.layout.rows; ++row) {
+        Imf::FrameBuffer frame;
+        for (std::size_t g = 0; g < bands.size(); ++g) frame.insert(volume.grids[g].name, atlas.band_slice(bands[g], row));
+        file.setFrameBuffer(frame);
+        file.readPixels(row * shape.height, (row + 1) * shape.height - 1);
+        for (std::size_t g = 0; g < bands.size(); ++g) {
+            atlas.for_each_slice_row(row, [&](int k, int j, std::size_t offset) {
+                std::copy_n(bands[g].begin() + std::ptrdiff_t(offset), shape.width,
+                            volume.grids[g].values.begin() + std::ptrdiff_t(shape.index(0, j, k)));
+            });
+        }
+    }
+    return volume;  // values are checked for finiteness by the caller
+}
+
+}  // namespace
+
+void write_exr(const Volume& volume, std::ofstream& out, const std::string& file_name,
+               const VolumeWriteOptions& options) {
+    Atlas atlas;
+    atlas.shape = volume.shape;
+    atlas.layout = atlas_layout(volume.shape.slices);
+    const std::int64_t atlas_width = std::int64_t(volume.shape.width) * atlas.layout.cols;
+    const std::int64_t atlas_height = std::int64_t(volume.shape.height) * atlas.layout.rows;
+    if (atlas_width > INT_MAX || atlas_height > INT_MAX)
+        throw Error("the " + std::to_string(atlas_width) + " x " + std::to_string(atlas_height) +
+                    " pixel atlas exceeds OpenEXR's limit of " + std::to_string(INT_MAX) + " pixels per axis");
+    atlas.width = static_cast<int>(atlas_width);
+    atlas.height = static_cast<int>(atlas_height);
+
+    Imf::Header header(atlas.width, atlas.height);  // display and data window (0,0)-(w-1,h-1)
+    header.compression() = Imf::ZIP_COMPRESSION;
+    for (const Grid& grid : volume.grids) header.channels().insert(grid.name, Imf::Channel(options.half ? Imf::HALF : Imf::FLOAT));
+    const VolumeShape& shape = volume.shape;
+    header.insert(kAttrFormatVersion, Imf::IntAttribute(kFormatVersion));
+    header.insert(kAttrWidth, Imf::IntAttribute(shape.width));
+    header.insert(kAttrHeight, Imf::IntAttribute(shape.height));
+    header.insert(kAttrSlices, Imf::IntAttribute(shape.slices));
+    header.insert(kAttrAtlasCols, Imf::IntAttribute(atlas.layout.cols));
+    header.insert(kAttrAtlasRows, Imf::IntAttribute(atlas.layout.rows));
+    header.insert(kAttrDepthTexels, Imf::DoubleAttribute(shape.depth_texels));
+    header.insert(kAttrWrap, Imf::StringAttribute(std::string(to_string(volume.wrap))));
+    header.insert(kAttrSource, Imf::StringAttribute(volume.source));
+    header.insert(kAttrVariants, Imf::StringAttribute(join_names(volume.grids)));
+    for (const auto& [key, value] : volume.bake) insert_parameter(header, kAttrBakePrefix + key, value);
+    for (const Grid& grid : volume.grids)
+        for (const auto& [key, value] : grid.parameters) insert_parameter(header, variant_prefix(grid.name) + key, value);
+
+    // Our stream, not a file name: OutputFile's destructor writes the line offset table and swallows any
+    // error doing so; the caller checks the stream afterwards.
+    Imf::StdOFStream stream(out, file_name.c_str());
+    Imf::OutputFile file(stream, header);
+    // The frame buffer stays FLOAT; for HALF channels the library converts (round to nearest even).
+    std::vector<std::vector<float>> bands(volume.grids.size(), std::vector<float>(atlas.band_size()));
+    for (int row = 0; row < atlas.layout.rows; ++row) {
+        Imf::FrameBuffer frame;
+        for (std::size_t g = 0; g < bands.size(); ++g) {
+            const Grid& grid = volume.grids[g];
+            // Only the last row can have unused tiles; they must be 0, not the previous row's texels.
+            if (row == atlas.layout.rows - 1) std::ranges::fill(bands[g], 0.0f);
+            atlas.for_each_slice_row(row, [&](int k, int j, std::size_t offset) {
+                std::copy_n(grid.values.begin() + std::ptrdiff_t(shape.index(0, j, k)), shape.width,
+                            bands[g].begin() + std::ptrdiff_t(offset));
+            });
+            frame.insert(grid.name, atlas.band_slice(bands[g], row));
+        }
+        file.setFrameBuffer(frame);
+        file.writePixels(shape.height);
+    }
+}
+
+Volume read_exr(const fs::path& path) {
+    try {
+        return read_exr_file(path);
+    } catch (const Error&) {
+        throw;  // already complete
+    } catch (const std::exception& e) {
+        throw Error(quoted(path) + " is not a readable EXR file: " + one_line(e.what()));
+    }
+}
+
+}  // namespace reliefdf::detail

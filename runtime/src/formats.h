@@ -1,0 +1,46 @@
+#pragma once
+/// @file formats.h
+/// @brief Private interface between the dispatcher (volume_io.cpp) and the per-format codecs
+///        (vdb_format.cpp, exr_format.cpp), plus the checks and message helpers they share.
+
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "reliefdf/volume.h"
+#include "reliefdf/volume_io.h"
+
+namespace reliefdf::detail {
+
+// Writers receive a volume that already passed volume_problem() and the stream of the temporary file
+// (see atomic_file.h). They throw on failure with just the reason: the caller adds the target path.
+void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOptions& options);
+/// `file_name` is the target's name, used by OpenEXR in its own messages instead of the temporary's.
+void write_exr(const Volume& volume, std::ofstream& out, const std::string& file_name,
+               const VolumeWriteOptions& options);
+
+// Readers receive the path of an existing regular file and throw Error with a complete message. The
+// caller still runs volume_problem() on the result, so readers only check what is format-specific and
+// what they need before allocating (shape_problem()).
+Volume read_vdb(const std::filesystem::path& path);
+Volume read_exr(const std::filesystem::path& path);
+
+/// Why `shape` cannot be stored or read (dimensions < 1, too many voxels, bad depth), or nullopt.
+std::optional<std::string> shape_problem(const VolumeShape& shape);
+/// Why `volume` cannot be stored or is not a well-formed read result, or nullopt. With `half`, also
+/// rejects values that overflow a 16-bit float (they would come back as infinities).
+std::optional<std::string> volume_problem(const Volume& volume, bool half);
+
+/// Throws Error("'<path>' is not a valid reliefdf volume: <reason>"): the file parsed, but its contents
+/// break the format's rules.
+[[noreturn]] void throw_invalid(const std::filesystem::path& path, const std::string& reason);
+
+/// "'<path>'", the way every message names a file.
+std::string quoted(const std::filesystem::path& path);
+/// `text` with line breaks turned into spaces and trailing whitespace dropped: library messages can
+/// span lines, reliefdf::Error messages may not.
+std::string one_line(std::string_view text);
+
+}  // namespace reliefdf::detail

@@ -1,0 +1,313 @@
+// The .vdb layout: one FloatGrid per variant, index space = voxel indices, transform to texel space.
+#include <openvdb/io/Archive.h>
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Dense.h>
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formats.h"
+#include "reliefdf/error.h"
+
+namespace reliefdf::detail {
+namespace {
+
+namespace fs = std::filesystem;
+
+using DenseXyz = openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ>;  // x fastest, as VolumeShape::index
+
+std::string str(std::string_view text) { return std::string(text); }
+
+openvdb::CoordBBox index_bbox(const VolumeShape& shape) {
+    return {openvdb::Coord(0, 0, 0), openvdb::Coord(shape.width - 1, shape.height - 1, shape.slices - 1)};
+}
+
+// Index (i, j, k) -> texel space (i + 0.5, j + 0.5, (k + 0.5) R/D): the geometry convention of volume.h,
+// so that world space in any VDB tool is texel space.
+openvdb::math::Transform::Ptr texel_transform(const VolumeShape& shape) {
+    const double dz = shape.slice_thickness();
+    openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(1.0);
+    transform->preScale(openvdb::Vec3d(1.0, 1.0, dz));
+    transform->postTranslate(openvdb::Vec3d(0.5, 0.5, 0.5 * dz));
+    return transform;
+}
+
+void insert_parameter(openvdb::MetaMap& meta, const std::string& name, const ParameterValue& value) {
+    struct Inserter {
+        openvdb::MetaMap& meta;
+        const std::string& name;
+        void operator()(std::int64_t v) const { meta.insertMeta(name, openvdb::Int64Metadata(v)); }
+        void operator()(double v) const { meta.insertMeta(name, openvdb::DoubleMetadata(v)); }
+        void operator()(const std::string& v) const { meta.insertMeta(name, openvdb::StringMetadata(v)); }
+    };
+    std::visit(Inserter{meta, name}, value);
+}
+
+void insert_volume_metadata(openvdb::MetaMap& meta, const Volume& volume, const Grid& grid) {
+    const VolumeShape& shape = volume.shape;
+    meta.insertMeta(str(kMetaFormatVersion), openvdb::Int64Metadata(kFormatVersion));
+    meta.insertMeta(str(kMetaVariant), openvdb::StringMetadata(grid.name));
+    meta.insertMeta(str(kMetaWidth), openvdb::Int64Metadata(shape.width));
+    meta.insertMeta(str(kMetaHeight), openvdb::Int64Metadata(shape.height));
+    meta.insertMeta(str(kMetaSlices), openvdb::Int64Metadata(shape.slices));
+    meta.insertMeta(str(kMetaDepthTexels), openvdb::DoubleMetadata(shape.depth_texels));
+    meta.insertMeta(str(kMetaWrap), openvdb::StringMetadata(str(to_string(volume.wrap))));
+    meta.insertMeta(str(kMetaSource), openvdb::StringMetadata(volume.source));
+    for (const auto& [key, value] : volume.bake) insert_parameter(meta, str(kMetaBakePrefix) + key, value);
+    for (const auto& [key, value] : grid.parameters) insert_parameter(meta, str(kMetaParamPrefix) + key, value);
+}
+
+std::string join_names(const std::vector<Grid>& grids) {
+    std::string names;
+    for (const Grid& grid : grids) names += (names.empty() ? "" : ",") + grid.name;
+    return names;
+}
+
+// io::File writes through its own std::ofstream and never checks it afterwards, so a full disk would go
+// unnoticed. The stream writer it uses is a protected member of Archive; this exposes it, with the same
+// random-access layout (grid offsets) io::File writes, so the caller owns and checks the stream.
+class CheckedStreamArchive final : public openvdb::io::Archive {
+public:
+    openvdb::io::Archive::Ptr copy() const override { return std::make_shared<CheckedStreamArchive>(*this); }
+    void write_to(std::ostream& out, const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta) const {
+        Archive::write(out, grids, /*seekable=*/true, meta);
+    }
+};
+
+// --- reading ---
+
+std::string grid_label(const openvdb::GridBase& grid) { return "grid '" + grid.getName() + "'"; }
+
+// The value of metadata `key` of type MetaT; missing or differently typed metadata is an error.
+template <class MetaT>
+auto required(const openvdb::GridBase& grid, std::string_view key, const fs::path& path) {
+    const openvdb::Metadata::ConstPtr meta = grid[str(key)];
+    if (!meta) throw_invalid(path, grid_label(grid) + " has no metadata '" + str(key) + "'");
+    const auto* typed = dynamic_cast<const MetaT*>(meta.get());
+    if (typed == nullptr)
+        throw_invalid(path, "metadata '" + str(key) + "' of " + grid_label(grid) + " has type " + meta->typeName() +
+                                ", expected " + MetaT::staticTypeName());
+    return typed->value();
+}
+
+int required_dimension(const openvdb::GridBase& grid, std::string_view key, const fs::path& path) {
+    const std::int64_t value = required<openvdb::Int64Metadata>(grid, key, path);
+    if (value < 1 || value > INT_MAX)
+        throw_invalid(path, "metadata '" + str(key) + "' of " + grid_label(grid) + " is " + std::to_string(value) +
+                                ", outside 1.." + std::to_string(INT_MAX));
+    return static_cast<int>(value);
+}
+
+ParameterValue parameter_value(const openvdb::Metadata& meta, const std::string& name,
+                               const openvdb::GridBase& grid, const fs::path& path) {
+    if (const auto* v = dynamic_cast<const openvdb::Int64Metadata*>(&meta)) return v->value();
+    if (const auto* v = dynamic_cast<const openvdb::DoubleMetadata*>(&meta)) return v->value();
+    if (const auto* v = dynamic_cast<const openvdb::StringMetadata*>(&meta)) return v->value();
+    throw_invalid(path, "metadata '" + name + "' of " + grid_label(grid) + " has type " + meta.typeName() +
+                            ", expected int64, double or string");
+}
+
+// What one grid's metadata says about the volume; every grid carries all of it.
+struct GridHeader {
+    VolumeShape shape;
+    std::string wrap;
+    std::string source;
+    Parameters bake;
+    Parameters parameters;
+};
+
+GridHeader read_header(const openvdb::GridBase& grid, const fs::path& path) {
+    // The version first: a later version may mean anything by the other fields.
+    const std::int64_t version = required<openvdb::Int64Metadata>(grid, kMetaFormatVersion, path);
+    if (version != kFormatVersion)
+        throw_invalid(path, grid_label(grid) + " has format version " + std::to_string(version) + ", this build reads " +
+                                std::to_string(kFormatVersion));
+    const std::string variant = required<openvdb::StringMetadata>(grid, kMetaVariant, path);
+    if (variant != grid.getName())
+        throw_invalid(path, grid_label(grid) + " has metadata variant '" + variant + "', expected its name");
+
+    GridHeader header;
+    header.shape.width = required_dimension(grid, kMetaWidth, path);
+    header.shape.height = required_dimension(grid, kMetaHeight, path);
+    header.shape.slices = required_dimension(grid, kMetaSlices, path);
+    header.shape.depth_texels = required<openvdb::DoubleMetadata>(grid, kMetaDepthTexels, path);
+    header.wrap = required<openvdb::StringMetadata>(grid, kMetaWrap, path);
+    header.source = required<openvdb::StringMetadata>(grid, kMetaSource, path);
+    for (auto it = grid.beginMeta(); it != grid.endMeta(); ++it) {
+        const std::string& name = it->first;
+        if (name.starts_with(kMetaBakePrefix))
+            header.bake[name.substr(kMetaBakePrefix.size())] = parameter_value(*it->second, name, grid, path);
+        else if (name.starts_with(kMetaParamPrefix))
+            header.parameters[name.substr(kMetaParamPrefix.size())] = parameter_value(*it->second, name, grid, path);
+    }
+    return header;
+}
+
+void check_agreement(const GridHeader& a, const openvdb::GridBase& grid_a, const GridHeader& b,
+                     const openvdb::GridBase& grid_b, const fs::path& path) {
+    const char* field = a.shape != b.shape ? "dimensions or depth_texels"
+                        : a.wrap != b.wrap ? "wrap"
+                        : a.source != b.source ? "source"
+                        : a.bake != b.bake ? "bake:* metadata"
+                                           : nullptr;
+    if (field != nullptr)
+        throw_invalid(path, grid_label(grid_a) + " and " + grid_label(grid_b) + " disagree on " + field);
+}
+
+void check_transform(const openvdb::GridBase& grid, const VolumeShape& shape, const fs::path& path) {
+    const openvdb::math::Transform& transform = grid.constTransform();
+    const double dz = shape.slice_thickness();
+    // Comparing the images of the origin and of the unit steps (rather than just voxelSize()) also
+    // rejects rotations and shears. Each world axis gets a tolerance relative to its voxel size.
+    const openvdb::Vec3d scale(1.0, 1.0, dz);
+    const openvdb::Vec3d origin = transform.indexToWorld(openvdb::Vec3d(0, 0, 0));
+    const openvdb::Vec3d expected_origin(0.5, 0.5, 0.5 * dz);
+    bool ok = transform.isLinear();
+    const auto near = [&](const openvdb::Vec3d& actual, const openvdb::Vec3d& expected) {
+        for (int c = 0; c < 3; ++c)
+            if (!(std::abs(actual[c] - expected[c]) <= 1e-9 * scale[c])) return false;
+        return true;
+    };
+    ok = ok && near(origin, expected_origin);
+    for (int axis = 0; ok && axis < 3; ++axis) {
+        openvdb::Vec3d step(0, 0, 0), expected(0, 0, 0);
+        step[axis] = 1.0;
+        expected[axis] = scale[axis];
+        ok = near(transform.indexToWorld(step) - origin, expected);
+    }
+    if (!ok) {
+        const openvdb::Vec3d size = transform.voxelSize();
+        throw_invalid(path, grid_label(grid) + " does not map voxels to texel space: voxel size (" +
+                                to_string(ParameterValue(size[0])) + ", " + to_string(ParameterValue(size[1])) + ", " +
+                                to_string(ParameterValue(size[2])) + "), expected (1, 1, " +
+                                to_string(ParameterValue(dz)) + ") with voxel (0,0,0) centred at (0.5, 0.5, " +
+                                to_string(ParameterValue(0.5 * dz)) + ")");
+    }
+}
+
+// Puts the grids in Volume::grids order: OpenVDB returns them sorted by name, so the order is recorded in
+// the file-level metadata. Without it (a file re-saved by another tool) name order stands.
+void restore_grid_order(openvdb::GridPtrVec& grids, const openvdb::MetaMap& file_meta, const fs::path& path) {
+    const openvdb::Metadata::ConstPtr meta = file_meta[str(kMetaVariants)];
+    if (!meta) return;
+    const auto* list = dynamic_cast<const openvdb::StringMetadata*>(meta.get());
+    if (list == nullptr) throw_invalid(path, "file metadata '" + str(kMetaVariants) + "' is not a string");
+    std::vector<std::string> order;
+    for (std::string_view rest = list->value();;) {
+        const auto comma = rest.find(',');
+        order.emplace_back(rest.substr(0, comma));
+        if (comma == std::string_view::npos) break;
+        rest.remove_prefix(comma + 1);
+    }
+    const auto rank = [&](const openvdb::GridBase::Ptr& grid) {
+        return std::find(order.begin(), order.end(), grid->getName()) - order.begin();
+    };
+    // Grid names are unique by now, so equal counts and every grid listed make `order` a permutation.
+    const bool all_listed = std::ranges::all_of(grids, [&](const auto& g) { return rank(g) < std::ssize(order); });
+    if (order.size() != grids.size() || !all_listed)
+        throw_invalid(path, "file metadata '" + str(kMetaVariants) + "' = '" + list->value() +
+                                "' does not list the grids in the file");
+    std::ranges::sort(grids, {}, rank);
+}
+
+}  // namespace
+
+void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOptions& options) {
+    openvdb::initialize();
+    const openvdb::CoordBBox bbox = index_bbox(volume.shape);
+    const openvdb::math::Transform::Ptr transform = texel_transform(volume.shape);
+    openvdb::GridCPtrVec grids;
+    for (const Grid& grid : volume.grids) {
+        openvdb::FloatGrid::Ptr vdb = openvdb::FloatGrid::create(/*background=*/0.0f);
+        vdb->setName(grid.name);
+        vdb->setTransform(transform->copy());
+        // Dense has no read-only flavour; copyFromDense only reads through this pointer.
+        const DenseXyz dense(bbox, const_cast<float*>(grid.values.data()));
+        // Tolerance 0: only exact zeros become background, so every value reads back bit for bit
+        // (except -0, which reads back as +0).
+        openvdb::tools::copyFromDense(dense, *vdb, /*tolerance=*/0.0f);
+        insert_volume_metadata(*vdb, volume, grid);
+        vdb->setSaveFloatAsHalf(options.half);
+        grids.push_back(vdb);
+    }
+    openvdb::MetaMap file_meta;
+    file_meta.insertMeta(str(kMetaCreator), openvdb::StringMetadata("reliefdf"));
+    file_meta.insertMeta(str(kMetaVariants), openvdb::StringMetadata(join_names(volume.grids)));
+    CheckedStreamArchive().write_to(out, grids, file_meta);
+}
+
+Volume read_vdb(const fs::path& path) {
+    openvdb::initialize();
+    openvdb::GridPtrVecPtr grids;
+    openvdb::MetaMap::Ptr file_meta;
+    try {
+        openvdb::io::File file(path.string());
+        // Delayed loading would map the file and read voxels lazily, so corruption would surface later,
+        // outside this try block; read it all now.
+        file.open(/*delayLoad=*/false);
+        file_meta = file.getMetadata();
+        grids = file.getGrids();
+        file.close();
+    } catch (const std::exception& e) {
+        throw Error(quoted(path) + " is not a readable VDB file: " + one_line(e.what()));
+    }
+    if (!grids || grids->empty()) throw_invalid(path, "the file has no grids");
+
+    std::vector<std::string> names;
+    for (const openvdb::GridBase::Ptr& grid : *grids) {
+        if (std::ranges::find(names, grid->getName()) != names.end())
+            throw_invalid(path, "two grids are named '" + grid->getName() + "'");
+        names.push_back(grid->getName());
+    }
+    restore_grid_order(*grids, *file_meta, path);
+
+    Volume volume;
+    GridHeader first;
+    for (std::size_t g = 0; g < grids->size(); ++g) {
+        const openvdb::GridBase& base = *(*grids)[g];
+        const auto* grid = dynamic_cast<const openvdb::FloatGrid*>(&base);
+        if (grid == nullptr)
+            throw_invalid(path, grid_label(base) + " holds " + base.valueType() + " values, expected float");
+        GridHeader header = read_header(*grid, path);
+        if (g == 0) {
+            if (auto problem = shape_problem(header.shape)) throw_invalid(path, *problem);
+            first = header;
+            volume.shape = header.shape;
+            const auto wrap = parse_wrap_mode(header.wrap);
+            if (!wrap) throw_invalid(path, "wrap '" + header.wrap + "' is neither 'repeat' nor 'clamp'");
+            volume.wrap = *wrap;
+            volume.source = header.source;
+            volume.bake = header.bake;
+        } else {
+            check_agreement(first, *(*grids)[0], header, *grid, path);
+        }
+        check_transform(*grid, volume.shape, path);
+
+        const openvdb::CoordBBox bbox = index_bbox(volume.shape);
+        const openvdb::CoordBBox active = grid->evalActiveVoxelBoundingBox();
+        if (!active.empty() && !bbox.isInside(active))
+            throw_invalid(path, grid_label(*grid) + " has active voxels outside the volume (" +
+                                    std::to_string(active.min().x()) + ".." + std::to_string(active.max().x()) + ", " +
+                                    std::to_string(active.min().y()) + ".." + std::to_string(active.max().y()) + ", " +
+                                    std::to_string(active.min().z()) + ".." + std::to_string(active.max().z()) + ")");
+        // Inactive voxels read as the background, so it must be a valid value as well.
+        if (!std::isfinite(grid->background()))
+            throw_invalid(path, grid_label(*grid) + " has a non-finite background value");
+
+        Grid& out = volume.grids.emplace_back();
+        out.name = grid->getName();
+        out.parameters = std::move(header.parameters);
+        out.values.resize(volume.shape.voxel_count());
+        DenseXyz dense(bbox, out.values.data());
+        openvdb::tools::copyToDense(*grid, dense);
+    }
+    return volume;  // values are checked for finiteness by the caller
+}
+
+}  // namespace reliefdf::detail

@@ -1,0 +1,53 @@
+#include "reliefdf/volume.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+namespace reliefdf {
+
+std::optional<WrapMode> parse_wrap_mode(std::string_view text) {
+    if (text == "repeat") return WrapMode::Repeat;
+    if (text == "clamp") return WrapMode::Clamp;
+    return std::nullopt;
+}
+
+std::string_view to_string(WrapMode mode) { return mode == WrapMode::Repeat ? "repeat" : "clamp"; }
+
+std::string to_string(const ParameterValue& value) {
+    struct Visitor {
+        std::string operator()(std::int64_t v) const { return std::to_string(v); }
+        std::string operator()(double v) const {
+            char buf[64];
+            auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip form
+            return std::string(buf, r.ptr);
+        }
+        std::string operator()(const std::string& v) const { return v; }
+    };
+    return std::visit(Visitor{}, value);
+}
+
+const Grid* Volume::find(std::string_view name) const {
+    auto it = std::find_if(grids.begin(), grids.end(), [&](const Grid& g) { return g.name == name; });
+    return it == grids.end() ? nullptr : &*it;
+}
+
+Grid* Volume::find(std::string_view name) {
+    return const_cast<Grid*>(static_cast<const Volume*>(this)->find(name));
+}
+
+GridStats compute_stats(const Grid& grid) {
+    GridStats s;
+    if (grid.values.empty()) return s;
+    s.min = s.max = grid.values.front();
+    double sum = 0;
+    for (float v : grid.values) {
+        s.min = std::min<double>(s.min, v);
+        s.max = std::max<double>(s.max, v);
+        sum += v;
+    }
+    s.mean = sum / double(grid.values.size());
+    return s;
+}
+
+}  // namespace reliefdf

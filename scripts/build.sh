@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Installs the dependencies (Debian 12) and builds reliefdf.
+# Usage: scripts/build.sh [BUILD_DIR] [extra CMake arguments...]   (default BUILD_DIR: build)
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${1:-$root/build}"
+shift || true
+
+bash "$root/scripts/install-deps.sh"
+cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${CMAKE_BUILD_TYPE:-Release}" "$@" >/dev/null
+cmake --build "$build_dir" --parallel "$(nproc)"

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package reliefdf needs to build, test and benchmark.
+# Idempotent: skips apt entirely when everything is already present.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libopenvdb-dev libboost-iostreams-dev   # FindOpenVDB.cmake needs Boost.Iostreams; the package omits it
+  libopenexr-dev libimath-dev
+  libopenimageio-dev openimageio-tools
+  libcgal-dev libgmp-dev libmpfr-dev
+  libtbb-dev
+  libcli11-dev nlohmann-json3-dev
+  libgtest-dev
+  python3-openvdb python3-numpy
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

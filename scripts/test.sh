@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Sets up, builds and runs the whole test suite: the release build, then the same tests built with
+# AddressSanitizer + UndefinedBehaviorSanitizer (skip the latter with RELIEFDF_SKIP_SANITIZERS=1).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+bash "$root/scripts/build.sh" "$root/build"
+ctest --test-dir "$root/build" --output-on-failure --parallel "$(nproc)"
+
+if [ "${RELIEFDF_SKIP_SANITIZERS:-0}" != 1 ]; then
+  CMAKE_BUILD_TYPE=RelWithDebInfo bash "$root/scripts/build.sh" "$root/build-asan" -DRELIEFDF_SANITIZE=ON
+  # TBB's worker threads outlive main(); their allocations are not leaks of ours.
+  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir "$root/build-asan" --output-on-failure --parallel "$(nproc)"
+fi

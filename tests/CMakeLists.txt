@@ -1,0 +1,13 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(reliefdf_test_support INTERFACE)
+target_include_directories(reliefdf_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(test_donnelly test_donnelly.cpp)
+target_link_libraries(test_donnelly PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
+gtest_discover_tests(test_donnelly DISCOVERY_TIMEOUT 60)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/volume_io_tests.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/volume_io_tests.cmake)
+endif()

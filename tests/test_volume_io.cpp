@@ -1,0 +1,738 @@
+// Tests of reliefdf/volume_io.h: round trips through .vdb and .exr, atomic writes, malformed inputs.
+#include <gtest/gtest.h>
+
+#include <Imath/half.h>
+#include <ImfChannelList.h>
+#include <ImfDoubleAttribute.h>
+#include <ImfFloatAttribute.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfIntAttribute.h>
+#include <ImfOutputFile.h>
+#include <ImfStringAttribute.h>
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "reliefdf/error.h"
+#include "reliefdf/volume_io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace reliefdf;
+
+// --- fixtures and helpers ---
+
+Grid make_grid(const std::string& name, const VolumeShape& shape, unsigned seed) {
+    Grid grid;
+    grid.name = name;
+    grid.parameters = {{"method", std::string("lower_envelope_bound")},
+                       {"lateral_subdivision", std::int64_t(4)},
+                       {"epsilon", 1.0e-3}};
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> value(0.0f, 40.0f);
+    std::bernoulli_distribution zero(0.3);  // zeros become VDB background: they must still read back
+    grid.values.resize(shape.voxel_count());
+    for (float& v : grid.values) v = zero(rng) ? 0.0f : value(rng);
+    return grid;
+}
+
+Volume make_volume(int width, int height, int slices, std::vector<std::string> names = {"donnelly", "refined"}) {
+    Volume volume;
+    volume.shape = {width, height, slices, 0.1 * slices + 0.37};  // slice thickness not a nice binary fraction
+    volume.wrap = WrapMode::Clamp;
+    volume.source = "rocks height.png";
+    volume.bake = {{"invert", std::int64_t(1)},
+                   {"channel", std::string("luminance")},
+                   {"gamma", 2.2},
+                   {"source_width", std::int64_t(-123456789)}};
+    unsigned seed = 1;
+    for (const std::string& name : names) volume.grids.push_back(make_grid(name, volume.shape, seed++));
+    return volume;
+}
+
+void expect_same_metadata(const Volume& actual, const Volume& expected) {
+    EXPECT_EQ(actual.shape, expected.shape);
+    EXPECT_EQ(actual.wrap, expected.wrap);
+    EXPECT_EQ(actual.source, expected.source);
+    EXPECT_EQ(actual.bake, expected.bake);
+    ASSERT_EQ(actual.grids.size(), expected.grids.size());
+    for (std::size_t g = 0; g < expected.grids.size(); ++g) {
+        EXPECT_EQ(actual.grids[g].name, expected.grids[g].name);
+        EXPECT_EQ(actual.grids[g].parameters, expected.grids[g].parameters);
+        EXPECT_EQ(actual.grids[g].values.size(), expected.grids[g].values.size());
+    }
+}
+
+void expect_same_volume(const Volume& actual, const Volume& expected) {
+    expect_same_metadata(actual, expected);
+    for (std::size_t g = 0; g < std::min(actual.grids.size(), expected.grids.size()); ++g)
+        EXPECT_EQ(actual.grids[g].values, expected.grids[g].values) << "grid " << expected.grids[g].name;
+}
+
+std::string read_bytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const fs::path& path, const std::string& bytes) {
+    std::ofstream(path, std::ios::binary) << bytes;
+}
+
+// The error read_volume(path) throws, or "" if it does not.
+std::string read_error(const fs::path& path) {
+    try {
+        read_volume(path);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+std::string write_error(const Volume& volume, const fs::path& path, const VolumeWriteOptions& options = {}) {
+    try {
+        write_volume(volume, path, options);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+// A read failure must name the file, explain itself on one line, and not be an unrelated exception.
+void expect_read_error(const fs::path& path, const std::string& fragment) {
+    const std::string message = read_error(path);
+    ASSERT_FALSE(message.empty()) << path << " was accepted";
+    EXPECT_NE(message.find("'" + path.string() + "'"), std::string::npos) << message;
+    EXPECT_NE(message.find(fragment), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+class VolumeIo : public ::testing::Test {
+protected:
+    void SetUp() override {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+        for (char& c : name)
+            if (c == '/') c = '_';
+        dir_ = fs::temp_directory_path() / ("reliefdf_test_volume_io_" + std::to_string(::getpid()) + "_" + name);
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+
+    std::vector<std::string> directory_entries() const {
+        std::vector<std::string> names;
+        for (const auto& entry : fs::directory_iterator(dir_)) names.push_back(entry.path().filename().string());
+        std::ranges::sort(names);
+        return names;
+    }
+
+    fs::path dir_;
+};
+
+// --- round trips ---
+
+struct RoundTripCase {
+    std::string extension;
+    int width, height, slices;
+};
+
+class RoundTrip : public VolumeIo, public ::testing::WithParamInterface<RoundTripCase> {};
+
+TEST_P(RoundTrip, FloatValuesAndMetadataAreExact) {
+    const RoundTripCase& c = GetParam();
+    const Volume volume = make_volume(c.width, c.height, c.slices);
+    const fs::path path = dir_ / ("volume" + c.extension);
+    write_volume(volume, path);
+    expect_same_volume(read_volume(path), volume);
+    EXPECT_EQ(directory_entries(), std::vector<std::string>{path.filename().string()});  // no temporary left
+}
+
+TEST_P(RoundTrip, HalfValuesAreRoundedAsImathHalf) {
+    const RoundTripCase& c = GetParam();
+    const Volume volume = make_volume(c.width, c.height, c.slices);
+    const fs::path path = dir_ / ("volume" + c.extension);
+    write_volume(volume, path, {.half = true});
+    const Volume read = read_volume(path);
+    expect_same_metadata(read, volume);
+    for (std::size_t g = 0; g < volume.grids.size(); ++g) {
+        std::vector<float> expected = volume.grids[g].values;
+        for (float& v : expected) v = static_cast<float>(Imath::half(v));
+        EXPECT_EQ(read.grids[g].values, expected) << "grid " << volume.grids[g].name;
+    }
+}
+
+TEST_P(RoundTrip, GridOrderIsKept) {
+    const RoundTripCase& c = GetParam();
+    // Neither sorted nor reverse sorted, so neither EXR's channel order nor OpenVDB's name order passes.
+    const Volume volume = make_volume(c.width, c.height, c.slices, {"refined", "alpha", "donnelly"});
+    const fs::path path = dir_ / ("volume" + c.extension);
+    write_volume(volume, path);
+    expect_same_volume(read_volume(path), volume);
+}
+
+TEST_P(RoundTrip, RepeatWrapEmptySourceAndNoParameters) {
+    const RoundTripCase& c = GetParam();
+    Volume volume = make_volume(c.width, c.height, c.slices, {"donnelly"});
+    volume.wrap = WrapMode::Repeat;
+    volume.source.clear();
+    volume.bake.clear();
+    volume.grids[0].parameters.clear();
+    std::ranges::fill(volume.grids[0].values, 0.0f);  // an all-background VDB grid has no active voxels
+    const fs::path path = dir_ / ("volume" + c.extension);
+    write_volume(volume, path);
+    expect_same_volume(read_volume(path), volume);
+}
+
+TEST_P(RoundTrip, OverwritesAnExistingFile) {
+    const RoundTripCase& c = GetParam();
+    const fs::path path = dir_ / ("volume" + c.extension);
+    write_volume(make_volume(2, 2, 2), path);
+    const Volume volume = make_volume(c.width, c.height, c.slices);
+    write_volume(volume, path);
+    expect_same_volume(read_volume(path), volume);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, RoundTrip,
+                         ::testing::Values(RoundTripCase{".vdb", 5, 3, 7}, RoundTripCase{".vdb", 1, 1, 1},
+                                           RoundTripCase{".vdb", 1, 4, 2}, RoundTripCase{".vdb", 19, 11, 16},
+                                           RoundTripCase{".exr", 5, 3, 7}, RoundTripCase{".exr", 1, 1, 1},
+                                           RoundTripCase{".exr", 1, 4, 2}, RoundTripCase{".exr", 19, 11, 16},
+                                           RoundTripCase{".exr", 4, 2, 10}),
+                         [](const auto& info) {
+                             const RoundTripCase& c = info.param;
+                             return c.extension.substr(1) + "_" + std::to_string(c.width) + "x" +
+                                    std::to_string(c.height) + "x" + std::to_string(c.slices);
+                         });
+
+TEST_F(VolumeIo, UpperCaseExtensionsWork) {
+    const Volume volume = make_volume(3, 2, 2);
+    for (const char* name : {"a.VDB", "b.Exr"}) {
+        write_volume(volume, dir_ / name);
+        expect_same_volume(read_volume(dir_ / name), volume);
+    }
+}
+
+TEST_F(VolumeIo, HalfRejectsValuesBeyondHalfRange) {
+    Volume volume = make_volume(2, 2, 2);
+    volume.grids[1].values[5] = 1.0e6f;
+    for (const char* name : {"a.vdb", "a.exr"}) {
+        const std::string message = write_error(volume, dir_ / name, {.half = true});
+        EXPECT_NE(message.find("16-bit"), std::string::npos) << message;
+        EXPECT_NO_THROW(write_volume(volume, dir_ / name));  // fine as 32-bit floats
+    }
+}
+
+// --- the file layouts, seen through the plain libraries ---
+
+TEST_F(VolumeIo, VdbLayoutMatchesTheSpecification) {
+    const Volume volume = make_volume(5, 3, 7);
+    const fs::path path = dir_ / "v.vdb";
+    write_volume(volume, path, {.half = true});
+    openvdb::initialize();
+    openvdb::io::File file(path.string());
+    file.open(false);
+    EXPECT_EQ(file.getMetadata()->metaValue<std::string>("creator"), "reliefdf");
+    const openvdb::GridPtrVecPtr grids = file.getGrids();
+    ASSERT_EQ(grids->size(), 2u);
+    const double dz = volume.shape.depth_texels / volume.shape.slices;
+    for (const auto& base : *grids) {
+        const auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+        ASSERT_TRUE(grid);
+        EXPECT_EQ(grid->metaValue<std::int64_t>("reliefdf_format_version"), kFormatVersion);
+        EXPECT_EQ(grid->metaValue<std::string>("variant"), grid->getName());
+        EXPECT_EQ(grid->metaValue<std::int64_t>("width"), 5);
+        EXPECT_EQ(grid->metaValue<std::int64_t>("height"), 3);
+        EXPECT_EQ(grid->metaValue<std::int64_t>("slices"), 7);
+        EXPECT_EQ(grid->metaValue<double>("depth_texels"), volume.shape.depth_texels);
+        EXPECT_EQ(grid->metaValue<std::string>("wrap"), "clamp");
+        EXPECT_EQ(grid->metaValue<std::string>("source"), volume.source);
+        EXPECT_EQ(grid->metaValue<std::string>("bake:channel"), "luminance");
+        EXPECT_EQ(grid->metaValue<double>("bake:gamma"), 2.2);
+        EXPECT_EQ(grid->metaValue<std::int64_t>("param:lateral_subdivision"), 4);
+        EXPECT_TRUE(grid->saveFloatAsHalf());
+        EXPECT_EQ(grid->background(), 0.0f);
+        const openvdb::Vec3d centre = grid->transform().indexToWorld(openvdb::Vec3d(2, 1, 3));
+        EXPECT_NEAR(centre.x(), 2.5, 1e-12);
+        EXPECT_NEAR(centre.y(), 1.5, 1e-12);
+        EXPECT_NEAR(centre.z(), 3.5 * dz, 1e-12);
+        const Grid* source = volume.find(grid->getName());
+        ASSERT_NE(source, nullptr);
+        // Index (i, j, k) is voxel (i, j, k).
+        EXPECT_EQ(grid->tree().getValue(openvdb::Coord(4, 2, 6)),
+                  static_cast<float>(Imath::half(volume.at(*source, 4, 2, 6))));
+    }
+}
+
+TEST_F(VolumeIo, ExrLayoutMatchesTheSpecification) {
+    const Volume volume = make_volume(5, 3, 7);  // 7 slices: a 3 x 3 atlas with two unused tiles
+    const fs::path path = dir_ / "v.exr";
+    write_volume(volume, path);
+    Imf::InputFile file(path.c_str());
+    const Imf::Header& header = file.header();
+    EXPECT_EQ(header.compression(), Imf::ZIP_COMPRESSION);
+    EXPECT_EQ(header.dataWindow().min, Imath::V2i(0, 0));
+    EXPECT_EQ(header.dataWindow().max, Imath::V2i(15 - 1, 9 - 1));
+    EXPECT_EQ(header.typedAttribute<Imf::IntAttribute>("reliefdf:atlas_cols").value(), 3);
+    EXPECT_EQ(header.typedAttribute<Imf::IntAttribute>("reliefdf:atlas_rows").value(), 3);
+    EXPECT_EQ(header.typedAttribute<Imf::StringAttribute>("reliefdf:variants").value(), "donnelly,refined");
+    EXPECT_EQ(header.typedAttribute<Imf::StringAttribute>("reliefdf:donnelly:method").value(), "lower_envelope_bound");
+    EXPECT_EQ(header.typedAttribute<Imf::IntAttribute>("reliefdf:bake:invert").value(), 1);
+    EXPECT_EQ(header.typedAttribute<Imf::DoubleAttribute>("reliefdf:refined:epsilon").value(), 1e-3);
+    ASSERT_NE(header.channels().findChannel("refined"), nullptr);
+    EXPECT_EQ(header.channels().findChannel("refined")->type, Imf::FLOAT);
+
+    std::vector<float> pixels(15 * 9, -1.0f);
+    Imf::FrameBuffer frame;
+    frame.insert("refined", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels.data()), sizeof(float),
+                                       15 * sizeof(float)));
+    file.setFrameBuffer(frame);
+    file.readPixels(0, 8);
+    const Grid& refined = *volume.find("refined");
+    for (int k = 0; k < 7; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 5; ++i)
+                ASSERT_EQ(pixels[std::size_t((k / 3 * 3 + j) * 15 + k % 3 * 5 + i)], volume.at(refined, i, j, k))
+                    << "slice " << k << " texel " << i << "," << j;
+    for (int y = 6; y < 9; ++y)
+        for (int x = 5; x < 15; ++x) EXPECT_EQ(pixels[std::size_t(y * 15 + x)], 0.0f) << "unused tile pixel " << x << "," << y;
+}
+
+TEST_F(VolumeIo, ExrHalfChannelsAreHalf) {
+    const fs::path path = dir_ / "v.exr";
+    write_volume(make_volume(2, 2, 3), path, {.half = true});
+    Imf::InputFile file(path.c_str());
+    for (const char* name : {"donnelly", "refined"}) {
+        ASSERT_NE(file.header().channels().findChannel(name), nullptr);
+        EXPECT_EQ(file.header().channels().findChannel(name)->type, Imf::HALF);
+    }
+}
+
+// A reliefdf EXR written with plain OpenEXR, from the specification: 2 x 2 texels, 3 slices (2 x 2 atlas),
+// one variant. `edit` may break the header before it is written.
+void write_plain_exr(const fs::path& path, const std::function<void(Imf::Header&)>& edit = {}) {
+    Imf::Header header(4, 4);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    header.channels().insert("donnelly", Imf::Channel(Imf::FLOAT));
+    header.insert("reliefdf:format_version", Imf::IntAttribute(1));
+    header.insert("reliefdf:width", Imf::IntAttribute(2));
+    header.insert("reliefdf:height", Imf::IntAttribute(2));
+    header.insert("reliefdf:slices", Imf::IntAttribute(3));
+    header.insert("reliefdf:atlas_cols", Imf::IntAttribute(2));
+    header.insert("reliefdf:atlas_rows", Imf::IntAttribute(2));
+    header.insert("reliefdf:depth_texels", Imf::DoubleAttribute(1.5));
+    header.insert("reliefdf:wrap", Imf::StringAttribute("repeat"));
+    header.insert("reliefdf:source", Imf::StringAttribute("h.png"));
+    header.insert("reliefdf:variants", Imf::StringAttribute("donnelly"));
+    header.insert("reliefdf:donnelly:lateral_subdivision", Imf::IntAttribute(2));
+    if (edit) edit(header);
+    std::vector<float> pixels(16);
+    for (std::size_t n = 0; n < pixels.size(); ++n) pixels[n] = float(n);
+    Imf::OutputFile file(path.c_str(), header);
+    Imf::FrameBuffer frame;
+    frame.insert("donnelly", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels.data()), sizeof(float),
+                                        4 * sizeof(float)));
+    file.setFrameBuffer(frame);
+    file.writePixels(4);
+}
+
+TEST_F(VolumeIo, ReadsAnExrWrittenFromTheSpecification) {
+    const fs::path path = dir_ / "plain.exr";
+    write_plain_exr(path);
+    const Volume volume = read_volume(path);
+    EXPECT_EQ(volume.shape, (VolumeShape{2, 2, 3, 1.5}));
+    EXPECT_EQ(volume.wrap, WrapMode::Repeat);
+    EXPECT_EQ(volume.source, "h.png");
+    ASSERT_EQ(volume.grids.size(), 1u);
+    EXPECT_EQ(volume.grids[0].parameters, (Parameters{{"lateral_subdivision", std::int64_t(2)}}));
+    // Pixel (x, y) holds y * 4 + x; slice 2 is the tile at column 0, row 1.
+    EXPECT_EQ(volume.at(volume.grids[0], 1, 0, 0), 1.0f);
+    EXPECT_EQ(volume.at(volume.grids[0], 0, 1, 1), 6.0f);
+    EXPECT_EQ(volume.at(volume.grids[0], 1, 1, 2), 13.0f);
+}
+
+// --- formats, layout, dispatch ---
+
+TEST(VolumeFormatFromPath, IsCaseInsensitiveAndStrict) {
+    EXPECT_EQ(volume_format_from_path("a/b.vdb"), VolumeFormat::Vdb);
+    EXPECT_EQ(volume_format_from_path("B.VdB"), VolumeFormat::Vdb);
+    EXPECT_EQ(volume_format_from_path("x.exr"), VolumeFormat::Exr);
+    EXPECT_EQ(volume_format_from_path("x.EXR"), VolumeFormat::Exr);
+    EXPECT_EQ(volume_format_from_path("x.png"), std::nullopt);
+    EXPECT_EQ(volume_format_from_path("vdb"), std::nullopt);
+    EXPECT_EQ(volume_format_from_path("x.vdb.tmp"), std::nullopt);
+    EXPECT_EQ(volume_format_from_path("dir.vdb/x"), std::nullopt);
+}
+
+TEST(AtlasLayout, IsTheSmallestSquarishGrid) {
+    EXPECT_EQ(atlas_layout(1).cols, 1);
+    EXPECT_EQ(atlas_layout(1).rows, 1);
+    EXPECT_EQ(atlas_layout(7).cols, 3);
+    EXPECT_EQ(atlas_layout(7).rows, 3);
+    EXPECT_EQ(atlas_layout(10).cols, 4);
+    EXPECT_EQ(atlas_layout(10).rows, 3);
+    const auto check = [](int slices) {
+        const AtlasLayout layout = atlas_layout(slices);
+        const std::int64_t cols = layout.cols, rows = layout.rows;
+        ASSERT_GE(cols * cols, slices) << slices;
+        ASSERT_LT((cols - 1) * (cols - 1), slices) << slices;
+        ASSERT_GE(cols * rows, slices) << slices;
+        ASSERT_LT(cols * (rows - 1), slices) << slices;
+    };
+    for (int slices = 1; slices <= 5000; ++slices) check(slices);
+    // Around large perfect squares a double sqrt can round either way.
+    for (const int root : {46339, 46340}) {
+        const int square = root * root;
+        for (int slices : {square - 1, square, square + 1}) check(slices);
+    }
+    check(std::numeric_limits<int>::max());
+    EXPECT_THROW(atlas_layout(0), Error);
+}
+
+TEST_F(VolumeIo, UnknownExtensionIsRejected) {
+    const fs::path path = dir_ / "volume.png";
+    EXPECT_EQ(write_error(make_volume(2, 2, 2), path),
+              "unknown volume format '.png' for '" + path.string() + "' (use .vdb or .exr)");
+    EXPECT_EQ(read_error(path), "unknown volume format '.png' for '" + path.string() + "' (use .vdb or .exr)");
+    EXPECT_TRUE(directory_entries().empty());
+}
+
+TEST_F(VolumeIo, MissingFileIsReported) {
+    for (const char* name : {"missing.vdb", "missing.exr"})
+        EXPECT_EQ(read_error(dir_ / name), "cannot open '" + (dir_ / name).string() + "': no such file");
+    EXPECT_EQ(read_error(dir_), "unknown volume format '' for '" + dir_.string() + "' (use .vdb or .exr)");
+    fs::create_directory(dir_ / "d.vdb");
+    expect_read_error(dir_ / "d.vdb", "is a directory");
+}
+
+// --- atomic writes ---
+
+TEST_F(VolumeIo, MissingDirectoryThrowsAndCreatesNothing) {
+    for (const char* name : {"x.vdb", "x.exr"}) {
+        const fs::path path = dir_ / "missing" / name;
+        EXPECT_EQ(write_error(make_volume(2, 2, 2), path), "cannot write '" + path.string() + "': No such file or directory");
+        EXPECT_FALSE(fs::exists(dir_ / "missing"));
+    }
+    EXPECT_TRUE(directory_entries().empty());
+}
+
+TEST_F(VolumeIo, ParentThatIsAFileThrows) {
+    write_bytes(dir_ / "file", "x");
+    const fs::path path = dir_ / "file" / "x.vdb";
+    EXPECT_EQ(write_error(make_volume(2, 2, 2), path), "cannot write '" + path.string() + "': Not a directory");
+    EXPECT_EQ(directory_entries(), std::vector<std::string>{"file"});
+}
+
+TEST_F(VolumeIo, TargetThatIsADirectoryIsLeftAlone) {
+    fs::create_directory(dir_ / "x.exr");
+    const std::string message = write_error(make_volume(2, 2, 2), dir_ / "x.exr");
+    EXPECT_NE(message.find("cannot write '" + (dir_ / "x.exr").string() + "'"), std::string::npos) << message;
+    EXPECT_TRUE(fs::is_directory(dir_ / "x.exr"));
+    EXPECT_EQ(directory_entries(), std::vector<std::string>{"x.exr"});
+}
+
+TEST_F(VolumeIo, InvalidVolumesAreRejectedBeforeAnythingIsWritten) {
+    const fs::path path = dir_ / "x.vdb";
+    Volume wrong_size = make_volume(3, 3, 3);
+    wrong_size.grids[1].values.pop_back();
+    EXPECT_NE(write_error(wrong_size, path).find("grid 'refined' has 26 values, expected 3 x 3 x 3 = 27"), std::string::npos);
+    Volume nan = make_volume(3, 3, 3);
+    nan.grids[0].values[nan.shape.index(1, 2, 0)] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_NE(write_error(nan, path).find("non-finite value nan at voxel (1, 2, 0)"), std::string::npos);
+    Volume duplicate = make_volume(3, 3, 3, {"donnelly", "donnelly"});
+    EXPECT_NE(write_error(duplicate, path).find("two grids are named 'donnelly'"), std::string::npos);
+    Volume bad_name = make_volume(3, 3, 3, {"a,b"});
+    EXPECT_NE(write_error(bad_name, path).find("grid 'a,b'"), std::string::npos);
+    Volume no_grids = make_volume(3, 3, 3, {});
+    EXPECT_NE(write_error(no_grids, path).find("no grids"), std::string::npos);
+    Volume flat = make_volume(3, 3, 3);
+    flat.shape.depth_texels = 0;
+    EXPECT_NE(write_error(flat, path).find("depth_texels 0"), std::string::npos);
+    EXPECT_TRUE(directory_entries().empty());
+}
+
+TEST_F(VolumeIo, FailedWriteLeavesExistingTargetUntouched) {
+    const fs::path path = dir_ / "x.exr";
+    write_volume(make_volume(3, 2, 2), path);
+    const std::string before = read_bytes(path);
+    // Only the EXR writer knows int parameters must fit 32 bits, so this fails with the temporary open.
+    Volume volume = make_volume(4, 4, 4);
+    volume.grids[0].parameters["huge"] = std::int64_t(1) << 40;
+    const std::string message = write_error(volume, path);
+    EXPECT_NE(message.find("cannot write '" + path.string() + "': parameter 'reliefdf:donnelly:huge'"), std::string::npos)
+        << message;
+    EXPECT_EQ(read_bytes(path), before);
+    EXPECT_EQ(directory_entries(), std::vector<std::string>{"x.exr"});
+}
+
+// A write error in the middle of the file (here: the file size limit, standing in for a full disk) must be
+// noticed even where the library does not check its stream.
+class FileSizeLimit {
+public:
+    explicit FileSizeLimit(rlim_t bytes) {
+        previous_signal_ = std::signal(SIGXFSZ, SIG_IGN);  // get EFBIG instead of being killed
+        ::getrlimit(RLIMIT_FSIZE, &previous_);
+        rlimit limited = previous_;
+        limited.rlim_cur = bytes;
+        ::setrlimit(RLIMIT_FSIZE, &limited);
+    }
+    FileSizeLimit(const FileSizeLimit&) = delete;
+    FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+    ~FileSizeLimit() {
+        ::setrlimit(RLIMIT_FSIZE, &previous_);
+        std::signal(SIGXFSZ, previous_signal_);
+    }
+
+private:
+    rlimit previous_{};
+    void (*previous_signal_)(int) = nullptr;
+};
+
+TEST_F(VolumeIo, WriteErrorsAreDetectedAndCleanedUp) {
+    for (const char* name : {"x.vdb", "x.exr"}) {
+        SCOPED_TRACE(name);
+        const fs::path path = dir_ / name;
+        write_volume(make_volume(2, 2, 2), path);
+        const std::string before = read_bytes(path);
+        const Volume big = make_volume(32, 32, 16);  // random floats compress poorly: far over the limit
+        std::string message;
+        {
+            const FileSizeLimit limit(16 * 1024);
+            message = write_error(big, path);
+        }
+        EXPECT_NE(message.find("cannot write '" + path.string() + "'"), std::string::npos) << message;
+        EXPECT_NE(message.find("File too large"), std::string::npos) << message;
+        EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+        EXPECT_EQ(read_bytes(path), before);
+        EXPECT_EQ(directory_entries(), std::vector<std::string>{name});
+        fs::remove(path);
+    }
+}
+
+// --- malformed input ---
+
+TEST_F(VolumeIo, TruncatedFilesAreRejected) {
+    for (const char* name : {"x.vdb", "x.exr"}) {
+        const fs::path path = dir_ / name;
+        write_volume(make_volume(9, 7, 5), path);
+        const std::string bytes = read_bytes(path);
+        for (const std::size_t keep : {std::size_t(0), std::size_t(10), bytes.size() / 3, bytes.size() / 2, bytes.size() - 1}) {
+            SCOPED_TRACE(std::string(name) + " truncated to " + std::to_string(keep) + " bytes");
+            write_bytes(path, bytes.substr(0, keep));
+            expect_read_error(path, "");
+        }
+    }
+}
+
+TEST_F(VolumeIo, GarbageIsRejected) {
+    std::mt19937 rng(7);
+    std::string garbage(4096, '\0');
+    for (char& c : garbage) c = static_cast<char>(rng());
+    write_bytes(dir_ / "x.vdb", garbage);
+    expect_read_error(dir_ / "x.vdb", "is not a readable VDB file");
+    write_bytes(dir_ / "x.exr", garbage);
+    expect_read_error(dir_ / "x.exr", "is not a readable EXR file");
+    // Each format's magic number in the other's extension.
+    write_volume(make_volume(2, 2, 2), dir_ / "real.exr");
+    fs::copy_file(dir_ / "real.exr", dir_ / "fake.vdb");
+    expect_read_error(dir_ / "fake.vdb", "is not a readable VDB file");
+    write_volume(make_volume(2, 2, 2), dir_ / "real.vdb");
+    fs::copy_file(dir_ / "real.vdb", dir_ / "fake.exr");
+    expect_read_error(dir_ / "fake.exr", "is not a readable EXR file");
+}
+
+TEST_F(VolumeIo, ExrHeaderProblemsAreNamed) {
+    struct Case {
+        const char* what;
+        std::function<void(Imf::Header&)> edit;
+        const char* fragment;
+    };
+    const std::vector<Case> cases = {
+        {"missing attribute", [](Imf::Header& h) { h.erase("reliefdf:depth_texels"); },
+         "attribute 'reliefdf:depth_texels' is missing"},
+        {"missing variants", [](Imf::Header& h) { h.erase("reliefdf:variants"); }, "attribute 'reliefdf:variants' is missing"},
+        {"wrong type", [](Imf::Header& h) { h.insert("reliefdf:width", Imf::FloatAttribute(2.0f)); },
+         "attribute 'reliefdf:width' has type float, expected int"},
+        {"format version", [](Imf::Header& h) { h.insert("reliefdf:format_version", Imf::IntAttribute(2)); },
+         "format version 2"},
+        {"atlas layout", [](Imf::Header& h) { h.insert("reliefdf:atlas_cols", Imf::IntAttribute(3)); }, "atlas layout 3 x 2"},
+        {"dimensions vs window", [](Imf::Header& h) { h.insert("reliefdf:width", Imf::IntAttribute(1)); }, "data window"},
+        {"zero slices", [](Imf::Header& h) { h.insert("reliefdf:slices", Imf::IntAttribute(0)); }, "'reliefdf:slices' is 0"},
+        {"voxel limit", [](Imf::Header& h) { h.insert("reliefdf:slices", Imf::IntAttribute(std::numeric_limits<int>::max())); },
+         "exceed the limit"},
+        {"wrap", [](Imf::Header& h) { h.insert("reliefdf:wrap", Imf::StringAttribute("mirror")); }, "'mirror'"},
+        {"depth", [](Imf::Header& h) { h.insert("reliefdf:depth_texels", Imf::DoubleAttribute(-1)); }, "depth_texels -1"},
+        {"channel missing", [](Imf::Header& h) { h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,refined")); },
+         "variant 'refined' has no channel"},
+        {"uint channel", [](Imf::Header& h) { h.channels().insert("refined", Imf::Channel(Imf::UINT));
+                                              h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,refined")); },
+         "channel 'refined' holds unsigned ints"},
+        {"parameter type", [](Imf::Header& h) { h.insert("reliefdf:bake:x", Imf::FloatAttribute(1)); },
+         "attribute 'reliefdf:bake:x' has type float"},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.what);
+        const fs::path path = dir_ / "bad.exr";
+        write_plain_exr(path, c.edit);
+        expect_read_error(path, c.fragment);
+    }
+}
+
+TEST_F(VolumeIo, ExrNonFiniteValuesAreRejected) {
+    const fs::path path = dir_ / "nan.exr";
+    Imf::Header header(1, 1);
+    header.channels().insert("donnelly", Imf::Channel(Imf::FLOAT));
+    header.insert("reliefdf:format_version", Imf::IntAttribute(1));
+    for (const char* name : {"reliefdf:width", "reliefdf:height", "reliefdf:slices", "reliefdf:atlas_cols", "reliefdf:atlas_rows"})
+        header.insert(name, Imf::IntAttribute(1));
+    header.insert("reliefdf:depth_texels", Imf::DoubleAttribute(1));
+    header.insert("reliefdf:wrap", Imf::StringAttribute("clamp"));
+    header.insert("reliefdf:source", Imf::StringAttribute(""));
+    header.insert("reliefdf:variants", Imf::StringAttribute("donnelly"));
+    float value = std::numeric_limits<float>::infinity();
+    {
+        Imf::OutputFile file(path.c_str(), header);
+        Imf::FrameBuffer frame;
+        frame.insert("donnelly", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(&value), sizeof(float), sizeof(float)));
+        file.setFrameBuffer(frame);
+        file.writePixels(1);
+    }
+    expect_read_error(path, "non-finite value inf at voxel (0, 0, 0)");
+}
+
+// Reads the .vdb at `from`, lets `edit` change its grids, and writes them to `to` with plain OpenVDB.
+void rewrite_vdb(const fs::path& from, const fs::path& to, const std::function<void(openvdb::GridPtrVec&)>& edit) {
+    openvdb::initialize();
+    openvdb::io::File in(from.string());
+    in.open(false);
+    openvdb::GridPtrVecPtr grids = in.getGrids();
+    const openvdb::MetaMap::Ptr meta = in.getMetadata();
+    in.close();
+    edit(*grids);
+    openvdb::io::File(to.string()).write(*grids, *meta);
+}
+
+openvdb::FloatGrid& float_grid(openvdb::GridPtrVec& grids, std::size_t n) {
+    return *openvdb::gridPtrCast<openvdb::FloatGrid>(grids.at(n));
+}
+
+TEST_F(VolumeIo, VdbProblemsAreNamed) {
+    const fs::path good = dir_ / "good.vdb";
+    write_volume(make_volume(5, 3, 7), good);
+    {
+        // The plain-OpenVDB rewrite itself must not break anything.
+        rewrite_vdb(good, dir_ / "same.vdb", [](openvdb::GridPtrVec&) {});
+        expect_same_volume(read_volume(dir_ / "same.vdb"), read_volume(good));
+    }
+    struct Case {
+        const char* what;
+        std::function<void(openvdb::GridPtrVec&)> edit;
+        const char* fragment;
+    };
+    const std::vector<Case> cases = {
+        {"voxel size", [](auto& g) { float_grid(g, 1).setTransform(openvdb::math::Transform::createLinearTransform(1.0)); },
+         "grid 'refined' does not map voxels to texel space"},
+        {"offset", [](auto& g) { float_grid(g, 0).transform().postTranslate(openvdb::Vec3d(0.5, 0, 0)); },
+         "does not map voxels to texel space"},
+        {"rotation", [](auto& g) { float_grid(g, 0).transform().postRotate(std::numbers::pi / 2, openvdb::math::Z_AXIS); },
+         "does not map voxels to texel space"},
+        {"nan", [](auto& g) { float_grid(g, 1).tree().setValue(openvdb::Coord(1, 2, 3), std::numeric_limits<float>::quiet_NaN()); },
+         "grid 'refined' has the non-finite value nan at voxel (1, 2, 3)"},
+        {"inf background", [](auto& g) {
+             auto& grid = float_grid(g, 0);
+             grid.tree().root().setBackground(std::numeric_limits<float>::infinity(), /*updateChildNodes=*/true);
+         }, "non-finite"},
+        {"format version", [](auto& g) { g[0]->insertMeta("reliefdf_format_version", openvdb::Int64Metadata(2)); },
+         "grid 'donnelly' has format version 2"},
+        {"missing metadata", [](auto& g) { g[1]->removeMeta("depth_texels"); }, "grid 'refined' has no metadata 'depth_texels'"},
+        {"metadata type", [](auto& g) { g[0]->insertMeta("width", openvdb::Int32Metadata(5)); },
+         "metadata 'width' of grid 'donnelly' has type int32, expected int64"},
+        {"disagreement", [](auto& g) { g[1]->insertMeta("source", openvdb::StringMetadata("other.png")); },
+         "disagree on source"},
+        {"bake disagreement", [](auto& g) { g[1]->removeMeta("bake:gamma"); }, "disagree on bake"},
+        {"variant", [](auto& g) { g[0]->insertMeta("variant", openvdb::StringMetadata("refined")); },
+         "metadata variant 'refined'"},
+        {"outside", [](auto& g) { float_grid(g, 0).tree().setValue(openvdb::Coord(5, 0, 0), 1.0f); },
+         "active voxels outside the volume"},
+        {"negative index", [](auto& g) { float_grid(g, 0).tree().setValue(openvdb::Coord(0, -1, 0), 1.0f); },
+         "active voxels outside the volume"},
+        {"zero width", [](auto& g) {
+             for (auto& grid : g) grid->insertMeta("width", openvdb::Int64Metadata(0));
+         }, "'width' of grid 'donnelly' is 0"},
+        {"huge", [](auto& g) {
+             for (auto& grid : g) grid->insertMeta("slices", openvdb::Int64Metadata(std::numeric_limits<int>::max()));
+         }, "exceed the limit"},
+        {"parameter type", [](auto& g) { g[0]->insertMeta("param:x", openvdb::FloatMetadata(1)); },
+         "metadata 'param:x' of grid 'donnelly' has type float"},
+        {"not float", [](auto& g) {
+             auto other = openvdb::DoubleGrid::create();
+             other->insertMeta(*g[0]);
+             other->setTransform(g[0]->transform().copy());
+             g[0] = other;
+         }, "holds double values, expected float"},
+        {"no grids", [](auto& g) { g.clear(); }, "no grids"},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.what);
+        const fs::path path = dir_ / "bad.vdb";
+        rewrite_vdb(good, path, c.edit);
+        expect_read_error(path, c.fragment);
+    }
+}
+
+TEST_F(VolumeIo, VdbInactiveVoxelsReadAsBackground) {
+    const fs::path good = dir_ / "good.vdb";
+    const Volume volume = make_volume(4, 3, 2, {"donnelly"});
+    write_volume(volume, good);
+    // Tools may store "far" as a non-zero background; inactive voxels then read as that.
+    rewrite_vdb(good, dir_ / "bg.vdb", [](auto& g) { float_grid(g, 0).tree().root().setBackground(7.5f, true); });
+    const Volume read = read_volume(dir_ / "bg.vdb");
+    for (std::size_t n = 0; n < volume.grids[0].values.size(); ++n)
+        EXPECT_EQ(read.grids[0].values[n], volume.grids[0].values[n] == 0.0f ? 7.5f : volume.grids[0].values[n]);
+}
+
+// --- pyopenvdb ---
+
+// Runs tests/check_vdb.py on `path`; returns its exit status, or -1 if it reports pyopenvdb missing.
+int run_check_vdb(const fs::path& path, const std::string& arguments) {
+    const std::string command = std::string("'") + RELIEFDF_SYSTEM_PYTHON + "' '" + RELIEFDF_CHECK_VDB_SCRIPT + "' '" +
+                                path.string() + "' " + arguments;
+    const int status = std::system(command.c_str());
+    if (status == -1 || !WIFEXITED(status)) return 127;
+    const int code = WEXITSTATUS(status);
+    return code == 77 ? -1 : code;
+}
+
+TEST_F(VolumeIo, PyOpenVdbReadsTheFile) {
+    if (!fs::exists(RELIEFDF_SYSTEM_PYTHON)) GTEST_SKIP() << RELIEFDF_SYSTEM_PYTHON << " not found";
+    const fs::path path = dir_ / "v.vdb";
+    write_volume(make_volume(5, 3, 7), path);
+    const int status = run_check_vdb(path, "5 3 7 --grids refined,donnelly");
+    if (status == -1) GTEST_SKIP() << "pyopenvdb is not installed";
+    EXPECT_EQ(status, 0);
+    write_volume(make_volume(1, 4, 2), path, {.half = true});
+    EXPECT_EQ(run_check_vdb(path, "1 4 2 --grids donnelly,refined"), 0);
+    // The script must fail as well as pass.
+    EXPECT_EQ(run_check_vdb(path, "1 4 3"), 1);
+    EXPECT_EQ(run_check_vdb(path, "1 4 2 --grids donnelly"), 1);
+}
+
+}  // namespace

@@ -1,0 +1,17 @@
+# Tests of the .vdb/.exr readers and writers; include()d from tests/CMakeLists.txt.
+if(NOT TARGET GTest::gtest_main)
+  find_package(GTest REQUIRED)
+endif()
+include(GoogleTest)
+
+# Debian's python3-openvdb installs pyopenvdb for the system interpreter only (a pyenv python3 on PATH
+# does not see it), hence an absolute path rather than find_package(Python3).
+set(RELIEFDF_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter that can import pyopenvdb")
+
+add_executable(test_volume_io ${CMAKE_CURRENT_LIST_DIR}/test_volume_io.cpp)
+# OpenVDB and OpenEXR directly too: the tests craft malformed files with the plain libraries.
+target_link_libraries(test_volume_io PRIVATE reliefdf_volume_io OpenVDB::openvdb OpenEXR::OpenEXR GTest::gtest_main)
+target_compile_definitions(test_volume_io PRIVATE
+  RELIEFDF_CHECK_VDB_SCRIPT="${CMAKE_CURRENT_LIST_DIR}/check_vdb.py"
+  RELIEFDF_SYSTEM_PYTHON="${RELIEFDF_SYSTEM_PYTHON}")
+gtest_discover_tests(test_volume_io DISCOVERY_TIMEOUT 60)
