@@ -94,7 +94,9 @@ TEST(Donnelly, TightOnAverageAndWithinOneVoxelDiagonal) {
         const double dz = c.depth / c.slices;
         EXPECT_LE(r.max_under, std::sqrt(2.0 + dz * dz)) << describe(c);
         EXPECT_LE(r.mean_under, 0.35) << describe(c);
-        if (r.mean_under > 0.25) EXPECT_GT(dz, 2.0) << describe(c) << ": mean above 0.25 with thin slices";
+        if (r.mean_under > 0.25) {
+            EXPECT_GT(dz, 2.0) << describe(c) << ": mean above 0.25 with thin slices";
+        }
         sum += r.mean_under * double(r.outside);
         outside += r.outside;
         worst_mean = std::max(worst_mean, r.mean_under);

@@ -42,33 +42,37 @@ inline double edge_squared_distance(double wx, double wy, double h, double ex, d
 
 }  // namespace detail
 
-/// P = (px, py, z) in the cell's frame (corner 00 at the origin, unit cell); d00..d11 corner depths.
-inline double cell_squared_distance(double px, double py, double z, double d00, double d10, double d01, double d11) {
+/// The two triangles of a lattice cell, split on the (0,0)-(1,1) diagonal:
+/// T0 = {0 <= y <= x <= 1} with corners 00, 10, 11 and T1 = {0 <= x <= y <= 1} with 00, 11, 01.
+enum class CellTriangle { T0, T1 };
+
+/// Squared distance from P = (px, py, z), in the cell's frame (corner 00 at the origin), to the solid
+/// below one triangle of the cell with corner depths d00, d10, d01, d11.
+inline double triangle_squared_distance(CellTriangle tri, double px, double py, double z, double d00, double d10,
+                                        double d01, double d11) {
     using detail::edge_squared_distance;
-    // T0 = {0 <= y <= x <= 1}: d = d00 + x (d10 - d00) + y (d11 - d10).
-    // T1 = {0 <= x <= y <= 1}: d = d00 + x (d11 - d01) + y (d01 - d00).
-    const double g0x = d10 - d00, g0y = d11 - d10, g1x = d11 - d01, g1y = d01 - d00;
-    const double h0 = d00 + px * g0x + py * g0y - z, h1 = d00 + px * g1x + py * g1y - z;
-    auto in_t0 = [](double x, double y) { return 0 <= y && y <= x && x <= 1; };
-    auto in_t1 = [](double x, double y) { return 0 <= x && x <= y && y <= 1; };
-    double best = std::numeric_limits<double>::infinity();
-    if ((h0 <= 0 && in_t0(px, py)) || (h1 <= 0 && in_t1(px, py))) return 0.0;
-    if (h0 > 0) {  // perpendicular foot on T0's plane
-        const double s = h0 / (1 + g0x * g0x + g0y * g0y);
-        if (in_t0(px - g0x * s, py - g0y * s)) best = h0 * s;
+    const bool t0 = tri == CellTriangle::T0;
+    // Plane d = d00 + x gx + y gy, and the corner that is not on the diagonal.
+    const double gx = t0 ? d10 - d00 : d11 - d01, gy = t0 ? d11 - d10 : d01 - d00;
+    auto inside = [t0](double x, double y) { return t0 ? (0 <= y && y <= x && x <= 1) : (0 <= x && x <= y && y <= 1); };
+    const double h = d00 + px * gx + py * gy - z;  // height of P above the plane, vertically
+    if (h <= 0) {
+        if (inside(px, py)) return 0.0;
+    } else {
+        const double s = h / (1 + gx * gx + gy * gy);  // the perpendicular foot is P - s (gx, gy)
+        if (inside(px - gx * s, py - gy * s)) return h * s;
     }
-    if (h1 > 0) {
-        const double s = h1 / (1 + g1x * g1x + g1y * g1y);
-        if (in_t1(px - g1x * s, py - g1y * s)) best = std::min(best, h1 * s);
-    }
-    // The five edges: four sides and the diagonal; together the boundaries of both triangles.
-    const double h00 = d00 - z, h11 = d11 - z;
-    return std::min({best,
-                     edge_squared_distance(px, py, h00, 1, 0, d10 - d00),            // 00 -> 10
-                     edge_squared_distance(px, py, h00, 0, 1, d01 - d00),            // 00 -> 01
-                     edge_squared_distance(px, py, h00, 1, 1, d11 - d00),            // 00 -> 11
-                     edge_squared_distance(px - 1, py - 1, h11, -1, 0, d01 - d11),   // 11 -> 01
-                     edge_squared_distance(px - 1, py - 1, h11, 0, -1, d10 - d11)});  // 11 -> 10
+    // Otherwise the minimum of this convex problem lies on the triangle's boundary.
+    const double dc = t0 ? d10 : d01, cx = t0 ? 1 : 0, cy = t0 ? 0 : 1;
+    return std::min({edge_squared_distance(px, py, d00 - z, 1, 1, d11 - d00),                 // diagonal
+                     edge_squared_distance(px, py, d00 - z, cx, cy, dc - d00),                // 00 -> corner
+                     edge_squared_distance(px - cx, py - cy, dc - z, 1 - cx, 1 - cy, d11 - dc)});  // corner -> 11
+}
+
+/// Both triangles: the exact squared distance to the solid over the whole cell.
+inline double cell_squared_distance(double px, double py, double z, double d00, double d10, double d01, double d11) {
+    return std::min(triangle_squared_distance(CellTriangle::T0, px, py, z, d00, d10, d01, d11),
+                    triangle_squared_distance(CellTriangle::T1, px, py, z, d00, d10, d01, d11));
 }
 
 }  // namespace reliefdf

@@ -8,6 +8,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "cell_distance.h"
 #include "lower_envelope.h"
 
@@ -43,50 +47,74 @@ struct Axis {
     }
 };
 
-/// What the per-site bound F(c, z) needs to know about one lattice cell and its two triangles
-/// T0 = {x >= y} (corners 00, 10, 11) and T1 = {y >= x} (corners 00, 11, 01).
-struct CellBound {
-    float min0, min1;  ///< shallowest vertex of T0, T1
-    float k0, k1;      ///< 1 / sqrt(1 + |grad|^2) of T0, T1
-    float far0, far1;  ///< T0's plane at corner 01 and T1's at corner 10 (the corners they miss)
+/// The height field on a grid padded by kPad samples and cells on each side, with the wrap mode
+/// applied (the neighbouring tile, or the flat extension of the border, which is the surface there),
+/// so that the per-voxel loops index without wrapping. Per cell, what the site bound F(c, z) needs,
+/// for the triangles T0 = {x >= y} (corners 00, 10, 11) and T1 = {y >= x} (corners 00, 11, 01).
+struct PaddedField {
+    static constexpr int kPad = 2;
+    int stride = 0;                 ///< W + 2 kPad + 1
+    std::vector<float> depth;       ///< sample (i, j) at at(i, j)
+    std::vector<float> min0, min1;  ///< shallowest vertex of T0, T1 of cell (ci, cj), at at(ci, cj)
+    std::vector<float> k0, k1;      ///< 1 / sqrt(1 + |grad|^2) of T0, T1
+    std::vector<float> far0, far1;  ///< T0's plane at corner 01, T1's at corner 10 (the corners they miss)
+
+    std::size_t at(long i, long j) const { return std::size_t(j + kPad) * stride + std::size_t(i + kPad); }
 };
 
-/// Per-cell data on a padded grid: cell (ci, cj), ci in [-1, W-1], cj in [-1, H-1], at index
-/// (cj + 1) * (W + 1) + ci + 1, so that every site's four cells exist without wrapping. Cells outside
-/// the tile use the wrapped or clamped samples, which is the surface there (the neighbouring tile,
-/// or the flat extension).
-std::vector<CellBound> make_cell_bounds(const HeightField& field) {
-    const int W = field.width(), H = field.height();
-    std::vector<CellBound> cells(std::size_t(W + 1) * (H + 1));
-    tbb::parallel_for(-1, H, [&](int cj) {
-        for (int ci = -1; ci < W; ++ci) {
-            const double d00 = field.sample(ci, cj), d10 = field.sample(ci + 1, cj);
-            const double d01 = field.sample(ci, cj + 1), d11 = field.sample(ci + 1, cj + 1);
+PaddedField make_padded_field(const HeightField& field) {
+    const int W = field.width(), H = field.height(), pad = PaddedField::kPad;
+    PaddedField p;
+    p.stride = W + 2 * pad + 1;
+    const std::size_t n = std::size_t(p.stride) * (H + 2 * pad + 1);
+    p.depth.resize(n);
+    for (auto* v : {&p.min0, &p.min1, &p.k0, &p.k1, &p.far0, &p.far1}) v->resize(n);
+    for (long j = -pad; j <= H + pad; ++j)
+        for (long i = -pad; i <= W + pad; ++i) p.depth[p.at(i, j)] = field.sample(i, j);
+    tbb::parallel_for(long(-pad), long(H + pad), [&](long cj) {
+        for (long ci = -pad; ci < W + pad; ++ci) {
+            const double d00 = p.depth[p.at(ci, cj)], d10 = p.depth[p.at(ci + 1, cj)];
+            const double d01 = p.depth[p.at(ci, cj + 1)], d11 = p.depth[p.at(ci + 1, cj + 1)];
             const double g0x = d10 - d00, g0y = d11 - d10, g1x = d11 - d01, g1y = d01 - d00;
-            CellBound& c = cells[std::size_t(cj + 1) * (W + 1) + std::size_t(ci + 1)];
-            c.min0 = float(std::min({d00, d10, d11}));
-            c.min1 = float(std::min({d00, d11, d01}));
-            c.k0 = float(1.0 / std::sqrt(1.0 + g0x * g0x + g0y * g0y));
-            c.k1 = float(1.0 / std::sqrt(1.0 + g1x * g1x + g1y * g1y));
-            c.far0 = float(d00 + g0y);  // T0 at (0,1)
-            c.far1 = float(d00 + g1x);  // T1 at (1,0)
+            const std::size_t c = p.at(ci, cj);
+            p.min0[c] = float(std::min({d00, d10, d11}));
+            p.min1[c] = float(std::min({d00, d11, d01}));
+            p.k0[c] = float(1.0 / std::sqrt(1.0 + g0x * g0x + g0y * g0y));
+            p.k1[c] = float(1.0 / std::sqrt(1.0 + g1x * g1x + g1y * g1y));
+            p.far0[c] = float(d00 + g0y);  // T0 at (0,1)
+            p.far1[c] = float(d00 + g1x);  // T1 at (1,0)
         }
     });
-    return cells;
+    return p;
 }
+
+// min/max for non-NaN inputs, matching _mm_min_ps/_mm_max_ps in the vector path.
+inline float fmax2(float a, float b) { return a > b ? a : b; }
+inline float fmin2(float a, float b) { return a < b ? a : b; }
+inline float fmax0(float a) { return a > 0.0f ? a : 0.0f; }
 
 /// Lower bound of the squared distance from (c, z) to the solid over triangle T, for a site c with
 /// depth dc that is a vertex of T: the larger of the shallowest-vertex bound and the distance to the
 /// half-space below T's plane, (dc - z)^2 / (1 + |grad T|^2).
 inline float vertex_term(float min_depth, float k, float dc, float z) {
-    const float hm = std::max(0.0f, min_depth - z), h = std::max(0.0f, dc - z) * k;
-    return std::max(hm * hm, h * h);
+    const float hm = fmax0(min_depth - z), h = fmax0(dc - z) * k;
+    return fmax2(hm * hm, h * h);
 }
 /// The same when c is the cell corner T misses: T lies at least 1/sqrt(2) away laterally, and its
 /// plane's value at c stands in for dc.
 inline float far_term(float min_depth, float k, float plane_at_c, float z) {
-    const float hm = std::max(0.0f, min_depth - z), h = std::max(0.0f, plane_at_c - z) * k;
-    return std::max(0.5f + hm * hm, h * h);
+    const float hm = fmax0(min_depth - z), h = fmax0(plane_at_c - z) * k;
+    return fmax2(0.5f + hm * hm, h * h);
+}
+
+/// Copies n <= kBlock floats; a full block compiles to a few vector moves instead of a memmove call.
+template <int kBlock>
+inline void copy_block(const float* src, int n, float* dst) {
+    if (n == kBlock) {
+        for (int c = 0; c < kBlock; ++c) dst[c] = src[c];
+    } else {
+        for (int c = 0; c < n; ++c) dst[c] = src[c];
+    }
 }
 
 class DonnellyBaker {
@@ -96,7 +124,7 @@ public:
 
     DonnellyBaker(const HeightField& field, const VolumeShape& shape)
         : field_(field), shape_(shape), ax_{field.width(), field.wrap() == WrapMode::Repeat},
-          ay_{field.height(), field.wrap() == WrapMode::Repeat}, cells_(make_cell_bounds(field)) {}
+          ay_{field.height(), field.wrap() == WrapMode::Repeat}, padded_(make_padded_field(field)) {}
 
     void bake_slice(int k, float* out) const {
         const int W = shape_.width, H = shape_.height;
@@ -129,7 +157,7 @@ public:
                     env.build(f.data(), x0, x1);
                     env.evaluate(W, [&](int i, double v) { block[std::size_t(i) * kBlock + rb] = float(v); });
                 }
-                for (int i = 0; i < W; ++i) std::copy_n(&block[std::size_t(i) * kBlock], n, &g[std::size_t(i) * H + b0]);
+                for (int i = 0; i < W; ++i) copy_block<kBlock>(&block[std::size_t(i) * kBlock], n, &g[std::size_t(i) * H + b0]);
             }
         });
         // y pass: D(i, j) = min over rows b of (j - b)^2 + g(i, b), columns in blocks likewise.
@@ -144,8 +172,7 @@ public:
                     env.build(f.data(), y0, y1);
                     env.evaluate(H, [&](int j, double v) { block[std::size_t(j) * kBlock + c] = float(std::sqrt(v)); });
                 }
-                for (int j = 0; j < H; ++j)
-                    std::copy_n(&block[std::size_t(j) * kBlock], n, out + std::size_t(j) * W + i0);
+                for (int j = 0; j < H; ++j) copy_block<kBlock>(&block[std::size_t(j) * kBlock], n, out + std::size_t(j) * W + i0);
             }
         });
         tighten_near_surface(z, out);
@@ -155,47 +182,85 @@ private:
     /// F((a, b), z) for every site a of row b: the minimum over the triangles of the four cells
     /// around the site (the site is corner 11, 01, 10 and 00 of them). False if all are 0.
     bool site_bounds_row(int b, float z, float* f) const {
+        const PaddedField& p = padded_;
+        const std::size_t ll = p.at(-1, b - 1), lr = ll + 1, ul = p.at(-1, b), ur = ul + 1;  // cells at a = 0
+        const float* d = &p.depth[p.at(0, b)];
+        const float *min0 = p.min0.data(), *min1 = p.min1.data(), *k0 = p.k0.data(), *k1 = p.k1.data();
+        const float *far0 = p.far0.data(), *far1 = p.far1.data();
         const int W = shape_.width;
-        const float* d = &field_.depths()[std::size_t(b) * W];
-        const CellBound* below = &cells_[std::size_t(b) * (W + 1)];  // cells (a-1, b-1) at [a]
-        const CellBound* above = below + (W + 1);                    // cells (a-1, b) at [a]
-        float any = 0;
-        for (int a = 0; a < W; ++a) {
-            const float dc = d[a];
-            const CellBound &ll = below[a], &lr = below[a + 1], &ul = above[a], &ur = above[a + 1];
-            f[a] = std::min({vertex_term(ll.min0, ll.k0, dc, z), vertex_term(ll.min1, ll.k1, dc, z),
-                             vertex_term(lr.min1, lr.k1, dc, z), far_term(lr.min0, lr.k0, lr.far0, z),
-                             vertex_term(ul.min0, ul.k0, dc, z), far_term(ul.min1, ul.k1, ul.far1, z),
-                             vertex_term(ur.min0, ur.k0, dc, z), vertex_term(ur.min1, ur.k1, dc, z)});
-            any = std::max(any, f[a]);
+        int a = 0;
+#if defined(__SSE2__)
+        // Four sites at a time: GCC does not vectorise these selects on its own.
+        const __m128 vz = _mm_set1_ps(z), zero = _mm_setzero_ps(), half = _mm_set1_ps(0.5f);
+        auto load = [](const float* base, std::size_t at) { return _mm_loadu_ps(base + at); };
+        auto vertex = [&](__m128 m, __m128 k, __m128 dc) {
+            const __m128 hm = _mm_max_ps(_mm_sub_ps(m, vz), zero), h = _mm_mul_ps(_mm_max_ps(_mm_sub_ps(dc, vz), zero), k);
+            return _mm_max_ps(_mm_mul_ps(hm, hm), _mm_mul_ps(h, h));
+        };
+        auto far = [&](__m128 m, __m128 k, __m128 plane) {
+            const __m128 hm = _mm_max_ps(_mm_sub_ps(m, vz), zero), h = _mm_mul_ps(_mm_max_ps(_mm_sub_ps(plane, vz), zero), k);
+            return _mm_max_ps(_mm_add_ps(half, _mm_mul_ps(hm, hm)), _mm_mul_ps(h, h));
+        };
+        for (; a + 4 <= W; a += 4) {
+            const __m128 dc = _mm_loadu_ps(d + a);
+            const std::size_t A = std::size_t(a);
+            __m128 v = _mm_min_ps(vertex(load(min0, ll + A), load(k0, ll + A), dc), vertex(load(min1, ll + A), load(k1, ll + A), dc));
+            v = _mm_min_ps(v, vertex(load(min1, lr + A), load(k1, lr + A), dc));
+            v = _mm_min_ps(v, far(load(min0, lr + A), load(k0, lr + A), load(far0, lr + A)));
+            v = _mm_min_ps(v, vertex(load(min0, ul + A), load(k0, ul + A), dc));
+            v = _mm_min_ps(v, far(load(min1, ul + A), load(k1, ul + A), load(far1, ul + A)));
+            v = _mm_min_ps(v, vertex(load(min0, ur + A), load(k0, ur + A), dc));
+            v = _mm_min_ps(v, vertex(load(min1, ur + A), load(k1, ur + A), dc));
+            _mm_storeu_ps(f + a, v);
         }
-        return any > 0;
+#endif
+        for (; a < W; ++a) {
+            const float dc = d[a];
+            float v = fmin2(vertex_term(min0[ll + a], k0[ll + a], dc, z), vertex_term(min1[ll + a], k1[ll + a], dc, z));
+            v = fmin2(v, fmin2(vertex_term(min1[lr + a], k1[lr + a], dc, z), far_term(min0[lr + a], k0[lr + a], far0[lr + a], z)));
+            v = fmin2(v, fmin2(vertex_term(min0[ul + a], k0[ul + a], dc, z), far_term(min1[ul + a], k1[ul + a], far1[ul + a], z)));
+            v = fmin2(v, fmin2(vertex_term(min0[ur + a], k0[ur + a], dc, z), vertex_term(min1[ur + a], k1[ur + a], dc, z)));
+            f[a] = v;
+        }
+        return std::any_of(f, f + W, [](float v) { return v > 0; });
     }
 
     /// The lattice bound is weakest next to steep surfaces, where a cell's shallowest corner stands in
     /// for the whole cell. Within kNearBand of P every surface point lies over the 4x4 cells around P,
-    /// so the exact distance m to those cells gives E >= min(m, kNearBand): exact when m < kNearBand,
-    /// and otherwise a bound at least as good as the band.
+    /// so the exact distance m to their triangles gives E >= min(m, kNearBand): exact when
+    /// m < kNearBand, and otherwise a bound at least as good as the band. Triangles whose cheap lower
+    /// bound (lateral gap and shallowest vertex, or the half-space below their plane) cannot beat the
+    /// best so far are skipped; the four cells at P go first.
     void tighten_near_surface(float z, float* out) const {
         const int W = shape_.width, H = shape_.height;
+        const PaddedField& p = padded_;
         tbb::parallel_for(0, H, [&](int j) {
             for (int i = 0; i < W; ++i) {
                 float& value = out[std::size_t(j) * W + i];
-                if (value >= kNearBand || z >= field_.sample(i, j)) continue;
+                if (value >= kNearBand || z >= p.depth[p.at(i, j)]) continue;
                 double best = kNearBand * kNearBand;
-                // Inner cells first (lateral distance 0), then the ring, skipping cells that cannot beat
-                // the best so far: lateral gap^2 + (shallowest corner above z)^2.
                 for (int ring = 0; ring < 2; ++ring)
                     for (int cj = -2; cj < 2; ++cj)
                         for (int ci = -2; ci < 2; ++ci) {
                             const bool inner = ci >= -1 && ci <= 0 && cj >= -1 && cj <= 0;
                             if (inner != (ring == 0)) continue;
-                            const double gx = ci < -1 ? -1.0 - ci : std::max(0, ci), gy = cj < -1 ? -1.0 - cj : std::max(0, cj);
-                            const double d00 = field_.sample(i + ci, j + cj), d10 = field_.sample(i + ci + 1, j + cj);
-                            const double d01 = field_.sample(i + ci, j + cj + 1), d11 = field_.sample(i + ci + 1, j + cj + 1);
-                            const double hm = std::max(0.0, std::min({d00, d10, d01, d11}) - z);
-                            if (gx * gx + gy * gy + hm * hm >= best) continue;
-                            best = std::min(best, cell_squared_distance(-ci, -cj, z, d00, d10, d01, d11));
+                            const double gx = ci < -1 ? -1.0 - ci : std::max(0, ci);
+                            const double gy = cj < -1 ? -1.0 - cj : std::max(0, cj);
+                            const double gap2 = gx * gx + gy * gy;
+                            if (gap2 >= best) continue;
+                            const std::size_t c = p.at(i + ci, j + cj);
+                            const double d00 = p.depth[c], d10 = p.depth[c + 1];
+                            const double d01 = p.depth[c + p.stride], d11 = p.depth[c + p.stride + 1];
+                            const double px = -ci, py = -cj;  // P in the cell's frame
+                            for (CellTriangle t : {CellTriangle::T0, CellTriangle::T1}) {
+                                const bool t0 = t == CellTriangle::T0;
+                                const double hm = std::max(0.0, double(t0 ? p.min0[c] : p.min1[c]) - z);
+                                const double plane = t0 ? d00 + px * (d10 - d00) + py * (d11 - d10)
+                                                        : d00 + px * (d11 - d01) + py * (d01 - d00);
+                                const double hs = std::max(0.0, plane - z) * (t0 ? p.k0[c] : p.k1[c]);
+                                if (std::max(gap2 + hm * hm, hs * hs) >= best) continue;
+                                best = std::min(best, triangle_squared_distance(t, px, py, z, d00, d10, d01, d11));
+                            }
                         }
                 value = std::max(value, float(std::sqrt(best)));
             }
@@ -205,7 +270,7 @@ private:
     const HeightField& field_;
     VolumeShape shape_;
     Axis ax_, ay_;
-    std::vector<CellBound> cells_;
+    PaddedField padded_;
 };
 
 }  // namespace

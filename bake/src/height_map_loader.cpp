@@ -4,7 +4,11 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <system_error>
 
 #include "reliefdf/error.h"
@@ -12,11 +16,37 @@
 namespace reliefdf {
 namespace {
 
-std::string first_line(std::string text) {
+std::string first_line(std::string text, const char* fallback = "unknown error") {
     if (auto nl = text.find('\n'); nl != std::string::npos) text.resize(nl);
     while (!text.empty() && (text.back() == ' ' || text.back() == '\r')) text.pop_back();
-    return text.empty() ? "unknown error" : text;
+    return text.empty() ? fallback : text;
 }
+
+/// Points stderr at /dev/null while alive. libpng's default error handler, which OIIO 2.4's PNG reader
+/// keeps, prints "libpng error: ..." on stderr before OIIO reports the same failure through geterror();
+/// the caller reports it once, as one line. Only used around OIIO calls, which run on this thread.
+class QuietStderr {
+public:
+    QuietStderr() {
+        std::fflush(stderr);
+        saved_ = ::dup(STDERR_FILENO);
+        const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+        if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+        if (null >= 0) ::close(null);
+    }
+    QuietStderr(const QuietStderr&) = delete;
+    QuietStderr& operator=(const QuietStderr&) = delete;
+    ~QuietStderr() {
+        std::fflush(stderr);
+        if (saved_ >= 0) {
+            ::dup2(saved_, STDERR_FILENO);
+            ::close(saved_);
+        }
+    }
+
+private:
+    int saved_ = -1;
+};
 
 std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
@@ -24,7 +54,11 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::filesystem::path& path) 
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error("cannot open " + quoted(path) + ": no such file");
     if (std::filesystem::is_directory(path, ec)) throw Error("cannot read " + quoted(path) + ": is a directory");
-    auto in = OIIO::ImageInput::open(path.string());
+    std::unique_ptr<OIIO::ImageInput> in;
+    {
+        QuietStderr quiet;
+        in = OIIO::ImageInput::open(path.string());
+    }
     if (!in) throw Error("cannot read image " + quoted(path) + ": " + first_line(OIIO::geterror()));
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
@@ -57,8 +91,16 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
     const std::size_t npix = std::size_t(spec.width) * std::size_t(spec.height);
     std::vector<float> pixels(npix * std::size_t(spec.nchannels));
     // OIIO converts integer formats to [0,1] floats; no colour transform is applied (heights are data).
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()))
-        throw Error("cannot read pixels of " + quoted(path) + ": " + first_line(in->geterror()));
+    // Some readers (JPEG, TIFF) record an error for a truncated file yet return true, filling the
+    // missing pixels with grey or zeros: a recorded error fails the read too.
+    bool read_ok = false;
+    {
+        QuietStderr quiet;
+        read_ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()) && !in->has_error();
+    }
+    if (!read_ok)
+        throw Error("cannot read pixels of " + quoted(path) + ": " +
+                    first_line(in->geterror(), "the file is truncated or corrupt"));
     in->close();
 
     std::vector<float> heights(npix);
