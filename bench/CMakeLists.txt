@@ -1,1 +1,5 @@
-
+# Benchmark of the Donnelly bake; bench/run_donnelly_bench.py drives it and times a public EDT
+# on the same solid (see bench/README.md).
+add_executable(reliefdf_bench_donnelly bench_donnelly.cpp)
+target_link_libraries(reliefdf_bench_donnelly PRIVATE reliefdf_bake reliefdf_sample_maps
+  CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)

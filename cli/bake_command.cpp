@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -49,14 +50,17 @@ std::optional<std::pair<int, int>> parse_size(const std::string& text) {
 
 /// Fails before any work when the output could not be written at the end.
 void check_output_path(const fs::path& out) {
+    std::error_code ec;
+    // Before the extension: `-o some/dir` would otherwise be reported as an unknown extension ''.
+    if (fs::is_directory(out, ec)) throw Error("cannot write '" + out.string() + "': is a directory");
     if (!volume_format_from_path(out))
         throw UsageError("unknown output extension '" + out.extension().string() + "' for '" + out.string() +
                          "' (use .vdb or .exr)");
-    std::error_code ec;
-    if (fs::is_directory(out, ec)) throw Error("cannot write '" + out.string() + "': is a directory");
     const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
     if (!fs::is_directory(dir, ec))
-        throw Error("cannot write '" + out.string() + "': directory '" + dir.string() + "' does not exist");
+        throw Error("cannot write '" + out.string() + "': " +
+                    (fs::exists(dir, ec) ? "'" + dir.string() + "' is not a directory"
+                                         : "directory '" + dir.string() + "' does not exist"));
 }
 
 int run_bake(const BakeArgs& args) {
@@ -68,6 +72,12 @@ int run_bake(const BakeArgs& args) {
     if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
 
     const HeightMapInfo info = probe_height_map(args.input);
+    // The loader allocates the whole source image before any --resize, so it is guarded too.
+    const std::uint64_t source_pixels = std::uint64_t(info.width) * std::uint64_t(info.height);
+    if (source_pixels > args.max_voxels)
+        throw Error("image '" + args.input + "' is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+                    " = " + std::to_string(source_pixels) + " pixels, more than --max-voxels " +
+                    std::to_string(args.max_voxels));
     const auto resize = args.resize.empty() ? std::nullopt : parse_size(args.resize);
     const int width = resize ? resize->first : info.width, height = resize ? resize->second : info.height;
     const std::uint64_t voxels = std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(args.slices);
@@ -101,7 +111,7 @@ int run_bake(const BakeArgs& args) {
     {
         ProgressBar bar("baking " + grid.name, !args.quiet);
         if (args.exact) {
-            grid.values = bake_donnelly_exact(field, shape);
+            grid.values = bake_donnelly_exact(field, shape, [&bar](int done, int total) { bar.update(done, total); });
             grid.parameters = {{"method", std::string("exact_cgal_aabb")}};
         } else {
             DonnellyOptions options;
@@ -142,7 +152,12 @@ std::function<int()> add_bake_command(CLI::App& app) {
         ->check(CLI::Range(1, 4096))
         ->capture_default_str();
     cmd->add_option("--depth", args->depth, "Relief depth R in texels (default: max(width, height) / 16)")
-        ->check(CLI::Range(1e-6, 1e6));
+        ->check(CLI::Range(1e-6, 1e6))
+        ->check(CLI::Validator(  // CLI::Range lets NaN through (every comparison with it is false)
+            [](const std::string& s) {
+                return std::isnan(std::strtod(s.c_str(), nullptr)) ? "Value " + s + " is not a number" : std::string();
+            },
+            ""));
     cmd->add_option("--resize", args->resize, "Resample the height map to WxH first")
         ->check(CLI::Validator(
             [](const std::string& s) { return parse_size(s) ? std::string() : "expected WxH with 1 <= W, H <= 65536"; },
@@ -160,7 +175,7 @@ std::function<int()> add_bake_command(CLI::App& app) {
     cmd->add_flag("--half", args->half, "Store 16-bit floats");
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar or summary");
     cmd->add_option("--max-voxels", args->max_voxels, "Refuse volumes (and source images) larger than this")
-        ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 40))
+        ->check(CLI::Range(std::uint64_t(1), std::uint64_t(kMaxReadableVoxels)))
         ->capture_default_str();
     return [args] { return run_bake(*args); };
 }

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "reliefdf/error.h"
@@ -36,6 +37,13 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
+        // CLI11 reports `reliefdf frob` as "A subcommand is required"; name the word it did not know.
+        const std::vector<std::string> rest = app.remaining();
+        if (app.get_subcommands().empty() && !rest.empty()) {
+            std::cerr << "reliefdf: usage error: unknown " << (rest.front().starts_with('-') ? "option" : "command")
+                      << " '" << one_line(rest.front()) << "' (expected bake or info; see reliefdf --help)\n";
+            return cli::kExitUsage;
+        }
         std::cerr << "reliefdf: usage error: " << one_line(e.what()) << " (see reliefdf --help)\n";
         return cli::kExitUsage;
     }

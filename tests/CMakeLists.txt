@@ -11,3 +11,7 @@ gtest_discover_tests(test_donnelly DISCOVERY_TIMEOUT 60)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/volume_io_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/volume_io_tests.cmake)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
+endif()

@@ -105,8 +105,6 @@ def main():
         problems.append(f"grids are {sorted(names)}, expected {sorted(args.grids.split(','))}")
     if file_meta.get("creator") != "reliefdf":
         problems.append(f"file metadata 'creator' is {file_meta.get('creator')!r}, expected 'reliefdf'")
-    if "variants" in file_meta and sorted(str(file_meta["variants"]).split(",")) != sorted(names):
-        problems.append(f"file metadata 'variants' = {file_meta['variants']!r} does not list the grids {names}")
     for grid in grids:
         check_grid(grid, args.width, args.height, args.slices, problems)
 

@@ -19,6 +19,7 @@
 
 #include <csignal>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +28,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <regex>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -154,6 +156,10 @@ struct RoundTripCase {
     std::string extension;
     int width, height, slices;
 };
+
+void PrintTo(const RoundTripCase& c, std::ostream* os) {
+    *os << c.extension << " " << c.width << "x" << c.height << "x" << c.slices;
+}
 
 class RoundTrip : public VolumeIo, public ::testing::WithParamInterface<RoundTripCase> {};
 
@@ -327,22 +333,27 @@ TEST_F(VolumeIo, ExrHalfChannelsAreHalf) {
 }
 
 // A reliefdf EXR written with plain OpenEXR, from the specification: 2 x 2 texels, 3 slices (2 x 2 atlas),
-// one variant. `edit` may break the header before it is written.
-void write_plain_exr(const fs::path& path, const std::function<void(Imf::Header&)>& edit = {}) {
+// one variant. The attribute `omit` is left out, then `edit` may break the header further. (Omitting
+// rather than Header::erase: erase leaks the attribute in OpenEXR 3.1.)
+void write_plain_exr(const fs::path& path, const std::string& omit = "",
+                     const std::function<void(Imf::Header&)>& edit = {}) {
     Imf::Header header(4, 4);
     header.compression() = Imf::ZIP_COMPRESSION;
     header.channels().insert("donnelly", Imf::Channel(Imf::FLOAT));
-    header.insert("reliefdf:format_version", Imf::IntAttribute(1));
-    header.insert("reliefdf:width", Imf::IntAttribute(2));
-    header.insert("reliefdf:height", Imf::IntAttribute(2));
-    header.insert("reliefdf:slices", Imf::IntAttribute(3));
-    header.insert("reliefdf:atlas_cols", Imf::IntAttribute(2));
-    header.insert("reliefdf:atlas_rows", Imf::IntAttribute(2));
-    header.insert("reliefdf:depth_texels", Imf::DoubleAttribute(1.5));
-    header.insert("reliefdf:wrap", Imf::StringAttribute("repeat"));
-    header.insert("reliefdf:source", Imf::StringAttribute("h.png"));
-    header.insert("reliefdf:variants", Imf::StringAttribute("donnelly"));
-    header.insert("reliefdf:donnelly:lateral_subdivision", Imf::IntAttribute(2));
+    const auto insert = [&](const char* name, const Imf::Attribute& attribute) {
+        if (name != omit) header.insert(name, attribute);
+    };
+    insert("reliefdf:format_version", Imf::IntAttribute(1));
+    insert("reliefdf:width", Imf::IntAttribute(2));
+    insert("reliefdf:height", Imf::IntAttribute(2));
+    insert("reliefdf:slices", Imf::IntAttribute(3));
+    insert("reliefdf:atlas_cols", Imf::IntAttribute(2));
+    insert("reliefdf:atlas_rows", Imf::IntAttribute(2));
+    insert("reliefdf:depth_texels", Imf::DoubleAttribute(1.5));
+    insert("reliefdf:wrap", Imf::StringAttribute("repeat"));
+    insert("reliefdf:source", Imf::StringAttribute("h.png"));
+    insert("reliefdf:variants", Imf::StringAttribute("donnelly"));
+    insert("reliefdf:donnelly:lateral_subdivision", Imf::IntAttribute(2));
     if (edit) edit(header);
     std::vector<float> pixels(16);
     for (std::size_t n = 0; n < pixels.size(); ++n) pixels[n] = float(n);
@@ -562,36 +573,43 @@ TEST_F(VolumeIo, GarbageIsRejected) {
 TEST_F(VolumeIo, ExrHeaderProblemsAreNamed) {
     struct Case {
         const char* what;
+        std::string omit;
         std::function<void(Imf::Header&)> edit;
         const char* fragment;
     };
     const std::vector<Case> cases = {
-        {"missing attribute", [](Imf::Header& h) { h.erase("reliefdf:depth_texels"); },
-         "attribute 'reliefdf:depth_texels' is missing"},
-        {"missing variants", [](Imf::Header& h) { h.erase("reliefdf:variants"); }, "attribute 'reliefdf:variants' is missing"},
-        {"wrong type", [](Imf::Header& h) { h.insert("reliefdf:width", Imf::FloatAttribute(2.0f)); },
+        {"missing attribute", "reliefdf:depth_texels", {}, "attribute 'reliefdf:depth_texels' is missing"},
+        {"missing variants", "reliefdf:variants", {}, "attribute 'reliefdf:variants' is missing"},
+        {"missing version", "reliefdf:format_version", {}, "attribute 'reliefdf:format_version' is missing"},
+        {"wrong type", "reliefdf:width", [](Imf::Header& h) { h.insert("reliefdf:width", Imf::FloatAttribute(2.0f)); },
          "attribute 'reliefdf:width' has type float, expected int"},
-        {"format version", [](Imf::Header& h) { h.insert("reliefdf:format_version", Imf::IntAttribute(2)); },
+        {"format version", "", [](Imf::Header& h) { h.insert("reliefdf:format_version", Imf::IntAttribute(2)); },
          "format version 2"},
-        {"atlas layout", [](Imf::Header& h) { h.insert("reliefdf:atlas_cols", Imf::IntAttribute(3)); }, "atlas layout 3 x 2"},
-        {"dimensions vs window", [](Imf::Header& h) { h.insert("reliefdf:width", Imf::IntAttribute(1)); }, "data window"},
-        {"zero slices", [](Imf::Header& h) { h.insert("reliefdf:slices", Imf::IntAttribute(0)); }, "'reliefdf:slices' is 0"},
-        {"voxel limit", [](Imf::Header& h) { h.insert("reliefdf:slices", Imf::IntAttribute(std::numeric_limits<int>::max())); },
+        {"atlas layout", "", [](Imf::Header& h) { h.insert("reliefdf:atlas_cols", Imf::IntAttribute(3)); }, "atlas layout 3 x 2"},
+        {"dimensions vs window", "", [](Imf::Header& h) { h.insert("reliefdf:width", Imf::IntAttribute(1)); }, "data window"},
+        {"zero slices", "", [](Imf::Header& h) { h.insert("reliefdf:slices", Imf::IntAttribute(0)); }, "'reliefdf:slices' is 0"},
+        {"voxel limit", "",
+         [](Imf::Header& h) { h.insert("reliefdf:slices", Imf::IntAttribute(std::numeric_limits<int>::max())); },
          "exceed the limit"},
-        {"wrap", [](Imf::Header& h) { h.insert("reliefdf:wrap", Imf::StringAttribute("mirror")); }, "'mirror'"},
-        {"depth", [](Imf::Header& h) { h.insert("reliefdf:depth_texels", Imf::DoubleAttribute(-1)); }, "depth_texels -1"},
-        {"channel missing", [](Imf::Header& h) { h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,refined")); },
+        {"wrap", "", [](Imf::Header& h) { h.insert("reliefdf:wrap", Imf::StringAttribute("mirror")); }, "'mirror'"},
+        {"depth", "", [](Imf::Header& h) { h.insert("reliefdf:depth_texels", Imf::DoubleAttribute(-1)); }, "depth_texels -1"},
+        {"channel missing", "", [](Imf::Header& h) { h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,refined")); },
          "variant 'refined' has no channel"},
-        {"uint channel", [](Imf::Header& h) { h.channels().insert("refined", Imf::Channel(Imf::UINT));
-                                              h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,refined")); },
+        {"uint channel", "",
+         [](Imf::Header& h) {
+             h.channels().insert("refined", Imf::Channel(Imf::UINT));
+             h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,refined"));
+         },
          "channel 'refined' holds unsigned ints"},
-        {"parameter type", [](Imf::Header& h) { h.insert("reliefdf:bake:x", Imf::FloatAttribute(1)); },
+        {"duplicate variant", "", [](Imf::Header& h) { h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,donnelly")); },
+         "lists 'donnelly' twice"},
+        {"parameter type", "", [](Imf::Header& h) { h.insert("reliefdf:bake:x", Imf::FloatAttribute(1)); },
          "attribute 'reliefdf:bake:x' has type float"},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.what);
         const fs::path path = dir_ / "bad.exr";
-        write_plain_exr(path, c.edit);
+        write_plain_exr(path, c.omit, c.edit);
         expect_read_error(path, c.fragment);
     }
 }
@@ -663,7 +681,10 @@ TEST_F(VolumeIo, VdbProblemsAreNamed) {
         {"format version", [](auto& g) { g[0]->insertMeta("reliefdf_format_version", openvdb::Int64Metadata(2)); },
          "grid 'donnelly' has format version 2"},
         {"missing metadata", [](auto& g) { g[1]->removeMeta("depth_texels"); }, "grid 'refined' has no metadata 'depth_texels'"},
-        {"metadata type", [](auto& g) { g[0]->insertMeta("width", openvdb::Int32Metadata(5)); },
+        {"metadata type", [](auto& g) {
+             g[0]->removeMeta("width");
+             g[0]->insertMeta("width", openvdb::Int32Metadata(5));
+         },
          "metadata 'width' of grid 'donnelly' has type int32, expected int64"},
         {"disagreement", [](auto& g) { g[1]->insertMeta("source", openvdb::StringMetadata("other.png")); },
          "disagree on source"},
@@ -707,6 +728,25 @@ TEST_F(VolumeIo, VdbInactiveVoxelsReadAsBackground) {
     const Volume read = read_volume(dir_ / "bg.vdb");
     for (std::size_t n = 0; n < volume.grids[0].values.size(); ++n)
         EXPECT_EQ(read.grids[0].values[n], volume.grids[0].values[n] == 0.0f ? 7.5f : volume.grids[0].values[n]);
+}
+
+// --- other readers ---
+
+TEST_F(VolumeIo, OiioToolReadsTheExr) {
+    const fs::path path = dir_ / "v.exr";
+    write_volume(make_volume(5, 3, 7, {"refined", "alpha", "donnelly"}), path, {.half = true});
+    const std::string command = "oiiotool --info -v '" + path.string() + "' 2>&1";
+    FILE* pipe = ::popen(command.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    std::string output;
+    char buffer[4096];
+    while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
+    const int status = ::pclose(pipe);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127) GTEST_SKIP() << "oiiotool is not installed";
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
+    EXPECT_TRUE(std::regex_search(output, std::regex("15 x +9, 3 channel, half openexr"))) << output;
+    EXPECT_NE(output.find("reliefdf:variants: \"refined,alpha,donnelly\""), std::string::npos) << output;
+    EXPECT_NE(output.find("reliefdf:width: 5"), std::string::npos) << output;
 }
 
 // --- pyopenvdb ---

@@ -6,6 +6,7 @@
 #include <CGAL/Simple_cartesian.h>
 #include <tbb/parallel_for.h>
 
+#include <atomic>
 #include <cmath>
 
 namespace reliefdf {
@@ -51,13 +52,18 @@ double ExactSurfaceDistance::distance(double x, double y, double z) const {
     return std::sqrt(tree_->tree.squared_distance(Point(x, y, z)));
 }
 
-std::vector<float> bake_donnelly_exact(const HeightField& field, const VolumeShape& shape) {
+std::vector<float> bake_donnelly_exact(const HeightField& field, const VolumeShape& shape,
+                                       const std::function<void(int, int)>& progress) {
     const ExactSurfaceDistance exact(field, shape.depth_texels);
     std::vector<float> volume(shape.voxel_count());
-    tbb::parallel_for(0, shape.slices * shape.height, [&](int row) {
+    const int rows = shape.slices * shape.height;
+    std::atomic<int> done{0};
+    tbb::parallel_for(0, rows, [&](int row) {
         const int k = row / shape.height, j = row % shape.height;
         const double z = shape.slice_depth(k);
         for (int i = 0; i < shape.width; ++i) volume[shape.index(i, j, k)] = float(exact.distance(i, j, z));
+        const int n = ++done;
+        if (progress) progress(n, rows);
     });
     return volume;
 }

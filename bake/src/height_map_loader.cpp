@@ -57,7 +57,10 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::filesystem::path& path) 
     std::unique_ptr<OIIO::ImageInput> in;
     {
         QuietStderr quiet;
-        in = OIIO::ImageInput::open(path.string());
+        // Heights are data: keep them as stored, not multiplied by an alpha channel.
+        OIIO::ImageSpec config;
+        config.attribute("oiio:UnassociatedAlpha", 1);
+        in = OIIO::ImageInput::open(path.string(), &config);
     }
     if (!in) throw Error("cannot read image " + quoted(path) + ": " + first_line(OIIO::geterror()));
     const OIIO::ImageSpec& spec = in->spec();

@@ -42,8 +42,11 @@ void check_destination(const fs::path& target) {
 // hidden by the leading dot; the pid and a process-wide counter keep concurrent writers apart.
 fs::path temporary_path_for(const fs::path& target) {
     static std::atomic<unsigned long> counter{0};
-    const std::string name = "." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                             std::to_string(counter.fetch_add(1, std::memory_order_relaxed));
+    // Appended piecewise: GCC 12 warns falsely (-Wrestrict, PR 105651) on "." + std::string.
+    std::string name = ".";
+    name += target.filename().string();
+    name += ".tmp-" + std::to_string(::getpid()) + "-" +
+            std::to_string(counter.fetch_add(1, std::memory_order_relaxed));
     return target.parent_path() / name;
 }
 

@@ -1,4 +1,5 @@
 // The .exr layout: a flipbook atlas of the slices, one channel per variant, metadata as attributes.
+#include <Imath/half.h>
 #include <ImfChannelList.h>
 #include <ImfDoubleAttribute.h>
 #include <ImfFrameBuffer.h>
@@ -14,7 +15,9 @@
 #include <climits>
 #include <cstdint>
 #include <exception>
+#include <new>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "formats.h"
@@ -50,9 +53,11 @@ struct Atlas {
     int width = 0, height = 0;  // in pixels
 
     std::size_t band_size() const { return std::size_t(width) * std::size_t(shape.height); }
-    // Frame buffer slice for band `row`; pixel (x, y) of the image lands at band[(y - row H) width + x].
-    Imf::Slice band_slice(std::vector<float>& band, int row) const {
-        return Imf::Slice::Make(Imf::FLOAT, band.data(), Imath::V2i(0, row * shape.height), width, shape.height);
+    // Frame buffer slice for band `row`; pixel (x, y) of the image is band[(y - row H) width + x].
+    template <class T>
+    Imf::Slice band_slice(std::vector<T>& band, int row) const {
+        constexpr Imf::PixelType type = std::is_same_v<T, Imath::half> ? Imf::HALF : Imf::FLOAT;
+        return Imf::Slice::Make(type, band.data(), Imath::V2i(0, row * shape.height), width, shape.height);
     }
     // Calls f(k, j, band offset of texel (0, j) of slice k) for every slice of band `row`.
     template <class F>
@@ -60,7 +65,8 @@ struct Atlas {
         for (int col = 0; col < layout.cols; ++col) {
             const int k = row * layout.cols + col;
             if (k >= shape.slices) break;
-            for (int j = 0; j < shape.height; ++j) f(k, j, std::size_t(j) * std::size_t(width) + std::size_t(col) * std::size_t(shape.width));
+            const std::size_t tile_x = std::size_t(col) * std::size_t(shape.width);
+            for (int j = 0; j < shape.height; ++j) f(k, j, std::size_t(j) * std::size_t(width) + tile_x);
         }
     }
 };
@@ -73,7 +79,8 @@ void insert_parameter(Imf::Header& header, const std::string& name, const Parame
         const std::string& name;
         void operator()(std::int64_t v) const {
             if (v < INT_MIN || v > INT_MAX)
-                throw Error("parameter '" + name + "' = " + std::to_string(v) + " does not fit in a 32-bit EXR int attribute");
+                throw Error("parameter '" + name + "' = " + std::to_string(v) +
+                            " does not fit in a 32-bit EXR int attribute");
             header.insert(name, Imf::IntAttribute(static_cast<int>(v)));
         }
         void operator()(double v) const { header.insert(name, Imf::DoubleAttribute(v)); }
@@ -86,6 +93,30 @@ std::string join_names(const std::vector<Grid>& grids) {
     std::string names;
     for (const Grid& grid : grids) names += (names.empty() ? "" : ",") + grid.name;
     return names;
+}
+
+// T is the channels' pixel type: unlike InputFile, OutputFile does not convert between the frame buffer's
+// type and the file's, so HALF output is rounded here (Imath::half: round to nearest even).
+template <class T>
+void write_pixels(Imf::OutputFile& file, const Volume& volume, const Atlas& atlas) {
+    const VolumeShape& shape = volume.shape;
+    std::vector<std::vector<T>> bands(volume.grids.size(), std::vector<T>(atlas.band_size()));
+    for (int row = 0; row < atlas.layout.rows; ++row) {
+        Imf::FrameBuffer frame;
+        for (std::size_t g = 0; g < bands.size(); ++g) {
+            const Grid& grid = volume.grids[g];
+            // Only the last row can have unused tiles; they must be 0, not the previous row's texels.
+            if (row == atlas.layout.rows - 1) std::ranges::fill(bands[g], T(0.0f));
+            atlas.for_each_slice_row(row, [&](int k, int j, std::size_t offset) {
+                const auto first = grid.values.begin() + std::ptrdiff_t(shape.index(0, j, k));
+                std::transform(first, first + shape.width, bands[g].begin() + std::ptrdiff_t(offset),
+                               [](float v) { return static_cast<T>(v); });
+            });
+            frame.insert(grid.name, atlas.band_slice(bands[g], row));
+        }
+        file.setFrameBuffer(frame);
+        file.writePixels(shape.height);
+    }
 }
 
 // --- reading ---
@@ -111,7 +142,8 @@ ParameterValue parameter_value(const Imf::Attribute& attribute, const std::strin
     if (const auto* v = dynamic_cast<const Imf::IntAttribute*>(&attribute)) return std::int64_t(v->value());
     if (const auto* v = dynamic_cast<const Imf::DoubleAttribute*>(&attribute)) return v->value();
     if (const auto* v = dynamic_cast<const Imf::StringAttribute*>(&attribute)) return v->value();
-    throw_invalid(path, "attribute '" + name + "' has type " + attribute.typeName() + ", expected int, double or string");
+    throw_invalid(path,
+                  "attribute '" + name + "' has type " + attribute.typeName() + ", expected int, double or string");
 }
 
 std::vector<std::string> split_names(const std::string& list) {
@@ -172,12 +204,14 @@ Volume read_exr_file(const fs::path& path) {
     volume.shape = shape;
     const std::string& wrap = required<Imf::StringAttribute>(header, kAttrWrap, path);
     const auto wrap_mode = parse_wrap_mode(wrap);
-    if (!wrap_mode) throw_invalid(path, "attribute '" + kAttrWrap + "' is '" + wrap + "', expected 'repeat' or 'clamp'");
+    if (!wrap_mode)
+        throw_invalid(path, "attribute '" + kAttrWrap + "' is '" + wrap + "', expected 'repeat' or 'clamp'");
     volume.wrap = *wrap_mode;
     volume.source = required<Imf::StringAttribute>(header, kAttrSource, path);
 
     for (const std::string& name : split_names(required<Imf::StringAttribute>(header, kAttrVariants, path))) {
-        if (volume.find(name) != nullptr) throw_invalid(path, "attribute '" + kAttrVariants + "' lists '" + name + "' twice");
+        if (volume.find(name) != nullptr)
+            throw_invalid(path, "attribute '" + kAttrVariants + "' lists '" + name + "' twice");
         const Imf::Channel* channel = header.channels().findChannel(name);
         if (channel == nullptr) throw_invalid(path, "variant '" + name + "' has no channel");
         if (channel->type != Imf::FLOAT && channel->type != Imf::HALF)
@@ -194,7 +228,8 @@ Volume read_exr_file(const fs::path& path) {
         }
         for (Grid& grid : volume.grids) {
             const std::string prefix = variant_prefix(grid.name);
-            if (name.starts_with(prefix)) grid.parameters[name.substr(prefix.size())] = parameter_value(it.attribute(), name, path);
+            if (name.starts_with(prefix))
+                grid.parameters[name.substr(prefix.size())] = parameter_value(it.attribute(), name, path);
         }
     }
 
@@ -203,7 +238,8 @@ Volume read_exr_file(const fs::path& path) {
     for (Grid& grid : volume.grids) grid.values.resize(shape.voxel_count());
     for (int row = 0; row < atlas.layout.rows; ++row) {
         Imf::FrameBuffer frame;
-        for (std::size_t g = 0; g < bands.size(); ++g) frame.insert(volume.grids[g].name, atlas.band_slice(bands[g], row));
+        for (std::size_t g = 0; g < bands.size(); ++g)
+            frame.insert(volume.grids[g].name, atlas.band_slice(bands[g], row));
         file.setFrameBuffer(frame);
         file.readPixels(row * shape.height, (row + 1) * shape.height - 1);
         for (std::size_t g = 0; g < bands.size(); ++g) {
@@ -233,7 +269,8 @@ void write_exr(const Volume& volume, std::ofstream& out, const std::string& file
 
     Imf::Header header(atlas.width, atlas.height);  // display and data window (0,0)-(w-1,h-1)
     header.compression() = Imf::ZIP_COMPRESSION;
-    for (const Grid& grid : volume.grids) header.channels().insert(grid.name, Imf::Channel(options.half ? Imf::HALF : Imf::FLOAT));
+    const Imf::PixelType pixel_type = options.half ? Imf::HALF : Imf::FLOAT;
+    for (const Grid& grid : volume.grids) header.channels().insert(grid.name, Imf::Channel(pixel_type));
     const VolumeShape& shape = volume.shape;
     header.insert(kAttrFormatVersion, Imf::IntAttribute(kFormatVersion));
     header.insert(kAttrWidth, Imf::IntAttribute(shape.width));
@@ -247,29 +284,17 @@ void write_exr(const Volume& volume, std::ofstream& out, const std::string& file
     header.insert(kAttrVariants, Imf::StringAttribute(join_names(volume.grids)));
     for (const auto& [key, value] : volume.bake) insert_parameter(header, kAttrBakePrefix + key, value);
     for (const Grid& grid : volume.grids)
-        for (const auto& [key, value] : grid.parameters) insert_parameter(header, variant_prefix(grid.name) + key, value);
+        for (const auto& [key, value] : grid.parameters)
+            insert_parameter(header, variant_prefix(grid.name) + key, value);
 
     // Our stream, not a file name: OutputFile's destructor writes the line offset table and swallows any
     // error doing so; the caller checks the stream afterwards.
     Imf::StdOFStream stream(out, file_name.c_str());
     Imf::OutputFile file(stream, header);
-    // The frame buffer stays FLOAT; for HALF channels the library converts (round to nearest even).
-    std::vector<std::vector<float>> bands(volume.grids.size(), std::vector<float>(atlas.band_size()));
-    for (int row = 0; row < atlas.layout.rows; ++row) {
-        Imf::FrameBuffer frame;
-        for (std::size_t g = 0; g < bands.size(); ++g) {
-            const Grid& grid = volume.grids[g];
-            // Only the last row can have unused tiles; they must be 0, not the previous row's texels.
-            if (row == atlas.layout.rows - 1) std::ranges::fill(bands[g], 0.0f);
-            atlas.for_each_slice_row(row, [&](int k, int j, std::size_t offset) {
-                std::copy_n(grid.values.begin() + std::ptrdiff_t(shape.index(0, j, k)), shape.width,
-                            bands[g].begin() + std::ptrdiff_t(offset));
-            });
-            frame.insert(grid.name, atlas.band_slice(bands[g], row));
-        }
-        file.setFrameBuffer(frame);
-        file.writePixels(shape.height);
-    }
+    if (options.half)
+        write_pixels<Imath::half>(file, volume, atlas);
+    else
+        write_pixels<float>(file, volume, atlas);
 }
 
 Volume read_exr(const fs::path& path) {
@@ -277,6 +302,8 @@ Volume read_exr(const fs::path& path) {
         return read_exr_file(path);
     } catch (const Error&) {
         throw;  // already complete
+    } catch (const std::bad_alloc&) {
+        throw;  // a large volume, not a broken file: the caller says so
     } catch (const std::exception& e) {
         throw Error(quoted(path) + " is not a readable EXR file: " + one_line(e.what()));
     }

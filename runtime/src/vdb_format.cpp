@@ -1,18 +1,23 @@
 // The .vdb layout: one FloatGrid per variant, index space = voxel indices, transform to texel space.
 #include <openvdb/io/Archive.h>
-#include <openvdb/io/File.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Dense.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <climits>
 #include <cmath>
 #include <exception>
+#include <fstream>
+#include <istream>
 #include <memory>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "formats.h"
+#include "zero_padded_input.h"
 #include "reliefdf/error.h"
 
 namespace reliefdf::detail {
@@ -61,12 +66,6 @@ void insert_volume_metadata(openvdb::MetaMap& meta, const Volume& volume, const 
     meta.insertMeta(str(kMetaSource), openvdb::StringMetadata(volume.source));
     for (const auto& [key, value] : volume.bake) insert_parameter(meta, str(kMetaBakePrefix) + key, value);
     for (const auto& [key, value] : grid.parameters) insert_parameter(meta, str(kMetaParamPrefix) + key, value);
-}
-
-std::string join_names(const std::vector<Grid>& grids) {
-    std::string names;
-    for (const Grid& grid : grids) names += (names.empty() ? "" : ",") + grid.name;
-    return names;
 }
 
 // io::File writes through its own std::ofstream and never checks it afterwards, so a full disk would go
@@ -126,8 +125,8 @@ GridHeader read_header(const openvdb::GridBase& grid, const fs::path& path) {
     // The version first: a later version may mean anything by the other fields.
     const std::int64_t version = required<openvdb::Int64Metadata>(grid, kMetaFormatVersion, path);
     if (version != kFormatVersion)
-        throw_invalid(path, grid_label(grid) + " has format version " + std::to_string(version) + ", this build reads " +
-                                std::to_string(kFormatVersion));
+        throw_invalid(path, grid_label(grid) + " has format version " + std::to_string(version) +
+                                ", this build reads " + std::to_string(kFormatVersion));
     const std::string variant = required<openvdb::StringMetadata>(grid, kMetaVariant, path);
     if (variant != grid.getName())
         throw_invalid(path, grid_label(grid) + " has metadata variant '" + variant + "', expected its name");
@@ -191,31 +190,6 @@ void check_transform(const openvdb::GridBase& grid, const VolumeShape& shape, co
     }
 }
 
-// Puts the grids in Volume::grids order: OpenVDB returns them sorted by name, so the order is recorded in
-// the file-level metadata. Without it (a file re-saved by another tool) name order stands.
-void restore_grid_order(openvdb::GridPtrVec& grids, const openvdb::MetaMap& file_meta, const fs::path& path) {
-    const openvdb::Metadata::ConstPtr meta = file_meta[str(kMetaVariants)];
-    if (!meta) return;
-    const auto* list = dynamic_cast<const openvdb::StringMetadata*>(meta.get());
-    if (list == nullptr) throw_invalid(path, "file metadata '" + str(kMetaVariants) + "' is not a string");
-    std::vector<std::string> order;
-    for (std::string_view rest = list->value();;) {
-        const auto comma = rest.find(',');
-        order.emplace_back(rest.substr(0, comma));
-        if (comma == std::string_view::npos) break;
-        rest.remove_prefix(comma + 1);
-    }
-    const auto rank = [&](const openvdb::GridBase::Ptr& grid) {
-        return std::find(order.begin(), order.end(), grid->getName()) - order.begin();
-    };
-    // Grid names are unique by now, so equal counts and every grid listed make `order` a permutation.
-    const bool all_listed = std::ranges::all_of(grids, [&](const auto& g) { return rank(g) < std::ssize(order); });
-    if (order.size() != grids.size() || !all_listed)
-        throw_invalid(path, "file metadata '" + str(kMetaVariants) + "' = '" + list->value() +
-                                "' does not list the grids in the file");
-    std::ranges::sort(grids, {}, rank);
-}
-
 }  // namespace
 
 void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOptions& options) {
@@ -238,34 +212,41 @@ void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOption
     }
     openvdb::MetaMap file_meta;
     file_meta.insertMeta(str(kMetaCreator), openvdb::StringMetadata("reliefdf"));
-    file_meta.insertMeta(str(kMetaVariants), openvdb::StringMetadata(join_names(volume.grids)));
     CheckedStreamArchive().write_to(out, grids, file_meta);
 }
 
 Volume read_vdb(const fs::path& path) {
     openvdb::initialize();
     openvdb::GridPtrVecPtr grids;
-    openvdb::MetaMap::Ptr file_meta;
+    // Not io::File: it reads through its own std::ifstream, which it does not check, and on a truncated
+    // file OpenVDB then runs away with garbage sizes; see zero_padded_input.h. io::Stream reads from our
+    // stream, and also keeps the grids in file order where io::File sorts them by name.
+    std::filebuf file;
+    errno = 0;
+    if (file.open(path, std::ios::in | std::ios::binary) == nullptr)
+        throw Error("cannot open " + quoted(path) + ": " +
+                    (errno != 0 ? std::generic_category().message(errno) : std::string("open failed")));
+    ZeroPaddedInput padded(file, /*max_padding=*/std::size_t(1) << 20);
+    std::istream in(&padded);
+    // Past the padding limit, fail at once rather than with the garbage of unchecked reads.
+    in.exceptions(std::ios::failbit | std::ios::badbit);
+    const auto unreadable = [&](const std::string& reason) {
+        return Error(quoted(path) + " is not a readable VDB file: " +
+                     (padded.overran() ? "unexpected end of file (truncated?)" : one_line(reason)));
+    };
     try {
-        openvdb::io::File file(path.string());
-        // Delayed loading would map the file and read voxels lazily, so corruption would surface later,
-        // outside this try block; read it all now.
-        file.open(/*delayLoad=*/false);
-        file_meta = file.getMetadata();
-        grids = file.getGrids();
-        file.close();
+        openvdb::io::Stream stream(in, /*delayLoad=*/false);
+        grids = stream.getGrids();
     } catch (const std::exception& e) {
-        throw Error(quoted(path) + " is not a readable VDB file: " + one_line(e.what()));
+        throw unreadable(e.what());
     }
+    if (padded.overran()) throw unreadable("");
     if (!grids || grids->empty()) throw_invalid(path, "the file has no grids");
-
-    std::vector<std::string> names;
-    for (const openvdb::GridBase::Ptr& grid : *grids) {
-        if (std::ranges::find(names, grid->getName()) != names.end())
-            throw_invalid(path, "two grids are named '" + grid->getName() + "'");
-        names.push_back(grid->getName());
+    for (auto grid = grids->begin(); grid != grids->end(); ++grid) {
+        const auto same_name = [&](const openvdb::GridBase::Ptr& other) { return other->getName() == (*grid)->getName(); };
+        if (std::any_of(grids->begin(), grid, same_name))
+            throw_invalid(path, "two grids are named '" + (*grid)->getName() + "'");
     }
-    restore_grid_order(*grids, *file_meta, path);
 
     Volume volume;
     GridHeader first;

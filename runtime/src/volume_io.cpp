@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
+#include <new>
 #include <string>
 #include <system_error>
 
@@ -55,8 +57,10 @@ std::optional<std::string> parameters_problem(const Parameters& parameters, cons
 
 std::string voxel_at(const VolumeShape& shape, std::size_t index) {
     const std::size_t w = std::size_t(shape.width), h = std::size_t(shape.height);
-    return "(" + std::to_string(index % w) + ", " + std::to_string(index / w % h) + ", " +
-           std::to_string(index / (w * h)) + ")";
+    // Appended piecewise: GCC 12 warns falsely (-Wrestrict, PR 105651) on "(" + std::string.
+    std::string text = "(";
+    text += std::to_string(index % w) + ", " + std::to_string(index / w % h) + ", " + std::to_string(index / (w * h));
+    return text + ")";
 }
 
 }  // namespace
@@ -84,7 +88,8 @@ std::optional<std::string> volume_problem(const Volume& volume, bool half) {
     for (auto grid = volume.grids.begin(); grid != volume.grids.end(); ++grid) {
         const std::string label = "grid '" + grid->name + "'";
         if (!is_valid_grid_name(grid->name))
-            return label + ": grid names must be non-empty, use only letters, digits, '_', '-' and '.', and not be 'bake'";
+            return label + ": grid names must be non-empty, use only letters, digits, '_', '-' and '.', "
+                           "and not be 'bake'";
         if (std::any_of(volume.grids.begin(), grid, [&](const Grid& other) { return other.name == grid->name; }))
             return "two grids are named '" + grid->name + "'";
         if (auto problem = parameters_problem(grid->parameters, label)) return problem;
@@ -107,7 +112,11 @@ void throw_invalid(const fs::path& path, const std::string& reason) {
     throw Error(quoted(path) + " is not a valid reliefdf volume: " + one_line(reason));
 }
 
-std::string quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+std::string quoted(const fs::path& path) {
+    std::string text = "'";  // not "'" + path.string(): GCC 12 warns falsely on it (-Wrestrict, PR 105651)
+    text += path.string();
+    return text + "'";
+}
 
 std::string one_line(std::string_view text) {
     std::string line(text);
@@ -146,7 +155,8 @@ void check_readable(const fs::path& path) {
 std::optional<VolumeFormat> volume_format_from_path(const fs::path& path) {
     std::string extension = path.extension().string();
     // ASCII only on purpose: std::tolower would make the answer depend on the locale.
-    std::ranges::transform(extension, extension.begin(), [](char c) { return c >= 'A' && c <= 'Z' ? char(c - 'A' + 'a') : c; });
+    std::ranges::transform(extension, extension.begin(),
+                           [](char c) { return c >= 'A' && c <= 'Z' ? char(c - 'A' + 'a') : c; });
     if (extension == ".vdb") return VolumeFormat::Vdb;
     if (extension == ".exr") return VolumeFormat::Exr;
     return std::nullopt;
@@ -178,9 +188,14 @@ void write_volume(const Volume& volume, const fs::path& path, const VolumeWriteO
 Volume read_volume(const fs::path& path) {
     const VolumeFormat format = format_of(path);
     check_readable(path);
-    Volume volume = format == VolumeFormat::Vdb ? detail::read_vdb(path) : detail::read_exr(path);
-    if (auto problem = detail::volume_problem(volume, /*half=*/false)) detail::throw_invalid(path, *problem);
-    return volume;
+    try {
+        Volume volume = format == VolumeFormat::Vdb ? detail::read_vdb(path) : detail::read_exr(path);
+        if (auto problem = detail::volume_problem(volume, /*half=*/false)) detail::throw_invalid(path, *problem);
+        return volume;
+    } catch (const std::bad_alloc&) {
+        // The voxel limit admits volumes larger than this machine's memory.
+        throw Error("cannot read " + detail::quoted(path) + ": not enough memory");
+    }
 }
 
 }  // namespace reliefdf

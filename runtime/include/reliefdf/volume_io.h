@@ -55,9 +55,7 @@ inline constexpr std::string_view kMetaWrap = "wrap";                           
 inline constexpr std::string_view kMetaSource = "source";                         ///< String
 inline constexpr std::string_view kMetaBakePrefix = "bake:";
 inline constexpr std::string_view kMetaParamPrefix = "param:";
-/// File-level .vdb metadata: "reliefdf", and the grid names comma-separated in Volume::grids order
-/// (OpenVDB hands grids back sorted by name).
+/// File-level .vdb metadata, = "reliefdf".
 inline constexpr std::string_view kMetaCreator = "creator";
-inline constexpr std::string_view kMetaVariants = "variants";
 
 }  // namespace reliefdf

@@ -3,6 +3,7 @@
 /// @brief Reference distances to the triangulated height field with a CGAL AABB tree — the slow,
 /// exact path (`reliefdf bake --exact`) the fast baker is verified against.
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -31,6 +32,8 @@ private:
 };
 
 /// The Donnelly map computed exactly, voxel by voxel (multithreaded; slow: for verification).
-std::vector<float> bake_donnelly_exact(const HeightField& field, const VolumeShape& shape);
+/// `progress` (optional) is called with (rows done, total rows) from any thread.
+std::vector<float> bake_donnelly_exact(const HeightField& field, const VolumeShape& shape,
+                                       const std::function<void(int, int)>& progress = {});
 
 }  // namespace reliefdf

@@ -1,0 +1,993 @@
+// End-to-end tests of the `reliefdf` executable: bad input must produce exactly one error line on
+// stderr, nothing on stdout, the documented exit code (1 = file/data failure, 2 = usage error) and no
+// file at all (neither the output nor a temporary; an older output stays byte-for-byte intact). A few
+// good-path round trips (bake -> info --json, oiiotool) check that the error handling does not reject
+// what it should accept.
+//
+// Every test runs the real binary (RELIEFDF_CLI_PATH) through posix_spawn, with a fresh temporary
+// directory as its working directory, so relative paths in arguments and messages are short and
+// predictable.
+
+#include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+
+// ---------------------------------------------------------------------------------------------------
+// Running a program
+
+struct RunResult {
+    int exit_code = -1;  ///< exit status, or 128 + signal number when killed by a signal
+    std::string out, err;
+    std::string command;  ///< for failure messages
+};
+
+std::string describe(const std::string& program, const std::vector<std::string>& args) {
+    std::string text = program;
+    for (const std::string& a : args) text += " '" + a + "'";
+    return text;
+}
+
+/// Runs `program` (searched on PATH when `search_path`) with `args` in `cwd`, stdin from /dev/null,
+/// and returns its exit status and everything it wrote to stdout and stderr.
+RunResult run_program(const std::string& program, const std::vector<std::string>& args, const fs::path& cwd,
+                      bool search_path = false) {
+    RunResult result;
+    result.command = describe(program, args);
+    int out_pipe[2], err_pipe[2];
+    if (::pipe2(out_pipe, O_CLOEXEC) != 0 || ::pipe2(err_pipe, O_CLOEXEC) != 0) {
+        ADD_FAILURE() << "pipe2: " << std::strerror(errno);
+        return result;
+    }
+
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_adddup2(&actions, out_pipe[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, err_pipe[1], STDERR_FILENO);
+    posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
+
+    std::vector<std::string> argv_storage;
+    argv_storage.push_back(program);
+    argv_storage.insert(argv_storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : argv_storage) argv.push_back(a.data());
+    argv.push_back(nullptr);
+
+    pid_t pid = -1;
+    const int spawn_error = search_path ? posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv.data(), environ)
+                                        : posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(out_pipe[1]);
+    ::close(err_pipe[1]);
+    if (spawn_error != 0) {
+        ::close(out_pipe[0]);
+        ::close(err_pipe[0]);
+        ADD_FAILURE() << "cannot run " << result.command << ": " << std::strerror(spawn_error);
+        return result;
+    }
+
+    // Both pipes at once, so a child filling one of them cannot deadlock against us reading the other.
+    pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
+    std::string* sinks[2] = {&result.out, &result.err};
+    int open_count = 2;
+    while (open_count > 0) {
+        if (::poll(fds, 2, -1) < 0) {
+            if (errno == EINTR) continue;
+            ADD_FAILURE() << "poll: " << std::strerror(errno);
+            break;
+        }
+        for (int i = 0; i < 2; ++i) {
+            if (fds[i].fd < 0 || fds[i].revents == 0) continue;
+            char buffer[4096];
+            const ssize_t n = ::read(fds[i].fd, buffer, sizeof buffer);
+            if (n > 0) {
+                sinks[i]->append(buffer, std::size_t(n));
+            } else if (n == 0 || errno != EINTR) {
+                ::close(fds[i].fd);
+                fds[i].fd = -1;
+                --open_count;
+            }
+        }
+    }
+    for (const pollfd& p : fds)
+        if (p.fd >= 0) ::close(p.fd);
+
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
+    else if (WIFSIGNALED(status)) result.exit_code = 128 + WTERMSIG(status);
+    return result;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Directory snapshots: "nothing new, nothing changed"
+
+/// Every entry below `root`, relative path -> kind and full contents. Equal snapshots before and after
+/// a failed run mean: no output, no leftover temporary (hidden files included), no file modified.
+std::map<std::string, std::string> snapshot(const fs::path& root) {
+    std::map<std::string, std::string> entries;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(root, fs::directory_options::skip_permission_denied, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        const fs::path rel = it->path().lexically_relative(root);  // fs::relative would follow symlinks
+        const fs::file_status st = it->symlink_status();
+        std::string value;
+        if (fs::is_symlink(st)) {
+            value = "symlink -> " + fs::read_symlink(it->path()).string();
+        } else if (fs::is_directory(st)) {
+            value = "directory";
+        } else {
+            std::ifstream in(it->path(), std::ios::binary);
+            std::ostringstream bytes;
+            bytes << in.rdbuf();
+            value = "file (" + std::to_string(fs::file_size(it->path(), ec)) + " bytes): " + bytes.str();
+        }
+        value += " perms " + std::to_string(int(st.permissions()));
+        entries[rel.string()] = value;
+    }
+    return entries;
+}
+
+std::string list_names(const std::map<std::string, std::string>& entries) {
+    std::string text;
+    for (const auto& [name, value] : entries) text += "  " + name + "\n";
+    return text.empty() ? "  (empty)\n" : text;
+}
+
+/// Which entries were added, removed or changed (by name), for failure messages.
+std::string snapshot_difference(const std::map<std::string, std::string>& before,
+                                const std::map<std::string, std::string>& after) {
+    std::string text;
+    for (const auto& [name, value] : after) {
+        const auto old = before.find(name);
+        if (old == before.end()) text += "  new:     " + name + "\n";
+        else if (old->second != value) text += "  changed: " + name + "\n";
+    }
+    for (const auto& [name, value] : before)
+        if (!after.contains(name)) text += "  removed: " + name + "\n";
+    return text;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Test inputs
+
+/// Deterministic pseudo-random values in [0, 1].
+std::vector<float> noise(std::size_t count, std::uint32_t seed = 12345) {
+    std::vector<float> values(count);
+    for (float& v : values) {
+        seed = seed * 1664525u + 1013904223u;
+        v = float(seed >> 8) / float(1u << 24);
+    }
+    return values;
+}
+
+/// A w x h checkerboard of `cell`-texel squares, `high` on even cells and `low` on odd ones, each pixel
+/// repeated over `channels` channels.
+std::vector<float> checker(int w, int h, int channels, int cell = 4, float high = 1.0f, float low = 0.0f) {
+    std::vector<float> px(std::size_t(w) * std::size_t(h) * std::size_t(channels));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < channels; ++c)
+                px[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * std::size_t(channels) + std::size_t(c)] =
+                    ((x / cell + y / cell) % 2 == 0) ? high : low;
+    return px;
+}
+
+std::string read_bytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    return bytes.str();
+}
+
+const std::string kPreviousOutput = std::string("previous output, must survive a failed bake\n\0\x01\x02\xff", 49);
+
+class CliTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        std::string templ = (fs::temp_directory_path() / "reliefdf-cli-XXXXXX").string();
+        ASSERT_NE(::mkdtemp(templ.data()), nullptr) << std::strerror(errno);
+        dir_ = templ;
+    }
+
+    void TearDown() override {
+        std::error_code ec;
+        // Tests may have made entries read-only; give the owner access back so everything can go.
+        for (auto it = fs::recursive_directory_iterator(dir_, ec); !ec && it != fs::recursive_directory_iterator();
+             it.increment(ec))
+            if (!it->is_symlink()) fs::permissions(it->path(), fs::perms::owner_all, fs::perm_options::add, ec);
+        fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add, ec);
+        fs::remove_all(dir_, ec);
+    }
+
+    fs::path path(const std::string& name) const { return dir_ / name; }
+
+    /// The binary under test: RELIEFDF_CLI from the environment if set (e.g. an installed copy), else the
+    /// one this build made.
+    static std::string cli_path() {
+        const char* env = std::getenv("RELIEFDF_CLI");
+        return env && *env ? env : RELIEFDF_CLI_PATH;
+    }
+
+    RunResult run(const std::vector<std::string>& args) const { return run_program(cli_path(), args, dir_); }
+
+    void write_bytes(const std::string& name, const std::string& bytes) const {
+        std::ofstream out(path(name), std::ios::binary | std::ios::trunc);
+        out.write(bytes.data(), std::streamsize(bytes.size()));
+        ASSERT_TRUE(out.good()) << "cannot write " << path(name);
+    }
+
+    /// Writes `pixels` (w*h*channels floats) with OpenImageIO; the format comes from the extension.
+    void write_image(const std::string& name, int w, int h, int channels, OIIO::TypeDesc type,
+                     const std::vector<float>& pixels) const {
+        ASSERT_EQ(pixels.size(), std::size_t(w) * std::size_t(h) * std::size_t(channels));
+        const std::string file = path(name).string();
+        auto out = OIIO::ImageOutput::create(file);
+        ASSERT_TRUE(out) << "no OpenImageIO writer for " << name << ": " << OIIO::geterror();
+        OIIO::ImageSpec spec(w, h, channels, type);
+        ASSERT_TRUE(out->open(file, spec)) << out->geterror();
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data())) << out->geterror();
+        ASSERT_TRUE(out->close()) << out->geterror();
+    }
+
+    /// The usual good input: a 16x16 8-bit grey checkerboard.
+    void write_default_png(const std::string& name = "in.png") const {
+        write_image(name, 16, 16, 1, OIIO::TypeDesc::UINT8, checker(16, 16, 1));
+    }
+
+    /// A float image, `value` everywhere except `special` at pixel (x, y) of channel `channel`.
+    void write_float_with(const std::string& name, float special, int x = 3, int y = 2, int channels = 1,
+                          int channel = 0, float value = 0.5f) const {
+        const int w = 8, h = 8;
+        std::vector<float> px(std::size_t(w * h * channels), value);
+        px[std::size_t((y * w + x) * channels + channel)] = special;
+        write_image(name, w, h, channels, OIIO::TypeDesc::FLOAT, px);
+    }
+
+    /// Writes a valid `name` and keeps only its first `keep_fraction` of bytes.
+    void write_truncated(const std::string& name, OIIO::TypeDesc type, int channels, double keep_fraction) const {
+        const std::string full = "full-" + name;
+        write_image(full, 64, 64, channels, type, noise(std::size_t(64 * 64 * channels)));
+        if (::testing::Test::HasFatalFailure()) return;
+        const std::string bytes = read_bytes(path(full));
+        fs::remove(path(full));
+        write_bytes(name, bytes.substr(0, std::size_t(double(bytes.size()) * keep_fraction)));
+    }
+
+    /// The error contract for one failed run.
+    static void expect_error(const RunResult& r, int expected_code, const std::vector<std::string>& mentions) {
+        SCOPED_TRACE("command: " + r.command);
+        EXPECT_EQ(r.exit_code, expected_code) << "stderr: " << r.err;
+        EXPECT_EQ(r.out, "") << "stdout must stay empty on failure";
+        const std::string prefix = expected_code == kExitUsage ? "reliefdf: usage error: " : "reliefdf: error: ";
+        EXPECT_TRUE(r.err.starts_with(prefix)) << "stderr must start with '" << prefix << "', got:\n" << r.err;
+        EXPECT_TRUE(r.err.ends_with("\n")) << "stderr must end with a newline, got:\n" << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr must be exactly one line, got:\n"
+                                                                   << r.err;
+        EXPECT_EQ(r.err.find('\r'), std::string::npos) << "no carriage returns (progress bars) on stderr";
+        EXPECT_GT(r.err.size(), prefix.size() + 1) << "the error line must say what is wrong";
+        for (const std::string& m : mentions)
+            EXPECT_NE(r.err.find(m), std::string::npos) << "stderr should mention '" << m << "', got:\n" << r.err;
+    }
+
+    /// Runs a command that must fail and must not touch the test directory.
+    RunResult expect_failure(const std::vector<std::string>& args, int expected_code,
+                             const std::vector<std::string>& mentions) const {
+        const auto before = snapshot(dir_);
+        RunResult r = run(args);
+        expect_error(r, expected_code, mentions);
+        const auto after = snapshot(dir_);
+        EXPECT_TRUE(before == after) << "a failed run must leave the directory as it was (" << r.command
+                                     << "):\n" << snapshot_difference(before, after) << "now:\n" << list_names(after);
+        return r;
+    }
+
+    /// A `bake` that must fail: first with no output file (none may appear, nor any temporary), then,
+    /// when `previous_output` names one, again over an existing output, which must survive byte-for-byte.
+    void expect_bake_failure(const std::vector<std::string>& args, int expected_code,
+                             const std::vector<std::string>& mentions,
+                             const std::optional<std::string>& previous_output = "out.vdb") const {
+        std::vector<std::string> full{"bake"};
+        full.insert(full.end(), args.begin(), args.end());
+        {
+            SCOPED_TRACE("without an existing output");
+            expect_failure(full, expected_code, mentions);
+        }
+        if (previous_output) {
+            SCOPED_TRACE("over an existing output " + *previous_output);
+            write_bytes(*previous_output, kPreviousOutput);
+            expect_failure(full, expected_code, mentions);
+            EXPECT_EQ(read_bytes(path(*previous_output)), kPreviousOutput);
+            fs::remove(path(*previous_output));
+        }
+    }
+
+    /// A `bake` that must succeed (quietly) and create `output`.
+    void expect_bake(const std::vector<std::string>& args, const std::string& output) const {
+        std::vector<std::string> full{"bake"};
+        full.insert(full.end(), args.begin(), args.end());
+        full.insert(full.end(), {"-o", output, "-q"});
+        const RunResult r = run(full);
+        SCOPED_TRACE("command: " + r.command);
+        EXPECT_EQ(r.exit_code, 0) << "stderr: " << r.err;
+        EXPECT_EQ(r.out, "");
+        EXPECT_EQ(r.err, "") << "-q prints nothing on success";
+        EXPECT_TRUE(fs::is_regular_file(path(output))) << output << " was not written";
+    }
+
+    /// `reliefdf info --json <file>`, parsed.
+    json info_json(const std::string& file) const {
+        const RunResult r = run({"info", "--json", file});
+        SCOPED_TRACE("command: " + r.command);
+        EXPECT_EQ(r.exit_code, 0) << "stderr: " << r.err;
+        EXPECT_EQ(r.err, "");
+        try {
+            return json::parse(r.out);
+        } catch (const std::exception& e) {
+            ADD_FAILURE() << "info --json printed no valid JSON (" << e.what() << "):\n" << r.out;
+            return json::object();
+        }
+    }
+
+    /// The structural checks every `info --json` answer must pass, plus the shape the bake asked for.
+    static void expect_info(const json& j, int width, int height, int slices, double depth, const std::string& wrap) {
+        for (const char* key : {"width", "height", "slices", "depth_texels", "wrap", "grids"})
+            ASSERT_TRUE(j.contains(key)) << "info --json lacks '" << key << "':\n" << j.dump(2);
+        EXPECT_EQ(j["width"].get<int>(), width);
+        EXPECT_EQ(j["height"].get<int>(), height);
+        EXPECT_EQ(j["slices"].get<int>(), slices);
+        EXPECT_DOUBLE_EQ(j["depth_texels"].get<double>(), depth);
+        EXPECT_EQ(j["wrap"].get<std::string>(), wrap);
+        ASSERT_TRUE(j["grids"].is_array());
+        ASSERT_EQ(j["grids"].size(), 1u) << j.dump(2);
+        const json& g = j["grids"][0];
+        for (const char* key : {"name", "min", "max", "mean"})
+            ASSERT_TRUE(g.contains(key)) << "grid lacks '" << key << "':\n" << g.dump(2);
+        EXPECT_EQ(g["name"].get<std::string>(), "donnelly");
+        const double mn = g["min"].get<double>(), mx = g["max"].get<double>(), mean = g["mean"].get<double>();
+        EXPECT_TRUE(std::isfinite(mn) && std::isfinite(mx) && std::isfinite(mean)) << g.dump(2);
+        EXPECT_GE(mn, 0.0);
+        EXPECT_LE(mn, mean);
+        EXPECT_LE(mean, mx);
+    }
+
+    /// min, max, mean of the single grid.
+    static std::vector<double> grid_stats(const json& j) {
+        if (!j.contains("grids") || j["grids"].empty()) return {};
+        const json& g = j["grids"][0];
+        return {g.value("min", NAN), g.value("max", NAN), g.value("mean", NAN)};
+    }
+
+    static void expect_stats_near(const std::vector<double>& actual, const std::vector<double>& expected,
+                                  double tolerance) {
+        ASSERT_EQ(actual.size(), 3u);
+        ASSERT_EQ(expected.size(), 3u);
+        const char* names[] = {"min", "max", "mean"};
+        for (int i = 0; i < 3; ++i) EXPECT_NEAR(actual[i], expected[i], tolerance) << names[i];
+    }
+
+    fs::path dir_;
+};
+
+bool running_as_root() { return ::geteuid() == 0; }
+
+// ===================================================================================================
+// bake: unreadable or malformed input images (exit 1)
+
+TEST_F(CliTest, BakeMissingInputFile) {
+    expect_bake_failure({"nope.png", "-o", "out.vdb"}, kExitFailure, {"nope.png"});
+}
+
+TEST_F(CliTest, BakeDanglingSymlinkInput) {
+    fs::create_symlink(path("gone.png"), path("link.png"));
+    expect_bake_failure({"link.png", "-o", "out.vdb"}, kExitFailure, {"link.png"});
+}
+
+TEST_F(CliTest, BakeUnreadableInputFile) {
+    if (running_as_root()) GTEST_SKIP() << "root reads files regardless of their permissions";
+    write_default_png();
+    fs::permissions(path("in.png"), fs::perms::none);
+    expect_bake_failure({"in.png", "-o", "out.vdb"}, kExitFailure, {"in.png"});
+}
+
+TEST_F(CliTest, BakeDirectoryAsInput) {
+    fs::create_directory(path("in.png"));
+    expect_bake_failure({"in.png", "-o", "out.vdb"}, kExitFailure, {"in.png", "directory"});
+}
+
+TEST_F(CliTest, BakeEmptyFile) {
+    write_bytes("empty.png", "");
+    expect_bake_failure({"empty.png", "-o", "out.vdb"}, kExitFailure, {"empty.png"});
+}
+
+TEST_F(CliTest, BakeGarbageBytesNamedPng) {
+    write_bytes("garbage.png", std::string("this is not an image at all; ") + std::string(200, '\x7f'));
+    expect_bake_failure({"garbage.png", "-o", "out.vdb"}, kExitFailure, {"garbage.png"});
+}
+
+TEST_F(CliTest, BakeGarbageBytesNamedExr) {
+    write_bytes("garbage.exr", std::string(300, '\x42'));
+    expect_bake_failure({"garbage.exr", "-o", "out.vdb"}, kExitFailure, {"garbage.exr"});
+}
+
+TEST_F(CliTest, BakeTruncatedPngInHeader) {
+    write_default_png("full.png");
+    write_bytes("truncated.png", read_bytes(path("full.png")).substr(0, 20));  // signature + part of IHDR
+    fs::remove(path("full.png"));
+    expect_bake_failure({"truncated.png", "-o", "out.vdb"}, kExitFailure, {"truncated.png"});
+}
+
+TEST_F(CliTest, BakeTruncatedPngInPixels) {
+    // Valid header, image data cut in half. libpng prints its own message on stderr unless silenced.
+    write_truncated("truncated.png", OIIO::TypeDesc::UINT8, 1, 0.5);
+    expect_bake_failure({"truncated.png", "-o", "out.vdb"}, kExitFailure, {"truncated.png"});
+}
+
+TEST_F(CliTest, BakeTruncatedJpeg) {
+    // libjpeg only warns and pads a truncated scan with grey; that must not become a height map.
+    write_truncated("truncated.jpg", OIIO::TypeDesc::UINT8, 3, 0.5);
+    expect_bake_failure({"truncated.jpg", "-o", "out.vdb"}, kExitFailure, {"truncated.jpg"});
+}
+
+TEST_F(CliTest, BakeTruncatedTiff) {
+    write_truncated("truncated.tif", OIIO::TypeDesc::FLOAT, 1, 0.5);
+    expect_bake_failure({"truncated.tif", "-o", "out.vdb"}, kExitFailure, {"truncated.tif"});
+}
+
+TEST_F(CliTest, BakeTruncatedExr) {
+    write_truncated("truncated.exr", OIIO::TypeDesc::FLOAT, 1, 0.5);
+    expect_bake_failure({"truncated.exr", "-o", "out.vdb"}, kExitFailure, {"truncated.exr"});
+}
+
+TEST_F(CliTest, BakeZeroSizedPgm) {
+    // OIIO 2.4 opens this and reports a 0x0 image; the loader must refuse it.
+    write_bytes("zero.pgm", "P5\n0 0\n255\n");
+    expect_bake_failure({"zero.pgm", "-o", "out.vdb"}, kExitFailure, {"zero.pgm"});
+}
+
+TEST_F(CliTest, BakeZeroWidthPgm) {
+    write_bytes("zero.pgm", "P5\n0 4\n255\n");
+    expect_bake_failure({"zero.pgm", "-o", "out.vdb"}, kExitFailure, {"zero.pgm"});
+}
+
+TEST_F(CliTest, BakePgmHeaderWithoutPixels) {
+    write_bytes("nodata.pgm", "P5\n4 4\n255\n");
+    expect_bake_failure({"nodata.pgm", "-o", "out.vdb"}, kExitFailure, {"nodata.pgm"});
+}
+
+TEST_F(CliTest, BakeNanSampleExr) {
+    write_float_with("nan.exr", std::numeric_limits<float>::quiet_NaN());
+    expect_bake_failure({"nan.exr", "-o", "out.vdb"}, kExitFailure, {"nan.exr", "non-finite", "(3, 2)"});
+}
+
+TEST_F(CliTest, BakeNanSampleTiff) {
+    write_float_with("nan.tif", std::numeric_limits<float>::quiet_NaN(), 0, 7);
+    expect_bake_failure({"nan.tif", "-o", "out.exr"}, kExitFailure, {"nan.tif", "non-finite", "(0, 7)"}, "out.exr");
+}
+
+TEST_F(CliTest, BakePositiveInfSampleExr) {
+    write_float_with("inf.exr", std::numeric_limits<float>::infinity());
+    expect_bake_failure({"inf.exr", "-o", "out.vdb"}, kExitFailure, {"inf.exr", "non-finite"});
+}
+
+TEST_F(CliTest, BakeNegativeInfSampleTiff) {
+    write_float_with("ninf.tif", -std::numeric_limits<float>::infinity());
+    expect_bake_failure({"ninf.tif", "-o", "out.vdb"}, kExitFailure, {"ninf.tif", "non-finite"});
+}
+
+TEST_F(CliTest, BakeSampleAboveOneExr) {
+    write_float_with("high.exr", 1.5f);
+    expect_bake_failure({"high.exr", "-o", "out.vdb"}, kExitFailure, {"high.exr", "outside [0, 1]"});
+}
+
+TEST_F(CliTest, BakeNegativeSampleTiff) {
+    write_float_with("low.tif", -0.25f);
+    expect_bake_failure({"low.tif", "-o", "out.vdb"}, kExitFailure, {"low.tif", "outside [0, 1]"});
+}
+
+TEST_F(CliTest, BakeNanInSelectedChannel) {
+    write_float_with("two.exr", std::numeric_limits<float>::quiet_NaN(), 1, 1, 2, 1);
+    expect_bake_failure({"two.exr", "--channel", "1", "-o", "out.vdb"}, kExitFailure, {"two.exr", "non-finite"});
+}
+
+TEST_F(CliTest, BakeChannelOutOfRangeGrey) {
+    write_default_png();
+    expect_bake_failure({"in.png", "--channel", "3", "-o", "out.vdb"}, kExitFailure, {"channel 3", "in.png"});
+}
+
+TEST_F(CliTest, BakeChannelOutOfRangeRgb) {
+    write_image("rgb.png", 8, 8, 3, OIIO::TypeDesc::UINT8, checker(8, 8, 3));
+    expect_bake_failure({"rgb.png", "--channel", "3", "-o", "out.vdb"}, kExitFailure, {"channel 3", "rgb.png"});
+}
+
+// ===================================================================================================
+// bake: memory guard (exit 1)
+
+TEST_F(CliTest, BakeMaxVoxelsBelowVolume) {
+    write_default_png();  // 16 x 16 x 16 = 4096 voxels
+    expect_bake_failure({"in.png", "--max-voxels", "4095", "-o", "out.vdb"}, kExitFailure,
+                        {"--max-voxels", "4096"});
+}
+
+TEST_F(CliTest, BakeMaxVoxelsBelowResizedVolume) {
+    write_default_png();  // resized to 32 x 32 x 4 = 4096 voxels
+    expect_bake_failure({"in.png", "--resize", "32x32", "--slices", "4", "--max-voxels", "4095", "-o", "out.vdb"},
+                        kExitFailure, {"--max-voxels", "32x32x4"});
+}
+
+TEST_F(CliTest, BakeMaxVoxelsBelowSourceImage) {
+    write_default_png();  // the 256-pixel source is loaded before it is resized to 4 x 4 x 1 = 16 voxels
+    expect_bake_failure({"in.png", "--resize", "4x4", "--slices", "1", "--max-voxels", "100", "-o", "out.vdb"},
+                        kExitFailure, {"--max-voxels", "in.png"});
+}
+
+TEST_F(CliTest, BakeHugeHeaderDimensionsHitDefaultGuard) {
+    // A 20-byte file claiming 70000 x 70000 pixels: refused from the header, before any allocation.
+    write_bytes("huge.pgm", "P5\n70000 70000\n255\n");
+    expect_bake_failure({"huge.pgm", "-o", "out.vdb"}, kExitFailure, {"--max-voxels"});
+}
+
+TEST_F(CliTest, BakeMaxVoxelsExactlyEnoughSucceeds) {
+    write_default_png();
+    expect_bake({"in.png", "--max-voxels", "4096"}, "out.vdb");
+}
+
+// ===================================================================================================
+// bake: output paths
+
+TEST_F(CliTest, BakeOutputDirectoryMissing) {
+    write_default_png();
+    expect_bake_failure({"in.png", "-o", "nodir/out.vdb"}, kExitFailure, {"nodir"}, std::nullopt);
+    EXPECT_FALSE(fs::exists(path("nodir")));
+}
+
+TEST_F(CliTest, BakeOutputParentIsAFile) {
+    write_default_png();
+    expect_bake_failure({"in.png", "-o", "in.png/out.vdb"}, kExitFailure, {"in.png/out.vdb"}, std::nullopt);
+}
+
+TEST_F(CliTest, BakeOutputIsExistingDirectoryWithVolumeExtension) {
+    write_default_png();
+    fs::create_directory(path("out.vdb"));
+    expect_bake_failure({"in.png", "-o", "out.vdb"}, kExitFailure, {"out.vdb", "directory"}, std::nullopt);
+}
+
+TEST_F(CliTest, BakeOutputIsExistingDirectory) {
+    write_default_png();
+    fs::create_directory(path("outdir"));
+    expect_bake_failure({"in.png", "-o", "outdir"}, kExitFailure, {"outdir", "directory"}, std::nullopt);
+    expect_bake_failure({"in.png", "-o", "outdir/"}, kExitFailure, {"outdir", "directory"}, std::nullopt);
+}
+
+TEST_F(CliTest, BakeOutputInUnwritableDirectory) {
+    if (running_as_root()) GTEST_SKIP() << "root writes into read-only directories";
+    write_default_png();
+    fs::create_directory(path("ro"));
+    fs::permissions(path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
+    expect_bake_failure({"in.png", "-o", "ro/out.vdb"}, kExitFailure, {"ro/out.vdb"}, std::nullopt);
+}
+
+TEST_F(CliTest, BakeOutputWhereNoFileCanBeCreated) {
+    // /proc refuses new files even to root: the bake runs, then the write fails.
+    if (!fs::is_directory("/proc/self")) GTEST_SKIP() << "no /proc";
+    write_default_png();
+    expect_bake_failure({"in.png", "-o", "/proc/reliefdf-test-out.vdb"}, kExitFailure,
+                        {"/proc/reliefdf-test-out.vdb"}, std::nullopt);
+}
+
+TEST_F(CliTest, BakeOutputUnknownExtensionPng) {
+    write_default_png();
+    expect_bake_failure({"in.png", "-o", "out.png"}, kExitUsage, {".png", "out.png"}, "out.png");
+}
+
+TEST_F(CliTest, BakeOutputWithoutExtension) {
+    write_default_png();
+    expect_bake_failure({"in.png", "-o", "out"}, kExitUsage, {"'out'"}, "out");
+}
+
+TEST_F(CliTest, BakeOutputDoubleExtension) {
+    write_default_png();
+    expect_bake_failure({"in.png", "-o", "out.vdb.bak"}, kExitUsage, {".bak"}, "out.vdb.bak");
+}
+
+// ===================================================================================================
+// bake: bad flags and values (exit 2)
+
+class CliBadFlag : public CliTest, public ::testing::WithParamInterface<std::vector<std::string>> {};
+
+/// Each parameter: the flags (appended to `bake in.png -o out.vdb`), then the word stderr must mention.
+TEST_P(CliBadFlag, IsAUsageError) {
+    write_default_png();
+    std::vector<std::string> args{"in.png", "-o", "out.vdb"};
+    const std::vector<std::string>& param = GetParam();
+    args.insert(args.end(), param.begin(), param.end() - 1);
+    expect_bake_failure(args, kExitUsage, {param.back()});
+}
+
+std::string flag_case_name(const ::testing::TestParamInfo<std::vector<std::string>>& info) {
+    std::string name;
+    for (std::size_t i = 0; i + 1 < info.param.size(); ++i)
+        for (char c : info.param[i]) name += std::isalnum(static_cast<unsigned char>(c)) ? c : (c == '-' ? 'm' : '_');
+    return name + "_" + std::to_string(info.index);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Bake, CliBadFlag,
+    ::testing::Values(std::vector<std::string>{"--slices", "0", "--slices"},
+                      std::vector<std::string>{"--slices", "-1", "--slices"},
+                      std::vector<std::string>{"--slices", "abc", "--slices"},
+                      std::vector<std::string>{"--slices", "2.5", "--slices"},
+                      std::vector<std::string>{"--slices", "5000", "--slices"},
+                      std::vector<std::string>{"--depth", "0", "--depth"},
+                      std::vector<std::string>{"--depth", "-2", "--depth"},
+                      std::vector<std::string>{"--depth", "nan", "--depth"},
+                      std::vector<std::string>{"--depth", "inf", "--depth"},
+                      std::vector<std::string>{"--depth", "deep", "--depth"},
+                      std::vector<std::string>{"--resize", "0x4", "--resize"},
+                      std::vector<std::string>{"--resize", "12", "--resize"},
+                      std::vector<std::string>{"--resize", "4x4x", "--resize"},
+                      std::vector<std::string>{"--resize", "70000x4", "--resize"},
+                      std::vector<std::string>{"--wrap", "mirror", "--wrap"},
+                      std::vector<std::string>{"--threads", "-1", "--threads"},
+                      std::vector<std::string>{"--threads", "many", "--threads"},
+                      std::vector<std::string>{"--variant", "nope", "--variant"},
+                      std::vector<std::string>{"--channel", "-1", "--channel"},
+                      std::vector<std::string>{"--channel", "red", "--channel"},
+                      std::vector<std::string>{"--max-voxels", "0", "--max-voxels"},
+                      std::vector<std::string>{"--max-voxels", "-5", "--max-voxels"},
+                      std::vector<std::string>{"--bogus", "--bogus"},
+                      std::vector<std::string>{"--slices", "--slices"},  // value missing
+                      std::vector<std::string>{"extra.png", "extra.png"}),
+    flag_case_name);
+
+TEST_F(CliTest, BakeMissingOutput) {
+    write_default_png();
+    expect_failure({"bake", "in.png"}, kExitUsage, {"--output"});
+}
+
+TEST_F(CliTest, BakeMissingOutputValue) {
+    write_default_png();
+    expect_failure({"bake", "in.png", "-o"}, kExitUsage, {"-o"});
+}
+
+TEST_F(CliTest, BakeMissingInput) {
+    expect_failure({"bake", "-o", "out.vdb"}, kExitUsage, {"input"});
+}
+
+TEST_F(CliTest, UsageErrorBeatsMissingInput) {
+    // Flags are checked before any file is opened.
+    expect_bake_failure({"nope.png", "--slices", "0", "-o", "out.vdb"}, kExitUsage, {"--slices"});
+}
+
+TEST_F(CliTest, NoSubcommand) { expect_failure({}, kExitUsage, {"subcommand"}); }
+
+TEST_F(CliTest, UnknownSubcommand) { expect_failure({"frob", "in.png"}, kExitUsage, {"frob"}); }
+
+TEST_F(CliTest, UnknownTopLevelFlag) { expect_failure({"--bogus"}, kExitUsage, {"--bogus"}); }
+
+// ===================================================================================================
+// info: bad input
+
+TEST_F(CliTest, InfoMissingFile) { expect_failure({"info", "nope.vdb"}, kExitFailure, {"nope.vdb"}); }
+
+TEST_F(CliTest, InfoDirectory) {
+    fs::create_directory(path("dir.vdb"));
+    expect_failure({"info", "dir.vdb"}, kExitFailure, {"dir.vdb"});
+}
+
+TEST_F(CliTest, InfoGarbageVdb) {
+    write_bytes("garbage.vdb", std::string(300, '\x5a'));
+    expect_failure({"info", "garbage.vdb"}, kExitFailure, {"garbage.vdb"});
+}
+
+TEST_F(CliTest, InfoEmptyVdb) {
+    write_bytes("empty.vdb", "");
+    expect_failure({"info", "empty.vdb"}, kExitFailure, {"empty.vdb"});
+}
+
+TEST_F(CliTest, InfoTruncatedVdb) {
+    write_default_png();
+    expect_bake({"in.png"}, "full.vdb");
+    const std::string bytes = read_bytes(path("full.vdb"));
+    for (std::size_t keep : {bytes.size() / 5, bytes.size() / 2, bytes.size() - 1}) {
+        SCOPED_TRACE("kept " + std::to_string(keep) + " of " + std::to_string(bytes.size()) + " bytes");
+        write_bytes("truncated.vdb", bytes.substr(0, keep));
+        expect_failure({"info", "truncated.vdb"}, kExitFailure, {"truncated.vdb"});
+        expect_failure({"info", "--json", "truncated.vdb"}, kExitFailure, {"truncated.vdb"});
+    }
+}
+
+TEST_F(CliTest, InfoGarbageExr) {
+    write_bytes("garbage.exr", "garbage, not an OpenEXR file\n");
+    expect_failure({"info", "garbage.exr"}, kExitFailure, {"garbage.exr"});
+}
+
+TEST_F(CliTest, InfoTruncatedExr) {
+    write_image("noise.png", 32, 32, 1, OIIO::TypeDesc::UINT8, noise(32 * 32));
+    expect_bake({"noise.png"}, "full.exr");
+    const std::string bytes = read_bytes(path("full.exr"));
+    for (std::size_t keep : {std::size_t(100), bytes.size() / 2, bytes.size() - 1}) {
+        SCOPED_TRACE("kept " + std::to_string(keep) + " of " + std::to_string(bytes.size()) + " bytes");
+        write_bytes("truncated.exr", bytes.substr(0, keep));
+        expect_failure({"info", "truncated.exr"}, kExitFailure, {"truncated.exr"});
+    }
+}
+
+TEST_F(CliTest, InfoPlainExrNotWrittenByReliefdf) {
+    write_image("photo.exr", 8, 8, 1, OIIO::TypeDesc::FLOAT, noise(64));
+    expect_failure({"info", "photo.exr"}, kExitFailure, {"photo.exr"});
+}
+
+TEST_F(CliTest, InfoPngIsUnknownVolumeExtension) {
+    write_default_png();
+    expect_failure({"info", "in.png"}, kExitFailure, {".png", "in.png"});
+}
+
+TEST_F(CliTest, InfoMissingArgument) { expect_failure({"info"}, kExitUsage, {"file"}); }
+
+TEST_F(CliTest, InfoUnknownFlag) {
+    write_default_png();
+    expect_bake({"in.png"}, "out.vdb");
+    expect_failure({"info", "--xml", "out.vdb"}, kExitUsage, {"--xml"});
+}
+
+// ===================================================================================================
+// Good paths
+
+// Bakes `input` to out.vdb and out.exr with `flags`, checks both with info --json against the expected
+// shape, checks the two agree, and returns the .vdb's stats.
+class CliRoundTrip : public CliTest {
+protected:
+    std::vector<double> bake_both(const std::string& input, const std::vector<std::string>& flags, int width,
+                                  int height, int slices, double depth, const std::string& wrap = "repeat") {
+        std::vector<double> stats[2];
+        int i = 0;
+        for (const std::string ext : {".vdb", ".exr"}) {
+            SCOPED_TRACE(input + " -> " + ext);
+            const std::string output = "out-" + fs::path(input).stem().string() + ext;
+            std::vector<std::string> args{input};
+            args.insert(args.end(), flags.begin(), flags.end());
+            expect_bake(args, output);
+            const json j = info_json(output);
+            expect_info(j, width, height, slices, depth, wrap);
+            EXPECT_EQ(j.value("format", ""), ext.substr(1));
+            EXPECT_EQ(j.value("source", ""), input);
+            stats[i++] = grid_stats(j);
+        }
+        expect_stats_near(stats[1], stats[0], 1e-6);  // .exr and .vdb hold the same volume
+        return stats[0];
+    }
+
+    /// The reference: the 16x16 0/1 checkerboard as an 8-bit grey PNG.
+    std::vector<double> reference_stats() {
+        write_default_png("reference.png");
+        return bake_both("reference.png", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0);
+    }
+};
+
+TEST_F(CliRoundTrip, FlatImageHasAnalyticDistances) {
+    // Height 0 everywhere: the surface lies at depth R; a voxel centre at (k + 0.5) R / D is R - z above it.
+    write_image("flat.png", 8, 8, 1, OIIO::TypeDesc::UINT8, std::vector<float>(64, 0.0f));
+    const auto stats = bake_both("flat.png", {"--slices", "4", "--depth", "2"}, 8, 8, 4, 2.0);
+    expect_stats_near(stats, {0.25, 1.75, 1.0}, 1e-5);
+    // --invert: the same file now says "depth 0 everywhere", the top of the relief.
+    expect_bake({"flat.png", "--slices", "4", "--depth", "2", "--invert"}, "inverted.vdb");
+    expect_stats_near(grid_stats(info_json("inverted.vdb")), {0.0, 0.0, 0.0}, 1e-6);
+}
+
+TEST_F(CliRoundTrip, Grey8BitPng) {
+    const auto stats = reference_stats();
+    EXPECT_GT(stats[2], 0.0) << "a checkerboard has voxels above its low squares";
+}
+
+TEST_F(CliRoundTrip, Grey16BitPng) {
+    const auto reference = reference_stats();
+    write_image("grey16.png", 16, 16, 1, OIIO::TypeDesc::UINT16, checker(16, 16, 1));
+    expect_stats_near(bake_both("grey16.png", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0), reference, 1e-5);
+}
+
+TEST_F(CliRoundTrip, RgbPngUsesLuminance) {
+    // Pure red squares: luminance 0.2126, which a float TIFF can hold exactly.
+    std::vector<float> red(16 * 16 * 3, 0.0f);
+    const std::vector<float> mask = checker(16, 16, 1);
+    for (std::size_t p = 0; p < mask.size(); ++p) red[p * 3] = mask[p];
+    write_image("red.png", 16, 16, 3, OIIO::TypeDesc::UINT8, red);
+    write_image("lum.tif", 16, 16, 1, OIIO::TypeDesc::FLOAT, checker(16, 16, 1, 4, 0.2126f, 0.0f));
+    const std::vector<std::string> flags{"--slices", "8", "--depth", "2"};
+    const auto red_stats = bake_both("red.png", flags, 16, 16, 8, 2.0);
+    const auto lum_stats = bake_both("lum.tif", flags, 16, 16, 8, 2.0);
+    expect_stats_near(red_stats, lum_stats, 1e-5);
+    // --channel 0 reads the red channel alone: the full 0/1 checkerboard.
+    const auto reference = reference_stats();
+    expect_bake({"red.png", "--slices", "8", "--depth", "2", "--channel", "0"}, "red0.vdb");
+    expect_stats_near(grid_stats(info_json("red0.vdb")), reference, 1e-5);
+    EXPECT_GT(std::abs(red_stats[2] - reference[2]), 1e-3) << "luminance and channel 0 should differ";
+}
+
+TEST_F(CliRoundTrip, AlphaDoesNotScaleHeights) {
+    // White at alpha 0.5: height 1 everywhere (the top plane, all voxels solid) unless the reader
+    // premultiplies alpha, which would put the surface at half depth.
+    std::vector<float> rgba(8 * 8 * 4, 1.0f);
+    for (std::size_t p = 0; p < 64; ++p) rgba[p * 4 + 3] = 0.5f;
+    write_image("white_half_alpha.png", 8, 8, 4, OIIO::TypeDesc::UINT8, rgba);
+    expect_bake({"white_half_alpha.png", "--slices", "4", "--depth", "2"}, "alpha.vdb");
+    expect_stats_near(grid_stats(info_json("alpha.vdb")), {0.0, 0.0, 0.0}, 1e-6);
+}
+
+TEST_F(CliRoundTrip, RgbaTga) {
+    const auto reference = reference_stats();
+    std::vector<float> rgba = checker(16, 16, 4);
+    for (std::size_t p = 3; p < rgba.size(); p += 4) rgba[p] = 1.0f;  // opaque
+    write_image("rgba.tga", 16, 16, 4, OIIO::TypeDesc::UINT8, rgba);
+    expect_stats_near(bake_both("rgba.tga", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0), reference, 1e-5);
+}
+
+TEST_F(CliRoundTrip, Jpeg) {
+    // Cells aligned with the 8x8 DCT blocks survive compression almost exactly.
+    write_image("grey.jpg", 16, 16, 3, OIIO::TypeDesc::UINT8, checker(16, 16, 3, 8));
+    write_image("reference8.png", 16, 16, 1, OIIO::TypeDesc::UINT8, checker(16, 16, 1, 8));
+    const auto jpeg = bake_both("grey.jpg", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0);
+    const auto png = bake_both("reference8.png", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0);
+    expect_stats_near(jpeg, png, 0.05);
+}
+
+TEST_F(CliRoundTrip, FloatTiff) {
+    const auto reference = reference_stats();
+    write_image("float.tif", 16, 16, 1, OIIO::TypeDesc::FLOAT, checker(16, 16, 1));
+    expect_stats_near(bake_both("float.tif", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0), reference, 1e-6);
+}
+
+TEST_F(CliRoundTrip, FloatExrInput) {
+    const auto reference = reference_stats();
+    write_image("float.exr", 16, 16, 1, OIIO::TypeDesc::FLOAT, checker(16, 16, 1));
+    expect_stats_near(bake_both("float.exr", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0), reference, 1e-6);
+}
+
+TEST_F(CliRoundTrip, InfoJsonMatchesBakeFlags) {
+    write_image("noise.png", 20, 12, 1, OIIO::TypeDesc::UINT8, noise(20 * 12));
+    bake_both("noise.png", {"--resize", "10x6", "--slices", "5", "--depth", "1.25", "--wrap", "clamp", "--threads", "1"},
+              10, 6, 5, 1.25, "clamp");
+    const json j = info_json("out-noise.vdb");
+    ASSERT_TRUE(j.contains("bake")) << j.dump(2);
+    EXPECT_EQ(j["bake"].value("source_width", 0), 20);
+    EXPECT_EQ(j["bake"].value("source_height", 0), 12);
+    EXPECT_EQ(j["bake"].value("channel", ""), "luminance");
+    EXPECT_EQ(j.value("slice_thickness_texels", 0.0), 0.25);
+}
+
+TEST_F(CliRoundTrip, DefaultDepthAndSlices) {
+    write_image("noise.png", 32, 24, 1, OIIO::TypeDesc::UINT8, noise(32 * 24));
+    bake_both("noise.png", {}, 32, 24, 16, 2.0);  // R = max(W, H) / 16, D = 16
+}
+
+TEST_F(CliRoundTrip, InfoTextMode) {
+    write_default_png();
+    expect_bake({"in.png", "--slices", "4"}, "out.exr");
+    const RunResult r = run({"info", "out.exr"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_NE(r.out.find("16 x 16 x 4"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("donnelly"), std::string::npos) << r.out;
+}
+
+TEST_F(CliRoundTrip, SummaryGoesToStderrWithoutQuiet) {
+    write_default_png();
+    const RunResult r = run({"bake", "in.png", "-o", "out.vdb"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_TRUE(r.err.starts_with("wrote out.vdb")) << r.err;
+    EXPECT_EQ(r.err.find('\r'), std::string::npos) << "no progress bar when stderr is not a terminal";
+}
+
+TEST_F(CliRoundTrip, OverwritesExistingOutputWithoutLeftovers) {
+    write_default_png();
+    write_bytes("out.vdb", kPreviousOutput);
+    expect_bake({"in.png"}, "out.vdb");
+    EXPECT_NE(read_bytes(path("out.vdb")), kPreviousOutput);
+    const auto entries = snapshot(dir_);
+    EXPECT_EQ(entries.size(), 2u) << "only the input and the output may exist:\n" << list_names(entries);
+    expect_info(info_json("out.vdb"), 16, 16, 16, 1.0, "repeat");
+}
+
+TEST_F(CliRoundTrip, HalfVdb) {
+    const auto reference = reference_stats();
+    expect_bake({"reference.png", "--slices", "8", "--depth", "2", "--half"}, "half.vdb");
+    const json j = info_json("half.vdb");
+    expect_info(j, 16, 16, 8, 2.0, "repeat");
+    expect_stats_near(grid_stats(j), reference, 2e-3);
+}
+
+TEST_F(CliRoundTrip, HalfExr) {
+    const auto reference = reference_stats();
+    const RunResult r =
+        run({"bake", "reference.png", "--slices", "8", "--depth", "2", "--half", "-q", "-o", "half.exr"});
+    if (r.exit_code != 0) {
+        // The error contract still holds (one line, no file left behind) ...
+        expect_error(r, kExitFailure, {"half.exr"});
+        EXPECT_FALSE(fs::exists(path("half.exr")));
+        // ... but --half to .exr must work.
+        FAIL() << "KNOWN BUG (runtime/ EXR writer, not the CLI): `bake --half -o x.exr` fails: " << r.err;
+    }
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err, "");
+    const json j = info_json("half.exr");
+    expect_info(j, 16, 16, 8, 2.0, "repeat");
+    expect_stats_near(grid_stats(j), reference, 2e-3);
+}
+
+TEST_F(CliRoundTrip, OiiotoolReadsBakedExr) {
+    const std::string oiiotool = RELIEFDF_OIIOTOOL;
+    if (oiiotool.empty()) GTEST_SKIP() << "oiiotool not found at configure time (package openimageio-tools)";
+    write_default_png();
+    expect_bake({"in.png", "--slices", "4"}, "out.exr");
+    const RunResult r = run_program(oiiotool, {"--info", "-v", "out.exr"}, dir_);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("donnelly"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("reliefdf:width: 16"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("reliefdf:slices: 4"), std::string::npos) << r.out;
+}
+
+// ===================================================================================================
+// --help and --version
+
+class CliHelp : public CliTest, public ::testing::WithParamInterface<std::vector<std::string>> {};
+
+TEST_P(CliHelp, ExitsZeroAndPrints) {
+    const RunResult r = run(GetParam());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_FALSE(r.out.empty());
+    if (GetParam().back() == "--version") EXPECT_EQ(r.out, "reliefdf " RELIEFDF_VERSION "\n");
+    else EXPECT_NE(r.out.find("--help"), std::string::npos) << r.out;
+    EXPECT_TRUE(snapshot(dir_).empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(All, CliHelp,
+                         ::testing::Values(std::vector<std::string>{"--help"}, std::vector<std::string>{"--version"},
+                                           std::vector<std::string>{"bake", "--help"},
+                                           std::vector<std::string>{"bake", "--version"},
+                                           std::vector<std::string>{"info", "--help"},
+                                           std::vector<std::string>{"info", "--version"},
+                                           std::vector<std::string>{"-h"}),
+                         [](const ::testing::TestParamInfo<std::vector<std::string>>& info) {
+                             std::string name;
+                             for (const std::string& a : info.param)
+                                 for (char c : a)
+                                     if (std::isalnum(static_cast<unsigned char>(c))) name += c;
+                             return name + "_" + std::to_string(info.index);
+                         });
+
+}  // namespace
