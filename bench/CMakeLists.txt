@@ -3,3 +3,7 @@
 add_executable(reliefdf_bench_donnelly bench_donnelly.cpp)
 target_link_libraries(reliefdf_bench_donnelly PRIVATE reliefdf_bake reliefdf_sample_maps
   CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+
+# Accuracy of the fast bake against the CGAL exact path on the sample maps (README "Accuracy").
+add_executable(reliefdf_bench_accuracy bench_accuracy.cpp)
+target_link_libraries(reliefdf_bench_accuracy PRIVATE reliefdf_bake reliefdf_bake_exact CLI11::CLI11 TBB::tbb)

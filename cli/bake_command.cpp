@@ -101,7 +101,10 @@ int run_bake(const BakeArgs& args) {
     volume.wrap = wrap;
     volume.source = fs::path(args.input).filename().string();
     volume.bake = {{"invert", std::int64_t(args.invert)},
-                   {"channel", args.channel ? ParameterValue(std::int64_t(*args.channel)) : ParameterValue("luminance")},
+                   // What the loader read: an explicit channel, Rec. 709 luminance of RGB(A), or channel 0.
+                   {"channel", args.channel           ? ParameterValue(std::int64_t(*args.channel))
+                               : info.channels >= 3   ? ParameterValue(std::string("luminance"))
+                                                      : ParameterValue(std::int64_t(0))},
                    {"source_width", std::int64_t(info.width)},
                    {"source_height", std::int64_t(info.height)},
                    {"reliefdf_version", std::string(RELIEFDF_VERSION)}};

@@ -884,8 +884,11 @@ TEST_F(CliRoundTrip, InfoJsonMatchesBakeFlags) {
     ASSERT_TRUE(j.contains("bake")) << j.dump(2);
     EXPECT_EQ(j["bake"].value("source_width", 0), 20);
     EXPECT_EQ(j["bake"].value("source_height", 0), 12);
-    EXPECT_EQ(j["bake"].value("channel", ""), "luminance");
+    EXPECT_EQ(j["bake"].value("channel", -1), 0) << "a grey image is read from channel 0";
     EXPECT_EQ(j.value("slice_thickness_texels", 0.0), 0.25);
+    write_image("rgb.png", 8, 8, 3, OIIO::TypeDesc::UINT8, checker(8, 8, 3));
+    expect_bake({"rgb.png", "--slices", "2"}, "rgb.vdb");
+    EXPECT_EQ(info_json("rgb.vdb")["bake"].value("channel", ""), "luminance");
 }
 
 TEST_F(CliRoundTrip, DefaultDepthAndSlices) {

@@ -238,7 +238,16 @@ private:
             for (int i = 0; i < W; ++i) {
                 float& value = out[std::size_t(j) * W + i];
                 if (value >= kNearBand || z >= p.depth[p.at(i, j)]) continue;
+                // The nine sample columns around P are solid points: an upper bound of E. Where the
+                // lattice bound already reaches it (within float slack, e.g. over flat ground) it is
+                // exact; otherwise it lets the search below skip more triangles.
                 double best = kNearBand * kNearBand;
+                for (int nj = -1; nj <= 1; ++nj)
+                    for (int ni = -1; ni <= 1; ++ni) {
+                        const double h = std::max(0.0, double(p.depth[p.at(i + ni, j + nj)]) - z);
+                        best = std::min(best, double(ni * ni + nj * nj) + h * h);
+                    }
+                if (value >= std::sqrt(best) - slack_) continue;
                 for (int ring = 0; ring < 2; ++ring)
                     for (int cj = -2; cj < 2; ++cj)
                         for (int ci = -2; ci < 2; ++ci) {
@@ -271,6 +280,7 @@ private:
     VolumeShape shape_;
     Axis ax_, ay_;
     PaddedField padded_;
+    double slack_ = 1e-5 * shape_.depth_texels;  ///< well inside the 1e-4 R float slack of the contract
 };
 
 }  // namespace
