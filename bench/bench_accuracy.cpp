@@ -23,27 +23,33 @@ int main(int argc, char** argv) {
     std::vector<int> slices{16};
     double depth = 16;
     int size = 256;
+    std::vector<int> subdivisions{1};
     app.add_option("data_dir", data_dir, "Directory holding the sample PNGs")->required();
     app.add_option("--maps", maps, "Sample map names");
     app.add_option("--slices", slices, "Slice counts D to test");
     app.add_option("--depth", depth, "Relief depth R in texels");
     app.add_option("--size", size, "Resample the maps to SIZE x SIZE");
+    app.add_option("--subdivision", subdivisions, "Lattice subdivisions s to test (DonnellyOptions::lateral_subdivision)");
     CLI11_PARSE(app, argc, argv);
 
-    std::printf("| map | volume | R/D (texels) | outside voxels | mean under | p99 under | max under | max over | exact (<1e-4) | fast s | exact s |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| map | volume | R/D (texels) | s | outside voxels | mean under | p99 under | max under | max over | exact (<1e-4) | fast s | exact s |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const std::string& name : maps) {
         HeightMapOptions load;
         load.resize = std::pair{size, size};
         const HeightMap map = load_height_map(data_dir + "/" + name + ".png", load);
         const HeightField field(map.width, map.height, heights_to_depths(map.heights, depth, false), WrapMode::Repeat);
         for (int d : slices) {
-            const VolumeShape shape{map.width, map.height, d, depth};
-            auto t0 = std::chrono::steady_clock::now();
-            const auto fast = bake_donnelly(field, shape);
-            auto t1 = std::chrono::steady_clock::now();
-            const auto exact = bake_donnelly_exact(field, shape);
-            auto t2 = std::chrono::steady_clock::now();
+          const VolumeShape shape{map.width, map.height, d, depth};
+          const auto te0 = std::chrono::steady_clock::now();
+          const auto exact = bake_donnelly_exact(field, shape);
+          const double exact_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - te0).count();
+          for (int sub : subdivisions) {
+            DonnellyOptions options;
+            options.lateral_subdivision = sub;
+            const auto t0 = std::chrono::steady_clock::now();
+            const auto fast = bake_donnelly(field, shape, options);
+            const double fast_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             std::vector<double> under;
             double max_over = -1e30;
             std::size_t exact_count = 0;
@@ -57,12 +63,13 @@ int main(int argc, char** argv) {
             double sum = 0;
             for (double u : under) sum += u;
             const std::size_t n = under.size();
-            std::printf("| %s | %dx%dx%d | %.3g | %zu | %.4f | %.4f | %.4f | %.1e | %.1f%% | %.2f | %.1f |\n", name.c_str(),
-                        shape.width, shape.height, d, depth / d, n, n ? sum / double(n) : 0.0,
+            std::printf("| %s | %dx%dx%d | %.3g | %d | %zu | %.4f | %.4f | %.4f | %.1e | %.1f%% | %.2f | %.1f |\n", name.c_str(),
+                        shape.width, shape.height, d, depth / d, sub, n, n ? sum / double(n) : 0.0,
                         n ? under[std::min(n - 1, std::size_t(0.99 * double(n)))] : 0.0, n ? under.back() : 0.0,
                         std::max(0.0, max_over), n ? 100.0 * double(exact_count) / double(n) : 100.0,
-                        std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count());
+                        fast_s, exact_s);
             std::fflush(stdout);
+          }
         }
     }
     return 0;

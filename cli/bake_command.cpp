@@ -38,6 +38,7 @@ struct BakeArgs {
     bool half = false;
     bool quiet = false;
     std::uint64_t max_voxels = std::uint64_t(1) << 30;
+    int lateral_subdivision = DonnellyOptions{}.lateral_subdivision;
 };
 
 std::optional<std::pair<int, int>> parse_size(const std::string& text) {
@@ -118,10 +119,12 @@ int run_bake(const BakeArgs& args) {
             grid.parameters = {{"method", std::string("exact_cgal_aabb")}};
         } else {
             DonnellyOptions options;
+            options.lateral_subdivision = args.lateral_subdivision;
             options.progress = [&bar](int done, int total) { bar.update(done, total); };
             grid.values = bake_donnelly(field, shape, options);
             grid.parameters = {{"method", std::string("lower_envelope_bound")},
-                               {"exact_band_texels", 2.0}};
+                               {"exact_band_texels", 2.0},
+                               {"lateral_subdivision", std::int64_t(args.lateral_subdivision)}};
         }
     }
     volume.grids.push_back(std::move(grid));
@@ -179,6 +182,11 @@ std::function<int()> add_bake_command(CLI::App& app) {
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar or summary");
     cmd->add_option("--max-voxels", args->max_voxels, "Refuse volumes (and source images) larger than this")
         ->check(CLI::Range(std::uint64_t(1), std::uint64_t(kMaxReadableVoxels)))
+        ->capture_default_str();
+    cmd->add_option("--lateral-subdivision", args->lateral_subdivision,
+                    "Bound sites per texel of the fast bake: larger is tighter (off by ~1/s texel beyond the exact "
+                    "2-texel band) and slower")
+        ->check(CLI::Range(1, 8))
         ->capture_default_str();
     return [args] { return run_bake(*args); };
 }

@@ -668,6 +668,8 @@ INSTANTIATE_TEST_SUITE_P(
                       std::vector<std::string>{"--channel", "red", "--channel"},
                       std::vector<std::string>{"--max-voxels", "0", "--max-voxels"},
                       std::vector<std::string>{"--max-voxels", "-5", "--max-voxels"},
+                      std::vector<std::string>{"--lateral-subdivision", "0", "--lateral-subdivision"},
+                      std::vector<std::string>{"--lateral-subdivision", "9", "--lateral-subdivision"},
                       std::vector<std::string>{"--bogus", "--bogus"},
                       std::vector<std::string>{"--slices", "--slices"},  // value missing
                       std::vector<std::string>{"extra.png", "extra.png"}),

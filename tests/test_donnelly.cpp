@@ -29,7 +29,7 @@ std::string describe(const Case& c) {
 }
 
 struct Comparison;
-Comparison compare(const Case& c);
+Comparison compare(const Case& c, int subdivision);
 
 struct Comparison {
     double max_over = 0;    // fast - exact, must stay <= float slack
@@ -39,10 +39,12 @@ struct Comparison {
     std::size_t outside = 0;
 };
 
-Comparison compare(const Case& c) {
+Comparison compare(const Case& c, int subdivision = 1) {
     const HeightField field(c.map.width, c.map.height, heights_to_depths(c.map.heights, c.depth, false), c.wrap);
     const VolumeShape shape{c.map.width, c.map.height, c.slices, c.depth};
-    const auto fast = bake_donnelly(field, shape);
+    DonnellyOptions options;
+    options.lateral_subdivision = subdivision;
+    const auto fast = bake_donnelly(field, shape, options);
     const auto exact = bake_donnelly_exact(field, shape);
     Comparison r;
     double sum = 0;
@@ -76,40 +78,48 @@ std::vector<Case> all_cases() {
 }
 
 TEST(Donnelly, NeverExceedsExactDistance) {
-    for (const Case& c : all_cases()) {
-        const Comparison r = compare(c);
-        EXPECT_LE(r.max_over, 1e-4 * c.depth) << describe(c);
+    for (int s : {1, 2, 3}) {
+        for (const Case& c : all_cases()) {
+            const Comparison r = compare(c, s);
+            EXPECT_LE(r.max_over, 1e-4 * c.depth) << describe(c) << " subdivision " << s;
+        }
+    }
+}
+
+TEST(Donnelly, FinerSiteLatticeIsTighter) {
+    // Far from steep surfaces the bound improves with the site lattice (1/s texel).
+    const test::TestMap stud = test::make_map("stud", 20, 20, [](int i, int j) {
+        const double r2 = ((i - 9.5) * (i - 9.5) + (j - 9.5) * (j - 9.5)) / 36.0;
+        return r2 < 1 ? 0.1 + 0.9 * std::sqrt(1 - r2) : 0.1;
+    });
+    for (const Case& c : {Case{stud, WrapMode::Repeat, 5, 10.0}, Case{test::adversarial_maps()[0], WrapMode::Repeat, 3, 8.0}}) {
+        const Comparison s1 = compare(c, 1), s2 = compare(c, 2), s4 = compare(c, 4);
+        EXPECT_LT(s2.mean_under, s1.mean_under) << describe(c);
+        EXPECT_LT(s4.mean_under, s2.mean_under) << describe(c);
+        EXPECT_LE(s4.max_under_near, 1e-4 * c.depth) << describe(c);
     }
 }
 
 TEST(Donnelly, TightOnAverageAndWithinOneVoxelDiagonal) {
-    // The bound: mean underestimate <= 0.25 texel, maximum <= one voxel diagonal. Both hold
-    // over the whole corpus and the maximum on every map; the per-map mean exceeds 0.25 only for an
-    // isolated one-texel spike under slices 2.7 texels thick (0.33, see README "Accuracy"), so per map
-    // it is held to 0.35.
-    double sum = 0, worst_mean = 0;
-    std::size_t outside = 0;
+    // The bound, per map at the default site lattice: mean underestimate <= 0.25 texel,
+    // maximum <= one voxel diagonal.
+    double worst_mean = 0;
     for (const Case& c : all_cases()) {
-        const Comparison r = compare(c);
+        const Comparison r = compare(c, DonnellyOptions{}.lateral_subdivision);
         const double dz = c.depth / c.slices;
         EXPECT_LE(r.max_under, std::sqrt(2.0 + dz * dz)) << describe(c);
-        EXPECT_LE(r.mean_under, 0.35) << describe(c);
-        if (r.mean_under > 0.25) {
-            EXPECT_GT(dz, 2.0) << describe(c) << ": mean above 0.25 with thin slices";
-        }
-        sum += r.mean_under * double(r.outside);
-        outside += r.outside;
+        EXPECT_LE(r.mean_under, 0.25) << describe(c);
         worst_mean = std::max(worst_mean, r.mean_under);
     }
-    EXPECT_LE(sum / double(outside), 0.25);
-    RecordProperty("corpus_mean_underestimate", std::to_string(sum / double(outside)));
     RecordProperty("worst_map_mean_underestimate", std::to_string(worst_mean));
 }
 
 TEST(Donnelly, ExactWithinTwoTexelsOfTheSurface) {
-    for (const Case& c : all_cases()) {
-        const Comparison r = compare(c);
-        EXPECT_LE(r.max_under_near, 1e-4 * c.depth) << describe(c);
+    for (int s : {1, 2}) {
+        for (const Case& c : all_cases()) {
+            const Comparison r = compare(c, s);
+            EXPECT_LE(r.max_under_near, 1e-4 * c.depth) << describe(c) << " subdivision " << s;
+        }
     }
 }
 
@@ -140,17 +150,21 @@ TEST(Donnelly, IdenticalForAnyThreadCount) {
     const auto map = test::random_map(64, 48, 7);
     const HeightField field(64, 48, heights_to_depths(map.heights, 8.0, false), WrapMode::Repeat);
     const VolumeShape shape{64, 48, 12, 8.0};
-    std::vector<float> one, two;
-    {
-        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
-        one = bake_donnelly(field, shape);
+    for (int s : {1, 2}) {
+        DonnellyOptions options;
+        options.lateral_subdivision = s;
+        std::vector<float> one, two;
+        {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+            one = bake_donnelly(field, shape, options);
+        }
+        {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+            two = bake_donnelly(field, shape, options);
+        }
+        ASSERT_EQ(one.size(), two.size());
+        EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(float))) << "subdivision " << s;
     }
-    {
-        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
-        two = bake_donnelly(field, shape);
-    }
-    ASSERT_EQ(one.size(), two.size());
-    EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(float)));
 }
 
 // The reference itself, against closed forms.

@@ -53,7 +53,8 @@ struct Axis {
 /// for the triangles T0 = {x >= y} (corners 00, 10, 11) and T1 = {y >= x} (corners 00, 11, 01).
 struct PaddedField {
     static constexpr int kPad = 2;
-    int stride = 0;                 ///< W + 2 kPad + 1
+    int width = 0, height = 0;      ///< samples of the field it pads
+    int stride = 0;                 ///< width + 2 kPad + 1
     std::vector<float> depth;       ///< sample (i, j) at at(i, j)
     std::vector<float> min0, min1;  ///< shallowest vertex of T0, T1 of cell (ci, cj), at at(ci, cj)
     std::vector<float> k0, k1;      ///< 1 / sqrt(1 + |grad|^2) of T0, T1
@@ -65,6 +66,8 @@ struct PaddedField {
 PaddedField make_padded_field(const HeightField& field) {
     const int W = field.width(), H = field.height(), pad = PaddedField::kPad;
     PaddedField p;
+    p.width = W;
+    p.height = H;
     p.stride = W + 2 * pad + 1;
     const std::size_t n = std::size_t(p.stride) * (H + 2 * pad + 1);
     p.depth.resize(n);
@@ -86,6 +89,21 @@ PaddedField make_padded_field(const HeightField& field) {
         }
     });
     return p;
+}
+
+/// The same surface on a lattice s times finer, in its own units (positions and depths times s):
+/// sub-cells on a cell's diagonal split on it, the others lie in one triangle, so the triangulation
+/// of the finer samples is the original surface. Clamp keeps the tile's extent, [0, s (n - 1)].
+HeightField subdivided(const HeightField& field, int s) {
+    const bool repeat = field.wrap() == WrapMode::Repeat;
+    const int W = repeat ? field.width() * s : (field.width() - 1) * s + 1;
+    const int H = repeat ? field.height() * s : (field.height() - 1) * s + 1;
+    std::vector<float> depth(std::size_t(W) * H);
+    tbb::parallel_for(0, H, [&](int b) {
+        for (int a = 0; a < W; ++a)
+            depth[std::size_t(b) * W + a] = float(s * field.depth_at(double(a) / s, double(b) / s));
+    });
+    return HeightField(W, H, std::move(depth), field.wrap());
 }
 
 // min/max for non-NaN inputs, matching _mm_min_ps/_mm_max_ps in the vector path.
@@ -122,42 +140,51 @@ public:
     /// Within this lateral distance every surface point lies over the 4x4 cells around P.
     static constexpr double kNearBand = 2.0;
 
-    DonnellyBaker(const HeightField& field, const VolumeShape& shape)
-        : field_(field), shape_(shape), ax_{field.width(), field.wrap() == WrapMode::Repeat},
-          ay_{field.height(), field.wrap() == WrapMode::Repeat}, padded_(make_padded_field(field)) {}
+    DonnellyBaker(const HeightField& field, const VolumeShape& shape, int subdivision)
+        : field_(field), shape_(shape), s_(subdivision), padded_(make_padded_field(field)) {
+        if (s_ > 1) fine_ = make_padded_field(subdivided(field, s_));
+        const PaddedField& sites = s_ > 1 ? fine_ : padded_;
+        const bool periodic = field.wrap() == WrapMode::Repeat;
+        ax_ = {sites.width, periodic};
+        ay_ = {sites.height, periodic};
+    }
 
     void bake_slice(int k, float* out) const {
         const int W = shape_.width, H = shape_.height;
         const float z = float(shape_.slice_depth(k));
         // F(p, z) <= max(0, d(p) - z)^2 (the column at p is solid), so no minimiser of E(P) lies
         // farther than this; at or below the deepest sample every voxel is solid.
-        const double reach = field_.max_depth() - z;
-        if (reach <= 0) {
+        if (field_.max_depth() <= z) {
             std::fill(out, out + std::size_t(W) * H, 0.0f);
             return;
         }
+        // The envelope passes run on the site lattice (spacing 1/s), in its units: positions and
+        // depths scaled by s; outputs are taken at every s-th position (the voxel centres).
+        const int s = s_, rows = ay_.count;
+        const float zs = z * float(s);
+        const double reach = (field_.max_depth() - z) * s;
         // x pass: g(i, b) = min over sites a of (i - a)^2 + F((a, b), z); stored transposed (b
         // fastest) so that the y pass reads contiguous columns. Rows go in blocks so that the
         // transposed writes fill whole cache lines.
         constexpr int kBlock = 16;
-        std::vector<float> g(std::size_t(W) * H);
+        std::vector<float> g(std::size_t(W) * rows);
         const auto [x0, x1] = ax_.span(reach);
-        tbb::parallel_for(tbb::blocked_range<int>(0, (H + kBlock - 1) / kBlock), [&](const tbb::blocked_range<int>& r) {
+        tbb::parallel_for(tbb::blocked_range<int>(0, (rows + kBlock - 1) / kBlock), [&](const tbb::blocked_range<int>& r) {
             LowerEnvelope env;
-            std::vector<float> row(static_cast<std::size_t>(W)), f(static_cast<std::size_t>(x1 - x0 + 1));
+            std::vector<float> row(static_cast<std::size_t>(ax_.count)), f(static_cast<std::size_t>(x1 - x0 + 1));
             std::vector<float> block(std::size_t(kBlock) * W);
             for (int blk = r.begin(); blk != r.end(); ++blk) {
-                const int b0 = blk * kBlock, n = std::min(kBlock, H - b0);
+                const int b0 = blk * kBlock, n = std::min(kBlock, rows - b0);
                 for (int rb = 0; rb < n; ++rb) {
-                    if (!site_bounds_row(b0 + rb, z, row.data())) {  // the whole row is solid
+                    if (!site_bounds_row(b0 + rb, zs, row.data())) {  // the whole row is solid
                         for (int i = 0; i < W; ++i) block[std::size_t(i) * kBlock + rb] = 0.0f;
                         continue;
                     }
                     ax_.gather(row.data(), x0, x1, f.data());
                     env.build(f.data(), x0, x1);
-                    env.evaluate(W, [&](int i, double v) { block[std::size_t(i) * kBlock + rb] = float(v); });
+                    env.evaluate(W, s, [&](int i, double v) { block[std::size_t(i) * kBlock + rb] = float(v); });
                 }
-                for (int i = 0; i < W; ++i) copy_block<kBlock>(&block[std::size_t(i) * kBlock], n, &g[std::size_t(i) * H + b0]);
+                for (int i = 0; i < W; ++i) copy_block<kBlock>(&block[std::size_t(i) * kBlock], n, &g[std::size_t(i) * rows + b0]);
             }
         });
         // y pass: D(i, j) = min over rows b of (j - b)^2 + g(i, b), columns in blocks likewise.
@@ -168,9 +195,9 @@ public:
             for (int blk = r.begin(); blk != r.end(); ++blk) {
                 const int i0 = blk * kBlock, n = std::min(kBlock, W - i0);
                 for (int c = 0; c < n; ++c) {
-                    ay_.gather(&g[std::size_t(i0 + c) * H], y0, y1, f.data());
+                    ay_.gather(&g[std::size_t(i0 + c) * rows], y0, y1, f.data());
                     env.build(f.data(), y0, y1);
-                    env.evaluate(H, [&](int j, double v) { block[std::size_t(j) * kBlock + c] = float(std::sqrt(v)); });
+                    env.evaluate(H, s, [&](int j, double v) { block[std::size_t(j) * kBlock + c] = float(std::sqrt(v) / s); });
                 }
                 for (int j = 0; j < H; ++j) copy_block<kBlock>(&block[std::size_t(j) * kBlock], n, out + std::size_t(j) * W + i0);
             }
@@ -182,12 +209,12 @@ private:
     /// F((a, b), z) for every site a of row b: the minimum over the triangles of the four cells
     /// around the site (the site is corner 11, 01, 10 and 00 of them). False if all are 0.
     bool site_bounds_row(int b, float z, float* f) const {
-        const PaddedField& p = padded_;
+        const PaddedField& p = s_ > 1 ? fine_ : padded_;
         const std::size_t ll = p.at(-1, b - 1), lr = ll + 1, ul = p.at(-1, b), ur = ul + 1;  // cells at a = 0
         const float* d = &p.depth[p.at(0, b)];
         const float *min0 = p.min0.data(), *min1 = p.min1.data(), *k0 = p.k0.data(), *k1 = p.k1.data();
         const float *far0 = p.far0.data(), *far1 = p.far1.data();
-        const int W = shape_.width;
+        const int W = p.width;
         int a = 0;
 #if defined(__SSE2__)
         // Four sites at a time: GCC does not vectorise these selects on its own.
@@ -278,8 +305,10 @@ private:
 
     const HeightField& field_;
     VolumeShape shape_;
+    int s_;
+    PaddedField padded_;  ///< the field itself: the exact band, and the sites when s = 1
+    PaddedField fine_;    ///< the field on the 1/s site lattice, when s > 1
     Axis ax_, ay_;
-    PaddedField padded_;
     double slack_ = 1e-5 * shape_.depth_texels;  ///< well inside the 1e-4 R float slack of the contract
 };
 
@@ -289,8 +318,10 @@ std::vector<float> bake_donnelly(const HeightField& field, const VolumeShape& sh
     if (shape.width != field.width() || shape.height != field.height() || shape.slices < 1 ||
         !(shape.depth_texels > 0))
         throw std::invalid_argument("bake_donnelly: volume shape does not match the height field");
+    if (options.lateral_subdivision < 1 || options.lateral_subdivision > 8)
+        throw std::invalid_argument("bake_donnelly: lateral_subdivision must be in [1, 8]");
 
-    const DonnellyBaker baker(field, shape);
+    const DonnellyBaker baker(field, shape, options.lateral_subdivision);
     std::vector<float> volume(shape.voxel_count());
     const std::size_t slice_size = std::size_t(shape.width) * shape.height;
     std::atomic<int> done{0};

@@ -47,12 +47,12 @@ public:
         size_ = k + 1;
     }
 
-    /// Calls out(i, value) for the queries x = 0, 1, ..., count-1 in order.
+    /// Calls out(i, value) for the queries x = i * stride, i = 0, 1, ..., count-1, in order.
     template <class Out>
-    void evaluate(int count, Out&& out) const {
+    void evaluate(int count, int stride, Out&& out) const {
         std::size_t k = 0;
         for (int i = 0; i < count; ++i) {
-            const double x = i;
+            const double x = double(i) * stride;
             // Advance while the next parabola's left boundary lies before x.
             while (k + 1 < size_ && num_[k + 1] < x * den_[k + 1]) ++k;
             const double dx = x - site_[k];

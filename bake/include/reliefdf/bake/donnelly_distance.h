@@ -27,6 +27,9 @@
 namespace reliefdf {
 
 struct DonnellyOptions {
+    /// Sites per texel of the lattice bound along x and y. The bound beyond the exact band is off by
+    /// up to about 1/s texel next to steep surfaces; the bake costs roughly (s+1)^2/4 times as much.
+    int lateral_subdivision = 3;
     /// Called after each finished slice with (slices done, total); may be called from any thread.
     std::function<void(int, int)> progress;
 };
