@@ -44,6 +44,7 @@ struct Args {
     int threads = 0;  ///< 0 = TBB's default concurrency (all cores this process may use).
     int repeat = 3;
     std::string write_solid;
+    int lateral_subdivision = reliefdf::DonnellyOptions{}.lateral_subdivision;
 };
 
 /// Heights in [0,1] at size x size: a named sample map rendered exactly as data/make_samples.cpp
@@ -107,13 +108,15 @@ int run(const Args& args) {
     const int threads = args.threads > 0 ? args.threads : tbb::info::default_concurrency();
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
 
+    reliefdf::DonnellyOptions options;
+    options.lateral_subdivision = args.lateral_subdivision;
     std::vector<double> times;
     std::vector<float> volume;
     for (int r = 0; r < args.repeat; ++r) {
         // Free the previous result first, so that its deallocation is not timed either.
         volume = std::vector<float>();
         const auto t0 = std::chrono::steady_clock::now();
-        volume = reliefdf::bake_donnelly(field, shape);
+        volume = reliefdf::bake_donnelly(field, shape, options);
         const auto t1 = std::chrono::steady_clock::now();
         times.push_back(std::chrono::duration<double>(t1 - t0).count());
     }
@@ -161,6 +164,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--threads", args.threads, "TBB threads, 0 = all")->capture_default_str()->check(CLI::Range(0, 4096));
     app.add_option("--repeat", args.repeat, "Timed bakes K")->capture_default_str()->check(CLI::Range(1, 1000));
+    app.add_option("--lateral-subdivision", args.lateral_subdivision, "DonnellyOptions::lateral_subdivision")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 8));
     app.add_option("--write-solid", args.write_solid,
                    "Write the solid as raw uint8 (1 = free, 0 = solid), z-major: index (k*N + j)*N + i");
     try {

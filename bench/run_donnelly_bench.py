@@ -106,10 +106,14 @@ def check_edt_axes() -> None:
         sys.exit("error: edt.edt(anisotropy=...) does not follow the numpy axis order any more; fix the bench")
 
 
+# Passed to every reliefdf_bench_donnelly run (e.g. --lateral-subdivision S), set from the command line.
+EXTRA_BENCH_ARGS: list[str] = []
+
+
 def run_reliefdf(exe: Path, size: int, slices: int, map_name: str, threads: int, repeat: int,
                  solid: Path | None) -> dict:
     cmd = [str(exe), "--size", str(size), "--slices", str(slices), "--map", map_name,
-           "--threads", str(threads), "--repeat", str(repeat)]
+           "--threads", str(threads), "--repeat", str(repeat)] + EXTRA_BENCH_ARGS
     if solid is not None:
         cmd += ["--write-solid", str(solid)]
     proc = subprocess.run(cmd, capture_output=True, text=True)
@@ -237,7 +241,11 @@ def main() -> int:
     ap.add_argument("--bench-exe", type=Path, default=DEFAULT_EXE,
                     help=f"the C++ bench (default {DEFAULT_EXE.relative_to(ROOT)})")
     ap.add_argument("--json", type=Path, help="also write the results as JSON to this file")
+    ap.add_argument("--lateral-subdivision", type=int,
+                    help="reliefdf's site lattice S (default: the library's default)")
     args = ap.parse_args()
+    if args.lateral_subdivision is not None:
+        EXTRA_BENCH_ARGS.extend(["--lateral-subdivision", str(args.lateral_subdivision)])
     if args.repeat < 1:
         ap.error("--repeat must be at least 1")
     if not args.bench_exe.is_file():
@@ -262,7 +270,8 @@ def main() -> int:
     print(f"# reliefdf Donnelly bake vs edt {info['edt']} and scipy {info['scipy']} (numpy {info['numpy']})")
     print(f"# CPU: {info['cpu']}, {cores} cores; reliefdf {info['reliefdf']}; load average at start {info['load_average_start']}")
     print(f"# Timed: bake_donnelly alone (reliefdf) / the library call alone (edt, scipy); voxelisation and IO excluded.")
-    print(f"# reliefdf and edt: best of {args.repeat}; scipy: one run, skipped past {args.scipy_limit:g} s. R = N/16.")
+    print(f"# reliefdf and edt: best of {args.repeat}; scipy: one run, skipped past {args.scipy_limit:g} s. R = N/16."
+          + (f" reliefdf --lateral-subdivision {args.lateral_subdivision}." if args.lateral_subdivision else ""))
     print("# Boundaries: reliefdf wraps at the tile seams, edt/scipy do not (black_border=False); neither is favoured in speed.")
     if info["stale_build"]:
         print(f"# WARNING: sources are newer than {args.bench_exe}: rebuild, or these numbers are not the tree's.")
