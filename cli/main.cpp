@@ -9,17 +9,6 @@
 #include "commands.h"
 #include "reliefdf/error.h"
 
-namespace {
-
-std::string one_line(std::string s) {
-    for (char& c : s)
-        if (c == '\n' || c == '\r') c = ' ';
-    while (!s.empty() && s.back() == ' ') s.pop_back();
-    return s;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
     using namespace reliefdf;
     CLI::App app{"reliefdf: bakes height maps into distance volumes for per-pixel displacement mapping", "reliefdf"};

@@ -48,8 +48,6 @@ private:
     int saved_ = -1;
 };
 
-std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-
 std::unique_ptr<OIIO::ImageInput> open_image(const std::filesystem::path& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error("cannot open " + quoted(path) + ": no such file");

@@ -9,6 +9,7 @@
 #include <string>
 #include <string_view>
 
+#include "reliefdf/error.h"
 #include "reliefdf/volume.h"
 #include "reliefdf/volume_io.h"
 
@@ -37,10 +38,5 @@ std::optional<std::string> volume_problem(const Volume& volume, bool half);
 /// break the format's rules.
 [[noreturn]] void throw_invalid(const std::filesystem::path& path, const std::string& reason);
 
-/// "'<path>'", the way every message names a file.
-std::string quoted(const std::filesystem::path& path);
-/// `text` with line breaks turned into spaces and trailing whitespace dropped: library messages can
-/// span lines, reliefdf::Error messages may not.
-std::string one_line(std::string_view text);
 
 }  // namespace reliefdf::detail

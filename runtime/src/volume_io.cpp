@@ -112,37 +112,24 @@ void throw_invalid(const fs::path& path, const std::string& reason) {
     throw Error(quoted(path) + " is not a valid reliefdf volume: " + one_line(reason));
 }
 
-std::string quoted(const fs::path& path) {
-    std::string text = "'";  // not "'" + path.string(): GCC 12 warns falsely on it (-Wrestrict, PR 105651)
-    text += path.string();
-    return text + "'";
-}
-
-std::string one_line(std::string_view text) {
-    std::string line(text);
-    std::ranges::replace_if(line, [](char c) { return c == '\n' || c == '\r'; }, ' ');
-    line.erase(line.find_last_not_of(" \t") + 1);
-    return line;
-}
-
 }  // namespace detail
 
 namespace {
 
 VolumeFormat format_of(const fs::path& path) {
     if (auto format = volume_format_from_path(path)) return *format;
-    throw Error("unknown volume format '" + path.extension().string() + "' for " + detail::quoted(path) +
+    throw Error("unknown volume format '" + path.extension().string() + "' for " + quoted(path) +
                 " (use .vdb or .exr)");
 }
 
 // Answers the common cases (typo, directory, permissions) in plain words before a library reports them
 // as a malformed file.
 void check_readable(const fs::path& path) {
-    const std::string prefix = "cannot open " + detail::quoted(path) + ": ";
+    const std::string prefix = "cannot open " + quoted(path) + ": ";
     std::error_code ec;
     const fs::file_status status = fs::status(path, ec);
     if (status.type() == fs::file_type::not_found) throw Error(prefix + "no such file");
-    if (ec) throw Error(prefix + detail::one_line(ec.message()));
+    if (ec) throw Error(prefix + one_line(ec.message()));
     if (fs::is_directory(status)) throw Error(prefix + "is a directory");
     if (!fs::is_regular_file(status)) throw Error(prefix + "not a regular file");
     errno = 0;
@@ -176,7 +163,7 @@ AtlasLayout atlas_layout(int slices) {
 void write_volume(const Volume& volume, const fs::path& path, const VolumeWriteOptions& options) {
     const VolumeFormat format = format_of(path);
     if (auto problem = detail::volume_problem(volume, options.half))
-        throw Error("cannot write " + detail::quoted(path) + ": " + *problem);
+        throw Error("cannot write " + quoted(path) + ": " + *problem);
     detail::write_file_atomically(path, [&](std::ofstream& out) {
         if (format == VolumeFormat::Vdb)
             detail::write_vdb(volume, out, options);
@@ -194,7 +181,7 @@ Volume read_volume(const fs::path& path) {
         return volume;
     } catch (const std::bad_alloc&) {
         // The voxel limit admits volumes larger than this machine's memory.
-        throw Error("cannot read " + detail::quoted(path) + ": not enough memory");
+        throw Error("cannot read " + quoted(path) + ": not enough memory");
     }
 }
 
