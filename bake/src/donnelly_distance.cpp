@@ -152,8 +152,7 @@ public:
     void bake_slice(int k, float* out) const {
         const int W = shape_.width, H = shape_.height;
         const float z = float(shape_.slice_depth(k));
-        // F(p, z) <= max(0, d(p) - z)^2 (the column at p is solid), so no minimiser of E(P) lies
-        // farther than this; at or below the deepest sample every voxel is solid.
+        // At or below the deepest sample every voxel is solid.
         if (field_.max_depth() <= z) {
             std::fill(out, out + std::size_t(W) * H, 0.0f);
             return;
@@ -162,6 +161,8 @@ public:
         // depths scaled by s; outputs are taken at every s-th position (the voxel centres).
         const int s = s_, rows = ay_.count;
         const float zs = z * float(s);
+        // F(p, z) <= max(0, d(p) - z)^2 (the column at p is solid), so no minimiser of E(P) lies
+        // farther than this.
         const double reach = (field_.max_depth() - z) * s;
         // x pass: g(i, b) = min over sites a of (i - a)^2 + F((a, b), z); stored transposed (b
         // fastest) so that the y pass reads contiguous columns. Rows go in blocks so that the

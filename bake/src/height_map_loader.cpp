@@ -69,19 +69,24 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::filesystem::path& path) 
     return in;
 }
 
+HeightMapInfo describe(OIIO::ImageInput& in) {
+    const OIIO::ImageSpec& spec = in.spec();
+    return {spec.width, spec.height, spec.nchannels, in.format_name(), spec.format.c_str()};
+}
+
+std::string pixel(std::size_t index, int width) {
+    return "pixel (" + std::to_string(index % std::size_t(width)) + ", " + std::to_string(index / std::size_t(width)) + ")";
+}
+
 }  // namespace
 
-HeightMapInfo probe_height_map(const std::filesystem::path& path) {
-    auto in = open_image(path);
-    const OIIO::ImageSpec& spec = in->spec();
-    return {spec.width, spec.height, spec.nchannels, in->format_name(), spec.format.c_str()};
-}
+HeightMapInfo probe_height_map(const std::filesystem::path& path) { return describe(*open_image(path)); }
 
 HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOptions& options) {
     auto in = open_image(path);
     const OIIO::ImageSpec spec = in->spec();
     HeightMap map;
-    map.source = {spec.width, spec.height, spec.nchannels, in->format_name(), spec.format.c_str()};
+    map.source = describe(*in);
     if (std::size_t(spec.width) * std::size_t(spec.height) > options.max_pixels)
         throw Error("image " + quoted(path) + " has " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                     " pixels, more than the memory guard allows");
@@ -112,14 +117,12 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
         const float* px = &pixels[p * nc];
         float h = luminance ? 0.2126f * px[0] + 0.7152f * px[1] + 0.0722f * px[2] : px[channel];
         if (!std::isfinite(h))
-            throw Error("image " + quoted(path) + " has a non-finite sample at pixel (" + std::to_string(p % spec.width) +
-                        ", " + std::to_string(p / spec.width) + ")");
+            throw Error("image " + quoted(path) + " has a non-finite sample at " + pixel(p, spec.width));
         // A float image's values are trusted only inside [0,1]; a small tolerance absorbs the
         // luminance weights' rounding on white pixels.
         if (h < -1e-6f || h > 1.0f + 1e-6f)
-            throw Error("image " + quoted(path) + " has sample " + std::to_string(h) + " at pixel (" +
-                        std::to_string(p % spec.width) + ", " + std::to_string(p / spec.width) +
-                        ") outside [0, 1]; normalise the height map first");
+            throw Error("image " + quoted(path) + " has sample " + std::to_string(h) + " at " + pixel(p, spec.width) +
+                        " outside [0, 1]; normalise the height map first");
         heights[p] = std::clamp(h, 0.0f, 1.0f);
     }
 
