@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <span>
 
 #include "bench_support.h"
 #include "reliefdf/bake/donnelly_distance.h"
@@ -53,22 +54,43 @@ int main(int argc, char** argv) {
         entries[std::size_t(i)] = {u(rng) * size, u(rng) * size};
         dirs[std::size_t(i)] = direction_from_angles(std::acos(cmin + u(rng) * (1 - cmin)), 2 * M_PI * u(rng));
     }
-    std::printf("| variant | threads | Mrays/s | mean steps |\n|---|---|---|---|\n");
+    // trace_batch (rays interleaved) is the API for throughput; trace() one ray at a time is the
+    // reference it must match exactly.
+    std::printf("| variant | threads | batch Mrays/s | trace() Mrays/s | batch / trace() | mean steps |\n|---|---|---|---|---|---|\n");
     for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
         for (int threads : {1, tbb::info::default_concurrency()}) {
             tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
             TraceOptions options;
             options.variant = v;
-            std::vector<TraceHit> hits(static_cast<std::size_t>(rays));
-            const auto t0 = std::chrono::steady_clock::now();
-            tbb::parallel_for(tbb::blocked_range<int>(0, rays, 4096), [&](const tbb::blocked_range<int>& r) {
-                for (int i = r.begin(); i != r.end(); ++i)
-                    hits[std::size_t(i)] = tracer.trace(entries[std::size_t(i)].first, entries[std::size_t(i)].second, dirs[std::size_t(i)], options);
+            std::vector<TraceHit> single(static_cast<std::size_t>(rays)), batch(static_cast<std::size_t>(rays));
+            auto timed = [](auto&& body) {
+                const auto t0 = std::chrono::steady_clock::now();
+                body();
+                return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            };
+            const double t_single = timed([&] {
+                tbb::parallel_for(tbb::blocked_range<int>(0, rays, 4096), [&](const tbb::blocked_range<int>& r) {
+                    for (int i = r.begin(); i != r.end(); ++i)
+                        single[std::size_t(i)] = tracer.trace(entries[std::size_t(i)].first, entries[std::size_t(i)].second, dirs[std::size_t(i)], options);
+                });
             });
-            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            const double t_batch = timed([&] {
+                tbb::parallel_for(tbb::blocked_range<int>(0, rays, 4096), [&](const tbb::blocked_range<int>& r) {
+                    const std::size_t b = std::size_t(r.begin()), n = std::size_t(r.end() - r.begin());
+                    tracer.trace_batch(std::span(entries).subspan(b, n), std::span(dirs).subspan(b, n), options,
+                                       std::span(batch).subspan(b, n));
+                });
+            });
             double steps = 0;
-            for (const TraceHit& h : hits) steps += h.steps;
-            std::printf("| %s | %d | %.2f | %.2f |\n", std::string(to_string(v)).c_str(), threads, rays / s / 1e6, steps / rays);
+            for (std::size_t i = 0; i < single.size(); ++i) {
+                steps += single[i].steps;
+                if (single[i].t != batch[i].t || single[i].steps != batch[i].steps) {
+                    std::fprintf(stderr, "trace_batch differs from trace() on ray %zu\n", i);
+                    return 1;
+                }
+            }
+            std::printf("| %s | %d | %.2f | %.2f | %.2f | %.2f |\n", std::string(to_string(v)).c_str(), threads,
+                        rays / t_batch / 1e6, rays / t_single / 1e6, t_single / t_batch, steps / rays);
         }
     return 0;
 }

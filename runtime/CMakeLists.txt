@@ -1,6 +1,13 @@
 # reliefdf_runtime: the volume type (no third-party dependencies).
-add_library(reliefdf_runtime src/volume.cpp src/error.cpp src/direction_bins.cpp src/height_field.cpp src/surface_hit.cpp src/relief_tracer.cpp src/pom_trace.cpp src/relaxed_cone_trace.cpp)
+add_library(reliefdf_runtime src/volume.cpp src/error.cpp src/direction_bins.cpp src/height_field.cpp src/surface_hit.cpp src/relief_tracer.cpp src/ray_lanes.cpp src/pom_trace.cpp src/relaxed_cone_trace.cpp)
 add_library(reliefdf::runtime ALIAS reliefdf_runtime)
+# The batch tracer's AVX2 kernel: its own file, built for AVX2 and dispatched at run time, so the
+# library still runs on any x86-64. No fused multiply-adds: it must round exactly as the scalar path.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_sources(reliefdf_runtime PRIVATE src/ray_lanes_avx2.cpp)
+  set_source_files_properties(src/ray_lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+  target_compile_definitions(reliefdf_runtime PRIVATE RELIEFDF_AVX2_LANES=1)
+endif()
 target_include_directories(reliefdf_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 

@@ -13,6 +13,7 @@
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/surface_hit.h"
+#include "../runtime/src/ray_lanes.h"
 #include "test_maps.h"
 
 namespace reliefdf {
@@ -110,6 +111,76 @@ TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
                 const TraceHit f = tracer.trace(x, y, d, o);
                 EXPECT_LE(f.t, exact + tol) << to_string(v) << " stepped past the surface";
             }
+        }
+    }
+}
+
+// The batch kernels (interleaved scalar, and AVX2 where the CPU has it) must take exactly the steps
+// trace() takes: same t, same counts, same hits, bit for bit. Rays include entries several tiles
+// away (wrap and clamp paths of the index arithmetic), beyond the baked cone, level and upward ones,
+// and more rays than one chunk and one set of lanes.
+TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (const auto& [map, wrap] : maps()) {
+        SCOPED_TRACE(map.name);
+        const Scene s(map, wrap, 6, 5, true);
+        const ReliefTracer tracer(s.volume, *s.field);
+        const std::size_t n = 700;
+        std::vector<std::pair<double, double>> entries(n);
+        std::vector<Direction> dirs(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            entries[i] = {(7 * u(rng) - 3) * map.width, (7 * u(rng) - 3) * map.height};
+            dirs[i] = random_direction(rng, (i % 7 == 0 ? 89 : 80) * kPi / 180);
+            if (i % 50 == 1) dirs[i].z = -dirs[i].z;  // upward: not a view ray
+            if (i % 50 == 2) dirs[i] = {0.6, 0.8, 0.0};  // level
+        }
+        for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
+            for (int mode = 0; mode < 4; ++mode) {
+                TraceOptions o;
+                o.variant = v;
+                if (mode == 1) o.mode = TraceMode::FixedSteps;
+                if (mode == 2) o.mode = TraceMode::FixedSteps, o.fixed_steps = 0;
+                if (mode == 3) o.max_steps = 3, o.epsilon = 0.2;
+                std::vector<TraceHit> batch(n);
+                tracer.trace_batch(entries, dirs, o, batch);
+                for (std::size_t i = 0; i < n; ++i) {
+                    const TraceHit h = tracer.trace(entries[i].first, entries[i].second, dirs[i], o);
+                    ASSERT_EQ(batch[i].t, h.t) << to_string(v) << " mode " << mode << " ray " << i;
+                    ASSERT_EQ(batch[i].stop_t, h.stop_t);
+                    ASSERT_EQ(batch[i].steps, h.steps);
+                    ASSERT_EQ(batch[i].fetches, h.fetches);
+                    ASSERT_EQ(batch[i].converged, h.converged);
+                    ASSERT_EQ(batch[i].hit, h.hit);
+                    ASSERT_EQ(batch[i].x, h.x);
+                    ASSERT_EQ(batch[i].z, h.z);
+                }
+            }
+        // Both kernels directly, whichever trace_batch picks on this CPU.
+        const VolumeSampler grid(s.volume.shape, wrap, s.volume.find("donnelly")->values.data());
+        const VolumeSampler other(s.volume.shape, wrap, s.volume.find("refined")->values.data());
+        std::vector<detail::LaneRay> reference(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            detail::LaneRay& r = reference[i];
+            r.x = entries[i].first, r.y = entries[i].second, r.d = dirs[i];
+            if (dirs[i].z > 0) r.grid = i % 3 == 0 ? &other : &grid;  // lanes on different grids
+            r.offset = i % 3 == 0 ? 0.0 : 0.7;
+        }
+        detail::LaneOptions lo;
+        lo.depth_texels = s.volume.shape.depth_texels;
+        auto interleaved = reference, avx2 = reference;
+        for (auto& r : reference)
+            while (detail::step_ray(r, lo)) {
+            }
+        detail::step_rays_interleaved(interleaved.data(), n, lo);
+        const bool have_avx2 = detail::avx2_lanes_available(s.volume.shape);
+        if (have_avx2) detail::step_rays_avx2(avx2.data(), n, lo);
+        for (std::size_t i = 0; i < n; ++i) {
+            ASSERT_EQ(interleaved[i].t, reference[i].t) << "ray " << i;
+            ASSERT_EQ(interleaved[i].steps, reference[i].steps);
+            if (!have_avx2) continue;
+            ASSERT_EQ(avx2[i].t, reference[i].t) << "ray " << i;
+            ASSERT_EQ(avx2[i].steps, reference[i].steps);
         }
     }
 }

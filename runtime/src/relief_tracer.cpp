@@ -1,11 +1,14 @@
 #include "reliefdf/relief_tracer.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "reliefdf/surface_hit.h"
+#include "ray_lanes.h"
 
 namespace reliefdf {
 namespace {
@@ -76,35 +79,31 @@ const VolumeSampler* ReliefTracer::grid_for(const Direction& d, TraceVariant var
     return nullptr;  // only a refined grid, and the ray is outside its cone
 }
 
-TraceHit ReliefTracer::trace(double x, double y, const Direction& d, const TraceOptions& options) const {
-    const double R = volume_.shape.depth_texels;
-    if (!(d.z > 0)) {  // not a view ray into the relief
-        TraceHit none;
-        none.hit = false;
-        none.x = x;
-        none.y = y;
-        return none;
-    }
-    double offset = 0;
-    const VolumeSampler* grid = grid_for(d, options.variant, offset);
+detail::LaneRay ReliefTracer::start(double x, double y, const Direction& d, const TraceOptions& options) const {
+    detail::LaneRay r;
+    r.x = x;
+    r.y = y;
+    r.d = d;
+    if (d.z > 0) r.grid = grid_for(d, options.variant, r.offset);
+    return r;
+}
+
+TraceHit ReliefTracer::finish(const detail::LaneRay& r, const TraceOptions& options) const {
     TraceHit h;
-    const int limit = options.mode == TraceMode::FixedSteps ? options.fixed_steps : options.max_steps;
-    if (grid != nullptr) {
-        for (; h.steps < limit;) {
-            const double z = h.t * d.z;
-            if (z >= R) break;
-            const double value = (*grid)(x + h.t * d.x, y + h.t * d.y, z) - offset;
-            ++h.steps;
-            if (options.mode == TraceMode::Converge && value <= options.epsilon) break;
-            if (value > 0) h.t += value;
-        }
+    if (!(r.d.z > 0)) {  // not a view ray into the relief
+        h.hit = false;
+        h.x = r.x;
+        h.y = r.y;
+        return h;
     }
-    h.fetches = h.steps;
-    h.stop_t = h.t;
+    const double R = volume_.shape.depth_texels;
+    const Direction& d = r.d;
+    h.t = h.stop_t = r.t;
+    h.steps = h.fetches = r.steps;
     if (options.mode == TraceMode::Converge) {
         // Exact from where the stepping stopped; the safe maps guarantee it is not past the hit.
         int cells = 0;
-        const double rest = first_surface_hit(surface_, R, x + h.t * d.x - 0.5, y + h.t * d.y - 0.5, h.t * d.z, d,
+        const double rest = first_surface_hit(surface_, R, r.x + r.t * d.x - 0.5, r.y + r.t * d.y - 0.5, r.t * d.z, d,
                                               std::numeric_limits<double>::infinity(), &cells);
         h.fetches += cells;
         if (std::isfinite(rest)) {
@@ -114,17 +113,45 @@ TraceHit ReliefTracer::trace(double x, double y, const Direction& d, const Trace
             h.hit = false;
         }
     }
-    h.x = x + h.t * d.x;
-    h.y = y + h.t * d.y;
+    h.x = r.x + h.t * d.x;
+    h.y = r.y + h.t * d.y;
     h.z = h.t * d.z;
     return h;
 }
 
-void ReliefTracer::trace_batch(const std::vector<std::pair<double, double>>& entries, const std::vector<Direction>& directions,
-                               const TraceOptions& options, std::vector<TraceHit>& results) const {
-    if (entries.size() != directions.size()) throw std::invalid_argument("ReliefTracer::trace_batch: sizes differ");
-    results.resize(entries.size());
-    for (std::size_t i = 0; i < entries.size(); ++i) results[i] = trace(entries[i].first, entries[i].second, directions[i], options);
+detail::LaneOptions ReliefTracer::lane_options(const TraceOptions& o) const {
+    detail::LaneOptions l;
+    l.depth_texels = volume_.shape.depth_texels;
+    l.epsilon = o.epsilon;
+    l.limit = o.mode == TraceMode::FixedSteps ? o.fixed_steps : o.max_steps;
+    l.converge = o.mode == TraceMode::Converge;
+    return l;
+}
+
+TraceHit ReliefTracer::trace(double x, double y, const Direction& d, const TraceOptions& options) const {
+    detail::LaneRay r = start(x, y, d, options);
+    const detail::LaneOptions lanes = lane_options(options);
+    while (detail::step_ray(r, lanes)) {
+    }
+    return finish(r, options);
+}
+
+void ReliefTracer::trace_batch(std::span<const std::pair<double, double>> entries, std::span<const Direction> directions,
+                               const TraceOptions& options, std::span<TraceHit> results) const {
+    if (entries.size() != directions.size() || results.size() != entries.size())
+        throw std::invalid_argument("ReliefTracer::trace_batch: sizes differ");
+    const detail::LaneOptions lanes = lane_options(options);
+    const bool avx2 = detail::avx2_lanes_available(volume_.shape);
+    // Chunks keep the rays in flight on the stack (no allocation) and in L1.
+    constexpr std::size_t kChunk = 256;
+    std::array<detail::LaneRay, kChunk> rays;
+    for (std::size_t first = 0; first < entries.size(); first += kChunk) {
+        const std::size_t n = std::min(kChunk, entries.size() - first);
+        for (std::size_t i = 0; i < n; ++i) rays[i] = start(entries[first + i].first, entries[first + i].second, directions[first + i], options);
+        if (avx2) detail::step_rays_avx2(rays.data(), n, lanes);
+        else detail::step_rays_interleaved(rays.data(), n, lanes);
+        for (std::size_t i = 0; i < n; ++i) results[first + i] = finish(rays[i], options);
+    }
 }
 
 bool ReliefTracer::visible(double x, double y, double z, const Direction& toward_viewer) const {

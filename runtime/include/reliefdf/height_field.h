@@ -40,6 +40,7 @@ public:
 private:
     long wrap_index(long i, long n) const {
         if (wrap_ == WrapMode::Repeat) {
+            if (i >= 0 && i < n) return i;  // most lookups: no division
             long r = i % n;
             return r < 0 ? r + n : r;
         }

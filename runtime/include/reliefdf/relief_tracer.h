@@ -6,6 +6,7 @@
 /// (surface_hit.h), so the hit is the true first intersection and the ray never tunnels. Also the
 /// reverse query the visibility-aware filters need: does relief hide a surface point from a viewer.
 #include <optional>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -15,6 +16,10 @@
 #include "reliefdf/volume_sampler.h"
 
 namespace reliefdf {
+namespace detail {
+struct LaneRay;
+struct LaneOptions;
+}  // namespace detail
 
 /// Which grid steps the ray. Cones picks the bin of the ray's direction; rays outside the baked
 /// cone (and files without the grid asked for) fall back to the Donnelly map.
@@ -53,9 +58,12 @@ public:
 
     /// The ray entering the top plane at texel (x, y) with downward unit direction d.
     TraceHit trace(double x, double y, const Direction& d, const TraceOptions& options = {}) const;
-    /// Traces many rays: entries[i] = (x, y) and directions[i]; results resized to match.
-    void trace_batch(const std::vector<std::pair<double, double>>& entries, const std::vector<Direction>& directions,
-                     const TraceOptions& options, std::vector<TraceHit>& results) const;
+    /// Traces many rays, entries[i] = (x, y) along directions[i], into results[i] (all three the
+    /// same size). Same results as trace() ray by ray, faster: rays are stepped interleaved so that
+    /// their volume fetches overlap. Does not allocate; call it from several threads on disjoint
+    /// ranges to use more cores.
+    void trace_batch(std::span<const std::pair<double, double>> entries, std::span<const Direction> directions,
+                     const TraceOptions& options, std::span<TraceHit> results) const;
 
     /// Whether the surface point (texel x, y; depth z) sees the top plane along the upward unit
     /// direction `toward_viewer` (z component < 0) without the relief in between.
@@ -64,6 +72,9 @@ public:
     const ConeBinning* binning() const { return cones_.empty() ? nullptr : &binning_; }
 
 private:
+    detail::LaneRay start(double x, double y, const Direction& d, const TraceOptions& options) const;
+    TraceHit finish(const detail::LaneRay& ray, const TraceOptions& options) const;
+    detail::LaneOptions lane_options(const TraceOptions& options) const;
     const VolumeSampler* grid_for(const Direction& d, TraceVariant variant, double& offset) const;
 
     const Volume& volume_;

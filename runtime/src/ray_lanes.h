@@ -1,0 +1,54 @@
+#pragma once
+/// @file ray_lanes.h
+/// @brief (internal) The sphere-tracing loop of ReliefTracer for a batch of rays. Each step is one
+/// dependent trilinear fetch, usually a cache miss, so a single ray keeps the core waiting on
+/// memory; stepping many rays side by side gives it independent fetches to overlap, and with AVX2
+/// four rays share each instruction (gathers for the eight corners). Every kernel takes exactly the
+/// steps step_ray() takes, in the same double arithmetic, so the results are identical.
+#include <cstddef>
+
+#include "reliefdf/direction_bins.h"
+#include "reliefdf/volume_sampler.h"
+
+namespace reliefdf::detail {
+
+/// One ray in flight. Rays without a grid are not stepped.
+struct LaneRay {
+    double x = 0, y = 0;  ///< entry point on the top plane, texels
+    Direction d;
+    const VolumeSampler* grid = nullptr;
+    double offset = 0;  ///< subtracted from every sample (m for the Donnelly map)
+    double t = 0;       ///< distance travelled
+    int steps = 0;
+};
+
+struct LaneOptions {
+    double depth_texels = 1;
+    double epsilon = 0.05;
+    int limit = 64;         ///< steps at most
+    bool converge = true;   ///< stop once the sampled value is <= epsilon
+};
+
+/// One step: false once the ray is done (step cap, floor, or converged). The reference semantics.
+inline bool step_ray(LaneRay& r, const LaneOptions& o) {
+    if (r.grid == nullptr || r.steps >= o.limit) return false;
+    const double z = r.t * r.d.z;
+    if (z >= o.depth_texels) return false;
+    const double value = double((*r.grid)(r.x + r.t * r.d.x, r.y + r.t * r.d.y, z)) - r.offset;
+    ++r.steps;
+    if (o.converge && value <= o.epsilon) return false;
+    if (value > 0) r.t += value;
+    return true;
+}
+
+/// Steps every ray until it is done, several at a time (portable scalar code).
+void step_rays_interleaved(LaneRay* rays, std::size_t count, const LaneOptions& options);
+
+/// Whether step_rays_avx2 can run here: an x86-64 build, a CPU with AVX2, and a volume of fewer
+/// than 2^31 voxels (32-bit gather indices).
+bool avx2_lanes_available(const VolumeShape& shape);
+/// The same as step_rays_interleaved, four rays per AVX2 vector. All grids must share one shape
+/// and wrap mode.
+void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOptions& options);
+
+}  // namespace reliefdf::detail
