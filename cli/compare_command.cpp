@@ -160,42 +160,96 @@ void write_heatmap(const Trace& trace, const VolumeShape& shape, const std::stri
     write_png(image, path);
 }
 
-/// Error after k steps per method (left) and step histograms (right), one colour per method.
+/// A TrueType font for the plot's labels: DejaVu Sans (Debian's fonts-dejavu-core, which the
+/// install script pulls in), else whatever OIIO finds by that name. Empty when there is none.
+std::string label_font() {
+    for (const char* path : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/local/share/fonts/DejaVuSans.ttf"})
+        if (fs::exists(path)) return path;
+    return "DejaVuSans";
+}
+
+/// Error after k steps per method (left, log scale) and step histograms (right), one colour per
+/// method, with titles, axis ticks and a legend. Without a usable font the labels are left out
+/// (render_text fails softly) and the curves are still drawn.
 void write_plot(const std::vector<Method>& methods, const std::vector<Stats>& stats, int max_steps, const std::string& path) {
-    constexpr int W = 800, H = 400, pad = 30;
+    constexpr int W = 1000, H = 480, left_pad = 70, gap = 80, top = 40, bottom = H - 110;
+    const int panel = (W - left_pad - gap - 30) / 2;
     OIIO::ImageBuf image(OIIO::ImageSpec(W, H, 3, OIIO::TypeDesc::UINT8));
-    const float white[3] = {1, 1, 1}, grey[3] = {0.6f, 0.6f, 0.6f};
+    const float white[3] = {1, 1, 1}, grey[3] = {0.6f, 0.6f, 0.6f}, black[3] = {0.1f, 0.1f, 0.1f};
     OIIO::ImageBufAlgo::fill(image, white);
-    const int panel = (W - 3 * pad) / 2, top = pad, bottom = H - pad;
-    for (int p = 0; p < 2; ++p) {
-        const int left = pad + p * (panel + pad);
+    const std::string font = label_font();
+    auto text = [&](int x, int y, const std::string& s, int size, OIIO::ImageBufAlgo::TextAlignX ax) {
+        OIIO::ImageBufAlgo::render_text(image, x, y, s, size, font, black, ax, OIIO::ImageBufAlgo::TextAlignY::Center);
+    };
+    using AX = OIIO::ImageBufAlgo::TextAlignX;
+    const int left0 = left_pad, left1 = left_pad + panel + gap;
+    for (int left : {left0, left1}) {
         OIIO::ImageBufAlgo::render_line(image, left, bottom, left + panel, bottom, grey);
         OIIO::ImageBufAlgo::render_line(image, left, top, left, bottom, grey);
     }
-    double max_error = 1e-9;
+    text(left0 + panel / 2, top - 20, "mean |t - t_exact| after k fixed steps (texels, log)", 15, AX::Center);
+    text(left1 + panel / 2, top - 20, "share of rays by step count (converge mode)", 15, AX::Center);
+    text(left0 + panel / 2, bottom + 38, "k (steps; POM: linear samples, relaxed cones: cone steps)", 14, AX::Center);
+    text(left1 + panel / 2, bottom + 38, "steps to converge", 14, AX::Center);
+
+    // Left: decades from 1e-3 texel up to the largest error after one step.
+    double max_error = 1e-2;
     for (const Stats& s : stats) max_error = std::max(max_error, s.error_after.front());
+    const int lo_decade = -3, hi_decade = int(std::ceil(std::log10(max_error)));
+    auto ey = [&](double e) {
+        const double f = (std::log10(std::max(e, 1e-3)) - lo_decade) / double(hi_decade - lo_decade);
+        return int(bottom - f * (bottom - top));
+    };
+    auto kx = [&](int k) { return left0 + (k - 1) * panel / (kErrorCurveSteps - 1); };
+    for (int d = lo_decade; d <= hi_decade; ++d) {
+        const int y = ey(std::pow(10.0, d));
+        OIIO::ImageBufAlgo::render_line(image, left0 - 5, y, left0, y, grey);
+        text(left0 - 8, y, "1e" + std::to_string(d), 13, AX::Right);
+    }
+    for (int k : {1, 8, 16, 24, 32}) {
+        OIIO::ImageBufAlgo::render_line(image, kx(k), bottom, kx(k), bottom + 5, grey);
+        text(kx(k), bottom + 16, std::to_string(k), 13, AX::Center);
+    }
+    // Right: steps 0..max_steps, shares up to the highest bar of any method.
+    std::vector<std::vector<double>> hists;
+    double peak = 1e-9;
+    for (const Stats& st : stats) {
+        std::vector<double> hist(std::size_t(max_steps) + 1, 0);
+        for (int s : st.steps) hist[std::size_t(std::clamp(s, 0, max_steps))] += 1;
+        for (double& h : hist) h /= std::max<std::size_t>(1, st.steps.size());
+        peak = std::max(peak, *std::max_element(hist.begin(), hist.end()));
+        hists.push_back(std::move(hist));
+    }
+    auto sx = [&](int s) { return left1 + s * panel / max_steps; };
+    auto hy = [&](double share) { return int(bottom - share / peak * (bottom - top)); };
+    for (int s : {0, max_steps / 4, max_steps / 2, 3 * max_steps / 4, max_steps}) {
+        OIIO::ImageBufAlgo::render_line(image, sx(s), bottom, sx(s), bottom + 5, grey);
+        text(sx(s), bottom + 16, std::to_string(s), 13, AX::Center);
+    }
+    for (double share : {0.0, peak / 2, peak}) {
+        OIIO::ImageBufAlgo::render_line(image, left1 - 5, hy(share), left1, hy(share), grey);
+        text(left1 - 8, hy(share), std::to_string(int(std::lround(100 * share))) + "%", 13, AX::Right);
+    }
+
+    // Okabe & Ito's colour-blind-safe palette. Methods often coincide (refined = donnelly on most
+    // maps), so earlier ones are drawn wider and later ones on top: every curve stays visible.
+    static const float palette[][3] = {{0.00f, 0.45f, 0.70f}, {0.90f, 0.62f, 0.00f}, {0.00f, 0.62f, 0.45f},
+                                       {0.84f, 0.37f, 0.00f}, {0.80f, 0.47f, 0.65f}, {0.34f, 0.71f, 0.91f},
+                                       {0.94f, 0.89f, 0.26f}, {0.0f, 0.0f, 0.0f}};
+    constexpr std::size_t kColours = std::size(palette);
     for (std::size_t m = 0; m < methods.size(); ++m) {
-        float rgb[3];
-        ramp(methods.size() > 1 ? double(m) / double(methods.size() - 1) * 0.85 : 0.0, rgb);
-        // Left: log-scaled error after k steps.
-        auto ey = [&](double e) {
-            const double lo = std::log10(1e-3), hi = std::log10(max_error);
-            const double f = (std::log10(std::max(e, 1e-3)) - lo) / std::max(hi - lo, 1e-9);
-            return int(bottom - f * (bottom - top));
+        const OIIO::cspan<float> rgb(palette[m % kColours], 3);
+        const int width = int(std::min<std::size_t>(methods.size() - 1 - m, 3));
+        auto line = [&](int x0, int y0, int x1, int y1) {
+            for (int o = -width; o <= width; ++o) OIIO::ImageBufAlgo::render_line(image, x0, y0 + o, x1, y1 + o, rgb);
         };
         for (int k = 1; k < kErrorCurveSteps; ++k)
-            OIIO::ImageBufAlgo::render_line(image, pad + (k - 1) * panel / (kErrorCurveSteps - 1), ey(stats[m].error_after[k - 1]),
-                                            pad + k * panel / (kErrorCurveSteps - 1), ey(stats[m].error_after[k]), rgb);
-        // Right: share of rays per step count.
-        std::vector<double> hist(std::size_t(max_steps) + 1, 0);
-        for (int s : stats[m].steps) hist[std::size_t(std::min(s, max_steps))] += 1;
-        const double peak = std::max(1.0, *std::max_element(hist.begin(), hist.end()));
-        const int left = pad + panel + pad;
-        for (int s = 1; s <= max_steps; ++s)
-            OIIO::ImageBufAlgo::render_line(image, left + (s - 1) * panel / max_steps, int(bottom - hist[s - 1] / peak * (bottom - top)),
-                                            left + s * panel / max_steps, int(bottom - hist[s] / peak * (bottom - top)), rgb);
-        // Legend: a swatch per method.
-        OIIO::ImageBufAlgo::fill(image, rgb, OIIO::ROI(W - pad - 60 + int(m) * 14, W - pad - 50 + int(m) * 14, 6, 16));
+            line(kx(k), ey(stats[m].error_after[std::size_t(k - 1)]), kx(k + 1), ey(stats[m].error_after[std::size_t(k)]));
+        for (int s = 0; s < max_steps; ++s) line(sx(s), hy(hists[m][std::size_t(s)]), sx(s + 1), hy(hists[m][std::size_t(s + 1)]));
+        // Legend along the bottom: a swatch and the method's name.
+        const int lx = left0 + int(m) * 150, ly = H - 30;
+        OIIO::ImageBufAlgo::fill(image, rgb, OIIO::ROI(lx, lx + 24, ly - 6, ly + 6));
+        text(lx + 30, ly, methods[m].name, 14, AX::Left);
     }
     write_png(image, path);
 }
@@ -246,23 +300,18 @@ int run_compare(const CompareArgs& args) {
         std::vector<TraceHit> hits(rays.size());
         std::vector<std::array<double, kErrorCurveSteps>> after(rays.size());
         const Method& method = methods[m];
-        // Error after k steps: k fixed sphere-tracing steps; for POM k linear samples (+ its
-        // bisections); for relaxed cones k cone steps (+ its binary search).
-        auto trace_k = [&](const Ray& r, int k) {
+        // Error after k steps: k fixed sphere-tracing steps (one recorded trajectory); for POM k
+        // linear samples (+ its bisections) and for relaxed cones k cone steps (+ its binary
+        // search), each a trace of its own.
+        auto baseline_k = [&](const Ray& r, int k) {
             if (method.baseline == Baseline::Pom) {
                 PomOptions o = pom;
                 o.min_samples = o.max_samples = k;
                 return pom_trace(field, shape.depth_texels, r.x, r.y, r.d, o);
             }
-            if (method.baseline == Baseline::RelaxedCone) {
-                RelaxedConeTraceOptions o;
-                o.cone_steps = k;
-                return relaxed.trace(r.x, r.y, r.d, o);
-            }
-            TraceOptions fixed = converge;
-            fixed.mode = TraceMode::FixedSteps;
-            fixed.fixed_steps = k;
-            return tracer.trace(r.x, r.y, r.d, fixed);
+            RelaxedConeTraceOptions o;
+            o.cone_steps = k;
+            return relaxed.trace(r.x, r.y, r.d, o);
         };
         tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) {
             const Ray& r = rays[i];
@@ -275,7 +324,13 @@ int run_compare(const CompareArgs& args) {
             } else {
                 hits[i] = tracer.trace(r.x, r.y, r.d, converge);
             }
-            for (int k = 1; k <= kErrorCurveSteps; ++k) after[i][std::size_t(k - 1)] = std::abs(trace_k(r, k).t - r.exact);
+            if (method.baseline == Baseline::None) {
+                std::array<double, kErrorCurveSteps> t;
+                tracer.trajectory(r.x, r.y, r.d, method.variant, t);
+                for (int k = 0; k < kErrorCurveSteps; ++k) after[i][std::size_t(k)] = std::abs(t[std::size_t(k)] - r.exact);
+            } else {
+                for (int k = 1; k <= kErrorCurveSteps; ++k) after[i][std::size_t(k - 1)] = std::abs(baseline_k(r, k).t - r.exact);
+            }
         });
         s.error_after.assign(kErrorCurveSteps, 0.0);
         for (std::size_t i = 0; i < rays.size(); ++i) {

@@ -13,6 +13,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   libgtest-dev
   python3-openvdb python3-numpy
+  fonts-dejavu-core                       # the labels of `reliefdf compare --plot`
 )
 
 missing=()

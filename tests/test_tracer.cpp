@@ -185,6 +185,29 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
     }
 }
 
+TEST(ReliefTracer, TrajectoryIsTheFixedStepTraces) {
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> u(0, 1);
+    const auto map = test::random_map(12, 10, 4);
+    const Scene s(map, WrapMode::Repeat, 6, 5, true);
+    const ReliefTracer tracer(s.volume, *s.field);
+    for (int n = 0; n < 40; ++n) {
+        const Direction d = random_direction(rng, 85 * kPi / 180);
+        const double x = u(rng) * map.width, y = u(rng) * map.height;
+        for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones}) {
+            std::vector<double> t(20);
+            tracer.trajectory(x, y, d, v, t);
+            for (int k = 1; k <= 20; ++k) {
+                TraceOptions o;
+                o.variant = v;
+                o.mode = TraceMode::FixedSteps;
+                o.fixed_steps = k;
+                ASSERT_EQ(t[std::size_t(k - 1)], tracer.trace(x, y, d, o).t) << to_string(v) << " k " << k;
+            }
+        }
+    }
+}
+
 TEST(ReliefTracer, VisibilityMatchesTheExactCaster) {
     std::mt19937 rng(9);
     std::uniform_real_distribution<double> u(0, 1);

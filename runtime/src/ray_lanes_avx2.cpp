@@ -13,7 +13,7 @@
 namespace reliefdf::detail {
 namespace {
 
-constexpr int kVectors = 3;  // 12 rays in flight, as in the scalar kernel
+constexpr int kVectors = 4;  // 16 rays in flight
 constexpr int kSlots = 4 * kVectors;
 
 /// Corner indices and weight along one axis for four lanes, as VolumeSampler::axis does it

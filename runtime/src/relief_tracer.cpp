@@ -136,6 +136,21 @@ TraceHit ReliefTracer::trace(double x, double y, const Direction& d, const Trace
     return finish(r, options);
 }
 
+void ReliefTracer::trajectory(double x, double y, const Direction& d, TraceVariant variant, std::span<double> t_after) const {
+    TraceOptions o;
+    o.variant = variant;
+    o.mode = TraceMode::FixedSteps;
+    o.fixed_steps = int(t_after.size());
+    detail::LaneRay r = start(x, y, d, o);
+    const detail::LaneOptions lanes = lane_options(o);
+    // A fixed-step trace stops only at its cap or the floor, so the first k steps of this one are
+    // the whole of the trace with fixed_steps = k; after the floor, t stays.
+    for (double& t : t_after) {
+        detail::step_ray(r, lanes);
+        t = r.t;
+    }
+}
+
 void ReliefTracer::trace_batch(std::span<const std::pair<double, double>> entries, std::span<const Direction> directions,
                                const TraceOptions& options, std::span<TraceHit> results) const {
     if (entries.size() != directions.size() || results.size() != entries.size())

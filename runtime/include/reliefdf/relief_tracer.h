@@ -65,6 +65,11 @@ public:
     void trace_batch(std::span<const std::pair<double, double>> entries, std::span<const Direction> directions,
                      const TraceOptions& options, std::span<TraceHit> results) const;
 
+    /// The stepping of one ray, recorded: t_after[k - 1] is where a FixedSteps trace with
+    /// fixed_steps = k stops, for k = 1..t_after.size(), at the cost of one trace (convergence
+    /// curves, as `reliefdf compare` plots them).
+    void trajectory(double x, double y, const Direction& d, TraceVariant variant, std::span<double> t_after) const;
+
     /// Whether the surface point (texel x, y; depth z) sees the top plane along the upward unit
     /// direction `toward_viewer` (z component < 0) without the relief in between.
     bool visible(double x, double y, double z, const Direction& toward_viewer) const;
