@@ -134,7 +134,11 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             dirs[i] = random_direction(rng, (i % 7 == 0 ? 89 : 80) * kPi / 180);
             if (i % 50 == 1) dirs[i].z = -dirs[i].z;  // upward: not a view ray
             if (i % 50 == 2) dirs[i] = {0.6, 0.8, 0.0};  // level
+            if (i % 50 == 3) entries[i].first = std::numeric_limits<double>::quiet_NaN();
+            if (i % 50 == 4) entries[i].second = 1e300;
+            if (i % 50 == 5) dirs[i].x = std::numeric_limits<double>::infinity();
         }
+        auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
         for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
             for (int mode = 0; mode < 4; ++mode) {
                 TraceOptions o;
@@ -152,8 +156,11 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
                     ASSERT_EQ(batch[i].fetches, h.fetches);
                     ASSERT_EQ(batch[i].converged, h.converged);
                     ASSERT_EQ(batch[i].hit, h.hit);
-                    ASSERT_EQ(batch[i].x, h.x);
-                    ASSERT_EQ(batch[i].z, h.z);
+                    ASSERT_TRUE(same(batch[i].x, h.x));
+                    ASSERT_TRUE(same(batch[i].z, h.z));
+                    if (i % 50 >= 1 && i % 50 <= 5) {
+                        ASSERT_FALSE(h.hit) << "ray " << i << " is no view ray";
+                    }
                 }
             }
         // Both kernels directly, whichever trace_batch picks on this CPU.
@@ -163,7 +170,8 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
         for (std::size_t i = 0; i < n; ++i) {
             detail::LaneRay& r = reference[i];
             r.x = entries[i].first, r.y = entries[i].second, r.d = dirs[i];
-            if (dirs[i].z > 0) r.grid = i % 3 == 0 ? &other : &grid;  // lanes on different grids
+            // Lanes on different grids; the kernels' precondition is the tracer's: finite rays going down.
+            if (i % 50 < 1 || i % 50 > 5) r.grid = i % 3 == 0 ? &other : &grid;
             r.offset = i % 3 == 0 ? 0.0 : 0.7;
         }
         detail::LaneOptions lo;
@@ -183,6 +191,15 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             ASSERT_EQ(avx2[i].steps, reference[i].steps);
         }
     }
+}
+
+TEST(ReliefTracer, RejectsNonFiniteGrids) {
+    const auto map = test::random_map(6, 5, 2);
+    Scene s(map, WrapMode::Repeat, 4, 3, false);
+    s.volume.grids[0].values[7] = std::numeric_limits<float>::infinity();
+    EXPECT_THROW(ReliefTracer(s.volume, *s.field), std::invalid_argument);
+    s.volume.grids[0].values[7] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_THROW(ReliefTracer(s.volume, *s.field), std::invalid_argument);
 }
 
 TEST(ReliefTracer, TrajectoryIsTheFixedStepTraces) {

@@ -12,7 +12,8 @@
 
 namespace reliefdf::detail {
 
-/// One ray in flight. Rays without a grid are not stepped.
+/// One ray in flight. Rays without a grid are not stepped; those with one must be finite, go down
+/// and enter within 2^40 texels (ReliefTracer admits only such rays).
 struct LaneRay {
     double x = 0, y = 0;  ///< entry point on the top plane, texels
     Direction d;

@@ -36,6 +36,11 @@ inline void axis(__m256d u, double n, bool periodic, __m256d& lo, __m256d& hi, _
         lo = _mm256_blendv_pd(_mm256_blendv_pd(f, last, above), zero, below);
         hi = _mm256_blendv_pd(_mm256_blendv_pd(_mm256_add_pd(f, one), last, above), zero, below);
     }
+    // A no-op for every position the tracer admits; it keeps the gathers in bounds whatever comes
+    // in (max_pd returns its second operand for NaN).
+    const __m256d last = _mm256_sub_pd(vn, one);
+    lo = _mm256_min_pd(_mm256_max_pd(lo, zero), last);
+    hi = _mm256_min_pd(_mm256_max_pd(hi, zero), last);
 }
 
 inline __m128i to_int(__m256d v) { return _mm256_cvttpd_epi32(v); }

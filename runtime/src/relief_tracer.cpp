@@ -44,9 +44,16 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface) : v
     if (surface.width() != s.width || surface.height() != s.height || surface.wrap() != volume.wrap)
         throw std::invalid_argument("ReliefTracer: the height field does not match the volume");
     m_ = 0.5 * std::sqrt(2.0 + s.slice_thickness() * s.slice_thickness());
-    if (const Grid* g = volume.find("donnelly")) donnelly_.emplace(s, volume.wrap, g->values.data());
+    // Bounded, finite values keep every position a ray can step to within exact index arithmetic
+    // (the readers check finiteness for files; volumes built in code are checked here).
+    auto checked = [](const Grid& g) {
+        for (float v : g.values)
+            if (!(std::abs(v) <= 1e7f)) throw std::invalid_argument("ReliefTracer: grid '" + g.name + "' has a non-finite or absurd value");
+        return g.values.data();
+    };
+    if (const Grid* g = volume.find("donnelly")) donnelly_.emplace(s, volume.wrap, checked(*g));
     if (const Grid* g = volume.find("refined")) {
-        refined_.emplace(s, volume.wrap, g->values.data());
+        refined_.emplace(s, volume.wrap, checked(*g));
         binning_.max_angle = number(g->parameters, "max_angle_deg", 80) * M_PI / 180;
         binning_.bands = int(number(g->parameters, "cone_bands", 1));
         binning_.sectors = int(number(g->parameters, "cone_sectors", 1));
@@ -58,7 +65,7 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface) : v
                     cones_.clear();
                     break;
                 }
-                cones_.emplace_back(s, volume.wrap, cone->values.data());
+                cones_.emplace_back(s, volume.wrap, checked(*cone));
             }
     }
     if (!donnelly_ && !refined_) throw std::invalid_argument("ReliefTracer: the volume has neither a donnelly nor a refined grid");
@@ -79,18 +86,28 @@ const VolumeSampler* ReliefTracer::grid_for(const Direction& d, TraceVariant var
     return nullptr;  // only a refined grid, and the ray is outside its cone
 }
 
+namespace {
+/// A view ray the tracer steps: finite, entering within 2^40 texels of the origin, going down.
+/// Anything else is reported as not a hit (and never reaches the samplers' index arithmetic).
+bool traceable(double x, double y, const Direction& d) {
+    constexpr double kFar = 1099511627776.0;  // 2^40
+    return std::abs(x) <= kFar && std::abs(y) <= kFar && std::isfinite(d.x) && std::isfinite(d.y) && d.z > 0 &&
+           std::isfinite(d.z);
+}
+}  // namespace
+
 detail::LaneRay ReliefTracer::start(double x, double y, const Direction& d, const TraceOptions& options) const {
     detail::LaneRay r;
     r.x = x;
     r.y = y;
     r.d = d;
-    if (d.z > 0) r.grid = grid_for(d, options.variant, r.offset);
+    if (traceable(x, y, d)) r.grid = grid_for(d, options.variant, r.offset);
     return r;
 }
 
 TraceHit ReliefTracer::finish(const detail::LaneRay& r, const TraceOptions& options) const {
     TraceHit h;
-    if (!(r.d.z > 0)) {  // not a view ray into the relief
+    if (!traceable(r.x, r.y, r.d)) {  // not a view ray into the relief
         h.hit = false;
         h.x = r.x;
         h.y = r.y;
