@@ -40,6 +40,7 @@ struct BakeArgs {
     bool quiet = false;
     std::uint64_t max_voxels = std::uint64_t(1) << 30;
     int lateral_subdivision = DonnellyOptions{}.lateral_subdivision;
+    double interpolate_slices = DonnellyOptions{}.interpolate_slices_up_to;
     double max_angle = 80;
     int directions = RefinedOptions{}.directions;
     int cones = 0;
@@ -129,11 +130,13 @@ int run_bake(const BakeArgs& args) {
         } else {
             DonnellyOptions options;
             options.lateral_subdivision = args.lateral_subdivision;
+            options.interpolate_slices_up_to = args.interpolate_slices;
             options.progress = [&bar](int done, int total) { bar.update(done, total); };
             donnelly.values = bake_donnelly(field, shape, options);
             donnelly.parameters = {{"method", std::string("lower_envelope_bound")},
                                    {"exact_band_texels", 2.0},
-                                   {"lateral_subdivision", std::int64_t(args.lateral_subdivision)}};
+                                   {"lateral_subdivision", std::int64_t(args.lateral_subdivision)},
+                                   {"slices_interpolated", std::int64_t(shape.slice_thickness() <= args.interpolate_slices ? 1 : 0)}};
         }
     }
 
@@ -242,6 +245,11 @@ std::function<int()> add_bake_command(CLI::App& app) {
                     "Bound sites per texel of the fast bake: larger is tighter (off by ~1/s texel beyond the exact "
                     "2-texel band) and slower")
         ->check(CLI::Range(1, 8))
+        ->capture_default_str();
+    cmd->add_option("--interpolate-slices", args->interpolate_slices,
+                    "Fast bake: when slices are at most this thick (texels), bound every other slice from its two "
+                    "neighbours (about 1.6x faster, slightly looser); 0 = bake every slice")
+        ->check(CLI::Range(0.0, 1e6))
         ->capture_default_str();
     cmd->add_option("--max-angle", args->max_angle,
                     "Refined map: largest angle (degrees) between a view ray and the downward normal")

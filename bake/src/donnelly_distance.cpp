@@ -206,6 +206,20 @@ public:
         tighten_near_surface(z, out);
     }
 
+    /// Slice k from the baked slices k - 1 (above) and k + 1 (below); see bake_donnelly.
+    void interpolate_slice(int k, const float* above, const float* below, float* out) const {
+        const std::size_t n = std::size_t(shape_.width) * shape_.height;
+        const double dz = shape_.slice_thickness();
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t v = r.begin(); v != r.end(); ++v) {
+                const double a = above[v], b = below[v];
+                const double concave = std::sqrt(std::max(0.0, 0.5 * (a * a + b * b) - dz * dz));
+                out[v] = float(std::max({b, a - dz, concave}));
+            }
+        });
+        tighten_near_surface(float(shape_.slice_depth(k)), out);
+    }
+
 private:
     /// F((a, b), z) for every site a of row b: the minimum over the triangles of the four cells
     /// around the site (the site is corner 11, 01, 10 and 00 of them). False if all are 0.
@@ -325,11 +339,25 @@ std::vector<float> bake_donnelly(const HeightField& field, const VolumeShape& sh
     const DonnellyBaker baker(field, shape, options.lateral_subdivision);
     std::vector<float> volume(shape.voxel_count());
     const std::size_t slice_size = std::size_t(shape.width) * shape.height;
+    auto slice = [&](int k) { return volume.data() + std::size_t(k) * slice_size; };
+    // Odd slices with a baked slice on either side are bounded from them; the rest are baked.
+    const bool interpolate = shape.slice_thickness() <= options.interpolate_slices_up_to;
+    auto between = [&](int k) { return interpolate && k % 2 == 1 && k + 1 < shape.slices; };
+    std::vector<int> baked, bounded;
+    for (int k = 0; k < shape.slices; ++k) (between(k) ? bounded : baked).push_back(k);
     std::atomic<int> done{0};
-    tbb::parallel_for(0, shape.slices, [&](int k) {
-        baker.bake_slice(k, volume.data() + std::size_t(k) * slice_size);
+    auto report = [&] {
         const int n = ++done;
         if (options.progress) options.progress(n, shape.slices);
+    };
+    tbb::parallel_for(std::size_t(0), baked.size(), [&](std::size_t i) {
+        baker.bake_slice(baked[i], slice(baked[i]));
+        report();
+    });
+    tbb::parallel_for(std::size_t(0), bounded.size(), [&](std::size_t i) {
+        const int k = bounded[i];
+        baker.interpolate_slice(k, slice(k - 1), slice(k + 1), slice(k));
+        report();
     });
     return volume;
 }

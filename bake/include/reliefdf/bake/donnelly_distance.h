@@ -30,10 +30,20 @@ struct DonnellyOptions {
     /// Sites per texel of the lattice bound along x and y. The bound beyond the exact band is off by
     /// up to about 1/s texel next to steep surfaces; the bake costs roughly (s+1)^2/4 times as much.
     int lateral_subdivision = 3;
+    /// Bake every other slice from the lattice bound and bound the ones between from their
+    /// neighbours (see bake_donnelly), when slices are at most this thick (texels); 0 turns it off.
+    /// About 1.6 times faster; adds at most ~Δz²/(4 E) to the underestimate where E >= 2.
+    double interpolate_slices_up_to = 1.0;
     /// Called after each finished slice with (slices done, total); may be called from any thread.
     std::function<void(int, int)> progress;
 };
 
+/// Slices between two baked ones (Δz from each) use that E^2 - |P|^2 is concave in P (E^2 is an
+/// infimum of |P - s|^2 over the solid's points s, i.e. |P|^2 plus an infimum of affine functions),
+/// so E(P)^2 >= (E(P-)^2 + E(P+)^2)/2 - Δz^2, together with E(P) >= E(P+) (the solid lies below:
+/// deeper is nearer) and E(P) >= E(P-) - Δz (Lipschitz); the exact band is then applied as for any
+/// slice.
+///
 /// Dense W x H x D distances (x fastest), conservative: never above the exact distance to the
 /// triangulated surface. Runs on the calling TBB arena (limit threads with tbb::global_control);
 /// the result is identical for any thread count.
