@@ -45,6 +45,7 @@ struct Args {
     int repeat = 3;
     std::string write_solid;
     int lateral_subdivision = reliefdf::DonnellyOptions{}.lateral_subdivision;
+    double interpolate_slices = reliefdf::DonnellyOptions{}.interpolate_slices_up_to;
 };
 
 /// The solid the baker measures distance to at voxel centres, as uint8 (1 = free, 0 = solid), z-major
@@ -86,6 +87,7 @@ int run(const Args& args) {
 
     reliefdf::DonnellyOptions options;
     options.lateral_subdivision = args.lateral_subdivision;
+    options.interpolate_slices_up_to = args.interpolate_slices;
     std::vector<double> times;
     std::vector<float> volume;
     for (int r = 0; r < args.repeat; ++r) {
@@ -143,6 +145,9 @@ int main(int argc, char** argv) {
     app.add_option("--lateral-subdivision", args.lateral_subdivision, "DonnellyOptions::lateral_subdivision")
         ->capture_default_str()
         ->check(CLI::Range(1, 8));
+    app.add_option("--interpolate-slices", args.interpolate_slices, "DonnellyOptions::interpolate_slices_up_to (0 = off)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1e6));
     app.add_option("--write-solid", args.write_solid,
                    "Write the solid as raw uint8 (1 = free, 0 = solid), z-major: index (k*N + j)*N + i");
     try {

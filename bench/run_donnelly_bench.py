@@ -243,9 +243,14 @@ def main() -> int:
     ap.add_argument("--json", type=Path, help="also write the results as JSON to this file")
     ap.add_argument("--lateral-subdivision", type=int,
                     help="reliefdf's site lattice S (default: the library's default)")
+    ap.add_argument("--interpolate-slices", type=float,
+                    help="reliefdf bounds every other slice from its neighbours when slices are at most this "
+                         "thick, texels (default: the library's, 1; 0 = bake every slice)")
     args = ap.parse_args()
     if args.lateral_subdivision is not None:
         EXTRA_BENCH_ARGS.extend(["--lateral-subdivision", str(args.lateral_subdivision)])
+    if args.interpolate_slices is not None:
+        EXTRA_BENCH_ARGS.extend(["--interpolate-slices", str(args.interpolate_slices)])
     if args.repeat < 1:
         ap.error("--repeat must be at least 1")
     if not args.bench_exe.is_file():

@@ -37,6 +37,7 @@ struct Comparison {
     double mean_under = 0;  // over voxels outside the solid
     double max_under_near = 0;  // exact - fast where exact < 2 texels (the exactly baked band)
     std::size_t outside = 0;
+    std::size_t zero_set_mismatches = 0;  // voxels where "stored 0" and "centre in the solid" disagree
 };
 
 Comparison compare(const Case& c, int subdivision = 1) {
@@ -58,6 +59,11 @@ Comparison compare(const Case& c, int subdivision = 1) {
         }
     }
     r.mean_under = r.outside ? sum / double(r.outside) : 0.0;
+    const std::size_t slice = std::size_t(shape.width) * std::size_t(shape.height);
+    for (std::size_t v = 0; v < fast.size(); ++v) {
+        const bool solid = float(shape.slice_depth(int(v / slice))) >= field.depths()[v % slice];
+        r.zero_set_mismatches += (fast[v] == 0.0f) != solid;
+    }
     return r;
 }
 
@@ -82,7 +88,25 @@ TEST(Donnelly, NeverExceedsExactDistance) {
         for (const Case& c : all_cases()) {
             const Comparison r = compare(c, s);
             EXPECT_LE(r.max_over, 1e-4 * c.depth) << describe(c) << " subdivision " << s;
+            EXPECT_EQ(r.zero_set_mismatches, 0u) << describe(c) << " subdivision " << s << ": 0 exactly in the solid";
         }
+    }
+}
+
+TEST(Donnelly, InterpolatedSliceAHairAboveTheSurfaceIsNotZero) {
+    // Slice 5 of 16 (0.5 texel thick) is bounded from slices 4 and 6. A ramp of slope 0.5 passes
+    // 2e-6 texel below the centre of column 4 there: slice 4 is nearer than 0.5 to the ramp and
+    // slice 6 is inside, so every bound from the neighbours is 0, yet the voxel is outside.
+    const VolumeShape shape{9, 3, 16, 8.0};
+    const float z5 = float(shape.slice_depth(5));
+    std::vector<float> depth(27);
+    for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 9; ++i) depth[std::size_t(j * 9 + i)] = z5 + 2e-6f + 0.5f * float(i - 4);
+    const HeightField field(9, 3, depth, WrapMode::Clamp);
+    const auto v = bake_donnelly(field, shape);
+    for (int j = 0; j < 3; ++j) {
+        EXPECT_GT(v[std::size_t(5 * 27 + j * 9 + 4)], 0.0f) << "row " << j;
+        EXPECT_EQ(v[std::size_t(6 * 27 + j * 9 + 4)], 0.0f) << "row " << j;
     }
 }
 

@@ -210,14 +210,21 @@ public:
     void interpolate_slice(int k, const float* above, const float* below, float* out) const {
         const std::size_t n = std::size_t(shape_.width) * shape_.height;
         const double dz = shape_.slice_thickness();
+        const float z = float(shape_.slice_depth(k));
+        const float* depth = field_.depths().data();
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
             for (std::size_t v = r.begin(); v != r.end(); ++v) {
+                // In the solid: exactly 0, as the baked slices store it (the bounds would give float dust).
+                if (z >= depth[v]) {
+                    out[v] = 0.0f;
+                    continue;
+                }
                 const double a = above[v], b = below[v];
                 const double concave = std::sqrt(std::max(0.0, 0.5 * (a * a + b * b) - dz * dz));
                 out[v] = float(std::max({b, a - dz, concave}));
             }
         });
-        tighten_near_surface(float(shape_.slice_depth(k)), out);
+        tighten_near_surface(z, out);
     }
 
 private:
@@ -282,14 +289,16 @@ private:
                 if (value >= kNearBand || z >= p.depth[p.at(i, j)]) continue;
                 // The nine sample columns around P are solid points: an upper bound of E. Where the
                 // lattice bound already reaches it (within float slack, e.g. over flat ground) it is
-                // exact; otherwise it lets the search below skip more triangles.
+                // exact; otherwise it lets the search below skip more triangles. A 0 outside the
+                // solid (an interpolated slice a hair above the surface) is always made positive, so
+                // the zero set is the solid's.
                 double best = kNearBand * kNearBand;
                 for (int nj = -1; nj <= 1; ++nj)
                     for (int ni = -1; ni <= 1; ++ni) {
                         const double h = std::max(0.0, double(p.depth[p.at(i + ni, j + nj)]) - z);
                         best = std::min(best, double(ni * ni + nj * nj) + h * h);
                     }
-                if (value >= std::sqrt(best) - slack_) continue;
+                if (value > 0 && value >= std::sqrt(best) - slack_) continue;
                 for (int ring = 0; ring < 2; ++ring)
                     for (int cj = -2; cj < 2; ++cj)
                         for (int ci = -2; ci < 2; ++ci) {
