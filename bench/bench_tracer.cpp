@@ -22,12 +22,14 @@ int main(int argc, char** argv) {
     std::string map = "rocks";
     int size = 256, slices = 16, rays = 1000000;
     double max_angle_deg = 80;
+    std::vector<std::string> variants{"donnelly", "refined", "cones"};
     CLI::App app{"Times reliefdf::ReliefTracer::trace", "reliefdf_bench_tracer"};
     app.add_option("--map", map)->capture_default_str();
     app.add_option("--size", size)->capture_default_str()->check(CLI::Range(1, 16384));
     app.add_option("--slices", slices)->capture_default_str()->check(CLI::Range(1, 4096));
     app.add_option("--rays", rays)->capture_default_str()->check(CLI::Range(1, 100000000));
     app.add_option("--max-angle", max_angle_deg)->capture_default_str()->check(CLI::Range(0.0, 89.0));
+    app.add_option("--variants", variants, "Variants to time")->capture_default_str();
     CLI11_PARSE(app, argc, argv);
 
     using namespace reliefdf;
@@ -57,7 +59,13 @@ int main(int argc, char** argv) {
     // trace_batch (rays interleaved) is the API for throughput; trace() one ray at a time is the
     // reference it must match exactly.
     std::printf("| variant | threads | batch Mrays/s | trace() Mrays/s | batch / trace() | mean steps |\n|---|---|---|---|---|---|\n");
-    for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
+    for (const std::string& name : variants) {
+        const std::optional<TraceVariant> parsed = parse_trace_variant(name);
+        if (!parsed) {
+            std::fprintf(stderr, "unknown variant '%s'\n", name.c_str());
+            return 2;
+        }
+        const TraceVariant v = *parsed;
         for (int threads : {1, tbb::info::default_concurrency()}) {
             tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
             TraceOptions options;
@@ -92,5 +100,6 @@ int main(int argc, char** argv) {
             std::printf("| %s | %d | %.2f | %.2f | %.2f | %.2f |\n", std::string(to_string(v)).c_str(), threads,
                         rays / t_batch / 1e6, rays / t_single / 1e6, t_single / t_batch, steps / rays);
         }
+    }
     return 0;
 }
