@@ -136,7 +136,7 @@ int run_bake(const BakeArgs& args) {
             donnelly.parameters = {{"method", std::string("lower_envelope_bound")},
                                    {"exact_band_texels", 2.0},
                                    {"lateral_subdivision", std::int64_t(args.lateral_subdivision)},
-                                   {"slices_interpolated", std::int64_t(shape.slice_thickness() <= args.interpolate_slices ? 1 : 0)}};
+                                   {"slices_interpolated", std::int64_t(shape.slice_thickness() <= args.interpolate_slices && shape.slices >= 3 ? 1 : 0)}};
         }
     }
 

@@ -1,11 +1,15 @@
 # reliefdf_runtime: the volume type (no third-party dependencies).
 add_library(reliefdf_runtime src/volume.cpp src/error.cpp src/direction_bins.cpp src/height_field.cpp src/surface_hit.cpp src/relief_tracer.cpp src/ray_lanes.cpp src/pom_trace.cpp src/relaxed_cone_trace.cpp)
 add_library(reliefdf::runtime ALIAS reliefdf_runtime)
-# The batch tracer's AVX2 kernel: its own file, built for AVX2 and dispatched at run time, so the
-# library still runs on any x86-64. No fused multiply-adds: it must round exactly as the scalar path.
+# No fused multiply-adds anywhere in the runtime (even if CXXFLAGS enable FMA): the batch kernels
+# must round exactly as the scalar tracer does.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(reliefdf_runtime PRIVATE -ffp-contract=off)
+endif()
+# The batch tracer's AVX2 kernel: its functions carry target("avx2") and are chosen at run time, so
+# the library still runs on any x86-64.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_sources(reliefdf_runtime PRIVATE src/ray_lanes_avx2.cpp)
-  set_source_files_properties(src/ray_lanes_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
   target_compile_definitions(reliefdf_runtime PRIVATE RELIEFDF_AVX2_LANES=1)
 endif()
 target_include_directories(reliefdf_runtime PUBLIC

@@ -38,3 +38,10 @@ gtest_discover_tests(test_tracer DISCOVERY_TIMEOUT 60)
 add_executable(test_baselines test_baselines.cpp)
 target_link_libraries(test_baselines PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_baselines DISCOVERY_TIMEOUT 60)
+
+# Only the run-time-dispatched AVX2 kernel may use AVX registers in the runtime library.
+find_program(RELIEFDF_OBJDUMP objdump)
+if(RELIEFDF_OBJDUMP AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_test(NAME runtime.avx2_isolated
+    COMMAND ${RELIEFDF_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_avx2_isolation.py $<TARGET_FILE:reliefdf_runtime>)
+endif()

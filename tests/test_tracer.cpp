@@ -137,6 +137,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             if (i % 50 == 3) entries[i].first = std::numeric_limits<double>::quiet_NaN();
             if (i % 50 == 4) entries[i].second = 1e300;
             if (i % 50 == 5) dirs[i].x = std::numeric_limits<double>::infinity();
+            if (i % 50 == 6) dirs[i].y = 1e200;  // finite, but not a unit direction
         }
         auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
         for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
@@ -158,7 +159,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
                     ASSERT_EQ(batch[i].hit, h.hit);
                     ASSERT_TRUE(same(batch[i].x, h.x));
                     ASSERT_TRUE(same(batch[i].z, h.z));
-                    if (i % 50 >= 1 && i % 50 <= 5) {
+                    if (i % 50 >= 1 && i % 50 <= 6) {
                         ASSERT_FALSE(h.hit) << "ray " << i << " is no view ray";
                     }
                 }
@@ -171,7 +172,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             detail::LaneRay& r = reference[i];
             r.x = entries[i].first, r.y = entries[i].second, r.d = dirs[i];
             // Lanes on different grids; the kernels' precondition is the tracer's: finite rays going down.
-            if (i % 50 < 1 || i % 50 > 5) r.grid = i % 3 == 0 ? &other : &grid;
+            if (i % 50 < 1 || i % 50 > 6) r.grid = i % 3 == 0 ? &other : &grid;
             r.offset = i % 3 == 0 ? 0.0 : 0.7;
         }
         detail::LaneOptions lo;
@@ -193,12 +194,15 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
     }
 }
 
-TEST(ReliefTracer, RejectsNonFiniteGrids) {
+TEST(ReliefTracer, RejectsNonFiniteOrMissizedGrids) {
     const auto map = test::random_map(6, 5, 2);
     Scene s(map, WrapMode::Repeat, 4, 3, false);
     s.volume.grids[0].values[7] = std::numeric_limits<float>::infinity();
     EXPECT_THROW(ReliefTracer(s.volume, *s.field), std::invalid_argument);
     s.volume.grids[0].values[7] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_THROW(ReliefTracer(s.volume, *s.field), std::invalid_argument);
+    s.volume.grids[0].values[7] = 1.0f;
+    s.volume.grids[0].values.pop_back();  // one value short of width*height*slices
     EXPECT_THROW(ReliefTracer(s.volume, *s.field), std::invalid_argument);
 }
 

@@ -1,4 +1,6 @@
 #include <array>
+#include <cstdint>
+#include <limits>
 
 #include "ray_lanes.h"
 
@@ -24,7 +26,11 @@ void step_rays_interleaved(LaneRay* rays, std::size_t count, const LaneOptions& 
     }
 }
 
-#if !defined(RELIEFDF_AVX2_LANES)  // no AVX2 kernel in this build
+#if defined(RELIEFDF_AVX2_LANES)
+bool avx2_lanes_available(const VolumeShape& shape) {
+    return __builtin_cpu_supports("avx2") && shape.voxel_count() < std::size_t(std::numeric_limits<std::int32_t>::max());
+}
+#else  // no AVX2 kernel in this build
 bool avx2_lanes_available(const VolumeShape&) { return false; }
 void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOptions& options) { step_rays_interleaved(rays, count, options); }
 #endif

@@ -1,14 +1,16 @@
-// Built with -mavx2 -ffp-contract=off (runtime/CMakeLists.txt): AVX2 instructions, and no fused
-// multiply-adds, so that every lane rounds exactly as step_ray() does. Entered only after
-// avx2_lanes_available() has checked the CPU.
+// The AVX2 kernel. Only the functions marked RELIEFDF_AVX2 are compiled for AVX2 (a target attribute, not a
+// file-wide -mavx2), so no inline function shared with other files (std::, VolumeSampler) can come
+// out as AVX2 code and be picked by the linker for callers on CPUs without it. The runtime is built
+// with -ffp-contract=off (runtime/CMakeLists.txt): no fused multiply-adds, so that every lane rounds
+// exactly as step_ray() does. Entered only after avx2_lanes_available() has checked the CPU.
 #include <immintrin.h>
 
-#include <algorithm>
 #include <array>
 #include <cstdint>
-#include <limits>
 
 #include "ray_lanes.h"
+
+#define RELIEFDF_AVX2 __attribute__((target("avx2")))
 
 namespace reliefdf::detail {
 namespace {
@@ -18,12 +20,13 @@ constexpr int kSlots = 4 * kVectors;
 
 /// Corner indices and weight along one axis for four lanes, as VolumeSampler::axis does it
 /// (u in voxel-centre units; indices returned as exact integer doubles).
-inline void axis(__m256d u, double n, bool periodic, __m256d& lo, __m256d& hi, __m256d& t) {
+RELIEFDF_AVX2 inline void axis(__m256d u, double n, bool periodic, __m256d& lo, __m256d& hi, __m256d& t) {
     const __m256d f = _mm256_floor_pd(u);
     const __m256d vn = _mm256_set1_pd(n), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
     t = _mm256_sub_pd(u, f);
     if (periodic) {
-        // f mod n; the quotient of two integers below 2^31 never rounds across an integer.
+        // f mod n; for integers |f| < 2^53 the quotient is within one of the true one, which the two
+        // corrections below absorb (the tracer keeps positions far below that).
         lo = _mm256_sub_pd(f, _mm256_mul_pd(vn, _mm256_floor_pd(_mm256_div_pd(f, vn))));
         lo = _mm256_add_pd(lo, _mm256_and_pd(_mm256_cmp_pd(lo, zero, _CMP_LT_OQ), vn));
         lo = _mm256_sub_pd(lo, _mm256_and_pd(_mm256_cmp_pd(lo, vn, _CMP_GE_OQ), vn));
@@ -43,22 +46,18 @@ inline void axis(__m256d u, double n, bool periodic, __m256d& lo, __m256d& hi, _
     hi = _mm256_min_pd(_mm256_max_pd(hi, zero), last);
 }
 
-inline __m128i to_int(__m256d v) { return _mm256_cvttpd_epi32(v); }
+RELIEFDF_AVX2 inline __m128i to_int(__m256d v) { return _mm256_cvttpd_epi32(v); }
 
-inline __m256d lerp(__m256d a, __m256d b, __m256d t) { return _mm256_add_pd(a, _mm256_mul_pd(t, _mm256_sub_pd(b, a))); }
+RELIEFDF_AVX2 inline __m256d lerp(__m256d a, __m256d b, __m256d t) { return _mm256_add_pd(a, _mm256_mul_pd(t, _mm256_sub_pd(b, a))); }
 
-inline __m256d gather(const float* base, __m256i grid, __m128i index) {
+RELIEFDF_AVX2 inline __m256d gather(const float* base, __m256i grid, __m128i index) {
     const __m256i at = _mm256_add_epi64(grid, _mm256_cvtepi32_epi64(index));
     return _mm256_cvtps_pd(_mm256_i64gather_ps(base, at, 4));
 }
 
 }  // namespace
 
-bool avx2_lanes_available(const VolumeShape& shape) {
-    return __builtin_cpu_supports("avx2") && shape.voxel_count() < std::size_t(std::numeric_limits<std::int32_t>::max());
-}
-
-void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOptions& options) {
+RELIEFDF_AVX2 void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOptions& options) {
     if (options.limit <= 0) return;
     // Lanes address their own grid by a 64-bit offset, in floats, from the lowest grid in the batch.
     const float* base = nullptr;
@@ -97,17 +96,13 @@ void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOptions& options
         if (live[s] == 0) ++busy;
         live[s] = 1;
     };
-    std::fill(std::begin(live), std::end(live), 0.0);
-    // Idle slots start as a harmless ray at the origin of the first grid.
-    std::fill(std::begin(x0), std::end(x0), 0.5);
-    std::fill(std::begin(y0), std::end(y0), 0.5);
-    std::fill(std::begin(dx), std::end(dx), 0.0);
-    std::fill(std::begin(dy), std::end(dy), 0.0);
-    std::fill(std::begin(dz), std::end(dz), 1.0);
-    std::fill(std::begin(t), std::end(t), 0.0);
-    std::fill(std::begin(off), std::end(off), 0.0);
-    std::fill(std::begin(steps), std::end(steps), 0.0);
-    std::fill(std::begin(grid), std::end(grid), std::int64_t((std::uintptr_t(any->values()) - std::uintptr_t(base)) / sizeof(float)));
+    // Idle slots start as a harmless ray at the origin of the first grid. (Plain loops: a std::fill
+    // instantiated here would be AVX2 code the linker could share with other files.)
+    const std::int64_t first_grid = std::int64_t((std::uintptr_t(any->values()) - std::uintptr_t(base)) / sizeof(float));
+    for (int s = 0; s < kSlots; ++s) {
+        live[s] = 0, x0[s] = y0[s] = 0.5, dx[s] = dy[s] = 0, dz[s] = 1, t[s] = off[s] = steps[s] = 0;
+        grid[s] = first_grid;
+    }
     for (int s = 0; s < kSlots; ++s) load(s);
 
     const __m256d R = _mm256_set1_pd(options.depth_texels), eps = _mm256_set1_pd(options.epsilon);

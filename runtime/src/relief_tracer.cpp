@@ -43,12 +43,17 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface) : v
     const VolumeShape& s = volume.shape;
     if (surface.width() != s.width || surface.height() != s.height || surface.wrap() != volume.wrap)
         throw std::invalid_argument("ReliefTracer: the height field does not match the volume");
+    if (s.width < 1 || s.height < 1 || s.slices < 1 || !(s.depth_texels > 0) || !std::isfinite(s.depth_texels))
+        throw std::invalid_argument("ReliefTracer: the volume shape is empty or its depth is not positive");
     m_ = 0.5 * std::sqrt(2.0 + s.slice_thickness() * s.slice_thickness());
-    // Bounded, finite values keep every position a ray can step to within exact index arithmetic
-    // (the readers check finiteness for files; volumes built in code are checked here).
-    auto checked = [](const Grid& g) {
+    // Sized and bounded grids keep every lookup in bounds and every position a ray can step to
+    // within exact index arithmetic (the readers check this for files; volumes built in code are
+    // checked here). 1e6 texels is far beyond any distance a 16384-texel tile can hold.
+    auto checked = [&s](const Grid& g) {
+        if (g.values.size() != s.voxel_count())
+            throw std::invalid_argument("ReliefTracer: grid '" + g.name + "' does not hold width*height*slices values");
         for (float v : g.values)
-            if (!(std::abs(v) <= 1e7f)) throw std::invalid_argument("ReliefTracer: grid '" + g.name + "' has a non-finite or absurd value");
+            if (!(std::abs(v) <= 1e6f)) throw std::invalid_argument("ReliefTracer: grid '" + g.name + "' has a non-finite or absurd value");
         return g.values.data();
     };
     if (const Grid* g = volume.find("donnelly")) donnelly_.emplace(s, volume.wrap, checked(*g));
@@ -87,12 +92,13 @@ const VolumeSampler* ReliefTracer::grid_for(const Direction& d, TraceVariant var
 }
 
 namespace {
-/// A view ray the tracer steps: finite, entering within 2^40 texels of the origin, going down.
-/// Anything else is reported as not a hit (and never reaches the samplers' index arithmetic).
+/// A view ray the tracer steps: entering within 2^40 texels of the origin, going down, with
+/// direction components in [-1, 1] (unit directions), all finite. Anything else is reported as no
+/// hit and never reaches the samplers' index arithmetic. With grid values within 1e6 (the constructor checks), every
+/// position a ray can step to then stays below 2^53 texels, where that arithmetic is exact.
 bool traceable(double x, double y, const Direction& d) {
     constexpr double kFar = 1099511627776.0;  // 2^40
-    return std::abs(x) <= kFar && std::abs(y) <= kFar && std::isfinite(d.x) && std::isfinite(d.y) && d.z > 0 &&
-           std::isfinite(d.z);
+    return std::abs(x) <= kFar && std::abs(y) <= kFar && std::abs(d.x) <= 1 && std::abs(d.y) <= 1 && d.z > 0 && d.z <= 1;
 }
 }  // namespace
 

@@ -53,12 +53,13 @@ struct TraceHit {
 class ReliefTracer {
 public:
     /// `surface`: the height field the volume was baked from (same size and wrap). Both must
-    /// outlive the tracer. Throws std::invalid_argument on a mismatch or a grid value that is not
-    /// finite and within 1e7 texels. Thread-safe; trace() and visible() do not allocate.
+    /// outlive the tracer. Throws std::invalid_argument on a mismatch, an empty shape, a grid of the
+    /// wrong size, or a grid value that is not finite and within 1e6 texels. Thread-safe; trace() and visible() do not allocate.
     ReliefTracer(const Volume& volume, const HeightField& surface);
 
     /// The ray entering the top plane at texel (x, y) with downward unit direction d. Non-finite
-    /// input, entries beyond 2^40 texels and rays that do not go down give hit = false.
+    /// input, entries beyond 2^40 texels, components outside [-1, 1] and rays that do not go down
+    /// give hit = false.
     TraceHit trace(double x, double y, const Direction& d, const TraceOptions& options = {}) const;
     /// Traces many rays, entries[i] = (x, y) along directions[i], into results[i] (all three the
     /// same size). Same results as trace() ray by ray, faster: rays are stepped interleaved so that
