@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
     int size = 256, slices = 16, rays = 1000000;
     double max_angle_deg = 80;
     std::vector<std::string> variants{"donnelly", "refined", "cones"};
+    bool coherent = false;
     CLI::App app{"Times reliefdf::ReliefTracer::trace", "reliefdf_bench_tracer"};
     app.add_option("--map", map)->capture_default_str();
     app.add_option("--size", size)->capture_default_str()->check(CLI::Range(1, 16384));
@@ -30,6 +31,9 @@ int main(int argc, char** argv) {
     app.add_option("--rays", rays)->capture_default_str()->check(CLI::Range(1, 100000000));
     app.add_option("--max-angle", max_angle_deg)->capture_default_str()->check(CLI::Range(0.0, 89.0));
     app.add_option("--variants", variants, "Variants to time")->capture_default_str();
+    app.add_flag("--coherent", coherent,
+                 "Rays of a perspective view of the tile in pixel order (camera 45 degrees up, 60-degree field of "
+                 "view), as a renderer issues them, instead of random ones");
     CLI11_PARSE(app, argc, argv);
 
     using namespace reliefdf;
@@ -52,9 +56,39 @@ int main(int argc, char** argv) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(0, 1);
     const double cmin = std::cos(max_angle_deg * M_PI / 180);
-    for (int i = 0; i < rays; ++i) {
-        entries[std::size_t(i)] = {u(rng) * size, u(rng) * size};
-        dirs[std::size_t(i)] = direction_from_angles(std::acos(cmin + u(rng) * (1 - cmin)), 2 * M_PI * u(rng));
+    if (!coherent) {
+        for (int i = 0; i < rays; ++i) {
+            entries[std::size_t(i)] = {u(rng) * size, u(rng) * size};
+            dirs[std::size_t(i)] = direction_from_angles(std::acos(cmin + u(rng) * (1 - cmin)), 2 * M_PI * u(rng));
+        }
+    } else {
+        // A camera 1.2 tiles from the tile's centre, 45 degrees up and 30 around, looking at it; each
+        // pixel's ray starts where it enters the top plane (the tile repeats beyond its edges).
+        const int side = int(std::sqrt(double(rays)));
+        rays = side * side;
+        entries.resize(std::size_t(rays));
+        dirs.resize(std::size_t(rays));
+        const double el = M_PI / 4, az = M_PI / 6, dist = 1.2 * size, c = size / 2.0;
+        const double eye[3] = {c - dist * std::cos(el) * std::cos(az), c - dist * std::cos(el) * std::sin(az), -dist * std::sin(el)};
+        double f[3] = {c - eye[0], c - eye[1], -eye[2]};
+        const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+        for (double& v : f) v /= fl;
+        const double rl = std::hypot(f[0], f[1]);
+        const double r[3] = {-f[1] / rl, f[0] / rl, 0};
+        const double up[3] = {f[1] * r[2] - f[2] * r[1], f[2] * r[0] - f[0] * r[2], f[0] * r[1] - f[1] * r[0]};
+        const double half = std::tan(M_PI / 6);
+        for (int py = 0; py < side; ++py)
+            for (int px = 0; px < side; ++px) {
+                const double sx = (2 * (px + 0.5) / side - 1) * half, sy = (1 - 2 * (py + 0.5) / side) * half;
+                double d[3];
+                for (int k = 0; k < 3; ++k) d[k] = f[k] + sx * r[k] + sy * up[k];
+                const double dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                const Direction dir{d[0] / dl, d[1] / dl, d[2] / dl};
+                const double t0 = -eye[2] / dir.z;
+                const std::size_t i = std::size_t(py) * std::size_t(side) + std::size_t(px);
+                entries[i] = {eye[0] + t0 * dir.x, eye[1] + t0 * dir.y};
+                dirs[i] = dir;
+            }
     }
     // trace_batch (rays interleaved) is the API for throughput; trace() one ray at a time is the
     // reference it must match exactly.
