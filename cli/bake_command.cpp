@@ -248,7 +248,7 @@ std::function<int()> add_bake_command(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--interpolate-slices", args->interpolate_slices,
                     "Fast bake: when slices are at most this thick (texels), bound every other slice from its two "
-                    "neighbours (about 1.6x faster, slightly looser); 0 = bake every slice")
+                    "neighbours (1.2-1.8x faster, slightly looser); 0 = bake every slice")
         ->check(CLI::Range(0.0, 1e6))
         ->capture_default_str();
     cmd->add_option("--max-angle", args->max_angle,

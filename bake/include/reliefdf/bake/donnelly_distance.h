@@ -32,8 +32,8 @@ struct DonnellyOptions {
     int lateral_subdivision = 3;
     /// Bake every other slice from the lattice bound and bound the ones between from their
     /// neighbours (see bake_donnelly), when slices are at most this thick (texels); 0 turns it off.
-    /// About 1.6 times faster; adds up to about Δz/2 to the underestimate where the nearest
-    /// surface point jumps between slices, ~(1 - s²) Δz²/(2 E) where E changes with slope s in z.
+    /// 1.2-1.8 times faster; adds ~(1 - s²) Δz²/(2 E) to the underestimate where E changes with
+    /// slope s in z, and up to about 0.7 Δz where the nearest surface point jumps between slices.
     double interpolate_slices_up_to = 1.0;
     /// Called after each finished slice with (slices done, total); may be called from any thread.
     std::function<void(int, int)> progress;
