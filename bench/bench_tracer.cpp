@@ -17,6 +17,7 @@
 #include "reliefdf/bake/donnelly_distance.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/relief_tracer.h"
+#include "reliefdf/tile_camera.h"
 
 int main(int argc, char** argv) {
     std::string map = "rocks";
@@ -68,26 +69,13 @@ int main(int argc, char** argv) {
         rays = side * side;
         entries.resize(std::size_t(rays));
         dirs.resize(std::size_t(rays));
-        const double el = M_PI / 4, az = M_PI / 6, dist = 1.2 * size, c = size / 2.0;
-        const double eye[3] = {c - dist * std::cos(el) * std::cos(az), c - dist * std::cos(el) * std::sin(az), -dist * std::sin(el)};
-        double f[3] = {c - eye[0], c - eye[1], -eye[2]};
-        const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-        for (double& v : f) v /= fl;
-        const double rl = std::hypot(f[0], f[1]);
-        const double r[3] = {-f[1] / rl, f[0] / rl, 0};
-        const double up[3] = {f[1] * r[2] - f[2] * r[1], f[2] * r[0] - f[0] * r[2], f[0] * r[1] - f[1] * r[0]};
-        const double half = std::tan(M_PI / 6);
+        const TileCamera camera(size, size);
         for (int py = 0; py < side; ++py)
             for (int px = 0; px < side; ++px) {
-                const double sx = (2 * (px + 0.5) / side - 1) * half, sy = (1 - 2 * (py + 0.5) / side) * half;
-                double d[3];
-                for (int k = 0; k < 3; ++k) d[k] = f[k] + sx * r[k] + sy * up[k];
-                const double dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                const Direction dir{d[0] / dl, d[1] / dl, d[2] / dl};
-                const double t0 = -eye[2] / dir.z;
+                const ViewRay r = camera.ray(px, py, side).value();  // all go down: the camera looks down
                 const std::size_t i = std::size_t(py) * std::size_t(side) + std::size_t(px);
-                entries[i] = {eye[0] + t0 * dir.x, eye[1] + t0 * dir.y};
-                dirs[i] = dir;
+                entries[i] = {r.x, r.y};
+                dirs[i] = r.d;
             }
     }
     // trace_batch (rays interleaved) is the API for throughput; trace() one ray at a time is the

@@ -19,6 +19,7 @@
 #include "reliefdf/pom_trace.h"
 #include "reliefdf/relaxed_cone_trace.h"
 #include "reliefdf/relief_tracer.h"
+#include "reliefdf/tile_camera.h"
 #include "reliefdf/volume_io.h"
 
 namespace reliefdf::cli {
@@ -107,40 +108,20 @@ void write_png(const OIIO::ImageBuf& image, const std::string& path) {
     }
 }
 
-/// Fetch counts (steps plus the exact finish's cells; the baselines' reads) of a perspective view of the tile: a camera 45 degrees above the tile, looking at
-/// its centre; every pixel's ray is traced from where it enters the top plane.
+/// Fetch counts (steps plus the exact finish's cells; the baselines' reads) of a perspective view of
+/// the tile (TileCamera: 45 degrees up, 30 around, looking at its centre); every pixel's ray is
+/// traced from where it enters the top plane.
 template <class Trace>
 void write_heatmap(const Trace& trace, const VolumeShape& shape, const std::string& path) {
     constexpr int kSize = 256;
     OIIO::ImageBuf image(OIIO::ImageSpec(kSize, kSize, 3, OIIO::TypeDesc::UINT8));
-    const double cx = shape.width / 2.0, cy = shape.height / 2.0, extent = std::max(shape.width, shape.height);
-    const double elevation = 45 * M_PI / 180, azimuth = 30 * M_PI / 180, distance = 1.2 * extent;
-    // Camera above the top plane (negative depth), looking at the centre.
-    const double ex = cx - distance * std::cos(elevation) * std::cos(azimuth);
-    const double ey = cy - distance * std::cos(elevation) * std::sin(azimuth);
-    const double ez = -distance * std::sin(elevation);
-    double fwd[3] = {cx - ex, cy - ey, -ez};
-    const double fl = std::sqrt(fwd[0] * fwd[0] + fwd[1] * fwd[1] + fwd[2] * fwd[2]);
-    for (double& v : fwd) v /= fl;
-    double right[3] = {-fwd[1], fwd[0], 0};
-    const double rl = std::hypot(right[0], right[1]);
-    for (double& v : right) v /= rl;
-    const double up[3] = {fwd[1] * right[2] - fwd[2] * right[1], fwd[2] * right[0] - fwd[0] * right[2],
-                          fwd[0] * right[1] - fwd[1] * right[0]};
-    const double half = std::tan(30 * M_PI / 180);
+    const TileCamera camera(shape.width, shape.height);
     std::vector<int> steps(std::size_t(kSize) * kSize, -1);
     tbb::parallel_for(0, kSize, [&](int py) {
         for (int px = 0; px < kSize; ++px) {
-            const double sx = (2 * (px + 0.5) / kSize - 1) * half, sy = (1 - 2 * (py + 0.5) / kSize) * half;
-            double d[3];
-            for (int c = 0; c < 3; ++c) d[c] = fwd[c] + sx * right[c] + sy * up[c];
-            const double dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            const Direction dir{d[0] / dl, d[1] / dl, d[2] / dl};
-            if (dir.z <= 0) continue;
-            const double t = -ez / dir.z;  // to the top plane
-            const double x = ex + t * dir.x, y = ey + t * dir.y;
-            if (x < 0 || y < 0 || x > shape.width || y > shape.height) continue;
-            steps[std::size_t(py) * kSize + px] = trace(x, y, dir).fetches;
+            const std::optional<ViewRay> r = camera.ray(px, py, kSize);
+            if (!r || r->x < 0 || r->y < 0 || r->x > shape.width || r->y > shape.height) continue;
+            steps[std::size_t(py) * kSize + px] = trace(r->x, r->y, r->d).fetches;
         }
     });
     // Colour scale: 0 steps to the 99th percentile of the view (the rest saturate), so that maps with

@@ -13,6 +13,7 @@
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/surface_hit.h"
+#include "reliefdf/tile_camera.h"
 #include "../runtime/src/ray_lanes.h"
 #include "test_maps.h"
 
@@ -262,6 +263,28 @@ TEST(SurfaceHit, LevelAndUpwardRaysEnd) {
     EXPECT_TRUE(std::isinf(first_surface_hit(flat, 4.0, 1.2, 2.3, 1.0, {0.0, 0.6, -0.8}, std::numeric_limits<double>::infinity())));
     const HeightField clamped(6, 5, std::vector<float>(30, 3.0f), WrapMode::Clamp);
     EXPECT_TRUE(std::isinf(first_surface_hit(clamped, 4.0, 1.2, 2.3, 1.0, {1.0, 0.0, 0.0}, std::numeric_limits<double>::infinity())));
+}
+
+TEST(TileCamera, LooksAtTheTileCentreFromItsElevation) {
+    const TileCamera camera(64, 48);
+    // An even image: the four pixels round the centre straddle the line of sight to the tile centre.
+    double x = 0, y = 0, z = 0;
+    for (int py : {49, 50})
+        for (int px : {49, 50}) {
+            const ViewRay r = camera.ray(px, py, 100).value();
+            x += r.x / 4, y += r.y / 4, z += r.d.z / 4;
+        }
+    EXPECT_NEAR(x, 32, 0.5);
+    EXPECT_NEAR(y, 24, 0.5);
+    EXPECT_NEAR(z, std::sin(kPi / 4), 0.02);  // 45 degrees up: that far down along the view
+    for (int py = 0; py < 100; py += 9)
+        for (int px = 0; px < 100; px += 9) {
+            const std::optional<ViewRay> r = camera.ray(px, py, 100);
+            ASSERT_TRUE(r);
+            EXPECT_NEAR(r->d.x * r->d.x + r->d.y * r->d.y + r->d.z * r->d.z, 1.0, 1e-12);
+        }
+    // Pointing up at the sky (elevation below the horizon flips the view): no ray goes down.
+    EXPECT_FALSE(TileCamera(64, 48, -kPi / 4).ray(50, 50, 100));
 }
 
 TEST(ReliefTracer, ParsesVariantNames) {
