@@ -32,23 +32,6 @@ public:
         return float(lerp(c0, c1, fz));
     }
 
-    /// Asks the cache for the voxels operator()(x, y, z) reads (four runs of two), ahead of the
-    /// lookup: a batch of rays prefetches each ray's next fetch while it steps the others.
-    void prefetch(double x, double y, double z) const {
-        long i0, j0, k0, i1, j1, k1;
-        double f;
-        axis(x - 0.5, shape_.width, wrap_ == WrapMode::Repeat, i0, i1, f);
-        axis(y - 0.5, shape_.height, wrap_ == WrapMode::Repeat, j0, j1, f);
-        axis(z * inv_dz_ - 0.5, shape_.slices, false, k0, k1, f);
-        const std::size_t W = std::size_t(shape_.width), H = std::size_t(shape_.height);
-        for (long k : {k0, k1})
-            for (long j : {j0, j1}) {
-                const float* row = values_ + (std::size_t(k) * H + std::size_t(j)) * W;
-                __builtin_prefetch(row + i0);
-                __builtin_prefetch(row + i1);
-            }
-    }
-
     const VolumeShape& shape() const { return shape_; }
     WrapMode wrap() const { return wrap_; }
     const float* values() const { return values_; }
