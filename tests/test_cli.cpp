@@ -670,6 +670,8 @@ INSTANTIATE_TEST_SUITE_P(
                       std::vector<std::string>{"--max-voxels", "-5", "--max-voxels"},
                       std::vector<std::string>{"--lateral-subdivision", "0", "--lateral-subdivision"},
                       std::vector<std::string>{"--lateral-subdivision", "9", "--lateral-subdivision"},
+                      std::vector<std::string>{"--interpolate-slices", "-1", "--interpolate-slices"},
+                      std::vector<std::string>{"--interpolate-slices", "thin", "--interpolate-slices"},
                       std::vector<std::string>{"--max-angle", "0", "--max-angle"},
                       std::vector<std::string>{"--max-angle", "90", "--max-angle"},
                       std::vector<std::string>{"--max-angle", "steep", "--max-angle"},
