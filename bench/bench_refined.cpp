@@ -78,7 +78,7 @@ int run(const Args& args) {
     const int threads = args.threads > 0 ? args.threads : tbb::info::default_concurrency();
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
     const reliefdf::VolumeShape shape{args.size, args.size, args.slices, args.depth > 0 ? args.depth : args.size / 16.0};
-    const double max_angle = args.max_angle_deg * M_PI / 180;
+    const double max_angle = reliefdf::radians(args.max_angle_deg);
     std::vector<nlohmann::ordered_json> rows;
     for (const std::string& map : args.maps) {
         const reliefdf::HeightField field(
@@ -121,7 +121,7 @@ int run(const Args& args) {
             j["threads"] = threads;
             j["binning"] = binning_text;
             j["sweep_directions"] = maps.sweep_directions;
-            j["max_half_angle_deg"] = maps.max_half_angle * 180 / M_PI;
+            j["max_half_angle_deg"] = reliefdf::degrees(maps.max_half_angle);
             j["cone_bins"] = maps.cones.size();
             j["donnelly_s"] = donnelly_s;
             j["refined_s"] = refined_s;
@@ -144,8 +144,7 @@ int run(const Args& args) {
                 std::uniform_real_distribution<double> u(0, 1);
                 const double tol = 1e-4 * shape.depth_texels;
                 for (int n = 0; n < args.rays; ++n) {
-                    const double c = std::cos(max_angle) + u(rng) * (1 - std::cos(max_angle));
-                    const reliefdf::Direction d = reliefdf::direction_from_angles(std::acos(c), 2 * M_PI * u(rng));
+                    const reliefdf::Direction d = reliefdf::sample_cone_direction(max_angle, rng);
                     const double x = u(rng) * shape.width, y = u(rng) * shape.height;
                     const double hit = caster->first_hit(x - 0.5, y - 0.5, 0.0, d);
                     const VolumeSampler* grids[3] = {&donnelly_grid, &refined_grid,

@@ -56,11 +56,10 @@ int main(int argc, char** argv) {
     std::vector<Direction> dirs(static_cast<std::size_t>(rays));
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(0, 1);
-    const double cmin = std::cos(max_angle_deg * M_PI / 180);
     if (!coherent) {
         for (int i = 0; i < rays; ++i) {
             entries[std::size_t(i)] = {u(rng) * size, u(rng) * size};
-            dirs[std::size_t(i)] = direction_from_angles(std::acos(cmin + u(rng) * (1 - cmin)), 2 * M_PI * u(rng));
+            dirs[std::size_t(i)] = sample_cone_direction(radians(max_angle_deg), rng);
         }
     } else {
         // A camera 1.2 tiles from the tile's centre, 45 degrees up and 30 around, looking at it; each

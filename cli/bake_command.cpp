@@ -142,7 +142,7 @@ int run_bake(const BakeArgs& args) {
 
     if (want_refined) {
         RefinedOptions options;
-        options.binning.max_angle = args.max_angle * M_PI / 180;
+        options.binning.max_angle = radians(args.max_angle);
         if (args.cones > 0) {
             options.binning.sectors = args.cone_sectors;
             options.binning.bands = args.cones / args.cone_sectors;
@@ -160,7 +160,7 @@ int run_bake(const BakeArgs& args) {
             {"max_angle_deg", args.max_angle},
             {"directions", std::int64_t(args.directions)},
             {"sweep_directions", std::int64_t(maps.sweep_directions)},
-            {"max_half_angle_deg", maps.max_half_angle * 180 / M_PI},
+            {"max_half_angle_deg", degrees(maps.max_half_angle)},
             {"support_radius_m", maps.support_radius_m},
             {"cone_bands", std::int64_t(options.binning.bands)},
             {"cone_sectors", std::int64_t(options.binning.sectors)},
@@ -174,10 +174,10 @@ int run_bake(const BakeArgs& args) {
             p["cone_bin"] = std::int64_t(b);
             p["cone_band"] = std::int64_t(b / options.binning.sectors);
             p["cone_sector"] = std::int64_t(b % options.binning.sectors);
-            p["theta_min_deg"] = bin.theta0 * 180 / M_PI;
-            p["theta_max_deg"] = bin.theta1 * 180 / M_PI;
-            p["phi_min_deg"] = bin.phi0 * 180 / M_PI;
-            p["phi_max_deg"] = bin.phi1 * 180 / M_PI;
+            p["theta_min_deg"] = degrees(bin.theta0);
+            p["theta_max_deg"] = degrees(bin.theta1);
+            p["phi_min_deg"] = degrees(bin.phi0);
+            p["phi_max_deg"] = degrees(bin.phi1);
             cones.push_back({"cone" + std::to_string(b), std::move(p), std::move(maps.cones[b])});
         }
         if (want_donnelly) volume.grids.push_back(std::move(donnelly));

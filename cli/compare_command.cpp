@@ -257,14 +257,13 @@ int run_compare(const CompareArgs& args) {
     pom.min_samples = args.pom_samples[0];
     pom.max_samples = args.pom_samples[1];
 
-    const double max_angle = args.max_angle * M_PI / 180;
+    const double max_angle = radians(args.max_angle);
     const ExactRayCaster exact(field, shape.depth_texels * std::tan(max_angle) + 2);
     std::vector<Ray> rays(std::size_t(args.rays));
     std::mt19937_64 rng(args.seed);
     std::uniform_real_distribution<double> u(0, 1);
     for (Ray& r : rays) {
-        const double c = std::cos(max_angle) + u(rng) * (1 - std::cos(max_angle));
-        r.d = direction_from_angles(std::acos(c), 2 * M_PI * u(rng));
+        r.d = sample_cone_direction(max_angle, rng);
         r.x = u(rng) * shape.width;
         r.y = u(rng) * shape.height;
     }

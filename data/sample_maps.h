@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -18,7 +19,6 @@
 
 namespace reliefdf::samples {
 
-inline constexpr double kPi = 3.14159265358979323846;
 
 inline double smoothstep(double e0, double e1, double x) {
     const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
@@ -79,7 +79,7 @@ inline double studs(double u, double v) {
 
 /// Wind ripples: smooth periodic waves of two wavelengths.
 inline double dunes(double u, double v) {
-    const double a = std::sin(2 * kPi * (3 * u + 1 * v)), b = std::sin(2 * kPi * (1 * u - 5 * v) + 1.3);
+    const double a = std::sin(2 * std::numbers::pi * (3 * u + 1 * v)), b = std::sin(2 * std::numbers::pi * (1 * u - 5 * v) + 1.3);
     return 0.5 + 0.3 * a + 0.15 * b;
 }
 

@@ -26,7 +26,6 @@
 namespace reliefdf {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTunnel = 1e-3;  // a ray that stops this far beyond the true first hit tunnelled
 
 struct Scene {
@@ -36,17 +35,12 @@ struct Scene {
     std::unique_ptr<ExactRayCaster> caster;
     Scene(const test::TestMap& map, WrapMode wrap, double depth_texels) : name(map.name), depth(depth_texels) {
         field = std::make_unique<HeightField>(map.width, map.height, heights_to_depths(map.heights, depth, false), wrap);
-        caster = std::make_unique<ExactRayCaster>(*field, depth * std::tan(85 * kPi / 180) + 2);
+        caster = std::make_unique<ExactRayCaster>(*field, depth * std::tan(radians(85)) + 2);
     }
     /// The exact distance along d from the top-plane entry at texel (x, y) to the first hit.
     double exact(double x, double y, const Direction& d) const { return caster->first_hit(x - 0.5, y - 0.5, 0, d); }
 };
 
-Direction random_direction(std::mt19937& rng, double max_angle) {
-    std::uniform_real_distribution<double> u(0, 1);
-    const double c = std::cos(max_angle) + u(rng) * (1 - std::cos(max_angle));
-    return direction_from_angles(std::acos(c), 2 * kPi * u(rng));
-}
 
 /// Exit points of the ray from lattice (px, py) at depth 0 along d: where it leaves the solid (the
 /// depth gap z - surface goes from >= 0 to < 0), walking the lattice cells and the two triangles of
@@ -167,7 +161,7 @@ Stats measure(const Scene& s, int rays, double max_angle, unsigned seed, Trace&&
     std::uniform_real_distribution<double> u(0, 1);
     Stats st;
     for (int n = 0; n < rays; ++n) {
-        const Direction d = random_direction(rng, max_angle);
+        const Direction d = sample_cone_direction(max_angle, rng);
         const double x = u(rng) * s.field->width(), y = u(rng) * s.field->height();
         const double exact = s.exact(x, y, d);
         if (!std::isfinite(exact)) {
@@ -207,7 +201,7 @@ TEST(Pom, CountsItsFetchesAndIsExactOnPlanes) {
     std::mt19937 rng(1);
     std::uniform_real_distribution<double> u(0, 1);
     for (int n = 0; n < 200; ++n) {
-        const Direction d = random_direction(rng, 85 * kPi / 180);
+        const Direction d = sample_cone_direction(radians(85), rng);
         const double x = u(rng) * 6, y = u(rng) * 5;
         const PomOptions o;
         const TraceHit h = pom_trace(*s.field, s.depth, x, y, d, o);
@@ -247,7 +241,7 @@ TEST(Pom, ConvergesToTheFirstHitOnSmoothMaps) {
         Stats all;
         for (const Scene& s : smooth_scenes()) {
             SCOPED_TRACE(s.name + " " + c.name);
-            const Stats st = measure(s, 1000, 80 * kPi / 180, 11, [&](double x, double y, const Direction& d, double exact) {
+            const Stats st = measure(s, 1000, radians(80), 11, [&](double x, double y, const Direction& d, double exact) {
                 const TraceHit h = pom_trace(*s.field, s.depth, x, y, d, o);
                 // Within the final bracket of the first crossing: R / (n d.z 2^refine_steps).
                 const double bracket = s.depth / pom_sample_count(d.z, o) / d.z / std::ldexp(1.0, o.refine_steps);
@@ -279,7 +273,7 @@ TEST(Pom, NeverStopsInFrontOfTheSurfaceByMoreThanItsResolution) {
     for (const Scene& s : adversarial_scenes()) {
         SCOPED_TRACE(s.name);
         const PomOptions o;
-        const Stats st = measure(s, 400, 80 * kPi / 180, 21, [&](double x, double y, const Direction& d, double exact) {
+        const Stats st = measure(s, 400, radians(80), 21, [&](double x, double y, const Direction& d, double exact) {
             const TraceHit h = pom_trace(*s.field, s.depth, x, y, d, o);
             const double bracket = s.depth / pom_sample_count(d.z, o) / d.z / std::ldexp(1.0, o.refine_steps);
             EXPECT_GE(h.t, exact - bracket - 1e-9);
@@ -433,7 +427,7 @@ TEST(RelaxedCone, FirstStepFromATexelCentreCrossesAtMostOnce) {
         o.lookup = ConeLookup::Nearest;
         for (int n = 0; n < 500; ++n) {
             const int i = int(rng() % unsigned(s.field->width())), j = int(rng() % unsigned(s.field->height()));
-            const Direction d = random_direction(rng, 85 * kPi / 180);
+            const Direction d = sample_cone_direction(radians(85), rng);
             const TraceHit h = tracer.trace(i + 0.5, j + 0.5, d, o);
             EXPECT_EQ(h.fetches, 2);
             EXPECT_EQ(h.steps, 1);
@@ -480,7 +474,7 @@ TEST(RelaxedCone, FindsTheFirstHitOnSmoothMaps) {
             const Scene& s = scenes[k];
             SCOPED_TRACE(s.name + " " + c.name);
             const RelaxedConeTracer tracer(*s.field, cones[k]);
-            const Stats st = measure(s, 1000, 80 * kPi / 180, 31, [&](double x, double y, const Direction& d, double exact) {
+            const Stats st = measure(s, 1000, radians(80), 31, [&](double x, double y, const Direction& d, double exact) {
                 const TraceHit h = tracer.trace(x, y, d, o);
                 EXPECT_LE(h.fetches, 2 * o.cone_steps + o.binary_steps);
                 // Beyond the hit by at most the binary search's last half-width: the searched range
@@ -512,13 +506,13 @@ TEST(SteeperSmoothRelief, BothBaselinesStepOverFewCrests) {
     const RelaxedConeTracer tracer(*s.field, cones);
     PomOptions fine;
     fine.max_samples = 200;
-    const Stats pom = measure(s, 2000, 80 * kPi / 180, 61, [&](double x, double y, const Direction& d, double) {
+    const Stats pom = measure(s, 2000, radians(80), 61, [&](double x, double y, const Direction& d, double) {
         return pom_trace(*s.field, s.depth, x, y, d);
     });
-    const Stats pom_fine = measure(s, 2000, 80 * kPi / 180, 61, [&](double x, double y, const Direction& d, double) {
+    const Stats pom_fine = measure(s, 2000, radians(80), 61, [&](double x, double y, const Direction& d, double) {
         return pom_trace(*s.field, s.depth, x, y, d, fine);
     });
-    const Stats rcs = measure(s, 2000, 80 * kPi / 180, 61, [&](double x, double y, const Direction& d, double) {
+    const Stats rcs = measure(s, 2000, radians(80), 61, [&](double x, double y, const Direction& d, double) {
         return tracer.trace(x, y, d);
     });
     std::printf("steeper smooth map %s (16x16, R = 4), the same 2000 rays up to 80 degrees:\n", s.name.c_str());
@@ -539,10 +533,10 @@ TEST(TunnellingOnAdversarialMaps, PomAndRelaxedConeStepping) {
         const std::vector<float> cones = bake_relaxed_cone_map(*s.field);
         const RelaxedConeTracer tracer(*s.field, cones);
         const RelaxedConeTraceOptions o;
-        const Stats pom = measure(s, 400, 80 * kPi / 180, 51, [&](double x, double y, const Direction& d, double) {
+        const Stats pom = measure(s, 400, radians(80), 51, [&](double x, double y, const Direction& d, double) {
             return pom_trace(*s.field, s.depth, x, y, d);
         });
-        const Stats rcs = measure(s, 400, 80 * kPi / 180, 51, [&](double x, double y, const Direction& d, double) {
+        const Stats rcs = measure(s, 400, radians(80), 51, [&](double x, double y, const Direction& d, double) {
             const TraceHit h = tracer.trace(x, y, d, o);
             EXPECT_GE(h.t, 0);
             EXPECT_LE(h.z, s.depth + 1e-9);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -38,7 +39,7 @@ inline TestMap smooth_map(int w, int h, unsigned seed) {
     return make_map("smooth" + std::to_string(seed), w, h, [&](int i, int j) {
         double v = 0.5;
         for (int k = 0; k < 4; ++k)
-            v += 0.12 * std::sin(2 * M_PI * ((1 + k % 2) * i / double(w) + (k / 2) * j / double(h)) + 6.28 * a[k][0]) *
+            v += 0.12 * std::sin(2 * std::numbers::pi * ((1 + k % 2) * i / double(w) + (k / 2) * j / double(h)) + 6.28 * a[k][0]) *
                  (0.5 + a[k][1]);
         return std::clamp(v, 0.0, 1.0);
     });

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <random>
 
 #include "reliefdf/bake/donnelly_distance.h"
@@ -24,19 +25,12 @@ namespace {
 using test::make_map;
 using test::TestMap;
 
-constexpr double kPi = 3.14159265358979323846;
-double deg(double d) { return d * kPi / 180; }
+double deg(double d) { return radians(d); }
 
 double angle_between(const Direction& a, const Direction& b) {
     return std::acos(std::clamp(a.x * b.x + a.y * b.y + a.z * b.z, -1.0, 1.0));
 }
 
-/// Uniform over the solid angle of a (theta, phi) patch.
-Direction random_direction(std::mt19937& rng, const DirectionPatch& bin) {
-    std::uniform_real_distribution<double> u(0, 1);
-    const double c = std::cos(bin.theta1) + u(rng) * (std::cos(bin.theta0) - std::cos(bin.theta1));
-    return direction_from_angles(std::acos(c), bin.phi0 + u(rng) * (bin.phi1 - bin.phi0));
-}
 
 /// Dense directions over a patch, edges included: rings every `step` in theta, azimuths every
 /// `step` of arc.
@@ -129,9 +123,9 @@ TEST(DirectionBins, PatchesCoverEveryBinAndBinOfAgrees) {
         for (int target : {16, 128, 300}) {
             const SweepDirections sweep = make_sweep_directions(binning, target);
             ASSERT_GE(int(sweep.patches.size()), target);
-            const DirectionPatch cone{0, binning.max_angle, 0, 2 * kPi, {}, 0};
+            const DirectionPatch cone{0, binning.max_angle, 0, 2 * std::numbers::pi, {}, 0};
             for (int n = 0; n < 4000; ++n) {
-                const Direction d = random_direction(rng, cone);
+                const Direction d = sample_patch_direction(cone, rng);
                 const int bin = binning.bin_of(d);
                 ASSERT_GE(bin, 0);
                 const DirectionPatch b = binning.bin(bin);
@@ -149,7 +143,7 @@ TEST(DirectionBins, PatchesCoverEveryBinAndBinOfAgrees) {
 }
 
 TEST(DirectionBins, HalfAngleBoundsDenseSamplesOfThePatch) {
-    for (const DirectionPatch& p : {make_patch(0, 0.3, 0, 2 * kPi), make_patch(0, 0.2, 0, 1.5), make_patch(1.0, 1.3, 2.0, 2.5),
+    for (const DirectionPatch& p : {make_patch(0, 0.3, 0, 2 * std::numbers::pi), make_patch(0, 0.2, 0, 1.5), make_patch(1.0, 1.3, 2.0, 2.5),
                                     make_patch(0.5, 1.39, 4.0, 5.5)}) {
         for (const Direction& d : dense_directions(p, 0.002)) EXPECT_LE(angle_between(d, p.centre), p.half_angle);
     }
@@ -162,7 +156,7 @@ struct Gap {
 
 TEST(Refined, NeverAboveBruteForceAndNeverBelowDonnellyMinusM) {
     const RefinedOptions options = options_for_tests();
-    const DirectionPatch cone{0, options.binning.max_angle, 0, 2 * kPi, {}, 0};
+    const DirectionPatch cone{0, options.binning.max_angle, 0, 2 * std::numbers::pi, {}, 0};
     const std::vector<Direction> dirs = dense_directions(cone, deg(2.5));
     Gap total;
     for (const Case& c : refined_cases()) {
@@ -219,7 +213,7 @@ void expect_safe_along_rays(const Baked& b, const std::vector<float>& grid, cons
     std::uniform_real_distribution<double> u(0, 1);
     int failures = 0;
     for (int n = 0; n < rays && failures < 5; ++n) {
-        const Direction d = random_direction(rng, bin);
+        const Direction d = sample_patch_direction(bin, rng);
         const double ex = u(rng) * s.width - 0.5, ey = u(rng) * s.height - 0.5;  // lattice coordinates
         const double hit = b.caster->first_hit(ex, ey, 0.0, d);
         ASSERT_TRUE(std::isfinite(hit));
@@ -240,7 +234,7 @@ void expect_safe_along_rays(const Baked& b, const std::vector<float>& grid, cons
 
 TEST(Refined, TrilinearLookupsNeverPassTheSurfaceAlongRandomRays) {
     const RefinedOptions options = options_for_tests();
-    const DirectionPatch cone{0, options.binning.max_angle, 0, 2 * kPi, {}, 0};
+    const DirectionPatch cone{0, options.binning.max_angle, 0, 2 * std::numbers::pi, {}, 0};
     unsigned seed = 1;
     for (const Case& c : refined_cases()) {
         SCOPED_TRACE(c.map.name);

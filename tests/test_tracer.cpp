@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <random>
 
 #include "reliefdf/bake/donnelly_distance.h"
@@ -20,7 +21,6 @@
 namespace reliefdf {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Scene {
     Volume volume;
@@ -41,7 +41,7 @@ struct Scene {
             volume.grids.push_back({"refined", p, std::move(maps.refined)});
             for (std::size_t b = 0; b < maps.cones.size(); ++b) volume.grids.push_back({"cone" + std::to_string(b), p, std::move(maps.cones[b])});
         }
-        caster = std::make_unique<ExactRayCaster>(*field, depth * std::tan(85 * kPi / 180) + 2);
+        caster = std::make_unique<ExactRayCaster>(*field, depth * std::tan(radians(85)) + 2);
     }
 };
 
@@ -55,11 +55,6 @@ std::vector<std::pair<test::TestMap, WrapMode>> maps() {
     return out;
 }
 
-Direction random_direction(std::mt19937& rng, double max_angle) {
-    std::uniform_real_distribution<double> u(0, 1);
-    const double c = std::cos(max_angle) + u(rng) * (1 - std::cos(max_angle));
-    return direction_from_angles(std::acos(c), 2 * kPi * u(rng));
-}
 
 TEST(SurfaceHit, AgreesWithTheCgalRayCaster) {
     std::mt19937 rng(3);
@@ -71,7 +66,7 @@ TEST(SurfaceHit, AgreesWithTheCgalRayCaster) {
         for (int n = 0; n < 400; ++n) {
             const double x = u(rng) * map.width - 0.5, y = u(rng) * map.height - 0.5;
             const double z = u(rng) * s.field->depth_at(x, y);
-            Direction d = random_direction(rng, 85 * kPi / 180);
+            Direction d = sample_cone_direction(radians(85), rng);
             if (n % 4 == 0) d.z = -d.z;  // upward, as visibility queries go
             const double exact = s.caster->first_hit(x, y, z, d);
             const double ours = first_surface_hit(*s.field, R, x, y, z, d, 1e9);
@@ -95,7 +90,7 @@ TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
         const double tol = 1e-4 * s.volume.shape.depth_texels;
         for (int n = 0; n < 300; ++n) {
             // Beyond the baked 80 degrees now and then: those rays fall back to the Donnelly map.
-            const Direction d = random_direction(rng, (n % 10 == 0 ? 88 : 80) * kPi / 180);
+            const Direction d = sample_cone_direction(radians(n % 10 == 0 ? 88 : 80), rng);
             const double x = u(rng) * map.width, y = u(rng) * map.height;
             const double exact = s.caster->first_hit(x - 0.5, y - 0.5, 0, d);
             ASSERT_TRUE(std::isfinite(exact));
@@ -132,7 +127,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
         std::vector<Direction> dirs(n);
         for (std::size_t i = 0; i < n; ++i) {
             entries[i] = {(7 * u(rng) - 3) * map.width, (7 * u(rng) - 3) * map.height};
-            dirs[i] = random_direction(rng, (i % 7 == 0 ? 89 : 80) * kPi / 180);
+            dirs[i] = sample_cone_direction(radians(i % 7 == 0 ? 89 : 80), rng);
             if (i % 50 == 1) dirs[i].z = -dirs[i].z;  // upward: not a view ray
             if (i % 50 == 2) dirs[i] = {0.6, 0.8, 0.0};  // level
             if (i % 50 == 3) entries[i].first = std::numeric_limits<double>::quiet_NaN();
@@ -214,7 +209,7 @@ TEST(ReliefTracer, TrajectoryIsTheFixedStepTraces) {
     const Scene s(map, WrapMode::Repeat, 6, 5, true);
     const ReliefTracer tracer(s.volume, *s.field);
     for (int n = 0; n < 40; ++n) {
-        const Direction d = random_direction(rng, 85 * kPi / 180);
+        const Direction d = sample_cone_direction(radians(85), rng);
         const double x = u(rng) * map.width, y = u(rng) * map.height;
         for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones}) {
             std::vector<double> t(20);
@@ -241,7 +236,7 @@ TEST(ReliefTracer, VisibilityMatchesTheExactCaster) {
         for (int n = 0; n < 200; ++n) {
             const double x = u(rng) * map.width, y = u(rng) * map.height;
             const double z = s.field->depth_at(x - 0.5, y - 0.5);
-            Direction up = random_direction(rng, 80 * kPi / 180);
+            Direction up = sample_cone_direction(radians(80), rng);
             up.z = -up.z;
             const bool ours = tracer.visible(x, y, z, up);
             const double exact = s.caster->first_hit(x - 0.5, y - 0.5, z - 1e-5, up);
@@ -276,7 +271,7 @@ TEST(TileCamera, LooksAtTheTileCentreFromItsElevation) {
         }
     EXPECT_NEAR(x, 32, 0.5);
     EXPECT_NEAR(y, 24, 0.5);
-    EXPECT_NEAR(z, std::sin(kPi / 4), 0.02);  // 45 degrees up: that far down along the view
+    EXPECT_NEAR(z, std::sin(std::numbers::pi / 4), 0.02);  // 45 degrees up: that far down along the view
     for (int py = 0; py < 100; py += 9)
         for (int px = 0; px < 100; px += 9) {
             const std::optional<ViewRay> r = camera.ray(px, py, 100);
@@ -284,7 +279,7 @@ TEST(TileCamera, LooksAtTheTileCentreFromItsElevation) {
             EXPECT_NEAR(r->d.x * r->d.x + r->d.y * r->d.y + r->d.z * r->d.z, 1.0, 1e-12);
         }
     // Pointing up at the sky (elevation below the horizon flips the view): no ray goes down.
-    EXPECT_FALSE(TileCamera(64, 48, -kPi / 4).ray(50, 50, 100));
+    EXPECT_FALSE(TileCamera(64, 48, -std::numbers::pi / 4).ray(50, 50, 100));
 }
 
 TEST(ReliefTracer, ParsesVariantNames) {

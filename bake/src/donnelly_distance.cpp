@@ -24,11 +24,7 @@ namespace {
 struct Axis {
     int count = 0;
     bool periodic = false;
-    long wrap(long t) const {
-        if (!periodic) return std::clamp<long>(t, 0, count - 1);
-        const long r = t % count;
-        return r < 0 ? r + count : r;
-    }
+    long wrap(long t) const { return wrap_index(t, count, periodic ? WrapMode::Repeat : WrapMode::Clamp); }
     /// dst[t - first] = src[wrap(t)] for t in [first, last], in contiguous runs.
     void gather(const float* src, long first, long last, float* dst) const {
         for (long t = first; t <= last;) {

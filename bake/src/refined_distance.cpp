@@ -154,13 +154,13 @@ struct CentralLines {
         if (wrap == WrapMode::Repeat) {
             for (Intervals& group : groups)
                 for (Interval& q : group.list) {
-                    q.dx = ((q.dx % shape.width) + shape.width) % shape.width;
-                    q.dy = ((q.dy % shape.height) + shape.height) % shape.height;
+                    q.dx = wrap_periodic(q.dx, shape.width);
+                    q.dy = wrap_periodic(q.dy, shape.height);
                 }
             // Every line index modulo the tile; fold the shifts into [0, n) once.
             for (int k = 0; k < D; ++k) {
-                shift_x[k] = ((shift_x[k] % shape.width) + shape.width) % shape.width;
-                shift_y[k] = ((shift_y[k] % shape.height) + shape.height) % shape.height;
+                shift_x[k] = wrap_periodic(shift_x[k], shape.width);
+                shift_y[k] = wrap_periodic(shift_y[k], shape.height);
             }
             first_a = first_b = 0;
             last_a = shape.width - 1;
@@ -253,8 +253,8 @@ void sweep_patch(const DirectionPatch& patch, const SweepInputs& in, std::vector
                 for (int k = 0; k < D; ++k) {
                     long i = a + lines.shift_x[k], j = b + lines.shift_y[k];
                     if (repeat) {
-                        if (i >= shape.width) i -= shape.width;
-                        if (j >= shape.height) j -= shape.height;
+                        i = wrap_periodic(i, shape.width);
+                        j = wrap_periodic(j, shape.height);
                     } else if (i < 0 || j < 0 || i >= shape.width || j >= shape.height) {
                         s.voxel[k] = -1;
                         s.open[k] = 0;
@@ -419,8 +419,7 @@ RefinedMaps bake_refined(const HeightField& field, const VolumeShape& shape, con
         throw std::invalid_argument("bake_refined: max angle must be in (0, 90) degrees and bins >= 1");
     if (options.directions < 1) throw std::invalid_argument("bake_refined: directions must be >= 1");
 
-    const double dz = shape.slice_thickness();
-    const float m = float(0.5 * std::sqrt(2.0 + dz * dz) * (1 + 1e-6));
+    const float m = float(shape.half_voxel_diagonal() * (1 + 1e-6));
     std::vector<Clearances> clearances(shape.voxel_count());
     {
         const std::vector<float> interior = bake_interior_distance(field, shape);

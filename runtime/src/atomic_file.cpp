@@ -1,4 +1,4 @@
-#include "atomic_file.h"
+#include "reliefdf/atomic_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -9,10 +9,9 @@
 #include <string>
 #include <system_error>
 
-#include "formats.h"
 #include "reliefdf/error.h"
 
-namespace reliefdf::detail {
+namespace reliefdf {
 namespace {
 
 namespace fs = std::filesystem;
@@ -116,4 +115,4 @@ void write_file_atomically(const fs::path& target, const std::function<void(std:
     temporary.mark_committed();
 }
 
-}  // namespace reliefdf::detail
+}  // namespace reliefdf

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace reliefdf {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2 * kPi;
+constexpr double kTwoPi = 2 * std::numbers::pi;
 
 double angle_between(const Direction& a, const Direction& b) {
     return std::acos(std::clamp(a.x * b.x + a.y * b.y + a.z * b.z, -1.0, 1.0));
@@ -26,6 +26,15 @@ double azimuth(const Direction& d) {
 
 Direction direction_from_angles(double theta, double phi) {
     return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+}
+
+Direction sample_patch_direction(const DirectionPatch& patch, double u_polar, double u_azimuth) {
+    const double c = std::cos(patch.theta1) + u_polar * (std::cos(patch.theta0) - std::cos(patch.theta1));
+    return direction_from_angles(std::acos(c), patch.phi0 + u_azimuth * (patch.phi1 - patch.phi0));
+}
+
+Direction sample_cone_direction(double max_angle, double u_polar, double u_azimuth) {
+    return sample_patch_direction({0, max_angle, 0, kTwoPi, {}, 0}, u_polar, u_azimuth);
 }
 
 DirectionPatch make_patch(double theta0, double theta1, double phi0, double phi1) {
@@ -58,7 +67,7 @@ std::vector<DirectionPatch> subdivide(const DirectionPatch& patch, double step) 
         }
         // Sectors at most `step` of arc wide at the ring's widest (theta1) and at most 90 degrees.
         const int sectors = std::max({1, int(std::ceil(width * std::sin(t1) / step - 1e-9)),
-                                      int(std::ceil(width / (0.5 * kPi) - 1e-9))});
+                                      int(std::ceil(width / (0.5 * std::numbers::pi) - 1e-9))});
         for (int s = 0; s < sectors; ++s)
             out.push_back(make_patch(t0, t1, patch.phi0 + width * s / sectors, patch.phi0 + width * (s + 1) / sectors));
     }

@@ -45,7 +45,7 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface) : v
         throw std::invalid_argument("ReliefTracer: the height field does not match the volume");
     if (s.width < 1 || s.height < 1 || s.slices < 1 || !(s.depth_texels > 0) || !std::isfinite(s.depth_texels))
         throw std::invalid_argument("ReliefTracer: the volume shape is empty or its depth is not positive");
-    m_ = 0.5 * std::sqrt(2.0 + s.slice_thickness() * s.slice_thickness());
+    m_ = s.half_voxel_diagonal();
     // Sized and bounded grids keep every lookup in bounds and every position a ray can step to
     // within exact index arithmetic (the readers check this for files; volumes built in code are
     // checked here). 1e6 texels is far beyond any distance a 16384-texel tile can hold.
@@ -59,7 +59,7 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface) : v
     if (const Grid* g = volume.find("donnelly")) donnelly_.emplace(s, volume.wrap, checked(*g));
     if (const Grid* g = volume.find("refined")) {
         refined_.emplace(s, volume.wrap, checked(*g));
-        binning_.max_angle = number(g->parameters, "max_angle_deg", 80) * M_PI / 180;
+        binning_.max_angle = radians(number(g->parameters, "max_angle_deg", 80));
         binning_.bands = int(number(g->parameters, "cone_bands", 1));
         binning_.sectors = int(number(g->parameters, "cone_sectors", 1));
         cos_max_angle_ = std::cos(binning_.max_angle);

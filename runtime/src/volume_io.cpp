@@ -12,7 +12,7 @@
 #include <string>
 #include <system_error>
 
-#include "atomic_file.h"
+#include "reliefdf/atomic_file.h"
 #include "formats.h"
 #include "reliefdf/error.h"
 
@@ -179,7 +179,7 @@ void write_volume(const Volume& volume, const fs::path& path, const VolumeWriteO
     const VolumeFormat format = format_of(path);
     if (auto problem = detail::volume_problem(volume, options.half))
         throw Error("cannot write " + quoted(path) + ": " + *problem);
-    detail::write_file_atomically(path, [&](std::ofstream& out) {
+    write_file_atomically(path, [&](std::ofstream& out) {
         if (format == VolumeFormat::Vdb)
             detail::write_vdb(volume, out, options);
         else

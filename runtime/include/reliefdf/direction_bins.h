@@ -8,7 +8,10 @@
 /// angle theta is measured from the downward normal (0 = straight down); the azimuth phi =
 /// atan2(y, x) in [0, 2 pi). A ray is admissible when theta <= max_angle (Romanyuk & Dudnyk's
 /// refined map, see README "Refined map").
+#include <random>
 #include <vector>
+
+#include "reliefdf/angles.h"
 
 namespace reliefdf {
 
@@ -30,6 +33,26 @@ struct DirectionPatch {
     double half_angle = 0;
 };
 
+/// A direction distributed uniformly over the solid angle of the patch's theta and phi ranges (cos
+/// theta uniform, phi uniform), from two numbers uniform in [0, 1). Only the ranges are used.
+Direction sample_patch_direction(const DirectionPatch& patch, double u_polar, double u_azimuth);
+/// The same over the whole cone theta <= max_angle: how `reliefdf compare`, the benchmarks and the
+/// tests draw view rays.
+Direction sample_cone_direction(double max_angle, double u_polar, double u_azimuth);
+/// The same with the two numbers drawn from `rng`, polar first.
+template <class UniformRandomBitGenerator>
+Direction sample_patch_direction(const DirectionPatch& patch, UniformRandomBitGenerator& rng) {
+    std::uniform_real_distribution<double> u(0, 1);
+    const double u_polar = u(rng);
+    return sample_patch_direction(patch, u_polar, u(rng));
+}
+template <class UniformRandomBitGenerator>
+Direction sample_cone_direction(double max_angle, UniformRandomBitGenerator& rng) {
+    std::uniform_real_distribution<double> u(0, 1);
+    const double u_polar = u(rng);
+    return sample_cone_direction(max_angle, u_polar, u(rng));
+}
+
 /// theta0 <= theta1 < pi/2, phi1 - phi0 <= 2 pi. A patch that touches the pole and spans all
 /// azimuths is centred on the pole; otherwise on its (theta, phi) midpoint, which needs
 /// phi1 - phi0 <= pi for the corner bound on half_angle to hold.
@@ -42,7 +65,7 @@ std::vector<DirectionPatch> subdivide(const DirectionPatch& patch, double step);
 /// The cone theta <= max_angle cut into `bands` equal polar bands times `sectors` equal azimuth
 /// sectors; bin index = band * sectors + sector. bands = sectors = 1 is the whole cone.
 struct ConeBinning {
-    double max_angle = 80.0 * 3.14159265358979323846 / 180.0;  ///< radians, in (0, pi/2)
+    double max_angle = radians(80);  ///< radians, in (0, pi/2)
     int bands = 1;
     int sectors = 1;
 

@@ -34,18 +34,10 @@ public:
     /// Depth of the triangulated surface at lattice coordinates (u, v); any real u, v.
     double depth_at(double u, double v) const;
 
-    long wrap_x(long i) const { return wrap_index(i, width_); }
-    long wrap_y(long j) const { return wrap_index(j, height_); }
+    long wrap_x(long i) const { return wrap_index(i, width_, wrap_); }
+    long wrap_y(long j) const { return wrap_index(j, height_, wrap_); }
 
 private:
-    long wrap_index(long i, long n) const {
-        if (wrap_ == WrapMode::Repeat) {
-            if (i >= 0 && i < n) return i;  // most lookups: no division
-            long r = i % n;
-            return r < 0 ? r + n : r;
-        }
-        return i < 0 ? 0 : (i >= n ? n - 1 : i);
-    }
 
     int width_, height_;
     WrapMode wrap_;

@@ -5,6 +5,7 @@
 /// `reliefdf compare --heatmap` and `reliefdf_bench_tracer --coherent` both use it.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <optional>
 
 #include "reliefdf/direction_bins.h"
@@ -18,12 +19,11 @@ struct ViewRay {
 
 class TileCamera {
 public:
-    static constexpr double kPi = 3.14159265358979323846;
-
     /// A camera `distance_tiles` times the larger side away from the centre of a width x height
     /// tile, `elevation` above the top plane and `azimuth` around the z axis (radians), with full
     /// field of view `fov`.
-    TileCamera(double width, double height, double elevation = kPi / 4, double azimuth = kPi / 6, double fov = kPi / 3,
+    TileCamera(double width, double height, double elevation = std::numbers::pi / 4, double azimuth = std::numbers::pi / 6,
+               double fov = std::numbers::pi / 3,
                double distance_tiles = 1.2) {
         const double cx = width / 2, cy = height / 2, distance = distance_tiles * std::max(width, height);
         eye_[0] = cx - distance * std::cos(elevation) * std::cos(azimuth);

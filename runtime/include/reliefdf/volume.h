@@ -7,6 +7,7 @@
 ///  - Voxel (i, j, k) has its centre at (i + 0.5, j + 0.5, (k + 0.5) * depth_texels / slices).
 ///  - Values are Euclidean distances in texels (the metric is not assumed cubic).
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -15,6 +16,8 @@
 #include <string_view>
 #include <variant>
 #include <vector>
+
+#include "reliefdf/wrap.h"
 
 namespace reliefdf {
 
@@ -25,11 +28,6 @@ inline constexpr int kOldestReadableFormatVersion = 1;
 /// The reserved name of the surface samples in both formats (no variant may use it).
 inline constexpr std::string_view kSurfaceName = "surface";
 
-/// How the height field continues outside the tile.
-enum class WrapMode { Repeat, Clamp };
-std::optional<WrapMode> parse_wrap_mode(std::string_view text);
-std::string_view to_string(WrapMode mode);
-
 /// Voxel grid dimensions and the relief depth they span.
 struct VolumeShape {
     int width = 0;
@@ -37,7 +35,12 @@ struct VolumeShape {
     int slices = 0;
     double depth_texels = 0.0;  ///< R: depth of the relief (and of the volume) in texels.
 
+    /// Δz: the thickness of one slice, texels.
     double slice_thickness() const { return depth_texels / slices; }
+    /// m = ½√(2 + Δz²): half the diagonal of a voxel (1 × 1 × Δz texels). A trilinear lookup at Q
+    /// weights its eight voxel centres at a mean distance of at most m from Q (Jensen), so a
+    /// 1-Lipschitz lower bound minus m stays a lower bound under trilinear lookups (docs/algorithms.md).
+    double half_voxel_diagonal() const { return 0.5 * std::sqrt(2.0 + slice_thickness() * slice_thickness()); }
     /// Depth of the centre of slice k, in texels.
     double slice_depth(int k) const { return (k + 0.5) * depth_texels / slices; }
     std::size_t voxel_count() const {

@@ -44,9 +44,7 @@ private:
         lo = long(f);
         hi = lo + 1;
         if (periodic) {
-            // Rays rarely stray more than a tile: avoid the integer division then.
-            if (lo >= n) lo = lo < 2 * n ? lo - n : lo % n;
-            if (lo < 0) lo = lo >= -n ? lo + n : ((lo % n) + n) % n;
+            lo = wrap_periodic(lo, n);
             hi = lo + 1 == n ? 0 : lo + 1;
         } else {
             if (lo < 0) lo = hi = 0;

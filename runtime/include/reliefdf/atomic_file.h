@@ -1,12 +1,13 @@
 #pragma once
 /// @file atomic_file.h
 /// @brief Replace a file all at once: readers see either the old contents or the complete new ones.
+/// Every file reliefdf writes (volumes, images, reports) goes through this one path.
 
 #include <filesystem>
 #include <fstream>
 #include <functional>
 
-namespace reliefdf::detail {
+namespace reliefdf {
 
 /// Runs `write` on a binary stream to a fresh temporary file next to `target`, then renames it onto
 /// `target`. On any failure (missing or non-directory parent, `write` throwing, an I/O error on the
@@ -14,4 +15,4 @@ namespace reliefdf::detail {
 /// reliefdf::Error("cannot write '<target>': <reason>") is thrown.
 void write_file_atomically(const std::filesystem::path& target, const std::function<void(std::ofstream&)>& write);
 
-}  // namespace reliefdf::detail
+}  // namespace reliefdf
