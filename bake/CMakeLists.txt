@@ -8,8 +8,10 @@ target_include_directories(reliefdf_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(reliefdf_bake PUBLIC reliefdf_runtime PRIVATE OpenImageIO::OpenImageIO TBB::tbb)
 
 # CGAL stays in this one target: the exact (verification) distance path.
-add_library(reliefdf_bake_exact src/exact_distance.cpp src/exact_ray.cpp)
+# bake_volume() lives here too: its exact Donnelly method needs the CGAL path.
+add_library(reliefdf_bake_exact src/exact_distance.cpp src/exact_ray.cpp src/bake_volume.cpp)
 target_link_libraries(reliefdf_bake_exact PUBLIC reliefdf_bake PRIVATE CGAL::CGAL TBB::tbb)
+target_compile_definitions(reliefdf_bake_exact PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")
 
 # Installed for the CLI only (their headers are not part of the installed package).
 install(TARGETS reliefdf_bake reliefdf_bake_exact LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

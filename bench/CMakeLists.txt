@@ -15,4 +15,4 @@ target_link_libraries(reliefdf_bench_refined PRIVATE reliefdf_bake reliefdf_bake
 
 # Throughput of the runtime tracer (the runtime issue's rays/s target).
 add_executable(reliefdf_bench_tracer bench_tracer.cpp)
-target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
+target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake_exact reliefdf_sample_maps CLI11::CLI11 TBB::tbb)

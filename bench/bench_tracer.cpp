@@ -14,8 +14,7 @@
 #include <span>
 
 #include "bench_support.h"
-#include "reliefdf/bake/donnelly_distance.h"
-#include "reliefdf/bake/refined_distance.h"
+#include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/tile_camera.h"
 
@@ -38,18 +37,15 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
 
     using namespace reliefdf;
-    Volume volume;
-    volume.shape = {size, size, slices, size / 16.0};
-    const HeightField field(size, size, heights_to_depths(bench::load_heights(map, size), volume.shape.depth_texels, false),
+    BakeOptions bake;
+    bake.slices = slices;
+    bake.depth_texels = size / 16.0;
+    bake.variant = BakeVariant::Both;
+    bake.cone_bins = 8;  // 2 bands x 4 sectors
+    bake.cone_sectors = 4;
+    const HeightField field(size, size, heights_to_depths(bench::load_heights(map, size), bake.depth_texels, false),
                             WrapMode::Repeat);
-    volume.grids.push_back({"donnelly", {}, bake_donnelly(field, volume.shape)});
-    RefinedOptions o;
-    o.binning.bands = 2;
-    o.binning.sectors = 4;
-    RefinedMaps maps = bake_refined(field, volume.shape, volume.grids[0].values, o);
-    const Parameters p{{"max_angle_deg", 80.0}, {"cone_bands", std::int64_t(2)}, {"cone_sectors", std::int64_t(4)}};
-    volume.grids.push_back({"refined", p, std::move(maps.refined)});
-    for (std::size_t b = 0; b < maps.cones.size(); ++b) volume.grids.push_back({"cone" + std::to_string(b), p, std::move(maps.cones[b])});
+    const Volume volume = bake_volume(field, bake);
     const ReliefTracer tracer(volume, field);
 
     std::vector<std::pair<double, double>> entries(static_cast<std::size_t>(rays));

@@ -51,7 +51,7 @@ int run_info(const InfoArgs& args) {
         nlohmann::json j;
         j["file"] = path.string();
         j["format"] = format;
-        j["format_version"] = kFormatVersion;
+        j["format_version"] = volume.format_version;
         j["file_bytes"] = ec ? 0 : file_bytes;
         j["width"] = s.width;
         j["height"] = s.height;

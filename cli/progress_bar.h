@@ -4,14 +4,16 @@
 
 #include <mutex>
 #include <string>
+#include <string_view>
 
 namespace reliefdf::cli {
 
 class ProgressBar {
 public:
-    ProgressBar(std::string label, bool enabled);
+    explicit ProgressBar(bool enabled);
     ~ProgressBar();
-    void update(int done, int total);  // thread-safe
+    /// Draws `label [####....]  42%`; a new label starts a new bar on the same line. Thread-safe.
+    void update(std::string_view label, int done, int total);
 
 private:
     std::string label_;

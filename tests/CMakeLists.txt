@@ -35,6 +35,10 @@ add_executable(test_tracer test_tracer.cpp)
 target_link_libraries(test_tracer PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_tracer DISCOVERY_TIMEOUT 60)
 
+add_executable(test_bake_volume test_bake_volume.cpp)
+target_link_libraries(test_bake_volume PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
+gtest_discover_tests(test_bake_volume DISCOVERY_TIMEOUT 60)
+
 add_executable(test_baselines test_baselines.cpp)
 target_link_libraries(test_baselines PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_baselines DISCOVERY_TIMEOUT 60)
@@ -45,3 +49,10 @@ if(RELIEFDF_OBJDUMP AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" 
   add_test(NAME runtime.avx2_isolated
     COMMAND ${RELIEFDF_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_avx2_isolation.py $<TARGET_FILE:reliefdf_runtime>)
 endif()
+
+# Every bake output stays byte-identical (EXR bytes of small sample bakes, one per variant and wrap).
+add_test(NAME bake.pinned_bytes
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DDATA=${PROJECT_SOURCE_DIR}/data
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/pinned-bakes -DLIST=${CMAKE_CURRENT_SOURCE_DIR}/pinned_bakes.txt
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pinned_bakes.cmake)
+set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600)

@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "reliefdf/error.h"
+#include "reliefdf/volume_schema.h"
 
 namespace reliefdf {
 namespace {
@@ -111,7 +112,7 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
 
     std::vector<float> heights(npix);
     const int nc = spec.nchannels;
-    const bool luminance = !options.channel && nc >= 3;
+    const bool luminance = !options.channel && nc >= 3;  // as source_parameters() records it
     const int channel = options.channel.value_or(0);
     for (std::size_t p = 0; p < npix; ++p) {
         const float* px = &pixels[p * nc];
@@ -142,6 +143,14 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
     }
     map.heights = std::move(heights);
     return map;
+}
+
+Parameters source_parameters(const HeightMapInfo& source, const HeightMapOptions& options, bool invert) {
+    const bool luminance = !options.channel && source.channels >= 3;  // the rule load_height_map applies
+    return {{kBakeInvert, std::int64_t(invert)},
+            {kBakeChannel, luminance ? ParameterValue(kBakeChannelLuminance) : ParameterValue(std::int64_t(options.channel.value_or(0)))},
+            {kBakeSourceWidth, std::int64_t(source.width)},
+            {kBakeSourceHeight, std::int64_t(source.height)}};
 }
 
 std::vector<float> heights_to_depths(const std::vector<float>& heights, double depth_texels, bool invert) {

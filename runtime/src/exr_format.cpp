@@ -213,6 +213,7 @@ Volume read_exr_file(const fs::path& path) {
     atlas.height = static_cast<int>(atlas_height);
 
     Volume volume;
+    volume.format_version = version;
     volume.shape = shape;
     const std::string& wrap = required<Imf::StringAttribute>(header, kAttrWrap, path);
     const auto wrap_mode = parse_wrap_mode(wrap);

@@ -12,6 +12,7 @@
 #include "reliefdf/error.h"
 #include "reliefdf/volume.h"
 #include "reliefdf/volume_io.h"
+#include "reliefdf/volume_schema.h"
 
 namespace reliefdf::detail {
 

@@ -7,18 +7,44 @@
 #include <stdexcept>
 #include <string>
 
+#include "reliefdf/angles.h"
 #include "reliefdf/surface_hit.h"
+#include "reliefdf/volume_schema.h"
 #include "ray_lanes.h"
 
 namespace reliefdf {
 namespace {
 
-double number(const Parameters& p, const std::string& key, double fallback) {
-    const auto it = p.find(key);
-    if (it == p.end()) return fallback;
+[[noreturn]] void fail(const Grid& grid, const std::string& problem) {
+    throw std::invalid_argument("ReliefTracer: grid '" + grid.name + "' " + problem);
+}
+
+/// A numeric parameter the tracer cannot do without: no default is guessed for it.
+double required_number(const Grid& grid, const std::string& key) {
+    const auto it = grid.parameters.find(key);
+    if (it == grid.parameters.end()) fail(grid, "lacks the parameter '" + key + "'");
     if (const auto* d = std::get_if<double>(&it->second)) return *d;
     if (const auto* i = std::get_if<std::int64_t>(&it->second)) return double(*i);
-    return fallback;
+    fail(grid, "has a non-numeric parameter '" + key + "'");
+}
+
+/// The cone and its bins, as the refined grid records them (every refined and cone grid carries
+/// the same values; the refined grid's are the ones read).
+ConeBinning binning_of(const Grid& refined) {
+    ConeBinning binning;
+    const double max_angle_deg = required_number(refined, kParamMaxAngleDeg);
+    const double bands = required_number(refined, kParamConeBands), sectors = required_number(refined, kParamConeSectors);
+    if (!(max_angle_deg > 0 && max_angle_deg < 90))
+        fail(refined, "has " + kParamMaxAngleDeg + " = " + to_string(ParameterValue(max_angle_deg)) + ", outside (0, 90)");
+    // 2^16 bins bound the grids a file can hold many times over, and keep bands * sectors exact.
+    constexpr double kMaxBins = 65536;
+    if (!(bands >= 1 && sectors >= 1 && bands * sectors <= kMaxBins) || bands != std::floor(bands) || sectors != std::floor(sectors))
+        fail(refined, "has " + kParamConeBands + " x " + kParamConeSectors + " = " + to_string(ParameterValue(bands)) + " x " +
+                          to_string(ParameterValue(sectors)) + ", not whole numbers >= 1 with at most 65536 bins");
+    binning.max_angle = radians(max_angle_deg);
+    binning.bands = int(bands);
+    binning.sectors = int(sectors);
+    return binning;
 }
 
 }  // namespace
@@ -56,23 +82,25 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface) : v
             if (!(std::abs(v) <= 1e6f)) throw std::invalid_argument("ReliefTracer: grid '" + g.name + "' has a non-finite or absurd value");
         return g.values.data();
     };
-    if (const Grid* g = volume.find("donnelly")) donnelly_.emplace(s, volume.wrap, checked(*g));
-    if (const Grid* g = volume.find("refined")) {
+    if (const Grid* g = volume.find(kDonnellyGrid)) donnelly_.emplace(s, volume.wrap, checked(*g));
+    if (const Grid* g = volume.find(kRefinedGrid)) {
         refined_.emplace(s, volume.wrap, checked(*g));
-        binning_.max_angle = radians(number(g->parameters, "max_angle_deg", 80));
-        binning_.bands = int(number(g->parameters, "cone_bands", 1));
-        binning_.sectors = int(number(g->parameters, "cone_sectors", 1));
+        binning_ = binning_of(*g);
         cos_max_angle_ = std::cos(binning_.max_angle);
         if (binning_.count() > 1)
             for (int b = 0; b < binning_.count(); ++b) {
-                const Grid* cone = volume.find("cone" + std::to_string(b));
-                if (cone == nullptr) {
-                    cones_.clear();
-                    break;
-                }
+                const Grid* cone = volume.find(cone_grid_name(b));
+                if (cone == nullptr)
+                    fail(*g, "has " + std::to_string(binning_.count()) + " cone bins, but the volume has no grid '" +
+                                 cone_grid_name(b) + "'");
                 cones_.emplace_back(s, volume.wrap, checked(*cone));
             }
     }
+    // A cone grid the binning does not name would be silently ignored: the file is inconsistent.
+    for (const Grid& g : volume.grids)
+        if (const std::optional<int> bin = parse_cone_grid_name(g.name); bin && *bin >= int(cones_.size()))
+            throw std::invalid_argument("ReliefTracer: grid '" + g.name + "' is not a bin of the refined grid's " +
+                                        std::to_string(cones_.size()) + " cone bins");
     if (!donnelly_ && !refined_) throw std::invalid_argument("ReliefTracer: the volume has neither a donnelly nor a refined grid");
 }
 

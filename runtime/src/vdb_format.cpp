@@ -114,6 +114,7 @@ ParameterValue parameter_value(const openvdb::Metadata& meta, const std::string&
 
 // What one grid's metadata says about the volume; every grid carries all of it.
 struct GridHeader {
+    int format_version = 0;
     VolumeShape shape;
     std::string wrap;
     std::string source;
@@ -133,6 +134,7 @@ GridHeader read_header(const openvdb::GridBase& grid, const fs::path& path) {
         throw_invalid(path, grid_label(grid) + " has metadata variant '" + variant + "', expected its name");
 
     GridHeader header;
+    header.format_version = static_cast<int>(version);
     header.shape.width = required_dimension(grid, kMetaWidth, path);
     header.shape.height = required_dimension(grid, kMetaHeight, path);
     header.shape.slices = required_dimension(grid, kMetaSlices, path);
@@ -151,7 +153,8 @@ GridHeader read_header(const openvdb::GridBase& grid, const fs::path& path) {
 
 void check_agreement(const GridHeader& a, const openvdb::GridBase& grid_a, const GridHeader& b,
                      const openvdb::GridBase& grid_b, const fs::path& path) {
-    const char* field = a.shape != b.shape ? "dimensions or depth_texels"
+    const char* field = a.format_version != b.format_version ? "format version"
+                        : a.shape != b.shape ? "dimensions or depth_texels"
                         : a.wrap != b.wrap ? "wrap"
                         : a.source != b.source ? "source"
                         : a.bake != b.bake ? "bake:* metadata"
@@ -272,6 +275,7 @@ Volume read_vdb(const fs::path& path) {
         if (g == 0) {
             if (auto problem = shape_problem(header.shape)) throw_invalid(path, *problem);
             first = header;
+            volume.format_version = header.format_version;
             volume.shape = header.shape;
             const auto wrap = parse_wrap_mode(header.wrap);
             if (!wrap) throw_invalid(path, "wrap '" + header.wrap + "' is neither 'repeat' nor 'clamp'");

@@ -25,8 +25,6 @@ namespace reliefdf {
 /// adds the surface samples; readers accept 1 and 2.
 inline constexpr int kFormatVersion = 2;
 inline constexpr int kOldestReadableFormatVersion = 1;
-/// The reserved name of the surface samples in both formats (no variant may use it).
-inline constexpr std::string_view kSurfaceName = "surface";
 
 /// Voxel grid dimensions and the relief depth they span.
 struct VolumeShape {
@@ -57,7 +55,7 @@ using ParameterValue = std::variant<std::int64_t, double, std::string>;
 using Parameters = std::map<std::string, ParameterValue>;
 std::string to_string(const ParameterValue& value);
 
-/// One map variant ("donnelly", "refined", ...): a dense x-fastest array of shape.voxel_count().
+/// One map variant (named as in volume_schema.h): a dense x-fastest array of shape.voxel_count().
 struct Grid {
     std::string name;
     Parameters parameters;  ///< Parameters of the variant (how it was baked).
@@ -65,6 +63,9 @@ struct Grid {
 };
 
 struct Volume {
+    /// The layout version of the file this volume was read from; write_volume always writes
+    /// kFormatVersion.
+    int format_version = kFormatVersion;
     VolumeShape shape;
     WrapMode wrap = WrapMode::Repeat;
     std::string source;     ///< File name of the height map it was baked from.

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "reliefdf/volume.h"
+
 namespace reliefdf {
 
 /// What the file header says, before any pixel is read (lets callers apply memory guards first).
@@ -39,5 +41,10 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
 /// Depths in texels for a relief of `depth_texels`: depth = R*(1-h), or R*h when `invert`
 /// (the image stores depth, 1 = deepest, as relief-mapping tools do).
 std::vector<float> heights_to_depths(const std::vector<float>& heights, double depth_texels, bool invert);
+
+/// The bake metadata (Volume::bake; keys in volume_schema.h) that records how an image became
+/// heights: `invert`, the channel read (an index, or "luminance" for RGB(A) without an explicit
+/// channel, as load_height_map reads it) and the source's size before any resize.
+Parameters source_parameters(const HeightMapInfo& source, const HeightMapOptions& options, bool invert);
 
 }  // namespace reliefdf

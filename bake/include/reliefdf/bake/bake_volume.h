@@ -1,0 +1,61 @@
+#pragma once
+/// @file bake_volume.h
+/// @brief Height field → complete distance volume: every grid a bake asks for, with its name and
+/// parameters (volume_schema.h), and the surface samples. The one entry point of the baker: the
+/// CLI, the tests and the benchmarks call it, so a volume is assembled in exactly one way.
+#include <functional>
+#include <optional>
+#include <string_view>
+
+#include "reliefdf/bake/donnelly_distance.h"
+#include "reliefdf/bake/refined_distance.h"
+#include "reliefdf/height_field.h"
+#include "reliefdf/volume.h"
+
+namespace reliefdf {
+
+/// Which grids a bake writes. The refined map is bounded from a Donnelly map, so that is baked in
+/// every case; Refined leaves it out of the volume.
+enum class BakeVariant { Donnelly, Refined, Both };
+std::optional<BakeVariant> parse_bake_variant(std::string_view text);  ///< "donnelly", "refined", "both"
+std::string_view to_string(BakeVariant variant);
+
+/// How the Donnelly grid is computed.
+enum class DonnellyMethod {
+    LowerEnvelope,  ///< the fast conservative bound (donnelly_distance.h)
+    ExactCgal,      ///< exact distances by a CGAL AABB tree, voxel by voxel (slow; for verification)
+};
+
+/// The stage a progress report belongs to.
+enum class BakeStage { Donnelly, Refined };
+std::string_view to_string(BakeStage stage);  ///< "donnelly", "refined"
+
+struct BakeOptions {
+    int slices = 16;                ///< D
+    /// R: the relief depth the field's depths were scaled with (heights_to_depths); they must lie
+    /// in [0, R]. No default: it belongs to the field.
+    double depth_texels = 0;
+    BakeVariant variant = BakeVariant::Donnelly;
+    DonnellyMethod donnelly_method = DonnellyMethod::LowerEnvelope;
+    int lateral_subdivision = DonnellyOptions{}.lateral_subdivision;         ///< LowerEnvelope only
+    double interpolate_slices_up_to = DonnellyOptions{}.interpolate_slices_up_to;  ///< LowerEnvelope only
+    double max_angle_deg = 80;      ///< θmax of the refined and cone maps, degrees in (0, 90)
+    int directions = RefinedOptions{}.directions;
+    /// Directional cone maps: cone_bins = bands × cone_sectors bins, 0 for none. Needs a variant
+    /// with the refined map, and cone_sectors must divide cone_bins.
+    int cone_bins = 0;
+    int cone_sectors = 4;
+    /// Called with (stage, done, total) from any thread; optional.
+    std::function<void(BakeStage, int, int)> progress;
+};
+
+/// Bakes `field` into a volume of field.width() × field.height() × options.slices voxels spanning
+/// options.depth_texels, with field.wrap(). Grids, in order:
+/// donnelly (unless variant is Refined), refined and cone0 … cone<K-1> (unless it is Donnelly).
+/// The result carries the surface samples and the bake metadata the baker knows
+/// (kBakeReliefdfVersion); a caller that loaded the field from a file adds Volume::source and the
+/// source's bake metadata (height_map_loader.h: source_parameters). Deterministic for any thread
+/// count. Throws std::invalid_argument on inconsistent options.
+Volume bake_volume(const HeightField& field, const BakeOptions& options);
+
+}  // namespace reliefdf

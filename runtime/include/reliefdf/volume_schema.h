@@ -1,0 +1,79 @@
+#pragma once
+/// @file volume_schema.h
+/// @brief The names a baked volume is read and written by: grid names, the keys of each grid's
+/// parameters and of the bake metadata, and their fixed values. The baker writes them, the codecs
+/// carry them, the tracer and `reliefdf compare` read them back; this header is the only place they
+/// are spelled. docs/algorithms.md explains the quantities; README.md "File formats" how each
+/// format stores them. The names are std::string so that they key Parameters directly.
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace reliefdf {
+
+// --- Grid names -----------------------------------------------------------------------------
+
+/// Donnelly's distance map: the Euclidean distance from each voxel centre to the relief (GPU Gems 2
+/// ch. 8). Stored as the plain distance; steppers subtract VolumeShape::half_voxel_diagonal().
+inline const std::string kDonnellyGrid = "donnelly";
+/// The refined, cone-constrained map over the whole cone of view directions (Romanyuk & Dudnyk
+/// 2017), safe for trilinear lookups as stored.
+inline const std::string kRefinedGrid = "refined";
+/// The reserved name of the surface depth samples in both formats (no grid may use it).
+inline const std::string kSurfaceName = "surface";
+
+/// The directional cone map of bin `bin` of the refined grid's ConeBinning: "cone<bin>".
+std::string cone_grid_name(int bin);
+/// The bin of a cone grid name ("cone3" -> 3), or nullopt for any other name.
+std::optional<int> parse_cone_grid_name(std::string_view name);
+
+// --- Bake metadata (Volume::bake): where the height samples came from -------------------------
+
+inline const std::string kBakeInvert = "invert";                  ///< int64 0/1: the image stored depth
+inline const std::string kBakeChannel = "channel";                ///< int64 index, or "luminance"
+inline const std::string kBakeChannelLuminance = "luminance";     ///< Rec. 709 luminance of RGB(A)
+inline const std::string kBakeSourceWidth = "source_width";       ///< int64, before any resize
+inline const std::string kBakeSourceHeight = "source_height";     ///< int64
+inline const std::string kBakeReliefdfVersion = "reliefdf_version";  ///< string
+
+// --- Grid parameters (Grid::parameters) ------------------------------------------------------
+
+/// How the grid was computed (string; values below).
+inline const std::string kParamMethod = "method";
+inline const std::string kMethodExactCgal = "exact_cgal_aabb";              ///< donnelly, --exact
+inline const std::string kMethodLowerEnvelope = "lower_envelope_bound";     ///< donnelly, fast bake
+inline const std::string kMethodConeSweep = "cone_sweep_bound";             ///< refined and cones
+
+// Donnelly, fast bake.
+inline const std::string kParamExactBandTexels = "exact_band_texels";        ///< double
+inline const std::string kParamLateralSubdivision = "lateral_subdivision";   ///< int64
+inline const std::string kParamSlicesInterpolated = "slices_interpolated";   ///< int64 0/1
+
+// Refined and cone grids: every one carries all of these, with the same values.
+/// The lookup the stored values are safe for (string, "trilinear").
+inline const std::string kParamLookup = "lookup";
+inline const std::string kLookupTrilinear = "trilinear";
+/// θmax: the largest angle (degrees) between an admissible view ray and the downward normal. The
+/// tracer needs it: rays outside the cone fall back to the Donnelly map.
+inline const std::string kParamMaxAngleDeg = "max_angle_deg";
+inline const std::string kParamDirections = "directions";               ///< int64, as asked
+inline const std::string kParamSweepDirections = "sweep_directions";    ///< int64, as swept
+inline const std::string kParamMaxHalfAngleDeg = "max_half_angle_deg";  ///< double, widest patch
+inline const std::string kParamSupportRadiusM = "support_radius_m";     ///< double, texels
+/// The ConeBinning of the cone grids: polar bands × azimuth sectors (int64 each; 1 × 1 without
+/// cone grids). The tracer needs both to pick a ray's bin.
+inline const std::string kParamConeBands = "cone_bands";
+inline const std::string kParamConeSectors = "cone_sectors";
+/// The kParamMethod of the Donnelly map the refined map was bounded from (string).
+inline const std::string kParamDonnellyMethod = "donnelly_method";
+
+// Cone grids only: which bin, and its direction patch.
+inline const std::string kParamConeBin = "cone_bin";        ///< int64, = band * sectors + sector
+inline const std::string kParamConeBand = "cone_band";      ///< int64
+inline const std::string kParamConeSector = "cone_sector";  ///< int64
+inline const std::string kParamThetaMinDeg = "theta_min_deg";  ///< double
+inline const std::string kParamThetaMaxDeg = "theta_max_deg";  ///< double
+inline const std::string kParamPhiMinDeg = "phi_min_deg";      ///< double
+inline const std::string kParamPhiMaxDeg = "phi_max_deg";      ///< double
+
+}  // namespace reliefdf

@@ -1,0 +1,197 @@
+// bake_volume, the one way a volume is assembled, and what ReliefTracer demands of a volume: every
+// parameter it steps by, and a complete set of cone grids, or a clear std::invalid_argument.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "reliefdf/angles.h"
+#include "reliefdf/bake/bake_volume.h"
+#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/relief_tracer.h"
+#include "reliefdf/volume_schema.h"
+#include "test_maps.h"
+
+namespace reliefdf {
+namespace {
+
+constexpr double kDepth = 3.0;
+
+HeightField field_of(const test::TestMap& map, WrapMode wrap = WrapMode::Repeat) {
+    return HeightField(map.width, map.height, heights_to_depths(map.heights, kDepth, false), wrap);
+}
+
+BakeOptions options_for(BakeVariant variant, int cone_bins = 0) {
+    BakeOptions o;
+    o.slices = 6;
+    o.depth_texels = kDepth;
+    o.variant = variant;
+    o.directions = 24;
+    o.cone_bins = cone_bins;
+    o.cone_sectors = 2;
+    return o;
+}
+
+std::vector<std::string> names(const Volume& v) {
+    std::vector<std::string> out;
+    for (const Grid& g : v.grids) out.push_back(g.name);
+    return out;
+}
+
+/// The value of a numeric parameter, whichever of int64 and double it is stored as.
+double number(const Grid& g, const std::string& key) {
+    const ParameterValue& v = g.parameters.at(key);
+    return std::holds_alternative<double>(v) ? std::get<double>(v) : double(std::get<std::int64_t>(v));
+}
+
+TEST(BakeVolume, HoldsTheGridsOfTheVariantInOrderWithTheSurfaceAndShape) {
+    const HeightField field = field_of(test::random_map(9, 7, 3));
+    EXPECT_EQ(names(bake_volume(field, options_for(BakeVariant::Donnelly))), std::vector<std::string>{kDonnellyGrid});
+    EXPECT_EQ(names(bake_volume(field, options_for(BakeVariant::Refined))), std::vector<std::string>{kRefinedGrid});
+    const Volume both = bake_volume(field, options_for(BakeVariant::Both, 4));
+    EXPECT_EQ(names(both), (std::vector<std::string>{"donnelly", "refined", "cone0", "cone1", "cone2", "cone3"}));
+    EXPECT_EQ(both.shape, (VolumeShape{9, 7, 6, kDepth}));
+    EXPECT_EQ(both.wrap, WrapMode::Repeat);
+    EXPECT_EQ(both.surface_depth, field.depths());
+    for (const Grid& g : both.grids) EXPECT_EQ(g.values.size(), both.shape.voxel_count()) << g.name;
+}
+
+TEST(BakeVolume, GridsEqualTheComponentBakesTheyAreMadeOf) {
+    for (const WrapMode wrap : {WrapMode::Repeat, WrapMode::Clamp}) {
+        const HeightField field = field_of(test::smooth_map(10, 8, 5), wrap);
+        const BakeOptions o = options_for(BakeVariant::Both, 4);
+        const Volume v = bake_volume(field, o);
+        const std::vector<float> donnelly = bake_donnelly(field, v.shape);
+        RefinedOptions r;
+        r.binning = {radians(o.max_angle_deg), 2, 2};
+        r.directions = o.directions;
+        const RefinedMaps maps = bake_refined(field, v.shape, donnelly, r);
+        EXPECT_EQ(v.find(kDonnellyGrid)->values, donnelly);
+        EXPECT_EQ(v.find(kRefinedGrid)->values, maps.refined);
+        for (int b = 0; b < 4; ++b) EXPECT_EQ(v.find(cone_grid_name(b))->values, maps.cones[std::size_t(b)]) << b;
+    }
+}
+
+TEST(BakeVolume, RecordsTheConeAndBinsEveryRefinedAndConeGridIsSteppedBy) {
+    const Volume v = bake_volume(field_of(test::random_map(8, 8, 1)), options_for(BakeVariant::Refined, 6));
+    ASSERT_EQ(v.grids.size(), 7u);
+    for (const Grid& g : v.grids) {
+        EXPECT_EQ(number(g, kParamMaxAngleDeg), 80) << g.name;
+        EXPECT_EQ(number(g, kParamConeBands), 3) << g.name;
+        EXPECT_EQ(number(g, kParamConeSectors), 2) << g.name;
+    }
+    // Each cone grid names its bin and the bin's patch as ConeBinning cuts it.
+    const ConeBinning binning{radians(80), 3, 2};
+    for (int b = 0; b < 6; ++b) {
+        const Grid& g = *v.find(cone_grid_name(b));
+        EXPECT_EQ(number(g, kParamConeBin), b);
+        EXPECT_NEAR(number(g, kParamThetaMinDeg), degrees(binning.bin(b).theta0), 1e-12);
+        EXPECT_NEAR(number(g, kParamPhiMaxDeg), degrees(binning.bin(b).phi1), 1e-12);
+    }
+    // What the tracer reads back is what was asked for.
+    const HeightField field = field_of(test::random_map(8, 8, 1));
+    const ReliefTracer tracer(v, field);
+    ASSERT_NE(tracer.binning(), nullptr);
+    EXPECT_EQ(tracer.binning()->bands, 3);
+    EXPECT_EQ(tracer.binning()->sectors, 2);
+    EXPECT_DOUBLE_EQ(tracer.binning()->max_angle, radians(80));
+}
+
+TEST(BakeVolume, RejectsInconsistentOptions) {
+    const HeightField field = field_of(test::random_map(6, 6, 2));
+    BakeOptions o = options_for(BakeVariant::Donnelly, 4);
+    EXPECT_THROW(bake_volume(field, o), std::invalid_argument);  // cones without the refined map
+    o = options_for(BakeVariant::Both, 3);  // 3 bins in 2 sectors
+    EXPECT_THROW(bake_volume(field, o), std::invalid_argument);
+    o = options_for(BakeVariant::Both);
+    o.depth_texels = kDepth / 2;  // the field's depths reach kDepth
+    EXPECT_THROW(bake_volume(field, o), std::invalid_argument);
+    o.depth_texels = 0;
+    EXPECT_THROW(bake_volume(field, o), std::invalid_argument);
+}
+
+TEST(BakeVolume, ParsesAndNamesItsVariants) {
+    for (const BakeVariant v : {BakeVariant::Donnelly, BakeVariant::Refined, BakeVariant::Both})
+        EXPECT_EQ(parse_bake_variant(to_string(v)), v);
+    EXPECT_EQ(parse_bake_variant("cones"), std::nullopt);
+}
+
+TEST(VolumeSchema, ConeGridNamesRoundTripAndNothingElseParses) {
+    for (const int b : {0, 1, 9, 10, 255}) EXPECT_EQ(parse_cone_grid_name(cone_grid_name(b)), b);
+    for (const char* other : {"cone", "cones", "cone-1", "cone07", "cone1x", "refined", "Cone1", "cone99999999999"})
+        EXPECT_EQ(parse_cone_grid_name(other), std::nullopt) << other;
+}
+
+// --- What the tracer demands of a volume ----------------------------------------------------
+
+struct TracerContract : ::testing::Test {
+    HeightField field = field_of(test::random_map(8, 6, 4));
+    Volume volume = bake_volume(field, options_for(BakeVariant::Both, 4));
+
+    Grid& grid(const std::string& name) { return *volume.find(name); }
+    /// The message of the std::invalid_argument the constructor throws, or "" if it does not.
+    std::string rejection() const {
+        try {
+            const ReliefTracer tracer(volume, field);
+        } catch (const std::invalid_argument& e) {
+            return e.what();
+        }
+        return "";
+    }
+};
+
+TEST_F(TracerContract, AcceptsWhatBakeVolumeWrites) { EXPECT_EQ(rejection(), ""); }
+
+TEST_F(TracerContract, RejectsARefinedGridWithoutEachParameterItStepsBy) {
+    for (const std::string& key : {kParamMaxAngleDeg, kParamConeBands, kParamConeSectors}) {
+        SCOPED_TRACE(key);
+        Volume saved = volume;
+        grid(kRefinedGrid).parameters.erase(key);
+        const std::string message = rejection();
+        EXPECT_NE(message.find("grid 'refined' lacks the parameter '" + key + "'"), std::string::npos) << message;
+        volume = std::move(saved);
+    }
+}
+
+TEST_F(TracerContract, RejectsNonNumericAndOutOfRangeConeParameters) {
+    const std::vector<std::pair<std::string, ParameterValue>> bad = {
+        {kParamMaxAngleDeg, std::string("80")}, {kParamMaxAngleDeg, 90.0},       {kParamMaxAngleDeg, 0.0},
+        {kParamMaxAngleDeg, std::nan("")},      {kParamConeBands, std::int64_t(0)}, {kParamConeSectors, 1.5},
+        {kParamConeBands, std::int64_t(1) << 40}};
+    for (const auto& [key, value] : bad) {
+        SCOPED_TRACE(key + " = " + to_string(value));
+        Volume saved = volume;
+        grid(kRefinedGrid).parameters[key] = value;
+        EXPECT_NE(rejection().find("ReliefTracer: grid 'refined'"), std::string::npos);
+        volume = std::move(saved);
+    }
+}
+
+TEST_F(TracerContract, RejectsAnIncompleteSetOfConeGrids) {
+    volume.grids.erase(volume.grids.begin() + 3);  // cone1 of cone0..cone3
+    EXPECT_NE(rejection().find("has 4 cone bins, but the volume has no grid 'cone1'"), std::string::npos) << rejection();
+}
+
+TEST_F(TracerContract, RejectsConeGridsTheBinningDoesNotName) {
+    Grid extra = grid("cone3");
+    extra.name = cone_grid_name(4);
+    volume.grids.push_back(extra);
+    EXPECT_NE(rejection().find("grid 'cone4' is not a bin"), std::string::npos) << rejection();
+    // Without cone bins (1 x 1), any cone grid is surplus.
+    Volume plain = bake_volume(field, options_for(BakeVariant::Both));
+    plain.grids.push_back(extra);
+    volume = plain;
+    EXPECT_NE(rejection().find("grid 'cone4' is not a bin of the refined grid's 0 cone bins"), std::string::npos) << rejection();
+}
+
+TEST_F(TracerContract, ADonnellyGridNeedsNoParameters) {
+    Volume donnelly_only = bake_volume(field, options_for(BakeVariant::Donnelly));
+    donnelly_only.find(kDonnellyGrid)->parameters.clear();
+    volume = donnelly_only;
+    EXPECT_EQ(rejection(), "");
+}
+
+}  // namespace
+}  // namespace reliefdf
