@@ -1,5 +1,6 @@
 // `reliefdf compare`: step counts and hit errors of every map variant in a file (and of the
 // baselines), on the same random rays, against the exact first hit (CGAL AABB tree).
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <nlohmann/json.hpp>
@@ -12,8 +13,11 @@
 #include <iostream>
 #include <memory>
 #include <random>
+#include <stdexcept>
+#include <vector>
 
 #include "commands.h"
+#include "reliefdf/atomic_file.h"
 #include "reliefdf/bake/exact_ray.h"
 #include "reliefdf/bake/relaxed_cone_map.h"
 #include "reliefdf/pom_trace.h"
@@ -92,20 +96,20 @@ void ramp(double t, float rgb[3]) {
     for (int c = 0; c < 3; ++c) rgb[c] = float(stops[i][c] + f * (stops[i + 1][c] - stops[i][c]));
 }
 
-void write_png(const OIIO::ImageBuf& image, const std::string& path) {
-    // OIIO writes in place; a temporary and a rename keep a failed write from leaving a partial file.
-    const fs::path target(path), temporary = target.parent_path() / ("." + target.filename().string() + ".tmp.png");
-    if (!image.write(temporary.string())) {
-        std::error_code ec;
-        fs::remove(temporary, ec);
-        throw Error("cannot write '" + path + "': " + one_line(image.geterror()));
-    }
-    std::error_code ec;
-    fs::rename(temporary, target, ec);
-    if (ec) {
-        fs::remove(temporary, ec);
-        throw Error("cannot write '" + path + "': " + ec.message());
-    }
+/// Writes `image` as a PNG through write_file_atomically, the one path every file reliefdf writes
+/// takes. OIIO encodes into memory: ImageBuf::write with a write proxy is the same encoder and the same
+/// settings as ImageBuf::write to a file, so the bytes do not depend on where they go.
+void write_png(OIIO::ImageBuf& image, const std::string& path) {
+    write_file_atomically(path, [&](std::ofstream& out) {
+        std::vector<unsigned char> png;
+        OIIO::Filesystem::IOVecOutput proxy(png);
+        image.set_write_ioproxy(&proxy);
+        // "png" picks the encoder; `path` is only a name to it, as the bytes go to the proxy.
+        const bool encoded = image.write(path, OIIO::TypeUnknown, "png");
+        image.set_write_ioproxy(nullptr);  // the proxy dies with this scope
+        if (!encoded) throw std::runtime_error(image.geterror());
+        out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+    });
 }
 
 /// Fetch counts (steps plus the exact finish's cells; the baselines' reads) of a perspective view of
