@@ -7,13 +7,18 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <random>
+#include <span>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "commands.h"
@@ -44,19 +49,141 @@ struct CompareArgs {
     std::vector<int> pom_samples = {8, 50};  ///< min, max (the DirectX SDK sample's)
 };
 
+/// A random ray of the comparison, and where it truly first meets the surface.
 struct Ray {
     double x, y;  ///< entry, texel space
     Direction d;
     double exact;  ///< true first hit distance
 };
 
-/// One method compared: a ReliefTracer variant, or a baseline that marches the height samples.
-enum class Baseline { None, Pom, RelaxedCone };
+/// A ReliefTracer variant the file has: its name in the output, and the grid it steps.
+struct TracerVariant {
+    std::string name;
+    TraceVariant variant;
+};
+
+/// The variants of `volume` that `tracer` can step, in output order. Throws when there are none.
+std::vector<TracerVariant> tracer_variants(const Volume& volume, const ReliefTracer& tracer, const std::string& map) {
+    std::vector<TracerVariant> methods;
+    if (volume.find("donnelly")) methods.push_back({"donnelly", TraceVariant::Donnelly});
+    if (volume.find("refined")) methods.push_back({"refined", TraceVariant::Refined});
+    if (tracer.binning()) methods.push_back({"cones", TraceVariant::Cones});
+    if (methods.empty()) throw Error("'" + map + "' has neither a donnelly nor a refined grid");
+    return methods;
+}
+
+/// The volume in `map`, which must have the surface samples that the exact reference and the
+/// baselines intersect.
+Volume read_volume_with_surface(const std::string& map) {
+    Volume volume = read_volume(map);
+    if (volume.surface_depth.empty())
+        throw Error("'" + map + "' has no surface samples (a format 1 file); bake it again to compare");
+    return volume;
+}
+
+/// What the methods trace: the file's volume, the surface it was baked from, the tracer over both,
+/// and the relaxed cone map of the same surface. The methods refer into it, so it is not copied.
+struct Scene {
+    explicit Scene(const std::string& map)
+        : volume(read_volume_with_surface(map)),
+          field(volume.shape.width, volume.shape.height, volume.surface_depth, volume.wrap),
+          tracer(volume, field),
+          variants(tracer_variants(volume, tracer, map)),  // a file without grids fails before the bake
+          cone_ratios(bake_relaxed_cone_map(field)),
+          relaxed(field, cone_ratios) {}
+    Scene(const Scene&) = delete;
+    Scene& operator=(const Scene&) = delete;
+
+    const Volume volume;
+    const HeightField field;
+    const ReliefTracer tracer;
+    const std::vector<TracerVariant> variants;
+    const std::vector<float> cone_ratios;
+    const RelaxedConeTracer relaxed;
+};
+
+/// A converge-mode trace of the ray entering the top plane at texel (x, y) along d.
+using Trace = std::function<TraceHit(double x, double y, const Direction& d)>;
+/// The same ray stopped after k steps, for k = 1..t_after.size(): t_after[k - 1] = its t.
+using TraceSteps = std::function<void(double x, double y, const Direction& d, std::span<double> t_after)>;
+
+/// One method compared, one entry of the method table: everything else (the table, JSON, heat
+/// maps, plot) is the same code for all of them.
 struct Method {
     std::string name;
-    TraceVariant variant = TraceVariant::Refined;
-    Baseline baseline = Baseline::None;
+    Trace trace;             ///< the table's columns and the heat map
+    TraceSteps trace_steps;  ///< the error-after-k curves
+    /// false for the baselines: they have no exact finish, so where the stepping stops is their
+    /// answer (stop_t = t) and tunnelling is measured there.
+    bool exact_finish;
 };
+
+// The kernels of the entries. Each is called with (x, y, d) for its converge-mode trace; the
+// baselines with a step count k as well, for a k-step trace.
+
+/// Sphere tracing through one of the file's grids, with the exact finish.
+struct SphereTrace {
+    const ReliefTracer& tracer;
+    TraceOptions converge;  ///< with the variant to step
+    TraceHit operator()(double x, double y, const Direction& d) const { return tracer.trace(x, y, d, converge); }
+    /// One recorded trajectory per ray gives all k at the cost of one trace.
+    void operator()(double x, double y, const Direction& d, std::span<double> t_after) const {
+        tracer.trajectory(x, y, d, converge.variant, t_after);
+    }
+};
+
+/// POM (DirectX SDK sample: --pom-samples linear samples by view angle, 8 bisections).
+struct Pom {
+    const HeightField& field;
+    double depth_texels;
+    PomOptions options;
+    TraceHit operator()(double x, double y, const Direction& d) const {
+        return pom_trace(field, depth_texels, x, y, d, options);
+    }
+    /// k linear samples at any view angle, then the bisections.
+    TraceHit operator()(double x, double y, const Direction& d, int k) const {
+        PomOptions o = options;
+        o.min_samples = o.max_samples = k;
+        return pom_trace(field, depth_texels, x, y, d, o);
+    }
+};
+
+/// Relaxed cone stepping (GPU Gems 3 ch. 18: 15 cone steps, 8 binary steps).
+struct RelaxedCones {
+    const RelaxedConeTracer& tracer;
+    TraceHit operator()(double x, double y, const Direction& d) const { return tracer.trace(x, y, d); }
+    /// k cone steps, then the binary search.
+    TraceHit operator()(double x, double y, const Direction& d, int k) const {
+        RelaxedConeTraceOptions o;
+        o.cone_steps = k;
+        return tracer.trace(x, y, d, o);
+    }
+};
+
+/// TraceSteps of a baseline: a k-step trace of its own for every k. They cannot share one
+/// trajectory, since each ends with a search over what its k steps traversed.
+template <class Kernel>
+TraceSteps each_k(Kernel kernel) {
+    return [kernel](double x, double y, const Direction& d, std::span<double> t_after) {
+        for (std::size_t k = 1; k <= t_after.size(); ++k) t_after[k - 1] = kernel(x, y, d, int(k)).t;
+    };
+}
+
+/// The method table: the file's tracer variants, then the baselines on the same surface.
+std::vector<Method> method_table(const Scene& scene, const TraceOptions& converge, const PomOptions& pom_options) {
+    std::vector<Method> methods;
+    for (const TracerVariant& v : scene.variants) {
+        TraceOptions options = converge;
+        options.variant = v.variant;
+        const SphereTrace sphere{scene.tracer, options};
+        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .exact_finish = true});
+    }
+    const Pom pom{scene.field, scene.volume.shape.depth_texels, pom_options};
+    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .exact_finish = false});
+    const RelaxedCones cones{scene.relaxed};
+    methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .exact_finish = false});
+    return methods;
+}
 
 struct Stats {
     std::vector<int> steps;
@@ -114,8 +241,7 @@ void write_png(OIIO::ImageBuf& image, const std::string& path) {
 
 /// Fetch counts (steps plus the exact finish's cells; the baselines' reads) of a perspective view of
 /// the tile (TileCamera: 45 degrees up, 30 around, looking at its centre); every pixel's ray is
-/// traced from where it enters the top plane.
-template <class Trace>
+/// traced from where it enters the top plane, by the method's converge-mode trace.
 void write_heatmap(const Trace& trace, const VolumeShape& shape, const std::string& path) {
     constexpr int kSize = 256;
     OIIO::ImageBuf image(OIIO::ImageSpec(kSize, kSize, 3, OIIO::TypeDesc::UINT8));
@@ -239,30 +365,55 @@ void write_plot(const std::vector<Method>& methods, const std::vector<Stats>& st
     write_png(image, path);
 }
 
+/// What one method does with one ray.
+struct RayResult {
+    TraceHit hit;                                          ///< converge mode
+    std::array<double, kErrorCurveSteps> error_after_k{};  ///< |t - exact| after k = 1..32 steps
+};
+
+RayResult trace_ray(const Method& method, const Ray& r) {
+    RayResult result;
+    result.hit = method.trace(r.x, r.y, r.d);
+    if (!method.exact_finish) result.hit.stop_t = result.hit.t;
+    std::array<double, kErrorCurveSteps> t_after;
+    method.trace_steps(r.x, r.y, r.d, t_after);
+    for (std::size_t k = 0; k < t_after.size(); ++k) result.error_after_k[k] = std::abs(t_after[k] - r.exact);
+    return result;
+}
+
+/// Traces every ray with `method` and sums up; the rays in order, so that the sums do not depend
+/// on the threads.
+Stats measure(const Method& method, const std::vector<Ray>& rays, double epsilon) {
+    std::vector<RayResult> results(rays.size());
+    tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) { results[i] = trace_ray(method, rays[i]); });
+    Stats s;
+    s.error_after.assign(kErrorCurveSteps, 0.0);
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        const TraceHit& h = results[i].hit;
+        s.steps.push_back(h.steps);
+        s.fetches.push_back(h.fetches);
+        s.tunneled += h.stop_t > rays[i].exact + epsilon;
+        const double error = h.hit ? std::abs(h.t - rays[i].exact) : std::numeric_limits<double>::infinity();
+        s.error_sum += error;
+        s.error_max = std::max(s.error_max, error);
+        for (int k = 0; k < kErrorCurveSteps; ++k)
+            s.error_after[std::size_t(k)] += results[i].error_after_k[std::size_t(k)] / double(rays.size());
+    }
+    return s;
+}
+
 int run_compare(const CompareArgs& args) {
-    const Volume volume = read_volume(args.map);
-    if (volume.surface_depth.empty())
-        throw Error("'" + args.map + "' has no surface samples (a format 1 file); bake it again to compare");
-    const VolumeShape& shape = volume.shape;
-    const HeightField field(shape.width, shape.height, volume.surface_depth, volume.wrap);
-    const ReliefTracer tracer(volume, field);
-    std::vector<Method> methods;
-    if (volume.find("donnelly")) methods.push_back({"donnelly", TraceVariant::Donnelly});
-    if (volume.find("refined")) methods.push_back({"refined", TraceVariant::Refined});
-    if (tracer.binning()) methods.push_back({"cones", TraceVariant::Cones});
-    if (methods.empty()) throw Error("'" + args.map + "' has neither a donnelly nor a refined grid");
-    // The baselines, on the same surface: POM (DirectX SDK sample: 8-50 samples by view angle, 8
-    // bisections) and relaxed cone stepping (GPU Gems 3 ch. 18: 15 cone steps, 8 binary steps).
-    methods.push_back({"pom", TraceVariant::Refined, Baseline::Pom});
-    methods.push_back({"relaxed_cone", TraceVariant::Refined, Baseline::RelaxedCone});
-    const std::vector<float> cone_ratios = bake_relaxed_cone_map(field);
-    const RelaxedConeTracer relaxed(field, cone_ratios);
+    const Scene scene(args.map);
+    TraceOptions converge;
+    converge.epsilon = args.epsilon;
     PomOptions pom;
     pom.min_samples = args.pom_samples[0];
     pom.max_samples = args.pom_samples[1];
+    const std::vector<Method> methods = method_table(scene, converge, pom);
 
+    const VolumeShape& shape = scene.volume.shape;
     const double max_angle = radians(args.max_angle);
-    const ExactRayCaster exact(field, shape.depth_texels * std::tan(max_angle) + 2);
+    const ExactRayCaster exact(scene.field, shape.depth_texels * std::tan(max_angle) + 2);
     std::vector<Ray> rays(std::size_t(args.rays));
     std::mt19937_64 rng(args.seed);
     std::uniform_real_distribution<double> u(0, 1);
@@ -275,68 +426,11 @@ int run_compare(const CompareArgs& args) {
         rays[i].exact = exact.first_hit(rays[i].x - 0.5, rays[i].y - 0.5, 0.0, rays[i].d);
     });
 
-    TraceOptions converge;
-    converge.epsilon = args.epsilon;
-    std::vector<Stats> stats(methods.size());
-    for (std::size_t m = 0; m < methods.size(); ++m) {
-        Stats& s = stats[m];
-        converge.variant = methods[m].variant;
-        std::vector<TraceHit> hits(rays.size());
-        std::vector<std::array<double, kErrorCurveSteps>> after(rays.size());
-        const Method& method = methods[m];
-        // Error after k steps: k fixed sphere-tracing steps (one recorded trajectory); for POM k
-        // linear samples (+ its bisections) and for relaxed cones k cone steps (+ its binary
-        // search), each a trace of its own.
-        auto baseline_k = [&](const Ray& r, int k) {
-            if (method.baseline == Baseline::Pom) {
-                PomOptions o = pom;
-                o.min_samples = o.max_samples = k;
-                return pom_trace(field, shape.depth_texels, r.x, r.y, r.d, o);
-            }
-            RelaxedConeTraceOptions o;
-            o.cone_steps = k;
-            return relaxed.trace(r.x, r.y, r.d, o);
-        };
-        tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) {
-            const Ray& r = rays[i];
-            if (method.baseline == Baseline::Pom) {
-                hits[i] = pom_trace(field, shape.depth_texels, r.x, r.y, r.d, pom);
-                hits[i].stop_t = hits[i].t;  // no exact finish: where it stops is its answer
-            } else if (method.baseline == Baseline::RelaxedCone) {
-                hits[i] = relaxed.trace(r.x, r.y, r.d);
-                hits[i].stop_t = hits[i].t;
-            } else {
-                hits[i] = tracer.trace(r.x, r.y, r.d, converge);
-            }
-            if (method.baseline == Baseline::None) {
-                std::array<double, kErrorCurveSteps> t;
-                tracer.trajectory(r.x, r.y, r.d, method.variant, t);
-                for (int k = 0; k < kErrorCurveSteps; ++k) after[i][std::size_t(k)] = std::abs(t[std::size_t(k)] - r.exact);
-            } else {
-                for (int k = 1; k <= kErrorCurveSteps; ++k) after[i][std::size_t(k - 1)] = std::abs(baseline_k(r, k).t - r.exact);
-            }
-        });
-        s.error_after.assign(kErrorCurveSteps, 0.0);
-        for (std::size_t i = 0; i < rays.size(); ++i) {
-            const TraceHit& h = hits[i];
-            s.steps.push_back(h.steps);
-            s.fetches.push_back(h.fetches);
-            s.tunneled += h.stop_t > rays[i].exact + args.epsilon;
-            const double error = h.hit ? std::abs(h.t - rays[i].exact) : std::numeric_limits<double>::infinity();
-            s.error_sum += error;
-            s.error_max = std::max(s.error_max, error);
-            for (int k = 0; k < kErrorCurveSteps; ++k) s.error_after[std::size_t(k)] += after[i][std::size_t(k)] / double(rays.size());
-        }
-        if (!args.heatmap.empty()) {
-            const std::string file = args.heatmap + "-" + method.name + ".png";
-            if (method.baseline == Baseline::Pom)
-                write_heatmap([&](double x, double y, const Direction& d) { return pom_trace(field, shape.depth_texels, x, y, d, pom); },
-                              shape, file);
-            else if (method.baseline == Baseline::RelaxedCone)
-                write_heatmap([&](double x, double y, const Direction& d) { return relaxed.trace(x, y, d); }, shape, file);
-            else
-                write_heatmap([&](double x, double y, const Direction& d) { return tracer.trace(x, y, d, converge); }, shape, file);
-        }
+    std::vector<Stats> stats;
+    for (const Method& method : methods) {
+        stats.push_back(measure(method, rays, args.epsilon));
+        if (!args.heatmap.empty())
+            write_heatmap(method.trace, shape, args.heatmap + "-" + method.name + ".png");
     }
     if (!args.plot.empty()) write_plot(methods, stats, converge.max_steps, args.plot);
 
@@ -348,7 +442,8 @@ int run_compare(const CompareArgs& args) {
     j["map"] = args.map;
     j["pom_samples"] = args.pom_samples;
     j["variants"] = nlohmann::ordered_json::object();
-    for (std::size_t m = 0; m < methods.size(); ++m) j["variants"][methods[m].name] = summarize(stats[m], rays.size());
+    for (std::size_t m = 0; m < methods.size(); ++m)
+        j["variants"][methods[m].name] = summarize(stats[m], rays.size());
     if (args.json) {
         std::cout << j.dump(2) << "\n";
         return 0;
