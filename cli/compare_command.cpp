@@ -365,6 +365,26 @@ void write_plot(const std::vector<Method>& methods, const std::vector<Stats>& st
     write_png(image, path);
 }
 
+/// `args.rays` random rays from `args.seed` (entry uniform on the tile, direction uniform over the
+/// cone), each with its exact first hit.
+std::vector<Ray> draw_rays(const Scene& scene, const CompareArgs& args) {
+    const VolumeShape& shape = scene.volume.shape;
+    const double max_angle = radians(args.max_angle);
+    const ExactRayCaster exact(scene.field, shape.depth_texels * std::tan(max_angle) + 2);
+    std::vector<Ray> rays(std::size_t(args.rays));
+    std::mt19937_64 rng(args.seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (Ray& r : rays) {
+        r.d = sample_cone_direction(max_angle, rng);
+        r.x = u(rng) * shape.width;
+        r.y = u(rng) * shape.height;
+    }
+    tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) {
+        rays[i].exact = exact.first_hit(rays[i].x - 0.5, rays[i].y - 0.5, 0.0, rays[i].d);
+    });
+    return rays;
+}
+
 /// What one method does with one ray.
 struct RayResult {
     TraceHit hit;                                          ///< converge mode
@@ -402,38 +422,9 @@ Stats measure(const Method& method, const std::vector<Ray>& rays, double epsilon
     return s;
 }
 
-int run_compare(const CompareArgs& args) {
-    const Scene scene(args.map);
-    TraceOptions converge;
-    converge.epsilon = args.epsilon;
-    PomOptions pom;
-    pom.min_samples = args.pom_samples[0];
-    pom.max_samples = args.pom_samples[1];
-    const std::vector<Method> methods = method_table(scene, converge, pom);
-
-    const VolumeShape& shape = scene.volume.shape;
-    const double max_angle = radians(args.max_angle);
-    const ExactRayCaster exact(scene.field, shape.depth_texels * std::tan(max_angle) + 2);
-    std::vector<Ray> rays(std::size_t(args.rays));
-    std::mt19937_64 rng(args.seed);
-    std::uniform_real_distribution<double> u(0, 1);
-    for (Ray& r : rays) {
-        r.d = sample_cone_direction(max_angle, rng);
-        r.x = u(rng) * shape.width;
-        r.y = u(rng) * shape.height;
-    }
-    tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) {
-        rays[i].exact = exact.first_hit(rays[i].x - 0.5, rays[i].y - 0.5, 0.0, rays[i].d);
-    });
-
-    std::vector<Stats> stats;
-    for (const Method& method : methods) {
-        stats.push_back(measure(method, rays, args.epsilon));
-        if (!args.heatmap.empty())
-            write_heatmap(method.trace, shape, args.heatmap + "-" + method.name + ".png");
-    }
-    if (!args.plot.empty()) write_plot(methods, stats, converge.max_steps, args.plot);
-
+/// Prints the results: JSON with --json, else a table of the same numbers. `stats` by value, as
+/// summarize sorts the step counts.
+void report(const CompareArgs& args, const std::vector<Method>& methods, std::vector<Stats> stats) {
     nlohmann::ordered_json j;
     j["rays"] = args.rays;
     j["epsilon"] = args.epsilon;
@@ -443,10 +434,10 @@ int run_compare(const CompareArgs& args) {
     j["pom_samples"] = args.pom_samples;
     j["variants"] = nlohmann::ordered_json::object();
     for (std::size_t m = 0; m < methods.size(); ++m)
-        j["variants"][methods[m].name] = summarize(stats[m], rays.size());
+        j["variants"][methods[m].name] = summarize(stats[m], std::size_t(args.rays));
     if (args.json) {
         std::cout << j.dump(2) << "\n";
-        return 0;
+        return;
     }
     std::printf("%d rays, epsilon %g texel, cone %g degrees, seed %u\n", args.rays, args.epsilon, args.max_angle, args.seed);
     std::printf("%-10s %10s %5s %5s %5s %5s %12s %9s %11s %10s\n", "variant", "mean steps", "p50", "p90", "p99", "max",
@@ -456,6 +447,26 @@ int run_compare(const CompareArgs& args) {
                     v["p50_steps"].get<int>(), v["p90_steps"].get<int>(), v["p99_steps"].get<int>(), v["max_steps"].get<int>(),
                     v["mean_fetches"].get<double>(), v["tunneled"].get<long>(), v["mean_error"].get<double>(),
                     v["max_error"].get<double>());
+}
+
+int run_compare(const CompareArgs& args) {
+    const Scene scene(args.map);
+    TraceOptions converge;
+    converge.epsilon = args.epsilon;
+    PomOptions pom;
+    pom.min_samples = args.pom_samples[0];
+    pom.max_samples = args.pom_samples[1];
+    const std::vector<Method> methods = method_table(scene, converge, pom);
+    const std::vector<Ray> rays = draw_rays(scene, args);
+
+    std::vector<Stats> stats;
+    for (const Method& method : methods) {
+        stats.push_back(measure(method, rays, args.epsilon));
+        if (!args.heatmap.empty())
+            write_heatmap(method.trace, scene.volume.shape, args.heatmap + "-" + method.name + ".png");
+    }
+    if (!args.plot.empty()) write_plot(methods, stats, converge.max_steps, args.plot);
+    report(args, methods, std::move(stats));
     return 0;
 }
 
