@@ -30,6 +30,7 @@
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/tile_camera.h"
 #include "reliefdf/volume_io.h"
+#include "reliefdf/volume_schema.h"
 
 namespace reliefdf::cli {
 namespace {
@@ -65,9 +66,10 @@ struct TracerVariant {
 /// The variants of `volume` that `tracer` can step, in output order. Throws when there are none.
 std::vector<TracerVariant> tracer_variants(const Volume& volume, const ReliefTracer& tracer, const std::string& map) {
     std::vector<TracerVariant> methods;
-    if (volume.find("donnelly")) methods.push_back({"donnelly", TraceVariant::Donnelly});
-    if (volume.find("refined")) methods.push_back({"refined", TraceVariant::Refined});
-    if (tracer.binning()) methods.push_back({"cones", TraceVariant::Cones});
+    auto add = [&](TraceVariant v) { methods.push_back({std::string(to_string(v)), v}); };
+    if (volume.find(kDonnellyGrid)) add(TraceVariant::Donnelly);
+    if (volume.find(kRefinedGrid)) add(TraceVariant::Refined);
+    if (tracer.binning()) add(TraceVariant::Cones);
     if (methods.empty()) throw Error("'" + map + "' has neither a donnelly nor a refined grid");
     return methods;
 }
@@ -429,7 +431,7 @@ void report(const CompareArgs& args, const std::vector<Method>& methods, std::ve
     j["rays"] = args.rays;
     j["epsilon"] = args.epsilon;
     j["seed"] = args.seed;
-    j["max_angle_deg"] = args.max_angle;
+    j[kParamMaxAngleDeg] = args.max_angle;  // the rays' cone, in the unit and name a refined grid records its own
     j["map"] = args.map;
     j["pom_samples"] = args.pom_samples;
     j["variants"] = nlohmann::ordered_json::object();

@@ -120,8 +120,10 @@ TEST(BakeVolume, ParsesAndNamesItsVariants) {
 
 TEST(VolumeSchema, ConeGridNamesRoundTripAndNothingElseParses) {
     for (const int b : {0, 1, 9, 10, 255}) EXPECT_EQ(parse_cone_grid_name(cone_grid_name(b)), b);
-    for (const char* other : {"cone", "cones", "cone-1", "cone07", "cone1x", "refined", "Cone1", "cone99999999999"})
+    for (const char* other : {"cones", "cone-1", "cone07", "cone1x", "refined", "Cone1", "cone99999999999"})
         EXPECT_EQ(parse_cone_grid_name(other), std::nullopt) << other;
+    const std::string prefix_alone = cone_grid_name(7).substr(0, cone_grid_name(7).size() - 1);
+    EXPECT_EQ(parse_cone_grid_name(prefix_alone), std::nullopt) << prefix_alone;
 }
 
 // --- What the tracer demands of a volume ----------------------------------------------------
