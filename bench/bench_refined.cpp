@@ -146,7 +146,7 @@ int run(const Args& args) {
                 for (int n = 0; n < args.rays; ++n) {
                     const reliefdf::Direction d = reliefdf::sample_cone_direction(max_angle, rng);
                     const double x = u(rng) * shape.width, y = u(rng) * shape.height;
-                    const double hit = caster->first_hit(x - 0.5, y - 0.5, 0.0, d);
+                    const double hit = caster->first_hit(reliefdf::Ray::entering(x, y, d));
                     const VolumeSampler* grids[3] = {&donnelly_grid, &refined_grid,
                                                      cone_grids.empty() ? &refined_grid
                                                                         : &cone_grids[std::size_t(options.binning.bin_of(d))]};

@@ -51,7 +51,7 @@ struct CompareArgs {
 };
 
 /// A random ray of the comparison, and where it truly first meets the surface.
-struct Ray {
+struct SampleRay {
     double x, y;  ///< entry, texel space
     Direction d;
     double exact;  ///< true first hit distance
@@ -369,20 +369,20 @@ void write_plot(const std::vector<Method>& methods, const std::vector<Stats>& st
 
 /// `args.rays` random rays from `args.seed` (entry uniform on the tile, direction uniform over the
 /// cone), each with its exact first hit.
-std::vector<Ray> draw_rays(const Scene& scene, const CompareArgs& args) {
+std::vector<SampleRay> draw_rays(const Scene& scene, const CompareArgs& args) {
     const VolumeShape& shape = scene.volume.shape;
     const double max_angle = radians(args.max_angle);
     const ExactRayCaster exact(scene.field, shape.depth_texels * std::tan(max_angle) + 2);
-    std::vector<Ray> rays(std::size_t(args.rays));
+    std::vector<SampleRay> rays(std::size_t(args.rays));
     std::mt19937_64 rng(args.seed);
     std::uniform_real_distribution<double> u(0, 1);
-    for (Ray& r : rays) {
+    for (SampleRay& r : rays) {
         r.d = sample_cone_direction(max_angle, rng);
         r.x = u(rng) * shape.width;
         r.y = u(rng) * shape.height;
     }
     tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) {
-        rays[i].exact = exact.first_hit(rays[i].x - 0.5, rays[i].y - 0.5, 0.0, rays[i].d);
+        rays[i].exact = exact.first_hit(reliefdf::Ray::entering(rays[i].x, rays[i].y, rays[i].d));
     });
     return rays;
 }
@@ -393,7 +393,7 @@ struct RayResult {
     std::array<double, kErrorCurveSteps> error_after_k{};  ///< |t - exact| after k = 1..32 steps
 };
 
-RayResult trace_ray(const Method& method, const Ray& r) {
+RayResult trace_ray(const Method& method, const SampleRay& r) {
     RayResult result;
     result.hit = method.trace(r.x, r.y, r.d);
     if (!method.exact_finish) result.hit.stop_t = result.hit.t;
@@ -405,7 +405,7 @@ RayResult trace_ray(const Method& method, const Ray& r) {
 
 /// Traces every ray with `method` and sums up; the rays in order, so that the sums do not depend
 /// on the threads.
-Stats measure(const Method& method, const std::vector<Ray>& rays, double epsilon) {
+Stats measure(const Method& method, const std::vector<SampleRay>& rays, double epsilon) {
     std::vector<RayResult> results(rays.size());
     tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) { results[i] = trace_ray(method, rays[i]); });
     Stats s;
@@ -459,7 +459,7 @@ int run_compare(const CompareArgs& args) {
     pom.min_samples = args.pom_samples[0];
     pom.max_samples = args.pom_samples[1];
     const std::vector<Method> methods = method_table(scene, converge, pom);
-    const std::vector<Ray> rays = draw_rays(scene, args);
+    const std::vector<SampleRay> rays = draw_rays(scene, args);
 
     std::vector<Stats> stats;
     for (const Method& method : methods) {

@@ -38,7 +38,7 @@ struct Scene {
         caster = std::make_unique<ExactRayCaster>(*field, depth * std::tan(radians(85)) + 2);
     }
     /// The exact distance along d from the top-plane entry at texel (x, y) to the first hit.
-    double exact(double x, double y, const Direction& d) const { return caster->first_hit(x - 0.5, y - 0.5, 0, d); }
+    double exact(double x, double y, const Direction& d) const { return caster->first_hit(Ray{x, y, 0, d}); }
 };
 
 
@@ -299,7 +299,7 @@ double brute_force_ratio(const HeightField& f, int i, int j, double reach, int& 
     double best = std::numeric_limits<double>::infinity();
     const int R = int(std::ceil(reach)) + 1;
     auto shoot = [&](double qx, double qy) {
-        const double dx = qx - i, dy = qy - j, dz = f.depth_at(qx, qy);
+        const double dx = qx - i, dy = qy - j, dz = f.depth_at_lattice(qx, qy);
         const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
         if (!(dz > 1e-9) || std::hypot(dx, dy) < 1e-9) return;
         ++rays;
@@ -432,7 +432,7 @@ TEST(RelaxedCone, FirstStepFromATexelCentreCrossesAtMostOnce) {
             EXPECT_EQ(h.fetches, 2);
             EXPECT_EQ(h.steps, 1);
             const double exact = s.exact(i + 0.5, j + 0.5, d);
-            const double gap = h.z - s.field->depth_at(h.x - 0.5, h.y - 0.5);
+            const double gap = h.z - s.field->depth_at_texel(h.x, h.y);
             if (exact < h.t - 1e-9) {
                 ++crossed;
                 EXPECT_GE(gap, -1e-6) << "the ray crossed the surface twice inside the cone";

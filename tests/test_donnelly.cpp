@@ -198,8 +198,8 @@ TEST(ExactDistance, FlatAndTiltedPlanes) {
     std::vector<float> flat(n * n, 1.5f);
     const HeightField flat_field(n, n, flat, WrapMode::Repeat);
     const ExactSurfaceDistance flat_exact(flat_field, R);
-    EXPECT_NEAR(flat_exact.distance(3, 4, 0.25), 1.25, 1e-9);
-    EXPECT_EQ(flat_exact.distance(3, 4, 2.0), 0.0);
+    EXPECT_NEAR(flat_exact.distance_lattice(3, 4, 0.25), 1.25, 1e-9);
+    EXPECT_EQ(flat_exact.distance_lattice(3, 4, 2.0), 0.0);
 
     // Depth 0.5*x (clamp: no seam): distance from (x, z) above it is (0.5x - z) / sqrt(1.25).
     std::vector<float> ramp(n * n);
@@ -207,7 +207,7 @@ TEST(ExactDistance, FlatAndTiltedPlanes) {
         for (int i = 0; i < n; ++i) ramp[j * n + i] = 0.5f * i;
     const HeightField ramp_field(n, n, ramp, WrapMode::Clamp);
     const ExactSurfaceDistance ramp_exact(ramp_field, R);
-    EXPECT_NEAR(ramp_exact.distance(4, 3, 0.5), (2.0 - 0.5) / std::sqrt(1.25), 1e-9);
+    EXPECT_NEAR(ramp_exact.distance_lattice(4, 3, 0.5), (2.0 - 0.5) / std::sqrt(1.25), 1e-9);
 }
 
 TEST(ExactDistance, SeamsWrap) {
@@ -217,8 +217,8 @@ TEST(ExactDistance, SeamsWrap) {
     depth[0] = 0.0f;
     const HeightField repeat(n, n, depth, WrapMode::Repeat), clamp(n, n, depth, WrapMode::Clamp);
     const ExactSurfaceDistance er(repeat, 4.0), ec(clamp, 4.0);
-    EXPECT_NEAR(er.distance(n - 1, n - 1, 0.5), er.distance(1, 1, 0.5), 1e-9);
-    EXPECT_GT(ec.distance(n - 1, n - 1, 0.5), ec.distance(1, 1, 0.5) + 0.5);
+    EXPECT_NEAR(er.distance_lattice(n - 1, n - 1, 0.5), er.distance_lattice(1, 1, 0.5), 1e-9);
+    EXPECT_GT(ec.distance_lattice(n - 1, n - 1, 0.5), ec.distance_lattice(1, 1, 0.5) + 0.5);
 }
 
 }  // namespace

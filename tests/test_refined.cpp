@@ -72,11 +72,11 @@ struct Baked {
     /// Brute-force refined value at a point (lattice x, y; depth z) over the given directions: the
     /// shortest free length among those whose segment from the top plane reaches the point.
     double brute_refined(double x, double y, double z, const std::vector<Direction>& dirs) const {
-        if (z >= field->depth_at(x, y)) return 0;
+        if (z >= field->depth_at_lattice(x, y)) return 0;
         double best = std::numeric_limits<double>::infinity();
         for (const Direction& d : dirs) {
             const double t = z / d.z;
-            const double hit = caster->first_hit(x - t * d.x, y - t * d.y, 0.0, d);
+            const double hit = caster->first_hit_lattice(x - t * d.x, y - t * d.y, 0.0, d);
             if (hit >= t) best = std::min(best, hit - t);
         }
         return best;
@@ -215,7 +215,7 @@ void expect_safe_along_rays(const Baked& b, const std::vector<float>& grid, cons
     for (int n = 0; n < rays && failures < 5; ++n) {
         const Direction d = sample_patch_direction(bin, rng);
         const double ex = u(rng) * s.width - 0.5, ey = u(rng) * s.height - 0.5;  // lattice coordinates
-        const double hit = b.caster->first_hit(ex, ey, 0.0, d);
+        const double hit = b.caster->first_hit_lattice(ex, ey, 0.0, d);
         ASSERT_TRUE(std::isfinite(hit));
         for (int q = 0; q < 40; ++q) {
             const double t = hit * q / 40.0;

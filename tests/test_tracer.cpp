@@ -65,11 +65,11 @@ TEST(SurfaceHit, AgreesWithTheCgalRayCaster) {
         const double R = s.volume.shape.depth_texels;
         for (int n = 0; n < 400; ++n) {
             const double x = u(rng) * map.width - 0.5, y = u(rng) * map.height - 0.5;
-            const double z = u(rng) * s.field->depth_at(x, y);
+            const double z = u(rng) * s.field->depth_at_lattice(x, y);
             Direction d = sample_cone_direction(radians(85), rng);
             if (n % 4 == 0) d.z = -d.z;  // upward, as visibility queries go
-            const double exact = s.caster->first_hit(x, y, z, d);
-            const double ours = first_surface_hit(*s.field, R, x, y, z, d, 1e9);
+            const double exact = s.caster->first_hit_lattice(x, y, z, d);
+            const double ours = first_surface_hit_lattice(*s.field, R, x, y, z, d, 1e9);
             if (std::isinf(exact)) {
                 EXPECT_TRUE(std::isinf(ours)) << "ours " << ours;
             } else {
@@ -92,7 +92,7 @@ TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
             // Beyond the baked 80 degrees now and then: those rays fall back to the Donnelly map.
             const Direction d = sample_cone_direction(radians(n % 10 == 0 ? 88 : 80), rng);
             const double x = u(rng) * map.width, y = u(rng) * map.height;
-            const double exact = s.caster->first_hit(x - 0.5, y - 0.5, 0, d);
+            const double exact = s.caster->first_hit(Ray{x, y, 0, d});
             ASSERT_TRUE(std::isfinite(exact));
             for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones}) {
                 TraceOptions o;
@@ -235,11 +235,11 @@ TEST(ReliefTracer, VisibilityMatchesTheExactCaster) {
         const ReliefTracer tracer(s.volume, *s.field);
         for (int n = 0; n < 200; ++n) {
             const double x = u(rng) * map.width, y = u(rng) * map.height;
-            const double z = s.field->depth_at(x - 0.5, y - 0.5);
+            const double z = s.field->depth_at_texel(x, y);
             Direction up = sample_cone_direction(radians(80), rng);
             up.z = -up.z;
             const bool ours = tracer.visible(x, y, z, up);
-            const double exact = s.caster->first_hit(x - 0.5, y - 0.5, z - 1e-5, up);
+            const double exact = s.caster->first_hit(Ray{x, y, z - 1e-5, up});
             // Skip grazing cases where the two differ only by where the start was lifted to.
             if (std::isfinite(exact) && exact < 1e-3) continue;
             EXPECT_EQ(ours, std::isinf(exact)) << "at (" << x << ", " << y << ", " << z << ")";
@@ -254,10 +254,10 @@ TEST(SurfaceHit, LevelAndUpwardRaysEnd) {
     // A level ray above a flat floor never meets it and must not walk forever; an upward one leaves
     // through the top plane.
     const HeightField flat(6, 5, std::vector<float>(30, 3.0f), WrapMode::Repeat);
-    EXPECT_TRUE(std::isinf(first_surface_hit(flat, 4.0, 1.2, 2.3, 1.0, {0.6, 0.8, 0.0}, std::numeric_limits<double>::infinity())));
-    EXPECT_TRUE(std::isinf(first_surface_hit(flat, 4.0, 1.2, 2.3, 1.0, {0.0, 0.6, -0.8}, std::numeric_limits<double>::infinity())));
+    EXPECT_TRUE(std::isinf(first_surface_hit_lattice(flat, 4.0, 1.2, 2.3, 1.0, {0.6, 0.8, 0.0}, std::numeric_limits<double>::infinity())));
+    EXPECT_TRUE(std::isinf(first_surface_hit_lattice(flat, 4.0, 1.2, 2.3, 1.0, {0.0, 0.6, -0.8}, std::numeric_limits<double>::infinity())));
     const HeightField clamped(6, 5, std::vector<float>(30, 3.0f), WrapMode::Clamp);
-    EXPECT_TRUE(std::isinf(first_surface_hit(clamped, 4.0, 1.2, 2.3, 1.0, {1.0, 0.0, 0.0}, std::numeric_limits<double>::infinity())));
+    EXPECT_TRUE(std::isinf(first_surface_hit_lattice(clamped, 4.0, 1.2, 2.3, 1.0, {1.0, 0.0, 0.0}, std::numeric_limits<double>::infinity())));
 }
 
 TEST(TileCamera, LooksAtTheTileCentreFromItsElevation) {

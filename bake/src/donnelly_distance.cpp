@@ -97,7 +97,7 @@ HeightField subdivided(const HeightField& field, int s) {
     std::vector<float> depth(std::size_t(W) * H);
     tbb::parallel_for(0, H, [&](int b) {
         for (int a = 0; a < W; ++a)
-            depth[std::size_t(b) * W + a] = float(s * field.depth_at(double(a) / s, double(b) / s));
+            depth[std::size_t(b) * W + a] = float(s * field.depth_at_lattice(double(a) / s, double(b) / s));
     });
     return HeightField(W, H, std::move(depth), field.wrap());
 }

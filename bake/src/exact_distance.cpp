@@ -37,8 +37,8 @@ ExactSurfaceDistance::~ExactSurfaceDistance() = default;
 
 std::size_t ExactSurfaceDistance::triangle_count() const { return tree_->triangles.size(); }
 
-double ExactSurfaceDistance::distance(double x, double y, double z) const {
-    if (z >= field_.depth_at(x, y)) return 0.0;  // inside the solid
+double ExactSurfaceDistance::distance_lattice(double x, double y, double z) const {
+    if (z >= field_.depth_at_lattice(x, y)) return 0.0;  // inside the solid
     return std::sqrt(tree_->tree.squared_distance(Point(x, y, z)));
 }
 
@@ -51,7 +51,7 @@ std::vector<float> bake_donnelly_exact(const HeightField& field, const VolumeSha
     tbb::parallel_for(0, rows, [&](int row) {
         const int k = row / shape.height, j = row % shape.height;
         const double z = shape.slice_depth(k);
-        for (int i = 0; i < shape.width; ++i) volume[shape.index(i, j, k)] = float(exact.distance(i, j, z));
+        for (int i = 0; i < shape.width; ++i) volume[shape.index(i, j, k)] = float(exact.distance_lattice(i, j, z));
         const int n = ++done;
         if (progress) progress(n, rows);
     });

@@ -34,8 +34,8 @@ ExactRayCaster::ExactRayCaster(const HeightField& field, double reach) : field_(
 
 ExactRayCaster::~ExactRayCaster() = default;
 
-double ExactRayCaster::first_hit(double x, double y, double z, const Direction& d) const {
-    if (z >= field_.depth_at(x, y)) return 0.0;
+double ExactRayCaster::first_hit_lattice(double x, double y, double z, const Direction& d) const {
+    if (z >= field_.depth_at_lattice(x, y)) return 0.0;
     const Point origin(x, y, z);
     const auto hit = tree_->tree.first_intersection(Kernel::Ray_3(origin, Kernel::Vector_3(d.x, d.y, d.z)));
     if (!hit) return std::numeric_limits<double>::infinity();

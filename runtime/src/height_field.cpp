@@ -14,7 +14,7 @@ HeightField::HeightField(int width, int height, std::vector<float> depth, WrapMo
     max_depth_ = *hi;
 }
 
-double HeightField::depth_at(double u, double v) const {
+double HeightField::depth_at_lattice(double u, double v) const {
     if (wrap_ == WrapMode::Clamp) {
         // Flat beyond the border: the clamped point has the same depth.
         u = std::clamp(u, 0.0, double(width_ - 1));

@@ -27,7 +27,7 @@ TraceHit pom_trace(const HeightField& field, double depth_texels, double x, doub
     // Gap = ray depth - surface depth at ray parameter t: >= 0 at or below the surface.
     auto gap = [&](double t) {
         ++h.fetches;
-        return t * d.z - field.depth_at(x + t * d.x - 0.5, y + t * d.y - 0.5);
+        return t * d.z - field.depth_at_texel(x + t * d.x, y + t * d.y);
     };
     auto finish = [&](double t) {
         h.t = t;

@@ -18,8 +18,9 @@ RelaxedConeTracer::RelaxedConeTracer(const HeightField& field, const std::vector
 }
 
 double RelaxedConeTracer::cone_ratio(double x, double y, ConeLookup lookup) const {
-    const double u = x - 0.5, v = y - 0.5;  // lattice coordinates
-    if (lookup == ConeLookup::Nearest) return ratio_at(long(std::floor(u + 0.5)), long(std::floor(v + 0.5)));
+    const double u = texel_to_lattice(x), v = texel_to_lattice(y);
+    // Nearest: the sample whose texel holds (x, y).
+    if (lookup == ConeLookup::Nearest) return ratio_at(long(std::floor(lattice_to_texel(u))), long(std::floor(lattice_to_texel(v))));
     const double fu = std::floor(u), fv = std::floor(v);
     const long i = long(fu), j = long(fv);
     const double ax = u - fu, ay = v - fv;
@@ -38,7 +39,7 @@ TraceHit RelaxedConeTracer::trace(double x, double y, const Direction& d, const 
     // Ray depth minus surface depth at ray parameter t: >= 0 at or below the surface.
     auto gap = [&](double t) {
         ++h.fetches;
-        return t * d.z - field_.depth_at(x + t * d.x - 0.5, y + t * d.y - 0.5);
+        return t * d.z - field_.depth_at_texel(x + t * d.x, y + t * d.y);
     };
 
     double t = 0, t_prev = 0;  // t_prev: where the last cone step that moved started

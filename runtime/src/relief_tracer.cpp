@@ -154,8 +154,7 @@ TraceHit ReliefTracer::finish(const detail::LaneRay& r, const TraceOptions& opti
     if (options.mode == TraceMode::Converge) {
         // Exact from where the stepping stopped; the safe maps guarantee it is not past the hit.
         int cells = 0;
-        const double rest = first_surface_hit(surface_, R, r.x + r.t * d.x - 0.5, r.y + r.t * d.y - 0.5, r.t * d.z, d,
-                                              std::numeric_limits<double>::infinity(), &cells);
+        const double rest = first_surface_hit(surface_, R, Ray::entering(r.x, r.y, d).advanced(r.t), &cells);
         h.fetches += cells;
         if (std::isfinite(rest)) {
             h.t += rest;
@@ -224,8 +223,7 @@ bool ReliefTracer::visible(double x, double y, double z, const Direction& toward
     if (!(toward_viewer.z < 0)) return true;  // level or downward: no way up to be blocked on
     // Start a hair above the surface so the point does not hide itself.
     const double lift = 1e-7 * volume_.shape.depth_texels;
-    const double hit = first_surface_hit(surface_, volume_.shape.depth_texels, x - 0.5, y - 0.5, z - lift, toward_viewer,
-                                         std::numeric_limits<double>::infinity());
+    const double hit = first_surface_hit(surface_, volume_.shape.depth_texels, Ray{x, y, z - lift, toward_viewer});
     return !std::isfinite(hit);
 }
 

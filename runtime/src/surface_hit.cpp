@@ -33,8 +33,8 @@ struct AxisWalk {
 
 }  // namespace
 
-double first_surface_hit(const HeightField& field, double depth_texels, double x, double y, double z, const Direction& d,
-                         double t_max, int* cells) {
+double first_surface_hit_lattice(const HeightField& field, double depth_texels, double x, double y, double z,
+                                 const Direction& d, double t_max, int* cells) {
     int visited = 0;
     struct Report {  // sets *cells on every return
         int* out;
@@ -43,7 +43,7 @@ double first_surface_hit(const HeightField& field, double depth_texels, double x
             if (out) *out = n;
         }
     } report{cells, visited};
-    if (z >= depth_texels || z >= field.depth_at(x, y)) return 0.0;
+    if (z >= depth_texels || z >= field.depth_at_lattice(x, y)) return 0.0;
     // The floor, or the top plane for rays going up (visibility queries).
     const double t_floor = d.z > 0 ? (depth_texels - z) / d.z : kInf;
     const double t_top = d.z < 0 ? z / -d.z : kInf;

@@ -2,7 +2,7 @@
 /// @file height_field.h
 /// @brief The relief surface every tool agrees on: depth samples at texel centres, triangulated.
 ///
-/// Lattice coordinates: sample (i, j) sits at lattice point (i, j), i.e. texel-space (i+0.5, j+0.5).
+/// Lattice space (ray.h): sample (i, j) sits at lattice point (i, j), i.e. texel-space (i+0.5, j+0.5).
 /// Each lattice cell [i,i+1]x[j,j+1] is split on the diagonal from (i,j) to (i+1,j+1); the surface is
 /// the piecewise-linear interpolant on those triangles. Depth is measured downward from the top
 /// plane in texels (0 = top of the relief, R = floor). Repeat tiles the samples; clamp extends the
@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "reliefdf/ray.h"
 #include "reliefdf/volume.h"
 
 namespace reliefdf {
@@ -31,8 +32,10 @@ public:
     /// Sample depth at any integer lattice point, with the wrap mode applied.
     float sample(long i, long j) const { return depth_[std::size_t(wrap_y(j)) * width_ + wrap_x(i)]; }
 
-    /// Depth of the triangulated surface at lattice coordinates (u, v); any real u, v.
-    double depth_at(double u, double v) const;
+    /// Depth of the triangulated surface at lattice-space (u, v); any real u, v.
+    double depth_at_lattice(double u, double v) const;
+    /// The same at texel-space (x, y).
+    double depth_at_texel(double x, double y) const { return depth_at_lattice(texel_to_lattice(x), texel_to_lattice(y)); }
 
     long wrap_x(long i) const { return wrap_index(i, width_, wrap_); }
     long wrap_y(long j) const { return wrap_index(j, height_, wrap_); }

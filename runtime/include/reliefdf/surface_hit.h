@@ -7,15 +7,22 @@
 /// ray caster), cheap when it starts close to the surface.
 #include "reliefdf/direction_bins.h"
 #include "reliefdf/height_field.h"
+#include "reliefdf/ray.h"
 
 namespace reliefdf {
 
-/// Distance along the unit direction d from the origin (lattice x, y; depth z) to the first point of
-/// the solid (the surface, or the floor at depth_texels): 0 when the origin is in it; +inf when the
-/// ray leaves the relief through the top plane (z < 0) or travels more than t_max without a hit.
-/// `cells` (optional) receives the number of cells visited: each reads the cell's 4 samples (one
-/// gather on a GPU).
-double first_surface_hit(const HeightField& field, double depth_texels, double x, double y, double z, const Direction& d,
-                         double t_max, int* cells = nullptr);
+/// Distance along the unit direction d from the origin (lattice space u, v; depth z) to the first
+/// point of the solid (the surface, or the floor at depth_texels): 0 when the origin is in it; +inf
+/// when the ray leaves the relief through the top plane (z < 0) or travels more than t_max without
+/// a hit. `cells` (optional) receives the number of cells visited: each reads the cell's 4 samples
+/// (one gather on a GPU).
+double first_surface_hit_lattice(const HeightField& field, double depth_texels, double u, double v, double z,
+                                 const Direction& d, double t_max, int* cells = nullptr);
+
+/// The same for a texel-space ray, up to ray.t_max.
+inline double first_surface_hit(const HeightField& field, double depth_texels, const Ray& ray, int* cells = nullptr) {
+    return first_surface_hit_lattice(field, depth_texels, texel_to_lattice(ray.x), texel_to_lattice(ray.y), ray.z, ray.d,
+                                     ray.t_max, cells);
+}
 
 }  // namespace reliefdf

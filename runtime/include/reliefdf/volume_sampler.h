@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "reliefdf/ray.h"
 #include "reliefdf/volume.h"
 
 namespace reliefdf {
@@ -19,8 +20,9 @@ public:
     float operator()(double x, double y, double z) const {
         long i0, j0, k0, i1, j1, k1;
         double fx, fy, fz;
-        axis(x - 0.5, shape_.width, wrap_ == WrapMode::Repeat, i0, i1, fx);
-        axis(y - 0.5, shape_.height, wrap_ == WrapMode::Repeat, j0, j1, fy);
+        // Voxel centres sit at lattice points across x and y, and at slice_depth(k) in depth.
+        axis(texel_to_lattice(x), shape_.width, wrap_ == WrapMode::Repeat, i0, i1, fx);
+        axis(texel_to_lattice(y), shape_.height, wrap_ == WrapMode::Repeat, j0, j1, fy);
         axis(z * inv_dz_ - 0.5, shape_.slices, false, k0, k1, fz);
         auto at = [&](long i, long j, long k) {
             return double(values_[(std::size_t(k) * std::size_t(shape_.height) + std::size_t(j)) * std::size_t(shape_.width) +

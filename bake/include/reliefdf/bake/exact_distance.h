@@ -22,7 +22,8 @@ public:
     ExactSurfaceDistance(const ExactSurfaceDistance&) = delete;
     ExactSurfaceDistance& operator=(const ExactSurfaceDistance&) = delete;
 
-    double distance(double x, double y, double z) const;
+    /// At lattice-space (x, y) and depth z (ray.h).
+    double distance_lattice(double x, double y, double z) const;
     std::size_t triangle_count() const;
 
 private:

@@ -6,6 +6,7 @@
 
 #include "reliefdf/height_field.h"
 #include "reliefdf/direction_bins.h"
+#include "reliefdf/ray.h"
 
 namespace reliefdf {
 
@@ -18,10 +19,14 @@ public:
     ExactRayCaster(const ExactRayCaster&) = delete;
     ExactRayCaster& operator=(const ExactRayCaster&) = delete;
 
-    /// Distance along the unit direction `d` from the origin (lattice x, y; depth z) to the first
-    /// point of the solid: 0 when the origin is in it, +inf when the ray leaves the tiled region
-    /// without a hit (or exits through the top plane).
-    double first_hit(double x, double y, double z, const Direction& d) const;
+    /// Distance along the unit direction `d` from the origin (lattice-space x, y; depth z) to the
+    /// first point of the solid: 0 when the origin is in it, +inf when the ray leaves the tiled
+    /// region without a hit (or exits through the top plane).
+    double first_hit_lattice(double x, double y, double z, const Direction& d) const;
+    /// The same from a texel-space ray's origin (its t_max is not applied: the reference looks as far as `reach`).
+    double first_hit(const Ray& ray) const {
+        return first_hit_lattice(texel_to_lattice(ray.x), texel_to_lattice(ray.y), ray.z, ray.d);
+    }
 
 private:
     struct Tree;
