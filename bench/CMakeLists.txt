@@ -4,15 +4,15 @@ add_executable(reliefdf_bench_donnelly bench_donnelly.cpp)
 target_link_libraries(reliefdf_bench_donnelly PRIVATE reliefdf_bake reliefdf_sample_maps
   CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 
-# Accuracy of the fast bake against the CGAL exact path on the sample maps (README "Accuracy").
+# Accuracy of the fast bake against the CGAL exact path on the sample maps (docs/benchmarks.md "Bake accuracy").
 add_executable(reliefdf_bench_accuracy bench_accuracy.cpp)
 target_link_libraries(reliefdf_bench_accuracy PRIVATE reliefdf_bake reliefdf_bake_exact CLI11::CLI11 TBB::tbb)
 
-# Refined and directional cone maps: bake time against the Donnelly bake (README "Refined map").
+# Refined and directional cone maps: bake time against the Donnelly bake (docs/benchmarks.md "Refined and cone maps: bake time").
 add_executable(reliefdf_bench_refined bench_refined.cpp)
 target_link_libraries(reliefdf_bench_refined PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps
   CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 
-# Throughput of the runtime tracer (the runtime issue's rays/s target).
+# Throughput of the runtime tracer: rays/s per variant, one thread and all (docs/benchmarks.md "Tracer throughput").
 add_executable(reliefdf_bench_tracer bench_tracer.cpp)
 target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake_exact reliefdf_sample_maps CLI11::CLI11 TBB::tbb)

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     app.add_option("--variants", variants, "Variants to time")->capture_default_str();
     app.add_flag("--coherent", coherent,
                  "Rays of a perspective view of the tile in pixel order (camera 45 degrees up, 60-degree field of "
-                 "view), as a renderer issues them, instead of random ones");
+                 "view), in the order a renderer traces them, instead of random ones");
     CLI11_PARSE(app, argc, argv);
 
     using namespace reliefdf;

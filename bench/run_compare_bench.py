@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Runs `reliefdf compare` on the sample maps and prints the runtime issue's target table.
+"""Runs `reliefdf compare` on the sample maps and prints one table of the results.
 
 Bakes each data/*.png with `--variant both --cones K` into a temporary directory, runs
 `reliefdf compare --rays N --json` on it, and prints one Markdown row per map and variant: mean /
-p99 steps and fetches, tunnelled rays, mean / max error, and the fetch and step ratios the issue
-names (refined and cones against Donnelly, every variant against POM).
+p99 steps and fetches, tunnelled rays, mean / max error, and the fetch and step ratios of
+refined and cones against Donnelly and of every variant against POM, all from the same run.
 
 usage: bench/run_compare_bench.py [--rays N] [--cones K] [--reliefdf PATH] [--maps a,b] [--json PATH]
 """

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "formats.h"
+#include "metadata_reader.h"
 #include "reliefdf/error.h"
 
 namespace reliefdf::detail {
@@ -133,30 +134,33 @@ void write_pixels(Imf::OutputFile& file, const Volume& volume, const Atlas& atla
 
 // --- reading ---
 
-template <class AttributeT>
-const auto& required(const Imf::Header& header, const std::string& name, const fs::path& path) {
-    const auto it = header.find(name);
-    if (it == header.end()) throw_invalid(path, "attribute '" + name + "' is missing");
-    const auto* typed = dynamic_cast<const AttributeT*>(&it.attribute());
-    if (typed == nullptr)
-        throw_invalid(path, "attribute '" + name + "' has type " + it.attribute().typeName() + ", expected " +
-                                AttributeT::staticTypeName());
-    return typed->value();
-}
+/// The header's attributes, as the shared MetadataReader sees them.
+class HeaderAttributes final : public MetadataSource {
+public:
+    explicit HeaderAttributes(const Imf::Header& header) : header_(header) {}
+    std::optional<Entry> find(const std::string& key) const override {
+        const auto it = header_.find(key);
+        if (it == header_.end()) return std::nullopt;
+        const Imf::Attribute& a = it.attribute();
+        Entry entry{std::nullopt, a.typeName()};
+        if (const auto* v = dynamic_cast<const Imf::IntAttribute*>(&a)) entry.value = std::int64_t(v->value());
+        else if (const auto* v = dynamic_cast<const Imf::DoubleAttribute*>(&a)) entry.value = v->value();
+        else if (const auto* v = dynamic_cast<const Imf::StringAttribute*>(&a)) entry.value = v->value();
+        return entry;
+    }
+    std::vector<std::string> keys() const override {
+        std::vector<std::string> out;
+        for (auto it = header_.begin(); it != header_.end(); ++it) out.emplace_back(it.name());
+        return out;
+    }
+    std::string field(const std::string& key) const override { return "attribute '" + key + "'"; }
+    std::string missing(const std::string& key) const override { return field(key) + " is missing"; }
+    std::string subject() const override { return ""; }
+    std::string integer_type() const override { return Imf::IntAttribute::staticTypeName(); }
 
-int required_dimension(const Imf::Header& header, const std::string& name, const fs::path& path) {
-    const int value = required<Imf::IntAttribute>(header, name, path);
-    if (value < 1) throw_invalid(path, "attribute '" + name + "' is " + std::to_string(value) + ", expected >= 1");
-    return value;
-}
-
-ParameterValue parameter_value(const Imf::Attribute& attribute, const std::string& name, const fs::path& path) {
-    if (const auto* v = dynamic_cast<const Imf::IntAttribute*>(&attribute)) return std::int64_t(v->value());
-    if (const auto* v = dynamic_cast<const Imf::DoubleAttribute*>(&attribute)) return v->value();
-    if (const auto* v = dynamic_cast<const Imf::StringAttribute*>(&attribute)) return v->value();
-    throw_invalid(path,
-                  "attribute '" + name + "' has type " + attribute.typeName() + ", expected int, double or string");
-}
+private:
+    const Imf::Header& header_;
+};
 
 std::vector<std::string> split_names(const std::string& list) {
     std::vector<std::string> names;
@@ -179,23 +183,20 @@ Volume read_exr_file(const fs::path& path) {
     Imf::InputFile file(path.c_str());
     const Imf::Header& header = file.header();
 
-    // The version first: a later version may mean anything by the other attributes.
-    const int version = required<Imf::IntAttribute>(header, kAttrFormatVersion, path);
-    if (version < kOldestReadableFormatVersion || version > kFormatVersion)
-        throw_invalid(path, "format version " + std::to_string(version) + ", this build reads " +
-                                std::to_string(kOldestReadableFormatVersion) + " to " + std::to_string(kFormatVersion));
+    const HeaderAttributes attributes(header);
+    const MetadataReader read(attributes, path);
+    const int version = read.format_version(kAttrFormatVersion);
 
     Atlas atlas;
     VolumeShape& shape = atlas.shape;
-    shape.width = required_dimension(header, kAttrWidth, path);
-    shape.height = required_dimension(header, kAttrHeight, path);
-    shape.slices = required_dimension(header, kAttrSlices, path);
-    shape.depth_texels = required<Imf::DoubleAttribute>(header, kAttrDepthTexels, path);
+    shape.width = read.dimension(kAttrWidth);
+    shape.height = read.dimension(kAttrHeight);
+    shape.slices = read.dimension(kAttrSlices);
+    shape.depth_texels = read.real(kAttrDepthTexels);
     if (auto problem = shape_problem(shape)) throw_invalid(path, *problem);
 
     atlas.layout = atlas_layout(shape.slices);
-    const int cols = required<Imf::IntAttribute>(header, kAttrAtlasCols, path);
-    const int rows = required<Imf::IntAttribute>(header, kAttrAtlasRows, path);
+    const std::int64_t cols = read.integer(kAttrAtlasCols), rows = read.integer(kAttrAtlasRows);
     if (cols != atlas.layout.cols || rows != atlas.layout.rows)
         throw_invalid(path, "atlas layout " + std::to_string(cols) + " x " + std::to_string(rows) + ", expected " +
                                 std::to_string(atlas.layout.cols) + " x " + std::to_string(atlas.layout.rows) +
@@ -215,12 +216,8 @@ Volume read_exr_file(const fs::path& path) {
     Volume volume;
     volume.format_version = version;
     volume.shape = shape;
-    const std::string& wrap = required<Imf::StringAttribute>(header, kAttrWrap, path);
-    const auto wrap_mode = parse_wrap_mode(wrap);
-    if (!wrap_mode)
-        throw_invalid(path, "attribute '" + kAttrWrap + "' is '" + wrap + "', expected 'repeat' or 'clamp'");
-    volume.wrap = *wrap_mode;
-    volume.source = required<Imf::StringAttribute>(header, kAttrSource, path);
+    volume.wrap = read.wrap(kAttrWrap);
+    volume.source = read.text(kAttrSource);
 
     bool has_surface = false;
     if (const auto* flag = header.findTypedAttribute<Imf::IntAttribute>(kAttrSurface)) {
@@ -233,7 +230,7 @@ Volume read_exr_file(const fs::path& path) {
     } else if (header.find(kAttrSurface) != header.end()) {
         throw_invalid(path, "attribute '" + kAttrSurface + "' is not an int");
     }
-    for (const std::string& name : split_names(required<Imf::StringAttribute>(header, kAttrVariants, path))) {
+    for (const std::string& name : split_names(read.text(kAttrVariants))) {
         if (name == kSurfaceName) throw_invalid(path, "attribute '" + kAttrVariants + "' lists the reserved name 'surface'");
         if (volume.find(name) != nullptr)
             throw_invalid(path, "attribute '" + kAttrVariants + "' lists '" + name + "' twice");
@@ -245,18 +242,8 @@ Volume read_exr_file(const fs::path& path) {
             throw_invalid(path, "channel '" + name + "' is subsampled");
         volume.grids.emplace_back().name = name;
     }
-    for (auto it = header.begin(); it != header.end(); ++it) {
-        const std::string name = it.name();
-        if (name.starts_with(kAttrBakePrefix)) {
-            volume.bake[name.substr(kAttrBakePrefix.size())] = parameter_value(it.attribute(), name, path);
-            continue;
-        }
-        for (Grid& grid : volume.grids) {
-            const std::string prefix = variant_prefix(grid.name);
-            if (name.starts_with(prefix))
-                grid.parameters[name.substr(prefix.size())] = parameter_value(it.attribute(), name, path);
-        }
-    }
+    volume.bake = read.parameters(kAttrBakePrefix);
+    for (Grid& grid : volume.grids) grid.parameters = read.parameters(variant_prefix(grid.name));
 
     // The library converts HALF channels into these FLOAT slices.
     std::vector<std::vector<float>> bands(volume.grids.size(), std::vector<float>(atlas.band_size()));

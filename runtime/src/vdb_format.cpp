@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "formats.h"
+#include "metadata_reader.h"
 #include "zero_padded_input.h"
 #include "reliefdf/error.h"
 
@@ -83,71 +84,59 @@ public:
 
 std::string grid_label(const openvdb::GridBase& grid) { return "grid '" + grid.getName() + "'"; }
 
-// The value of metadata `key` of type MetaT; missing or differently typed metadata is an error.
-template <class MetaT>
-auto required(const openvdb::GridBase& grid, std::string_view key, const fs::path& path) {
-    const openvdb::Metadata::ConstPtr meta = grid[str(key)];
-    if (!meta) throw_invalid(path, grid_label(grid) + " has no metadata '" + str(key) + "'");
-    const auto* typed = dynamic_cast<const MetaT*>(meta.get());
-    if (typed == nullptr)
-        throw_invalid(path, "metadata '" + str(key) + "' of " + grid_label(grid) + " has type " + meta->typeName() +
-                                ", expected " + MetaT::staticTypeName());
-    return typed->value();
-}
+/// A grid's metadata, as the shared MetadataReader sees it.
+class GridMetadata final : public MetadataSource {
+public:
+    explicit GridMetadata(const openvdb::GridBase& grid) : grid_(grid) {}
+    std::optional<Entry> find(const std::string& key) const override {
+        const openvdb::Metadata::ConstPtr meta = grid_[key];
+        if (!meta) return std::nullopt;
+        Entry entry{std::nullopt, meta->typeName()};
+        if (const auto* v = dynamic_cast<const openvdb::Int64Metadata*>(meta.get())) entry.value = v->value();
+        else if (const auto* v = dynamic_cast<const openvdb::DoubleMetadata*>(meta.get())) entry.value = v->value();
+        else if (const auto* v = dynamic_cast<const openvdb::StringMetadata*>(meta.get())) entry.value = v->value();
+        return entry;
+    }
+    std::vector<std::string> keys() const override {
+        std::vector<std::string> out;
+        for (auto it = grid_.beginMeta(); it != grid_.endMeta(); ++it) out.push_back(it->first);
+        return out;
+    }
+    std::string field(const std::string& key) const override { return "metadata '" + key + "' of " + grid_label(grid_); }
+    std::string missing(const std::string& key) const override { return grid_label(grid_) + " has no metadata '" + key + "'"; }
+    std::string subject() const override { return grid_label(grid_) + " has "; }
+    std::string integer_type() const override { return openvdb::Int64Metadata::staticTypeName(); }
 
-int required_dimension(const openvdb::GridBase& grid, std::string_view key, const fs::path& path) {
-    const std::int64_t value = required<openvdb::Int64Metadata>(grid, key, path);
-    if (value < 1 || value > INT_MAX)
-        throw_invalid(path, "metadata '" + str(key) + "' of " + grid_label(grid) + " is " + std::to_string(value) +
-                                ", outside 1.." + std::to_string(INT_MAX));
-    return static_cast<int>(value);
-}
-
-ParameterValue parameter_value(const openvdb::Metadata& meta, const std::string& name,
-                               const openvdb::GridBase& grid, const fs::path& path) {
-    if (const auto* v = dynamic_cast<const openvdb::Int64Metadata*>(&meta)) return v->value();
-    if (const auto* v = dynamic_cast<const openvdb::DoubleMetadata*>(&meta)) return v->value();
-    if (const auto* v = dynamic_cast<const openvdb::StringMetadata*>(&meta)) return v->value();
-    throw_invalid(path, "metadata '" + name + "' of " + grid_label(grid) + " has type " + meta.typeName() +
-                            ", expected int64, double or string");
-}
+private:
+    const openvdb::GridBase& grid_;
+};
 
 // What one grid's metadata says about the volume; every grid carries all of it.
 struct GridHeader {
     int format_version = 0;
     VolumeShape shape;
-    std::string wrap;
+    WrapMode wrap = WrapMode::Repeat;
     std::string source;
     Parameters bake;
     Parameters parameters;
 };
 
 GridHeader read_header(const openvdb::GridBase& grid, const fs::path& path) {
-    // The version first: a later version may mean anything by the other fields.
-    const std::int64_t version = required<openvdb::Int64Metadata>(grid, kMetaFormatVersion, path);
-    if (version < kOldestReadableFormatVersion || version > kFormatVersion)
-        throw_invalid(path, grid_label(grid) + " has format version " + std::to_string(version) +
-                                ", this build reads " + std::to_string(kOldestReadableFormatVersion) + " to " +
-                                std::to_string(kFormatVersion));
-    const std::string variant = required<openvdb::StringMetadata>(grid, kMetaVariant, path);
+    const GridMetadata meta(grid);
+    const MetadataReader read(meta, path);
+    GridHeader header;
+    header.format_version = read.format_version(str(kMetaFormatVersion));
+    const std::string variant = read.text(str(kMetaVariant));
     if (variant != grid.getName())
         throw_invalid(path, grid_label(grid) + " has metadata variant '" + variant + "', expected its name");
-
-    GridHeader header;
-    header.format_version = static_cast<int>(version);
-    header.shape.width = required_dimension(grid, kMetaWidth, path);
-    header.shape.height = required_dimension(grid, kMetaHeight, path);
-    header.shape.slices = required_dimension(grid, kMetaSlices, path);
-    header.shape.depth_texels = required<openvdb::DoubleMetadata>(grid, kMetaDepthTexels, path);
-    header.wrap = required<openvdb::StringMetadata>(grid, kMetaWrap, path);
-    header.source = required<openvdb::StringMetadata>(grid, kMetaSource, path);
-    for (auto it = grid.beginMeta(); it != grid.endMeta(); ++it) {
-        const std::string& name = it->first;
-        if (name.starts_with(kMetaBakePrefix))
-            header.bake[name.substr(kMetaBakePrefix.size())] = parameter_value(*it->second, name, grid, path);
-        else if (name.starts_with(kMetaParamPrefix))
-            header.parameters[name.substr(kMetaParamPrefix.size())] = parameter_value(*it->second, name, grid, path);
-    }
+    header.shape.width = read.dimension(str(kMetaWidth));
+    header.shape.height = read.dimension(str(kMetaHeight));
+    header.shape.slices = read.dimension(str(kMetaSlices));
+    header.shape.depth_texels = read.real(str(kMetaDepthTexels));
+    header.wrap = read.wrap(str(kMetaWrap));
+    header.source = read.text(str(kMetaSource));
+    header.bake = read.parameters(kMetaBakePrefix);
+    header.parameters = read.parameters(kMetaParamPrefix);
     return header;
 }
 
@@ -277,9 +266,7 @@ Volume read_vdb(const fs::path& path) {
             first = header;
             volume.format_version = header.format_version;
             volume.shape = header.shape;
-            const auto wrap = parse_wrap_mode(header.wrap);
-            if (!wrap) throw_invalid(path, "wrap '" + header.wrap + "' is neither 'repeat' nor 'clamp'");
-            volume.wrap = *wrap;
+            volume.wrap = header.wrap;
             volume.source = header.source;
             volume.bake = header.bake;
         } else {

@@ -7,7 +7,7 @@
 /// Directions are unit vectors in texel space with z pointing down (into the relief). The polar
 /// angle theta is measured from the downward normal (0 = straight down); the azimuth phi =
 /// atan2(y, x) in [0, 2 pi). A ray is admissible when theta <= max_angle (Romanyuk & Dudnyk's
-/// refined map, see README "Refined map").
+/// refined map, docs/algorithms.md "Definition").
 #include <random>
 #include <vector>
 

@@ -2,7 +2,7 @@
 /// @file relief_tracer.h
 /// @brief Parallax lookup with a baked volume: sphere-trace a view ray through the Donnelly map
 /// (W. Donnelly, GPU Gems 2, ch. 8), the refined map or the directional cone map of the ray's bin
-/// (Romanyuk & Dudnyk 2017; README "Refined map"), then finish exactly against the height samples
+/// (Romanyuk & Dudnyk 2017; docs/algorithms.md "The refined map and the directional cone maps"), then finish exactly against the height samples
 /// (surface_hit.h), so the hit is the true first intersection and the ray never tunnels. Also the
 /// reverse query the visibility-aware filters need: does relief hide a surface point from a viewer.
 #include <optional>

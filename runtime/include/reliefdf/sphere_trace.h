@@ -3,7 +3,7 @@
 /// @brief Sphere tracing (J. C. Hart, "Sphere tracing", The Visual Computer 12, 1996) of a view ray
 /// through one baked grid, as Donnelly's shader does (GPU Gems 2, ch. 8): step along the ray by the
 /// trilinearly sampled distance until it falls below a stop distance. The exact final approach to
-/// the surface is the caller's (the runtime tracer of the next issue).
+/// the surface is the caller's (ReliefTracer finishes exactly against the height samples).
 #include "reliefdf/direction_bins.h"
 #include "reliefdf/volume_sampler.h"
 
@@ -14,7 +14,8 @@ struct SphereTraceOptions {
     double stop_distance = 0.05;
     int max_steps = 256;
     /// Subtracted from every sample: half the voxel diagonal makes an exact Donnelly map safe under
-    /// trilinear lookups (README "Refined map"); the refined and cone maps need 0.
+    /// trilinear lookups (docs/algorithms.md "What is stored, and why trilinear lookups of it are safe"); the
+    /// refined and cone maps need 0.
     double value_offset = 0;
 };
 
