@@ -175,32 +175,6 @@ struct CentralLines {
     }
 };
 
-/// Per-thread scratch for one line.
-struct LineScratch {
-    std::vector<float> g;          ///< lower bound of distance - spread * arc at each sample
-    std::vector<long> voxel;       ///< voxel index per slice, -1 outside the tile (clamp)
-    std::vector<float> clearance;  ///< tube radius below which every ray of the patch is blocked above
-    std::vector<unsigned char> open;  ///< the voxel's value can still change
-    std::vector<int> stack_k;      ///< monotone stack of segments, deepest at the bottom
-    std::vector<float> stack_h;    ///< their thresholds, increasing towards the top
-    struct Cross {
-        std::vector<float> value;  ///< per interval: horizontal clearance - penalty
-        std::vector<int> stack_q;  ///< monotone stack of intervals
-        std::vector<float> stack_h;
-        int n = 0;
-    };
-    Cross cross[CentralLines::kGroups];
-    LineScratch(int D, const CentralLines& lines)
-        : g(D + 1), voxel(D), clearance(D), open(D), stack_k(D + 2), stack_h(D + 2) {
-        for (int c = 0; c < CentralLines::kGroups; ++c) {
-            const std::size_t n = lines.groups[c].list.size();
-            cross[c].value.resize(n);
-            cross[c].stack_q.resize(n + 1);
-            cross[c].stack_h.resize(n + 1);
-        }
-    }
-};
-
 /// Distance to the solid and to the air at one voxel, side by side (one cache line per lookup).
 struct Clearances {
     float outside;  ///< Donnelly: to the solid
@@ -219,160 +193,266 @@ struct SweepInputs {
     float radius[kRadii + 1];
 };
 
-/// Index of the last of h[0..count) that is <= c, for h increasing and h[0] <= c: a binary search
-/// for the first query on a stack, a scan down from the previous answer for the next (smaller c,
-/// usually close by).
-inline int topmost_at_most(const float* h, int count, float c, bool first) {
-    if (first) return std::max(0, int(std::upper_bound(h, h + count, c) - h) - 1);
-    int p = count - 1;
-    while (p > 0 && h[p] > c) --p;
-    return p;
-}
+/// A monotone stack of (index, threshold) entries, thresholds increasing towards the top: a push
+/// first pops every entry whose threshold is at least the new one.
+struct ThresholdStack {
+    std::vector<int> index;
+    std::vector<float> threshold;
+    int size = 0;
+
+    ThresholdStack() = default;
+    explicit ThresholdStack(std::size_t capacity) : index(capacity), threshold(capacity) {}
+
+    void reset(int bottom_index, float bottom_threshold) {
+        index[0] = bottom_index;
+        threshold[0] = bottom_threshold;
+        size = 1;
+    }
+    void push(int i, float h) {
+        while (size > 0 && threshold[size - 1] >= h) --size;
+        index[size] = i;
+        threshold[size] = h;
+        ++size;
+    }
+    /// Position of the last of threshold[0..count) that is <= c, given threshold[0] <= c: a binary
+    /// search for the first query on a stack, a scan down from the previous answer for the next
+    /// (smaller c, usually close by).
+    int topmost_at_most(int count, float c, bool first) const {
+        const float* h = threshold.data();
+        if (first) return std::max(0, int(std::upper_bound(h, h + count, c) - h) - 1);
+        int p = count - 1;
+        while (p > 0 && h[p] > c) --p;
+        return p;
+    }
+};
+
+/// Per-thread scratch for one central line, handed from pass to pass (see sweep_patch).
+struct LineScratch {
+    // Written by ReachabilityPass, one entry per slice; FreeLengthPass adds the floor sample g[D].
+    std::vector<float> g;             ///< lower bound of distance - spread * arc at each sample
+    std::vector<long> voxel;          ///< voxel index per slice, -1 outside the tile (clamp)
+    std::vector<float> clearance;     ///< tube radius below which every ray of the patch is blocked above
+    std::vector<unsigned char> open;  ///< the voxel's value can still change
+    // Filled by FreeLengthPass, from the floor up.
+    ThresholdStack segments;  ///< segment thresholds, the deepest segment at the bottom
+    /// Per support-radius group of CentralLines: `value` and `end` from CrossSectionPass, the stack
+    /// from FreeLengthPass.
+    struct Cross {
+        std::vector<float> value;  ///< per interval: horizontal clearance - penalty
+        int end = 0;               ///< one past the last interval that can matter for this line
+        ThresholdStack intervals;  ///< monotone stack of intervals by value
+    };
+    Cross cross[CentralLines::kGroups];
+
+    LineScratch(int D, const CentralLines& lines)
+        : g(D + 1), voxel(D), clearance(D), open(D), segments(D + 2) {
+        for (int grp = 0; grp < CentralLines::kGroups; ++grp) {
+            const std::size_t count = lines.groups[grp].list.size();
+            cross[grp].value.resize(count);
+            cross[grp].intervals = ThresholdStack(count + 1);
+        }
+    }
+};
+
+/// Pass 1, top-down along one central line: can a ray of the patch reach the rho-ball around the
+/// voxel on slice k? A sample p_j above, at arc distance t back along the central line, blocks all
+/// of them when its interior distance exceeds the tube radius there:
+///     interior(p_j) > rho + offset_k + alpha t,  t = arc_k - arc_j.
+/// The running maximum of interior(p_j) + alpha arc_j decides that for all j <= k: every rho below
+/// `clearance[k]` is proven blocked. The pass also gathers the samples g of the distance field for
+/// FreeLengthPass and marks the voxels whose value can still change (`open`). It reads acc only at
+/// the line's own voxels.
+struct ReachabilityPass {
+    const VolumeShape& shape;
+    bool repeat;
+    const CentralLines& lines;
+    const std::vector<Clearances>& clearances;
+    const std::vector<float>& acc;
+    float alpha;           ///< tube growth per unit arc (CentralLines::spread)
+    float largest_radius;  ///< M: a voxel blocked for it gets nothing from the patch
+
+    /// Fills scratch.voxel, g, clearance and open for the line through lattice point (a, b);
+    /// returns the shallowest open slice, or D when no voxel of the line can change.
+    int operator()(long a, long b, LineScratch& s) const {
+        const int D = shape.slices;
+        float best = -kInf;
+        int top = D;
+        for (int k = 0; k < D; ++k) {
+            long i = a + lines.shift_x[k], j = b + lines.shift_y[k];
+            if (repeat) {
+                i = wrap_periodic(i, shape.width);
+                j = wrap_periodic(j, shape.height);
+            } else if (i < 0 || j < 0 || i >= shape.width || j >= shape.height) {
+                s.voxel[k] = -1;
+                s.open[k] = 0;
+                s.g[k] = -kInf;  // unknown: no free space may be assumed there
+                continue;
+            }
+            const long v = long(shape.index(int(i), int(j), k));
+            const Clearances c = clearances[std::size_t(v)];
+            s.voxel[k] = v;
+            // Both fields are 1-Lipschitz: at the line point, offset_k away, they are at least the
+            // voxel value minus offset_k.
+            s.g[k] = c.outside - lines.offset[k] - alpha * lines.arc[k];
+            best = std::max(best, c.inside - lines.offset[k] + alpha * lines.arc[k]);
+            s.clearance[k] = best - (lines.offset[k] + alpha * lines.arc[k]);
+            // Once acc <= donnelly the stored value is donnelly - m whatever comes later; a voxel
+            // blocked for the largest radius gets nothing from this patch. Voxels whose centre is in
+            // the solid (donnelly 0) keep donnelly - m = -m: lowering a value is always safe, and
+            // bounds there could only be small positive numbers.
+            s.open[k] = c.outside > 0 && acc[std::size_t(v)] > c.outside && !(s.clearance[k] > largest_radius);
+            if (s.open[k] && top == D) top = k;
+        }
+        return top;
+    }
+};
+
+/// Pass 2, the cross-section test per interval of one central line: every ray of the patch from the
+/// rho-ball stays horizontally within rho + offset_k + alpha (end - arc_k) + penalty of the
+/// interval's column and above its level, so it is free there while the clearance exceeds that.
+/// Queries start at `top` or below, and the first interval that reaches the floor level (-inf; the
+/// last one always does) hides everything deeper: only [first[top], end) matter, and interval
+/// end - 1 sits at the bottom of every stack.
+struct CrossSectionPass {
+    const VolumeShape& shape;
+    bool repeat;
+    const CentralLines& lines;
+    const std::vector<float>& cross_section;  ///< bake_cross_section_clearance, level-major
+
+    /// Fills scratch.cross[group].value and end for the line through lattice point (a, b), and puts
+    /// the sentinel at the bottom of each group's interval stack.
+    void operator()(long a, long b, int top, LineScratch& s) const {
+        const std::size_t plane = std::size_t(shape.width) * std::size_t(shape.height);
+        for (int grp = 0; grp < CentralLines::kGroups; ++grp) {
+            const std::vector<CentralLines::Interval>& list = lines.groups[grp].list;
+            LineScratch::Cross& cs = s.cross[grp];
+            int end = int(list.size());
+            for (int q = lines.groups[grp].first[top]; q < end; ++q) {
+                const CentralLines::Interval& iv = list[q];
+                long i = a + iv.dx, j = b + iv.dy;
+                if (repeat) {
+                    if (i >= shape.width) i -= shape.width;
+                    if (j >= shape.height) j -= shape.height;
+                } else if (i < 0 || j < 0 || i >= shape.width || j >= shape.height) {
+                    cs.value[q] = -kInf;  // unknown; deeper intervals may be back in the tile
+                    continue;
+                }
+                if (iv.level < 0) {  // and so are all deeper ones: the reachable depth only grows
+                    cs.value[q] = -kInf;
+                    end = q + 1;
+                    break;
+                }
+                cs.value[q] =
+                    cross_section[std::size_t(iv.level) * plane + std::size_t(j) * std::size_t(shape.width) + std::size_t(i)] -
+                    iv.penalty;
+            }
+            cs.end = end;
+            // The sentinel: a query below it gets a negative (useless) cross-section bound.
+            cs.intervals.reset(end - 1, -kInf);
+        }
+    }
+};
+
+/// Pass 3, bottom-up along one central line: the free length each open voxel gets from the patch,
+/// lowered into acc. Segment j spans samples j, j+1. On it g >= max(g_j - L x, g_j+1 - L (len - x)),
+/// so a ray whose tube radius at arc a0 is c + alpha * a0 can first hit the solid in segment j only
+/// if c >= h_j = max(max(g_j, g_j+1) - L len, (g_j + g_j+1 - L len) / 2), and not before
+/// x = (g_j - c) / L. The floor sample is a segment of length 0. The segment thresholds and the
+/// cross-section values of CrossSectionPass are kept on monotone stacks, so the first possible hit
+/// below a voxel is a search on each. Each voxel lies on exactly one central line of the patch, so
+/// lines write disjoint entries of acc and run in parallel.
+struct FreeLengthPass {
+    const CentralLines& lines;
+    const float (&radius)[kRadii + 1];
+    float alpha;      ///< tube growth per unit arc (CentralLines::spread)
+    float lipschitz;  ///< g is (1 + alpha)-Lipschitz in arc length
+    std::vector<float>& acc;
+
+    /// Lowers acc at the open voxels of the line, from the deepest slice up to `top`.
+    void operator()(int top, LineScratch& s) const {
+        const int D = int(lines.offset.size());
+        s.g[D] = -alpha * lines.arc[D];  // the floor is solid
+        s.segments.reset(D, s.g[D]);
+        for (int k = D - 1; k >= top; --k) {
+            push_segment(k, s);
+            push_intervals(k, s);
+            if (!s.open[k]) continue;
+            float& out = acc[std::size_t(s.voxel[k])];
+            out = std::min(out, bound_at(k, s));
+        }
+    }
+
+    /// Pushes segment k (samples k, k+1). A deeper segment with a threshold >= h can never be the
+    /// first hit for queries from k or above: h is met first.
+    void push_segment(int k, LineScratch& s) const {
+        const float g0 = s.g[k], g1 = s.g[k + 1];
+        const float reach = lipschitz * (lines.arc[k + 1] - lines.arc[k]);
+        s.segments.push(k, std::max(std::max(g0, g1) - reach, 0.5f * (g0 + g1 - reach)));
+    }
+
+    /// Pushes the intervals of slice k that can matter (below end - 1, the stack's sentinel), the
+    /// same way: an interval with a larger value can never be the first blocked for queries above.
+    void push_intervals(int k, LineScratch& s) const {
+        for (int grp = 0; grp < CentralLines::kGroups; ++grp) {
+            LineScratch::Cross& cs = s.cross[grp];
+            const std::vector<int>& first = lines.groups[grp].first;
+            for (int q = std::min(first[k + 1], cs.end - 1) - 1; q >= first[k]; --q)
+                cs.intervals.push(q, cs.value[q]);
+        }
+    }
+
+    /// min over the radii not proven blocked of tau(rho_i+1) + rho_i for the voxel on slice k.
+    /// The first segment at or below k with h <= c is the topmost such stack entry; the floor entry
+    /// (h <= g_D <= c) guarantees one. Smaller radii hit no earlier, so each search stays below the
+    /// previous answer; a radius proven blocked blocks all smaller. The same for the intervals: the
+    /// topmost with clearance - penalty <= c is the first that may hold a hit (the last interval
+    /// reaches the floor, so one exists).
+    float bound_at(int k, const LineScratch& s) const {
+        const float arc = lines.arc[k];
+        float result = kInf;
+        int limit = s.segments.size;
+        int limit_cross[CentralLines::kGroups];
+        for (int grp = 0; grp < CentralLines::kGroups; ++grp) limit_cross[grp] = s.cross[grp].intervals.size;
+        for (int r = kRadii - 1; r >= 0; --r) {
+            const float rho = radius[r + 1];
+            if (s.clearance[k] > rho) break;
+            const float c = rho + lines.offset[k] - alpha * arc;
+            const int p = s.segments.topmost_at_most(limit, c, r == kRadii - 1);
+            limit = p + 1;
+            const int seg = s.segments.index[p];
+            const float tau_ball = lines.arc[seg] + std::max(0.0f, (s.g[seg] - c) / lipschitz) - arc;
+            // Radius rho_r+1 belongs to the smallest group whose ball contains it.
+            const int grp = (r * CentralLines::kGroups) / kRadii;
+            const ThresholdStack& intervals = s.cross[grp].intervals;
+            const int pc = intervals.topmost_at_most(limit_cross[grp], c, limit_cross[grp] == intervals.size);
+            limit_cross[grp] = pc + 1;
+            const float tau_cross = lines.groups[grp].list[std::size_t(intervals.index[pc])].start - arc;
+            result = std::min(result, std::max(tau_ball, tau_cross) + radius[r]);
+        }
+        return result;
+    }
+};
 
 /// Sweeps one patch: lowers acc[v] to min over i of tau_i + rho_i, where tau_i is a free length that
 /// every ray of the patch from the rho_i+1-ball around v has, unless all of them are proven blocked.
+/// Each central line runs the three passes in turn; a line without open voxels stops after the first.
 void sweep_patch(const DirectionPatch& patch, const SweepInputs& in, std::vector<float>& acc) {
     const VolumeShape& shape = in.shape;
-    const int D = shape.slices;
     const CentralLines lines(patch, shape, in.wrap, in.radius[kRadii] / 2);
-    const std::size_t plane = std::size_t(shape.width) * std::size_t(shape.height);
-    const float alpha = lines.spread, lipschitz = 1 + alpha;  // g is (1 + alpha)-Lipschitz in arc length
     const bool repeat = in.wrap == WrapMode::Repeat;
+    const float alpha = lines.spread;
+    const ReachabilityPass reachability{shape, repeat, lines, in.clearances, acc, alpha, in.radius[kRadii]};
+    const CrossSectionPass cross_sections{shape, repeat, lines, in.cross_section};
+    const FreeLengthPass free_lengths{lines, in.radius, alpha, 1 + alpha, acc};
 
     tbb::parallel_for(tbb::blocked_range<long>(lines.first_b, lines.last_b + 1), [&](const tbb::blocked_range<long>& rows) {
-        LineScratch s(D, lines);
+        LineScratch scratch(shape.slices, lines);
         for (long b = rows.begin(); b != rows.end(); ++b)
             for (long a = lines.first_a; a <= lines.last_a; ++a) {
-                // Top-down: can a ray of the patch reach the rho-ball around the voxel on slice k? A
-                // sample p_j above, at arc distance t back along the central line, blocks all of
-                // them when its interior distance exceeds the tube radius there:
-                //     interior(p_j) > rho + offset_k + alpha t,  t = arc_k - arc_j.
-                // The running maximum of interior(p_j) + alpha arc_j decides that for all j <= k.
-                float best = -kInf;
-                int open = 0, top = D;  // top: the shallowest open slice
-                for (int k = 0; k < D; ++k) {
-                    long i = a + lines.shift_x[k], j = b + lines.shift_y[k];
-                    if (repeat) {
-                        i = wrap_periodic(i, shape.width);
-                        j = wrap_periodic(j, shape.height);
-                    } else if (i < 0 || j < 0 || i >= shape.width || j >= shape.height) {
-                        s.voxel[k] = -1;
-                        s.open[k] = 0;
-                        s.g[k] = -kInf;  // unknown: no free space may be assumed there
-                        continue;
-                    }
-                    const long v = long(shape.index(int(i), int(j), k));
-                    const Clearances c = in.clearances[std::size_t(v)];
-                    s.voxel[k] = v;
-                    // Both fields are 1-Lipschitz: at the line point, offset_k away, they are at
-                    // least the voxel value minus offset_k.
-                    s.g[k] = c.outside - lines.offset[k] - alpha * lines.arc[k];
-                    best = std::max(best, c.inside - lines.offset[k] + alpha * lines.arc[k]);
-                    s.clearance[k] = best - (lines.offset[k] + alpha * lines.arc[k]);
-                    // Once acc <= donnelly the stored value is donnelly - m whatever comes later;
-                    // a voxel blocked for the largest radius gets nothing from this patch. Voxels
-                    // whose centre is in the solid (donnelly 0) keep donnelly - m = -m: lowering a
-                    // value is always safe, and bounds there could only be small positive numbers.
-                    s.open[k] = c.outside > 0 && acc[std::size_t(v)] > c.outside && !(s.clearance[k] > in.radius[kRadii]);
-                    open += s.open[k];
-                    if (s.open[k] && top == D) top = k;
-                }
-                if (open == 0) continue;
-                s.g[D] = -alpha * lines.arc[D];  // the floor is solid
-
-                // Cross-section test, per interval: every ray of the patch from the rho-ball stays
-                // horizontally within rho + offset_k + alpha (end - arc_k) + penalty of the interval's
-                // column and above its level, so it is free there while the clearance exceeds that.
-                // Queries start at `top` or below, and the first interval that reaches the floor
-                // level (-inf; the last one always does) hides everything deeper: only
-                // [first[top], end) matter, and interval end - 1 sits at the bottom of every stack.
-                int end[CentralLines::kGroups];
-                for (int grp = 0; grp < CentralLines::kGroups; ++grp) {
-                    const auto& list = lines.groups[grp].list;
-                    LineScratch::Cross& cs = s.cross[grp];
-                    cs.n = 0;
-                    end[grp] = int(list.size());
-                    for (int q = lines.groups[grp].first[top]; q < end[grp]; ++q) {
-                        const CentralLines::Interval& iv = list[q];
-                        long i = a + iv.dx, j = b + iv.dy;
-                        if (repeat) {
-                            if (i >= shape.width) i -= shape.width;
-                            if (j >= shape.height) j -= shape.height;
-                        } else if (i < 0 || j < 0 || i >= shape.width || j >= shape.height) {
-                            cs.value[q] = -kInf;  // unknown; deeper intervals may be back in the tile
-                            continue;
-                        }
-                        if (iv.level < 0) {  // and so are all deeper ones: the reachable depth only grows
-                            cs.value[q] = -kInf;
-                            end[grp] = q + 1;
-                            break;
-                        }
-                        cs.value[q] = in.cross_section[std::size_t(iv.level) * plane + std::size_t(j) * std::size_t(shape.width) +
-                                                       std::size_t(i)] -
-                                      iv.penalty;
-                    }
-                    // The sentinel: a query below it gets a negative (useless) cross-section bound.
-                    cs.stack_q[0] = end[grp] - 1;
-                    cs.stack_h[0] = -kInf;
-                    cs.n = 1;
-                }
-
-                // Bottom-up: segment j spans samples j, j+1. On it g >= max(g_j - L x, g_{j+1} - L (len - x)),
-                // so a ray whose tube radius at arc a0 is c + alpha * a0 can first hit the solid in
-                // segment j only if c >= h_j = max(max(g_j, g_j+1) - L len, (g_j + g_j+1 - L len) / 2),
-                // and not before x = (g_j - c) / L. The floor sample is a segment of length 0.
-                s.stack_k[0] = D;
-                s.stack_h[0] = s.g[D];
-                int n = 1;
-                for (int k = D - 1; k >= top; --k) {
-                    const float g0 = s.g[k], g1 = s.g[k + 1], reach = lipschitz * (lines.arc[k + 1] - lines.arc[k]);
-                    const float h = std::max(std::max(g0, g1) - reach, 0.5f * (g0 + g1 - reach));
-                    // A deeper segment with a threshold >= h can never be the first hit for queries
-                    // from k or above: h is met first.
-                    while (n > 0 && s.stack_h[n - 1] >= h) --n;
-                    s.stack_k[n] = k;
-                    s.stack_h[n] = h;
-                    ++n;
-                    for (int grp = 0; grp < CentralLines::kGroups; ++grp) {
-                        LineScratch::Cross& cs = s.cross[grp];
-                        const std::vector<int>& first = lines.groups[grp].first;
-                        for (int q = std::min(first[k + 1], end[grp] - 1) - 1; q >= first[k]; --q) {
-                            while (cs.n > 0 && cs.stack_h[cs.n - 1] >= cs.value[q]) --cs.n;
-                            cs.stack_q[cs.n] = q;
-                            cs.stack_h[cs.n] = cs.value[q];
-                            ++cs.n;
-                        }
-                    }
-                    const long v = s.voxel[k];
-                    if (!s.open[k]) continue;
-                    // The first segment at or below k with h <= c is the topmost such stack entry; the
-                    // floor entry (h <= g_D <= c) guarantees one. Smaller radii hit no earlier, so each
-                    // search stays below the previous answer; a radius proven blocked blocks all smaller.
-                    // The same for the intervals: the topmost with clearance - penalty <= c is the first
-                    // that may hold a hit (the last interval reaches the floor, so one exists).
-                    float bound = kInf;
-                    int limit = n;
-                    int limit_c[CentralLines::kGroups];
-                    for (int grp = 0; grp < CentralLines::kGroups; ++grp) limit_c[grp] = s.cross[grp].n;
-                    for (int r = kRadii - 1; r >= 0; --r) {
-                        const float rho = in.radius[r + 1];
-                        if (s.clearance[k] > rho) break;
-                        const float c = rho + lines.offset[k] - alpha * lines.arc[k];
-                        const int p = topmost_at_most(s.stack_h.data(), limit, c, r == kRadii - 1);
-                        limit = p + 1;
-                        const int seg = s.stack_k[p];
-                        const float tau_ball = lines.arc[seg] + std::max(0.0f, (s.g[seg] - c) / lipschitz) - lines.arc[k];
-                        // Radius rho_r+1 belongs to the smallest group whose ball contains it.
-                        const int grp = (r * CentralLines::kGroups) / kRadii;
-                        LineScratch::Cross& cs = s.cross[grp];
-                        const int pc = topmost_at_most(cs.stack_h.data(), limit_c[grp], c, limit_c[grp] == cs.n);
-                        limit_c[grp] = pc + 1;
-                        const float tau_cross = lines.groups[grp].list[std::size_t(cs.stack_q[pc])].start - lines.arc[k];
-                        bound = std::min(bound, std::max(tau_ball, tau_cross) + in.radius[r]);
-                    }
-                    float& out = acc[std::size_t(v)];
-                    out = std::min(out, bound);
-                }
+                const int top = reachability(a, b, scratch);
+                if (top == shape.slices) continue;
+                cross_sections(a, b, top, scratch);
+                free_lengths(top, scratch);
             }
     });
 }
