@@ -16,7 +16,8 @@
 /// Transforms of Sampled Functions", Theory of Computing 8, 2012) compute exactly and separably with
 /// lower envelopes of parabolas, in linear time per slice. Within two texels of the surface the
 /// bound is then replaced by the exact distance to the 4x4 cells around P (exact there; see
-/// README "Accuracy" for the measured underestimate beyond).
+/// docs/algorithms.md, "The exact 2-texel band", for the underestimate beyond, and
+/// docs/benchmarks.md, "Bake accuracy", for its measured size).
 
 #include <functional>
 #include <vector>
