@@ -459,7 +459,7 @@ void sweep_patch(const DirectionPatch& patch, const SweepInputs& in, std::vector
 
 /// The patches of one bin, steepest first and then each farthest (in angle) from all before it: a
 /// coarse covering of the directions early lets most voxels settle (acc <= donnelly) after a few
-/// patches, and settled voxels are skipped (see sweep_patch).
+/// patches, and settled voxels are skipped (`open` in ReachabilityPass).
 std::vector<std::size_t> spread_out_order(const SweepDirections& sweep, int bin) {
     std::vector<std::size_t> todo;
     for (std::size_t p = 0; p < sweep.patches.size(); ++p)
