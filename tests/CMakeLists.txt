@@ -51,8 +51,11 @@ if(RELIEFDF_OBJDUMP AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" 
 endif()
 
 # Every bake output stays byte-identical (EXR bytes of small sample bakes, one per variant and wrap).
-add_test(NAME bake.pinned_bytes
-  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DDATA=${PROJECT_SOURCE_DIR}/data
-          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/pinned-bakes -DLIST=${CMAKE_CURRENT_SOURCE_DIR}/pinned_bakes.txt
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pinned_bakes.cmake)
-set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600)
+# Bytes are not a memory-safety property: the sanitizer build runs the same bakes in other tests.
+if(NOT RELIEFDF_SANITIZE)
+  add_test(NAME bake.pinned_bytes
+    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DDATA=${PROJECT_SOURCE_DIR}/data
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/pinned-bakes -DLIST=${CMAKE_CURRENT_SOURCE_DIR}/pinned_bakes.txt
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pinned_bakes.cmake)
+  set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600)
+endif()
