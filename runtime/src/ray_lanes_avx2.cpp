@@ -25,7 +25,7 @@ RELIEFDF_AVX2 inline void axis(__m256d u, double n, bool periodic, __m256d& lo, 
     const __m256d vn = _mm256_set1_pd(n), one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
     t = _mm256_sub_pd(u, f);
     if (periodic) {
-        // f mod n; for integers |f| < 2^53 the quotient is within one of the true one, which the two
+        // f mod n, the vector form of wrap_periodic (wrap.h); for integers |f| < 2^53 the quotient is within one of the true one, which the two
         // corrections below absorb (the tracer keeps positions far below that).
         lo = _mm256_sub_pd(f, _mm256_mul_pd(vn, _mm256_floor_pd(_mm256_div_pd(f, vn))));
         lo = _mm256_add_pd(lo, _mm256_and_pd(_mm256_cmp_pd(lo, zero, _CMP_LT_OQ), vn));
@@ -120,7 +120,7 @@ RELIEFDF_AVX2 void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOp
             const __m256d px = _mm256_add_pd(_mm256_load_pd(x0 + s0), _mm256_mul_pd(tv, _mm256_load_pd(dx + s0)));
             const __m256d py = _mm256_add_pd(_mm256_load_pd(y0 + s0), _mm256_mul_pd(tv, _mm256_load_pd(dy + s0)));
             __m256d i0, i1, fx, j0, j1, fy, k0, k1, fz;
-            axis(_mm256_sub_pd(px, half), W, periodic, i0, i1, fx);
+            axis(_mm256_sub_pd(px, half), W, periodic, i0, i1, fx);  // texel_to_lattice, four lanes
             axis(_mm256_sub_pd(py, half), H, periodic, j0, j1, fy);
             axis(_mm256_sub_pd(_mm256_mul_pd(z, vinv_dz), half), D, false, k0, k1, fz);
             const __m128i a0 = to_int(i0), a1 = to_int(i1), b0 = to_int(j0), b1 = to_int(j1);
