@@ -29,24 +29,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Attribute names; parameters are "reliefdf:bake:<key>" and "reliefdf:<variant>:<key>".
-constexpr std::string_view kPrefix = "reliefdf:";
-const std::string kAttrFormatVersion = "reliefdf:format_version";
-const std::string kAttrWidth = "reliefdf:width";
-const std::string kAttrHeight = "reliefdf:height";
-const std::string kAttrSlices = "reliefdf:slices";
-const std::string kAttrAtlasCols = "reliefdf:atlas_cols";
-const std::string kAttrAtlasRows = "reliefdf:atlas_rows";
-const std::string kAttrDepthTexels = "reliefdf:depth_texels";
-const std::string kAttrWrap = "reliefdf:wrap";
-const std::string kAttrSource = "reliefdf:source";
-// EXR stores channels sorted by name; this list keeps Volume::grids order.
-const std::string kAttrVariants = "reliefdf:variants";
-const std::string kAttrBakePrefix = "reliefdf:bake:";
-// Format 2: a FLOAT channel "surface" whose slice-0 tile holds the surface depth samples.
-const std::string kAttrSurface = "reliefdf:surface";
+// Attribute names (volume_schema.h): the shared fields under kExrAttributePrefix, parameters as
+// "reliefdf:bake:<key>" and "reliefdf:<variant>:<key>".
+std::string attribute(std::string_view name) { return std::string(kExrAttributePrefix) + std::string(name); }
+const std::string kAttrFormatVersion(kExrFormatVersion);
+const std::string kAttrWidth = attribute(kMetaWidth);
+const std::string kAttrHeight = attribute(kMetaHeight);
+const std::string kAttrSlices = attribute(kMetaSlices);
+const std::string kAttrDepthTexels = attribute(kMetaDepthTexels);
+const std::string kAttrWrap = attribute(kMetaWrap);
+const std::string kAttrSource = attribute(kMetaSource);
+const std::string kAttrAtlasCols(kExrAtlasCols);
+const std::string kAttrAtlasRows(kExrAtlasRows);
+const std::string kAttrVariants(kExrVariants);
+const std::string kAttrSurface(kExrSurface);
+const std::string kAttrBakePrefix = attribute("bake:");
 
-std::string variant_prefix(const std::string& variant) { return std::string(kPrefix) + variant + ":"; }
+std::string variant_prefix(const std::string& variant) { return attribute(variant) + ":"; }
 
 // The atlas is read and written one row of tiles (H scanlines) at a time, so the only buffer beside the
 // grids is one band per channel.

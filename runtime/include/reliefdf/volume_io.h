@@ -17,6 +17,7 @@
 #include <string_view>
 
 #include "reliefdf/volume.h"
+#include "reliefdf/volume_schema.h"  // the metadata names both formats store
 
 namespace reliefdf {
 
@@ -41,21 +42,5 @@ AtlasLayout atlas_layout(int slices);
 
 /// Largest voxel count a reader accepts (guards against allocation bombs in malformed headers).
 inline constexpr std::size_t kMaxReadableVoxels = std::size_t(1) << 32;
-
-/// Names of the metadata on every grid of a .vdb (the EXR header holds the same fields as "reliefdf:*"
-/// attributes, see exr_format.cpp). Grid parameters are stored as kMetaParamPrefix + key, Volume::bake
-/// entries as kMetaBakePrefix + key, each as Int64, Double or String metadata.
-inline constexpr std::string_view kMetaFormatVersion = "reliefdf_format_version";  ///< Int64
-inline constexpr std::string_view kMetaVariant = "variant";                       ///< String, = grid name
-inline constexpr std::string_view kMetaWidth = "width";                           ///< Int64
-inline constexpr std::string_view kMetaHeight = "height";                         ///< Int64
-inline constexpr std::string_view kMetaSlices = "slices";                         ///< Int64
-inline constexpr std::string_view kMetaDepthTexels = "depth_texels";              ///< Double
-inline constexpr std::string_view kMetaWrap = "wrap";                             ///< String
-inline constexpr std::string_view kMetaSource = "source";                         ///< String
-inline constexpr std::string_view kMetaBakePrefix = "bake:";
-inline constexpr std::string_view kMetaParamPrefix = "param:";
-/// File-level .vdb metadata, = "reliefdf".
-inline constexpr std::string_view kMetaCreator = "creator";
 
 }  // namespace reliefdf

@@ -4,12 +4,43 @@
 /// parameters and of the bake metadata, and their fixed values. The baker writes them, the codecs
 /// carry them, the tracer and `reliefdf compare` read them back; this header is the only place they
 /// are spelled. docs/algorithms.md explains the quantities; README.md "File formats" how each
-/// format stores them. The names are std::string so that they key Parameters directly.
+/// format stores them. File metadata names are string_views the codecs build keys from; grid names
+/// and parameter keys are std::strings, so that they key Parameters directly.
 #include <optional>
 #include <string>
+#include <cstddef>
 #include <string_view>
 
 namespace reliefdf {
+
+// --- File metadata --------------------------------------------------------------------------
+
+/// Names of the metadata on every grid of a .vdb. Grid parameters are stored as kMetaParamPrefix +
+/// key, Volume::bake entries as kMetaBakePrefix + key, each as Int64, Double or String metadata.
+inline constexpr std::string_view kMetaFormatVersion = "reliefdf_format_version";  ///< Int64
+inline constexpr std::string_view kMetaVariant = "variant";                       ///< String, = grid name
+inline constexpr std::string_view kMetaWidth = "width";                           ///< Int64
+inline constexpr std::string_view kMetaHeight = "height";                         ///< Int64
+inline constexpr std::string_view kMetaSlices = "slices";                         ///< Int64
+inline constexpr std::string_view kMetaDepthTexels = "depth_texels";              ///< Double
+inline constexpr std::string_view kMetaWrap = "wrap";                             ///< String
+inline constexpr std::string_view kMetaSource = "source";                         ///< String
+inline constexpr std::string_view kMetaBakePrefix = "bake:";
+inline constexpr std::string_view kMetaParamPrefix = "param:";
+/// File-level .vdb metadata, = "reliefdf".
+inline constexpr std::string_view kMetaCreator = "creator";
+
+/// The .exr header holds the same fields as attributes named kExrAttributePrefix + the kMeta* name
+/// (width, height, slices, depth_texels, wrap, source; ints are 32-bit), parameters as
+/// "reliefdf:bake:<key>" and "reliefdf:<grid>:<key>", and these of its own:
+inline constexpr std::string_view kExrAttributePrefix = "reliefdf:";
+inline constexpr std::string_view kExrFormatVersion = "reliefdf:format_version";  ///< int
+inline constexpr std::string_view kExrAtlasCols = "reliefdf:atlas_cols";          ///< int
+inline constexpr std::string_view kExrAtlasRows = "reliefdf:atlas_rows";          ///< int
+/// The grid names in Volume::grids order (string, comma-separated): EXR sorts channels by name.
+inline constexpr std::string_view kExrVariants = "reliefdf:variants";
+/// 1 when the FLOAT channel kSurfaceName holds the surface samples in its slice-0 tile (format 2).
+inline constexpr std::string_view kExrSurface = "reliefdf:surface";
 
 // --- Grid names -----------------------------------------------------------------------------
 
