@@ -12,8 +12,9 @@ if(NOT RELIEFDF_OIIOTOOL)
 endif()
 
 add_executable(test_cli ${CMAKE_CURRENT_LIST_DIR}/test_cli.cpp)
-# OpenImageIO writes the test images; the CLI itself is run as a separate process.
-target_link_libraries(test_cli PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json GTest::gtest_main)
+# OpenImageIO writes the test images; the CLI itself is run as a separate process (reliefdf_test_support
+# brings headers only).
+target_link_libraries(test_cli PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json reliefdf_test_support GTest::gtest_main)
 target_compile_definitions(test_cli PRIVATE
   RELIEFDF_CLI_PATH="$<TARGET_FILE:reliefdf>"
   RELIEFDF_OIIOTOOL="${RELIEFDF_OIIOTOOL}"

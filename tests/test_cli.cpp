@@ -25,14 +25,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "test_support.h"
 
 extern char** environ;
 
@@ -40,6 +40,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using reliefdf::test::read_bytes;
+using reliefdf::test::TempDir;
+using reliefdf::test::write_bytes;
 
 constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
@@ -150,10 +153,7 @@ std::map<std::string, std::string> snapshot(const fs::path& root) {
         } else if (fs::is_directory(st)) {
             value = "directory";
         } else {
-            std::ifstream in(it->path(), std::ios::binary);
-            std::ostringstream bytes;
-            bytes << in.rdbuf();
-            value = "file (" + std::to_string(fs::file_size(it->path(), ec)) + " bytes): " + bytes.str();
+            value = "file (" + std::to_string(fs::file_size(it->path(), ec)) + " bytes): " + read_bytes(it->path());
         }
         value += " perms " + std::to_string(int(st.permissions()));
         entries[rel.string()] = value;
@@ -206,32 +206,13 @@ std::vector<float> checker(int w, int h, int channels, int cell = 4, float high 
     return px;
 }
 
-std::string read_bytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    return bytes.str();
-}
-
 const std::string kPreviousOutput = std::string("previous output, must survive a failed bake\n\0\x01\x02\xff", 49);
 
+/// Every test in a fresh temporary directory, its working directory for the runs.
 class CliTest : public ::testing::Test {
 protected:
-    void SetUp() override {
-        std::string templ = (fs::temp_directory_path() / "reliefdf-cli-XXXXXX").string();
-        ASSERT_NE(::mkdtemp(templ.data()), nullptr) << std::strerror(errno);
-        dir_ = templ;
-    }
-
-    void TearDown() override {
-        std::error_code ec;
-        // Tests may have made entries read-only; give the owner access back so everything can go.
-        for (auto it = fs::recursive_directory_iterator(dir_, ec); !ec && it != fs::recursive_directory_iterator();
-             it.increment(ec))
-            if (!it->is_symlink()) fs::permissions(it->path(), fs::perms::owner_all, fs::perm_options::add, ec);
-        fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add, ec);
-        fs::remove_all(dir_, ec);
-    }
+    const TempDir temp_{"reliefdf-cli"};
+    const fs::path dir_ = temp_.path();
 
     fs::path path(const std::string& name) const { return dir_ / name; }
 
@@ -243,12 +224,6 @@ protected:
     }
 
     RunResult run(const std::vector<std::string>& args) const { return run_program(cli_path(), args, dir_); }
-
-    void write_bytes(const std::string& name, const std::string& bytes) const {
-        std::ofstream out(path(name), std::ios::binary | std::ios::trunc);
-        out.write(bytes.data(), std::streamsize(bytes.size()));
-        ASSERT_TRUE(out.good()) << "cannot write " << path(name);
-    }
 
     /// Writes `pixels` (w*h*channels floats) with OpenImageIO; the format comes from the extension.
     void write_image(const std::string& name, int w, int h, int channels, OIIO::TypeDesc type,
@@ -284,7 +259,7 @@ protected:
         if (::testing::Test::HasFatalFailure()) return;
         const std::string bytes = read_bytes(path(full));
         fs::remove(path(full));
-        write_bytes(name, bytes.substr(0, std::size_t(double(bytes.size()) * keep_fraction)));
+        write_bytes(path(name), bytes.substr(0, std::size_t(double(bytes.size()) * keep_fraction)));
     }
 
     /// The error contract for one failed run.
@@ -328,7 +303,7 @@ protected:
         }
         if (previous_output) {
             SCOPED_TRACE("over an existing output " + *previous_output);
-            write_bytes(*previous_output, kPreviousOutput);
+            write_bytes(path(*previous_output), kPreviousOutput);
             expect_failure(full, expected_code, mentions);
             EXPECT_EQ(read_bytes(path(*previous_output)), kPreviousOutput);
             fs::remove(path(*previous_output));
@@ -398,8 +373,6 @@ protected:
         const char* names[] = {"min", "max", "mean"};
         for (int i = 0; i < 3; ++i) EXPECT_NEAR(actual[i], expected[i], tolerance) << names[i];
     }
-
-    fs::path dir_;
 };
 
 bool running_as_root() { return ::geteuid() == 0; }
@@ -429,23 +402,23 @@ TEST_F(CliTest, BakeDirectoryAsInput) {
 }
 
 TEST_F(CliTest, BakeEmptyFile) {
-    write_bytes("empty.png", "");
+    write_bytes(path("empty.png"), "");
     expect_bake_failure({"empty.png", "-o", "out.vdb"}, kExitFailure, {"empty.png"});
 }
 
 TEST_F(CliTest, BakeGarbageBytesNamedPng) {
-    write_bytes("garbage.png", std::string("this is not an image at all; ") + std::string(200, '\x7f'));
+    write_bytes(path("garbage.png"), std::string("this is not an image at all; ") + std::string(200, '\x7f'));
     expect_bake_failure({"garbage.png", "-o", "out.vdb"}, kExitFailure, {"garbage.png"});
 }
 
 TEST_F(CliTest, BakeGarbageBytesNamedExr) {
-    write_bytes("garbage.exr", std::string(300, '\x42'));
+    write_bytes(path("garbage.exr"), std::string(300, '\x42'));
     expect_bake_failure({"garbage.exr", "-o", "out.vdb"}, kExitFailure, {"garbage.exr"});
 }
 
 TEST_F(CliTest, BakeTruncatedPngInHeader) {
     write_default_png("full.png");
-    write_bytes("truncated.png", read_bytes(path("full.png")).substr(0, 20));  // signature + part of IHDR
+    write_bytes(path("truncated.png"), read_bytes(path("full.png")).substr(0, 20));  // signature + part of IHDR
     fs::remove(path("full.png"));
     expect_bake_failure({"truncated.png", "-o", "out.vdb"}, kExitFailure, {"truncated.png"});
 }
@@ -474,17 +447,17 @@ TEST_F(CliTest, BakeTruncatedExr) {
 
 TEST_F(CliTest, BakeZeroSizedPgm) {
     // OIIO 2.4 opens this and reports a 0x0 image; the loader must refuse it.
-    write_bytes("zero.pgm", "P5\n0 0\n255\n");
+    write_bytes(path("zero.pgm"), "P5\n0 0\n255\n");
     expect_bake_failure({"zero.pgm", "-o", "out.vdb"}, kExitFailure, {"zero.pgm"});
 }
 
 TEST_F(CliTest, BakeZeroWidthPgm) {
-    write_bytes("zero.pgm", "P5\n0 4\n255\n");
+    write_bytes(path("zero.pgm"), "P5\n0 4\n255\n");
     expect_bake_failure({"zero.pgm", "-o", "out.vdb"}, kExitFailure, {"zero.pgm"});
 }
 
 TEST_F(CliTest, BakePgmHeaderWithoutPixels) {
-    write_bytes("nodata.pgm", "P5\n4 4\n255\n");
+    write_bytes(path("nodata.pgm"), "P5\n4 4\n255\n");
     expect_bake_failure({"nodata.pgm", "-o", "out.vdb"}, kExitFailure, {"nodata.pgm"});
 }
 
@@ -556,7 +529,7 @@ TEST_F(CliTest, BakeMaxVoxelsBelowSourceImage) {
 
 TEST_F(CliTest, BakeHugeHeaderDimensionsHitDefaultGuard) {
     // A 20-byte file claiming 70000 x 70000 pixels: refused from the header, before any allocation.
-    write_bytes("huge.pgm", "P5\n70000 70000\n255\n");
+    write_bytes(path("huge.pgm"), "P5\n70000 70000\n255\n");
     expect_bake_failure({"huge.pgm", "-o", "out.vdb"}, kExitFailure, {"--max-voxels"});
 }
 
@@ -722,12 +695,12 @@ TEST_F(CliTest, InfoDirectory) {
 }
 
 TEST_F(CliTest, InfoGarbageVdb) {
-    write_bytes("garbage.vdb", std::string(300, '\x5a'));
+    write_bytes(path("garbage.vdb"), std::string(300, '\x5a'));
     expect_failure({"info", "garbage.vdb"}, kExitFailure, {"garbage.vdb"});
 }
 
 TEST_F(CliTest, InfoEmptyVdb) {
-    write_bytes("empty.vdb", "");
+    write_bytes(path("empty.vdb"), "");
     expect_failure({"info", "empty.vdb"}, kExitFailure, {"empty.vdb"});
 }
 
@@ -737,14 +710,14 @@ TEST_F(CliTest, InfoTruncatedVdb) {
     const std::string bytes = read_bytes(path("full.vdb"));
     for (std::size_t keep : {bytes.size() / 5, bytes.size() / 2, bytes.size() - 1}) {
         SCOPED_TRACE("kept " + std::to_string(keep) + " of " + std::to_string(bytes.size()) + " bytes");
-        write_bytes("truncated.vdb", bytes.substr(0, keep));
+        write_bytes(path("truncated.vdb"), bytes.substr(0, keep));
         expect_failure({"info", "truncated.vdb"}, kExitFailure, {"truncated.vdb"});
         expect_failure({"info", "--json", "truncated.vdb"}, kExitFailure, {"truncated.vdb"});
     }
 }
 
 TEST_F(CliTest, InfoGarbageExr) {
-    write_bytes("garbage.exr", "garbage, not an OpenEXR file\n");
+    write_bytes(path("garbage.exr"), "garbage, not an OpenEXR file\n");
     expect_failure({"info", "garbage.exr"}, kExitFailure, {"garbage.exr"});
 }
 
@@ -754,7 +727,7 @@ TEST_F(CliTest, InfoTruncatedExr) {
     const std::string bytes = read_bytes(path("full.exr"));
     for (std::size_t keep : {std::size_t(100), bytes.size() / 2, bytes.size() - 1}) {
         SCOPED_TRACE("kept " + std::to_string(keep) + " of " + std::to_string(bytes.size()) + " bytes");
-        write_bytes("truncated.exr", bytes.substr(0, keep));
+        write_bytes(path("truncated.exr"), bytes.substr(0, keep));
         expect_failure({"info", "truncated.exr"}, kExitFailure, {"truncated.exr"});
     }
 }
@@ -930,7 +903,7 @@ TEST_F(CliRoundTrip, SummaryGoesToStderrWithoutQuiet) {
 
 TEST_F(CliRoundTrip, OverwritesExistingOutputWithoutLeftovers) {
     write_default_png();
-    write_bytes("out.vdb", kPreviousOutput);
+    write_bytes(path("out.vdb"), kPreviousOutput);
     expect_bake({"in.png"}, "out.vdb");
     EXPECT_NE(read_bytes(path("out.vdb")), kPreviousOutput);
     const auto entries = snapshot(dir_);

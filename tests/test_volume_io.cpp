@@ -15,16 +15,13 @@
 #include <openvdb/openvdb.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <functional>
-#include <iterator>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -35,11 +32,14 @@
 
 #include "reliefdf/error.h"
 #include "reliefdf/volume_io.h"
+#include "test_support.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace reliefdf;
+using test::read_bytes;
+using test::write_bytes;
 
 // --- fixtures and helpers ---
 
@@ -90,15 +90,6 @@ void expect_same_volume(const Volume& actual, const Volume& expected) {
         EXPECT_EQ(actual.grids[g].values, expected.grids[g].values) << "grid " << expected.grids[g].name;
 }
 
-std::string read_bytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void write_bytes(const fs::path& path, const std::string& bytes) {
-    std::ofstream(path, std::ios::binary) << bytes;
-}
-
 // The error read_volume(path) throws, or "" if it does not.
 std::string read_error(const fs::path& path) {
     try {
@@ -129,17 +120,6 @@ void expect_read_error(const fs::path& path, const std::string& fragment) {
 
 class VolumeIo : public ::testing::Test {
 protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-        for (char& c : name)
-            if (c == '/') c = '_';
-        dir_ = fs::temp_directory_path() / ("reliefdf_test_volume_io_" + std::to_string(::getpid()) + "_" + name);
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
-
     std::vector<std::string> directory_entries() const {
         std::vector<std::string> names;
         for (const auto& entry : fs::directory_iterator(dir_)) names.push_back(entry.path().filename().string());
@@ -147,7 +127,8 @@ protected:
         return names;
     }
 
-    fs::path dir_;
+    const test::TempDir temp_{"reliefdf-volume-io"};
+    const fs::path dir_ = temp_.path();
 };
 
 // --- round trips ---
