@@ -1,8 +1,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# test_maps.h and test_support.h. test_support.h uses the bake and runtime API in inline code only, so
+# the headers suffice where only its file helpers are used: test_cli runs the binary and links none of
+# the library.
 add_library(reliefdf_test_support INTERFACE)
-target_include_directories(reliefdf_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(reliefdf_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
+  $<TARGET_PROPERTY:reliefdf_bake,INTERFACE_INCLUDE_DIRECTORIES>
+  $<TARGET_PROPERTY:reliefdf_runtime,INTERFACE_INCLUDE_DIRECTORIES>)
 
 add_executable(test_donnelly test_donnelly.cpp)
 target_link_libraries(test_donnelly PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)

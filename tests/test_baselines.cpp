@@ -10,37 +10,23 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "reliefdf/bake/exact_ray.h"
-#include "reliefdf/bake/height_map_loader.h"
 #include "reliefdf/bake/relaxed_cone_map.h"
 #include "reliefdf/pom_trace.h"
 #include "reliefdf/relaxed_cone_trace.h"
-#include "test_maps.h"
+#include "test_support.h"
 
 namespace reliefdf {
 namespace {
 
 constexpr double kTunnel = 1e-3;  // a ray that stops this far beyond the true first hit tunnelled
 
-struct Scene {
-    std::string name;
-    double depth;
-    std::unique_ptr<HeightField> field;
-    std::unique_ptr<ExactRayCaster> caster;
-    Scene(const test::TestMap& map, WrapMode wrap, double depth_texels) : name(map.name), depth(depth_texels) {
-        field = std::make_unique<HeightField>(map.width, map.height, heights_to_depths(map.heights, depth, false), wrap);
-        caster = std::make_unique<ExactRayCaster>(*field, depth * std::tan(radians(85)) + 2);
-    }
-    /// The exact distance along d from the top-plane entry at texel (x, y) to the first hit.
-    double exact(double x, double y, const Direction& d) const { return caster->first_hit(x - 0.5, y - 0.5, 0, d); }
-};
-
+using test::Scene;
 
 /// Exit points of the ray from lattice (px, py) at depth 0 along d: where it leaves the solid (the
 /// depth gap z - surface goes from >= 0 to < 0), walking the lattice cells and the two triangles of
@@ -330,16 +316,10 @@ TEST(RelaxedConeMap, MatchesTheBruteForceDefinition) {
     // For texels of random, smooth and adversarial maps: no ray from the top of the axis leaves the
     // solid strictly inside the stored cone (at most one crossing inside it), and the stored cone is
     // the widest such (a sampled ray leaves the solid within 1 % of its boundary), unless capped.
-    std::vector<std::pair<test::TestMap, WrapMode>> maps;
-    maps.emplace_back(test::random_map(12, 10, 4), WrapMode::Repeat);
-    maps.emplace_back(test::smooth_map(16, 16, 2), WrapMode::Repeat);
-    maps.emplace_back(test::random_map(9, 11, 8), WrapMode::Clamp);
-    for (auto& m : test::adversarial_maps())
-        if (m.width * m.height >= 16) maps.emplace_back(std::move(m), WrapMode::Repeat);
     std::mt19937 rng(7);
     int checked = 0, capped = 0, rays = 0;
     double worst = 0;  // largest relative gap between the brute force's narrowest exit and the stored cone
-    for (const auto& [map, wrap] : maps) {
+    for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name);
         const Scene s(map, wrap, 4);
         RelaxedConeBakeOptions o;
@@ -396,7 +376,7 @@ TEST(RelaxedConeMap, CapsFlatAndTopTexelsAndIsDeterministic) {
 
 TEST(RelaxedConeMap, BakesA256MapInSeconds) {
     for (const test::TestMap& map : {test::smooth_map(256, 256, 5), test::random_map(256, 256, 6)}) {
-        const HeightField f(256, 256, heights_to_depths(map.heights, 16, false), WrapMode::Repeat);
+        const HeightField f = test::make_field(map, WrapMode::Repeat, 16);
         const auto start = std::chrono::steady_clock::now();
         const std::vector<float> cones = bake_relaxed_cone_map(f);
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

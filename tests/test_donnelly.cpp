@@ -9,19 +9,13 @@
 
 #include "reliefdf/bake/donnelly_distance.h"
 #include "reliefdf/bake/exact_distance.h"
-#include "reliefdf/bake/height_map_loader.h"
 #include "../bake/src/cell_distance.h"
-#include "test_maps.h"
+#include "test_support.h"
 
 namespace reliefdf {
 namespace {
 
-struct Case {
-    test::TestMap map;
-    WrapMode wrap;
-    int slices;
-    double depth;
-};
+using Case = test::MapCase;
 
 std::string describe(const Case& c) {
     return c.map.name + " " + std::string(to_string(c.wrap)) + " " + std::to_string(c.map.width) + "x" +
@@ -41,7 +35,7 @@ struct Comparison {
 };
 
 Comparison compare(const Case& c, int subdivision = 1) {
-    const HeightField field(c.map.width, c.map.height, heights_to_depths(c.map.heights, c.depth, false), c.wrap);
+    const HeightField field = test::make_field(c.map, c.wrap, c.depth);
     const VolumeShape shape{c.map.width, c.map.height, c.slices, c.depth};
     DonnellyOptions options;
     options.lateral_subdivision = subdivision;
@@ -172,7 +166,7 @@ TEST(CellDistance, MatchesDenseSampling) {
 
 TEST(Donnelly, IdenticalForAnyThreadCount) {
     const auto map = test::random_map(64, 48, 7);
-    const HeightField field(64, 48, heights_to_depths(map.heights, 8.0, false), WrapMode::Repeat);
+    const HeightField field = test::make_field(map, WrapMode::Repeat, 8.0);
     const VolumeShape shape{64, 48, 12, 8.0};
     for (int s : {1, 2}) {
         DonnellyOptions options;

@@ -7,17 +7,14 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
-#include <memory>
 #include <numbers>
 #include <random>
 
-#include "reliefdf/bake/donnelly_distance.h"
 #include "reliefdf/bake/exact_ray.h"
-#include "reliefdf/bake/height_map_loader.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/direction_bins.h"
 #include "reliefdf/volume_sampler.h"
-#include "test_maps.h"
+#include "test_support.h"
 
 namespace reliefdf {
 namespace {
@@ -45,43 +42,30 @@ std::vector<Direction> dense_directions(const DirectionPatch& bin, double step) 
     return dirs;
 }
 
-struct Case {
-    TestMap map;
-    WrapMode wrap = WrapMode::Repeat;
-    int slices = 4;
-    double depth = 4;
-};
+using Case = test::MapCase;
+using test::Scene;
 
-/// A baked case with its exact ray caster.
-struct Baked {
-    VolumeShape shape;
-    std::unique_ptr<HeightField> field;
-    std::vector<float> donnelly;
-    RefinedMaps maps;
-    std::unique_ptr<ExactRayCaster> caster;
+/// The case's Donnelly, refined and (with more than one bin) cone maps; the caster reaches the first
+/// hit of every ray the binning admits (they travel at most depth * tan(max angle) sideways).
+Scene bake(const Case& c, const RefinedOptions& options) {
+    return Scene(c.map, c.wrap, c.depth, {.slices = c.slices, .refined = options, .max_ray_angle = options.binning.max_angle});
+}
 
-    Baked(const Case& c, const RefinedOptions& options) {
-        shape = {c.map.width, c.map.height, c.slices, c.depth};
-        field = std::make_unique<HeightField>(c.map.width, c.map.height, heights_to_depths(c.map.heights, c.depth, false), c.wrap);
-        donnelly = bake_donnelly(*field, shape);
-        maps = bake_refined(*field, shape, donnelly, options);
-        // Rays travel at most depth * tan(max angle) sideways before they reach the floor.
-        caster = std::make_unique<ExactRayCaster>(*field, c.depth * std::tan(options.binning.max_angle) + 2);
+/// Brute-force refined value at a point (lattice x, y; depth z) over the given directions: the
+/// shortest free length among those whose segment from the top plane reaches the point.
+double brute_refined(const Scene& b, double x, double y, double z, const std::vector<Direction>& dirs) {
+    if (z >= b.field->depth_at(x, y)) return 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (const Direction& d : dirs) {
+        const double t = z / d.z;
+        const double hit = b.caster->first_hit(x - t * d.x, y - t * d.y, 0.0, d);
+        if (hit >= t) best = std::min(best, hit - t);
     }
+    return best;
+}
 
-    /// Brute-force refined value at a point (lattice x, y; depth z) over the given directions: the
-    /// shortest free length among those whose segment from the top plane reaches the point.
-    double brute_refined(double x, double y, double z, const std::vector<Direction>& dirs) const {
-        if (z >= field->depth_at(x, y)) return 0;
-        double best = std::numeric_limits<double>::infinity();
-        for (const Direction& d : dirs) {
-            const double t = z / d.z;
-            const double hit = caster->first_hit(x - t * d.x, y - t * d.y, 0.0, d);
-            if (hit >= t) best = std::min(best, hit - t);
-        }
-        return best;
-    }
-};
+/// The cone map of bin `bin`.
+const std::vector<float>& cone_map(const Scene& b, int bin) { return b.values("cone" + std::to_string(bin)); }
 
 std::vector<Case> refined_cases() {
     std::vector<Case> cases;
@@ -161,33 +145,35 @@ TEST(Refined, NeverAboveBruteForceAndNeverBelowDonnellyMinusM) {
     Gap total;
     for (const Case& c : refined_cases()) {
         SCOPED_TRACE(c.map.name);
-        const Baked b(c, options);
-        const VolumeShape& s = b.shape;
+        const Scene b = bake(c, options);
+        const VolumeShape& s = b.volume.shape;
+        const std::vector<float>& refined = b.values("refined");
+        const std::vector<float>& donnelly = b.values("donnelly");
         const float tol = float(1e-4 * s.depth_texels);
-        const float m = float(b.maps.support_radius_m);
+        const float m = float(b.number("refined", "support_radius_m"));
         EXPECT_NEAR(m, 0.5 * std::sqrt(2 + s.slice_thickness() * s.slice_thickness()), 1e-4);
         std::vector<double> brute(s.voxel_count());
         tbb::parallel_for(std::size_t(0), s.voxel_count(), [&](std::size_t v) {
             const int i = int(v % s.width), j = int(v / s.width % s.height), k = int(v / (std::size_t(s.width) * s.height));
-            brute[v] = b.brute_refined(i, j, s.slice_depth(k), dirs);
+            brute[v] = brute_refined(b, i, j, s.slice_depth(k), dirs);
         });
         Gap gap, over_donnelly, truth_over_donnelly;
         for (std::size_t v = 0; v < s.voxel_count(); ++v) {
-            const float r = b.maps.refined[v];
+            const float r = refined[v];
             ASSERT_TRUE(std::isfinite(r));
             // r is defined above the surface only. Below it the stored value may be positive: the
             // nearest reachable point can be far enough away for the interpolation slack to allow it.
             if (brute[v] > 0) {
                 EXPECT_LE(r, brute[v] + tol) << "voxel " << v;
             }
-            EXPECT_GE(r, b.donnelly[v] - m - tol) << "voxel " << v;
+            EXPECT_GE(r, donnelly[v] - m - tol) << "voxel " << v;
             if (brute[v] > 0) {
                 gap.sum += brute[v] - r;
                 gap.max = std::max(gap.max, brute[v] - r);
                 ++gap.n;
-                over_donnelly.sum += r - (b.donnelly[v] - m);
+                over_donnelly.sum += r - (donnelly[v] - m);
                 ++over_donnelly.n;
-                truth_over_donnelly.sum += brute[v] - b.donnelly[v];
+                truth_over_donnelly.sum += brute[v] - donnelly[v];
             }
         }
         total.sum += gap.sum;
@@ -196,7 +182,7 @@ TEST(Refined, NeverAboveBruteForceAndNeverBelowDonnellyMinusM) {
         std::cout << "  " << c.map.name << ": mean gap to brute force " << gap.sum / std::max(1L, gap.n) << " (max "
                   << gap.max << "), mean gain over donnelly - m " << over_donnelly.sum / std::max(1L, over_donnelly.n)
                   << ", brute force over donnelly " << truth_over_donnelly.sum / std::max(1L, gap.n) << " texels, "
-                  << b.maps.sweep_directions << " sweep directions\n";
+                  << b.number("refined", "sweep_directions") << " sweep directions\n";
     }
     std::cout << "  all maps: mean gap to brute force " << total.sum / std::max(1L, total.n)
               << " texels; brute force over donnelly " << total.max / std::max(1L, total.n) << " texels\n";
@@ -204,9 +190,9 @@ TEST(Refined, NeverAboveBruteForceAndNeverBelowDonnellyMinusM) {
 
 /// The runtime property: along any admissible ray, the trilinear lookup at every point before the
 /// true first hit is at most the remaining free length (the brute force of exactly that ray).
-void expect_safe_along_rays(const Baked& b, const std::vector<float>& grid, const DirectionPatch& bin, int rays,
+void expect_safe_along_rays(const Scene& b, const std::vector<float>& grid, const DirectionPatch& bin, int rays,
                             unsigned seed, const std::string& label) {
-    const VolumeShape& s = b.shape;
+    const VolumeShape& s = b.volume.shape;
     const VolumeSampler sample(s, b.field->wrap(), grid.data());
     const double tol = 1e-4 * s.depth_texels;
     std::mt19937 rng(seed);
@@ -238,11 +224,11 @@ TEST(Refined, TrilinearLookupsNeverPassTheSurfaceAlongRandomRays) {
     unsigned seed = 1;
     for (const Case& c : refined_cases()) {
         SCOPED_TRACE(c.map.name);
-        const Baked b(c, options);
-        expect_safe_along_rays(b, b.maps.refined, cone, 3000, seed++, "refined");
+        const Scene b = bake(c, options);
+        expect_safe_along_rays(b, b.values("refined"), cone, 3000, seed++, "refined");
         // The Donnelly map is safe only once m is subtracted: the same check holds for it too.
-        std::vector<float> safe_donnelly(b.donnelly);
-        for (float& v : safe_donnelly) v -= float(b.maps.support_radius_m);
+        std::vector<float> safe_donnelly(b.values("donnelly"));
+        for (float& v : safe_donnelly) v -= float(b.number("refined", "support_radius_m"));
         expect_safe_along_rays(b, safe_donnelly, cone, 1000, seed++, "donnelly - m");
     }
 }
@@ -252,14 +238,18 @@ TEST(ConeMaps, EachBinIsSafeForItsDirectionsAndRefinedIsTheirMinimum) {
     unsigned seed = 100;
     for (const Case& c : refined_cases()) {
         SCOPED_TRACE(c.map.name);
-        const Baked b(c, options);
-        ASSERT_EQ(int(b.maps.cones.size()), options.binning.count());
-        for (int bin = 0; bin < options.binning.count(); ++bin)
-            expect_safe_along_rays(b, b.maps.cones[bin], options.binning.bin(bin), 600, seed++, "cone " + std::to_string(bin));
-        for (std::size_t v = 0; v < b.shape.voxel_count(); ++v) {
-            float lowest = b.maps.cones[0][v];
-            for (const auto& cone : b.maps.cones) lowest = std::min(lowest, cone[v]);
-            ASSERT_EQ(b.maps.refined[v], lowest);
+        const Scene b = bake(c, options);
+        ASSERT_EQ(b.volume.grids.size(), 2u + std::size_t(options.binning.count()));  // donnelly, refined, the cones
+        std::vector<const std::vector<float>*> cones;
+        for (int bin = 0; bin < options.binning.count(); ++bin) {
+            cones.push_back(&cone_map(b, bin));
+            expect_safe_along_rays(b, *cones.back(), options.binning.bin(bin), 600, seed++, "cone " + std::to_string(bin));
+        }
+        const std::vector<float>& refined = b.values("refined");
+        for (std::size_t v = 0; v < b.volume.shape.voxel_count(); ++v) {
+            float lowest = (*cones[0])[v];
+            for (const auto* cone : cones) lowest = std::min(lowest, (*cone)[v]);
+            ASSERT_EQ(refined[v], lowest);
         }
     }
 }
@@ -271,20 +261,21 @@ TEST(ConeMaps, NeverAboveTheBruteForceOfTheirBin) {
     for (const Case& c : refined_cases()) {
         if (c.map.width * c.map.height > 100 && c.map.name.rfind("tall", 0) != 0) continue;  // keep the brute force small
         SCOPED_TRACE(c.map.name);
-        const Baked b(c, options);
-        const VolumeShape& s = b.shape;
+        const Scene b = bake(c, options);
+        const VolumeShape& s = b.volume.shape;
         const float tol = float(1e-4 * s.depth_texels);
         for (int bin = 0; bin < options.binning.count(); ++bin) {
+            const std::vector<float>& cone = cone_map(b, bin);
             const std::vector<Direction> dirs = dense_directions(options.binning.bin(bin), deg(2));
             std::vector<double> brute(s.voxel_count());
             tbb::parallel_for(std::size_t(0), s.voxel_count(), [&](std::size_t v) {
                 const int i = int(v % s.width), j = int(v / s.width % s.height), k = int(v / (std::size_t(s.width) * s.height));
-                brute[v] = b.brute_refined(i, j, s.slice_depth(k), dirs);
+                brute[v] = brute_refined(b, i, j, s.slice_depth(k), dirs);
             });
             int failures = 0;
             for (std::size_t v = 0; v < s.voxel_count() && failures < 5; ++v)
-                if (brute[v] > 0 && b.maps.cones[bin][v] > brute[v] + tol) {
-                    ADD_FAILURE() << "bin " << bin << " voxel " << v << ": " << b.maps.cones[bin][v] << " > brute force "
+                if (brute[v] > 0 && cone[v] > brute[v] + tol) {
+                    ADD_FAILURE() << "bin " << bin << " voxel " << v << ": " << cone[v] << " > brute force "
                                   << brute[v];
                     ++failures;
                 }
@@ -299,17 +290,19 @@ TEST(ConeMaps, GrazingBinsStepFartherThanTheWholeConeOverFlatGround) {
     const Case flat{make_map("flat", 16, 16, [](int, int) { return 0.0; }), WrapMode::Repeat, 16, 16};
     RefinedOptions options = options_for_tests(2, 1);
     options.binning.max_angle = deg(80);
-    const Baked b(flat, options);
-    const VolumeShape& s = b.shape;
+    const Scene b = bake(flat, options);
+    const VolumeShape& s = b.volume.shape;
+    const std::vector<float>& refined = b.values("refined");
+    const std::vector<float>& grazing = cone_map(b, 1);
     for (int k = 0; k < s.slices / 2; ++k) {
         const std::size_t v = s.index(5, 7, k);
         const double h = s.depth_texels - s.slice_depth(k);
-        EXPECT_LE(b.maps.refined[v], h + 1e-3);
-        EXPECT_LE(b.maps.cones[1][v], h / std::cos(options.binning.bin(1).theta0) + 1e-3);
-        EXPECT_GE(b.maps.cones[1][v], b.maps.refined[v]);
+        EXPECT_LE(refined[v], h + 1e-3);
+        EXPECT_LE(grazing[v], h / std::cos(options.binning.bin(1).theta0) + 1e-3);
+        EXPECT_GE(grazing[v], refined[v]);
         if (h >= 13) {
-            EXPECT_GT(b.maps.cones[1][v], b.maps.refined[v] + 0.25) << "slice " << k;
-            std::cout << "h " << h << " cone " << b.maps.cones[1][v] << " refined " << b.maps.refined[v] << "\n";
+            EXPECT_GT(grazing[v], refined[v] + 0.25) << "slice " << k;
+            std::cout << "h " << h << " cone " << grazing[v] << " refined " << refined[v] << "\n";
         }
     }
 }
@@ -319,9 +312,9 @@ TEST(Refined, ByteIdenticalForAnyThreadCount) {
     std::vector<float> first;
     for (int threads : {1, 2, 3}) {
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-        const Baked b(c, options_for_tests(2, 2));
-        if (first.empty()) first = b.maps.refined;
-        else EXPECT_EQ(first, b.maps.refined) << threads << " threads";
+        const Scene b = bake(c, options_for_tests(2, 2));
+        if (first.empty()) first = b.values("refined");
+        else EXPECT_EQ(first, b.values("refined")) << threads << " threads";
     }
 }
 

@@ -1,17 +1,36 @@
 #pragma once
-// Helpers more than one test file needs: reading and writing files, temporary directories. The test
-// maps are in test_maps.h.
+// Helpers more than one test file needs: files and temporary directories, and scenes (a test map's
+// height field with the exact CGAL ray caster over it and, when asked for, a baked volume). The test
+// maps themselves are in test_maps.h.
+//
+// Everything here is inline and header-only. test_cli includes it for the file helpers without
+// linking the library (it runs the binary): the scene part only needs the headers on its include path.
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "reliefdf/angles.h"
+#include "reliefdf/bake/donnelly_distance.h"
+#include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/bake/refined_distance.h"
+#include "reliefdf/height_field.h"
+#include "reliefdf/volume.h"
+#include "test_maps.h"
 
 namespace reliefdf::test {
 
@@ -59,6 +78,103 @@ public:
 
 private:
     std::filesystem::path path_;
+};
+
+// ---------------------------------------------------------------------------------------------------
+// Height fields and scenes
+
+/// The height field of `map` (heights in [0, 1], 1 = top) for a relief `depth_texels` deep.
+inline HeightField make_field(const TestMap& map, WrapMode wrap, double depth_texels) {
+    return HeightField(map.width, map.height, heights_to_depths(map.heights, depth_texels, false), wrap);
+}
+
+/// The maps the tracers are checked on: two random maps (one clamped), a smooth one, and the
+/// adversarial shapes of at least 16 texels.
+inline std::vector<std::pair<TestMap, WrapMode>> tracer_maps() {
+    std::vector<std::pair<TestMap, WrapMode>> out;
+    out.emplace_back(random_map(12, 10, 4), WrapMode::Repeat);
+    out.emplace_back(smooth_map(16, 16, 2), WrapMode::Repeat);
+    out.emplace_back(random_map(9, 11, 8), WrapMode::Clamp);
+    for (auto& m : adversarial_maps())
+        if (m.width * m.height >= 16) out.emplace_back(std::move(m), WrapMode::Repeat);
+    return out;
+}
+
+/// A test map, how it wraps, and the shape of the volume baked from it.
+struct MapCase {
+    TestMap map;
+    WrapMode wrap = WrapMode::Repeat;
+    int slices = 4;
+    double depth = 4;  ///< R, texels
+};
+
+/// What a Scene bakes besides its field and caster.
+struct SceneOptions {
+    /// > 0: bake a volume of this many slices: the Donnelly map ("donnelly").
+    int slices = 0;
+    /// With slices: also the refined map ("refined") and, when the binning has more than one bin, one
+    /// cone map per bin ("cone0", "cone1", ...). Their parameters, named as `reliefdf bake` names them:
+    /// the binning the tracer reads (max_angle_deg, cone_bands, cone_sectors), sweep_directions and
+    /// support_radius_m.
+    std::optional<RefinedOptions> refined = {};
+    /// The caster holds the surface as far sideways as a ray of this polar angle travels from the top
+    /// plane down to the floor (plus two texels): every such ray finds its first hit.
+    double max_ray_angle = radians(85);
+};
+
+/// A test map as the tracer and bake tests see it: its height field, the exact ray caster over it
+/// (the ground truth), and optionally a baked volume.
+struct Scene {
+    std::string name;
+    double depth;  ///< R, texels
+    std::unique_ptr<HeightField> field;      ///< on the heap: the caster refers to it, and scenes move
+    std::unique_ptr<ExactRayCaster> caster;
+    Volume volume;  ///< shape (0 slices without a bake) and wrap; the grids SceneOptions asked for
+
+    Scene(const TestMap& map, WrapMode wrap, double depth_texels, const SceneOptions& options = {})
+        : name(map.name), depth(depth_texels) {
+        field = std::make_unique<HeightField>(make_field(map, wrap, depth_texels));
+        caster = std::make_unique<ExactRayCaster>(*field, depth_texels * std::tan(options.max_ray_angle) + 2);
+        volume.shape = {map.width, map.height, options.slices, depth_texels};
+        volume.wrap = wrap;
+        if (options.slices > 0) bake(options);
+    }
+
+    /// The distance along d from the top-plane entry at texel (x, y) to the first hit.
+    double exact(double x, double y, const Direction& d) const { return caster->first_hit(x - 0.5, y - 0.5, 0, d); }
+
+    /// The values of grid `grid_name`; throws when the scene did not bake it.
+    const std::vector<float>& values(const std::string& grid_name) const {
+        const Grid* g = volume.find(grid_name);
+        if (g == nullptr) throw std::logic_error("scene " + name + " has no grid '" + grid_name + "'");
+        return g->values;
+    }
+
+    /// Parameter `key` of grid `grid_name`, a number; throws when there is none.
+    double number(const std::string& grid_name, const std::string& key) const {
+        const Grid* g = volume.find(grid_name);
+        const auto it = g ? g->parameters.find(key) : Parameters::const_iterator{};
+        if (g == nullptr || it == g->parameters.end())
+            throw std::logic_error("scene " + name + " has no parameter '" + key + "' of grid '" + grid_name + "'");
+        if (const auto* i = std::get_if<std::int64_t>(&it->second)) return double(*i);
+        return std::get<double>(it->second);
+    }
+
+private:
+    void bake(const SceneOptions& options) {
+        volume.grids.push_back({"donnelly", {}, bake_donnelly(*field, volume.shape)});
+        if (!options.refined) return;
+        const RefinedOptions& o = *options.refined;
+        RefinedMaps maps = bake_refined(*field, volume.shape, volume.grids[0].values, o);
+        const Parameters p{{"max_angle_deg", degrees(o.binning.max_angle)},
+                           {"cone_bands", std::int64_t(o.binning.bands)},
+                           {"cone_sectors", std::int64_t(o.binning.sectors)},
+                           {"sweep_directions", std::int64_t(maps.sweep_directions)},
+                           {"support_radius_m", maps.support_radius_m}};
+        volume.grids.push_back({"refined", p, std::move(maps.refined)});
+        for (std::size_t b = 0; b < maps.cones.size(); ++b)
+            volume.grids.push_back({"cone" + std::to_string(b), p, std::move(maps.cones[b])});
+    }
 };
 
 }  // namespace reliefdf::test

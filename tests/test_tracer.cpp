@@ -4,65 +4,38 @@
 
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <numbers>
 #include <random>
 
-#include "reliefdf/bake/donnelly_distance.h"
 #include "reliefdf/bake/exact_ray.h"
-#include "reliefdf/bake/height_map_loader.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/surface_hit.h"
 #include "reliefdf/tile_camera.h"
 #include "../runtime/src/ray_lanes.h"
-#include "test_maps.h"
+#include "test_support.h"
 
 namespace reliefdf {
 namespace {
 
+using test::Scene;
 
-struct Scene {
-    Volume volume;
-    std::unique_ptr<HeightField> field;
-    std::unique_ptr<ExactRayCaster> caster;
-    Scene(const test::TestMap& map, WrapMode wrap, int slices, double depth, bool refined) {
-        volume.shape = {map.width, map.height, slices, depth};
-        volume.wrap = wrap;
-        field = std::make_unique<HeightField>(map.width, map.height, heights_to_depths(map.heights, depth, false), wrap);
-        volume.grids.push_back({"donnelly", {}, bake_donnelly(*field, volume.shape)});
-        if (refined) {
-            RefinedOptions o;
-            o.binning.bands = 2;
-            o.binning.sectors = 4;
-            o.directions = 48;
-            RefinedMaps maps = bake_refined(*field, volume.shape, volume.grids[0].values, o);
-            const Parameters p{{"max_angle_deg", 80.0}, {"cone_bands", std::int64_t(2)}, {"cone_sectors", std::int64_t(4)}};
-            volume.grids.push_back({"refined", p, std::move(maps.refined)});
-            for (std::size_t b = 0; b < maps.cones.size(); ++b) volume.grids.push_back({"cone" + std::to_string(b), p, std::move(maps.cones[b])});
-        }
-        caster = std::make_unique<ExactRayCaster>(*field, depth * std::tan(radians(85)) + 2);
-    }
-};
-
-std::vector<std::pair<test::TestMap, WrapMode>> maps() {
-    std::vector<std::pair<test::TestMap, WrapMode>> out;
-    out.emplace_back(test::random_map(12, 10, 4), WrapMode::Repeat);
-    out.emplace_back(test::smooth_map(16, 16, 2), WrapMode::Repeat);
-    out.emplace_back(test::random_map(9, 11, 8), WrapMode::Clamp);
-    for (auto& m : test::adversarial_maps())
-        if (m.width * m.height >= 16) out.emplace_back(std::move(m), WrapMode::Repeat);
-    return out;
+/// The refined bake of the tracer tests: 2 bands x 4 sectors of cone maps over the default 80 degrees.
+RefinedOptions refined_options() {
+    RefinedOptions o;
+    o.binning.bands = 2;
+    o.binning.sectors = 4;
+    o.directions = 48;
+    return o;
 }
-
 
 TEST(SurfaceHit, AgreesWithTheCgalRayCaster) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(0, 1);
-    for (const auto& [map, wrap] : maps()) {
+    for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name);
-        const Scene s(map, wrap, 4, 4, false);
-        const double R = s.volume.shape.depth_texels;
+        const Scene s(map, wrap, 4);  // no volume: the field and the caster only
+        const double R = s.depth;
         for (int n = 0; n < 400; ++n) {
             const double x = u(rng) * map.width - 0.5, y = u(rng) * map.height - 0.5;
             const double z = u(rng) * s.field->depth_at(x, y);
@@ -82,9 +55,9 @@ TEST(SurfaceHit, AgreesWithTheCgalRayCaster) {
 TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
-    for (const auto& [map, wrap] : maps()) {
+    for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name);
-        const Scene s(map, wrap, 6, 5, true);
+        const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options()});
         const ReliefTracer tracer(s.volume, *s.field);
         ASSERT_NE(tracer.binning(), nullptr);
         const double tol = 1e-4 * s.volume.shape.depth_texels;
@@ -118,9 +91,9 @@ TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
 TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
     std::mt19937 rng(21);
     std::uniform_real_distribution<double> u(0, 1);
-    for (const auto& [map, wrap] : maps()) {
+    for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name);
-        const Scene s(map, wrap, 6, 5, true);
+        const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options()});
         const ReliefTracer tracer(s.volume, *s.field);
         const std::size_t n = 700;
         std::vector<std::pair<double, double>> entries(n);
@@ -192,7 +165,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
 
 TEST(ReliefTracer, RejectsNonFiniteOrMissizedGrids) {
     const auto map = test::random_map(6, 5, 2);
-    Scene s(map, WrapMode::Repeat, 4, 3, false);
+    Scene s(map, WrapMode::Repeat, 3, {.slices = 4});
     s.volume.grids[0].values[7] = std::numeric_limits<float>::infinity();
     EXPECT_THROW(ReliefTracer(s.volume, *s.field), std::invalid_argument);
     s.volume.grids[0].values[7] = std::numeric_limits<float>::quiet_NaN();
@@ -206,7 +179,7 @@ TEST(ReliefTracer, TrajectoryIsTheFixedStepTraces) {
     std::mt19937 rng(4);
     std::uniform_real_distribution<double> u(0, 1);
     const auto map = test::random_map(12, 10, 4);
-    const Scene s(map, WrapMode::Repeat, 6, 5, true);
+    const Scene s(map, WrapMode::Repeat, 5, {.slices = 6, .refined = refined_options()});
     const ReliefTracer tracer(s.volume, *s.field);
     for (int n = 0; n < 40; ++n) {
         const Direction d = sample_cone_direction(radians(85), rng);
@@ -229,9 +202,9 @@ TEST(ReliefTracer, VisibilityMatchesTheExactCaster) {
     std::mt19937 rng(9);
     std::uniform_real_distribution<double> u(0, 1);
     int hidden = 0, seen = 0;
-    for (const auto& [map, wrap] : maps()) {
+    for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name);
-        const Scene s(map, wrap, 4, 4, false);
+        const Scene s(map, wrap, 4, {.slices = 4});
         const ReliefTracer tracer(s.volume, *s.field);
         for (int n = 0; n < 200; ++n) {
             const double x = u(rng) * map.width, y = u(rng) * map.height;
