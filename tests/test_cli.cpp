@@ -4,6 +4,9 @@
 // good-path round trips (bake -> info --json, oiiotool) check that the error handling does not reject
 // what it should accept.
 //
+// The failures are one table (CliFailure, and CliBadFlag for bad flag values): each row names the
+// command, its inputs, the exit code, what the error line must say and the files that must not exist.
+//
 // Every test runs the real binary (RELIEFDF_CLI_PATH) through posix_spawn, with a fresh temporary
 // directory as its working directory, so relative paths in arguments and messages are short and
 // predictable.
@@ -25,6 +28,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -208,9 +212,10 @@ std::vector<float> checker(int w, int h, int channels, int cell = 4, float high 
 
 const std::string kPreviousOutput = std::string("previous output, must survive a failed bake\n\0\x01\x02\xff", 49);
 
-/// Every test in a fresh temporary directory, its working directory for the runs.
+/// Every test in a fresh temporary directory (its working directory for the runs), with the helpers public
+/// so that the rows of the failure table below can set up their inputs.
 class CliTest : public ::testing::Test {
-protected:
+public:
     const TempDir temp_{"reliefdf-cli"};
     const fs::path dir_ = temp_.path();
 
@@ -378,223 +383,365 @@ protected:
 bool running_as_root() { return ::geteuid() == 0; }
 
 // ===================================================================================================
-// bake: unreadable or malformed input images (exit 1)
+// Failures: one table of commands that must fail, each row checked against the whole error contract
 
-TEST_F(CliTest, BakeMissingInputFile) {
-    expect_bake_failure({"nope.png", "-o", "out.vdb"}, kExitFailure, {"nope.png"});
+/// Writes the inputs of one row into the test directory.
+using Setup = std::function<void(const CliTest&)>;
+
+/// One command that must fail. The run must print exactly one line on stderr, starting with the prefix
+/// of `exit_code` and naming every fragment of `mentions`, print nothing on stdout, exit with
+/// `exit_code`, and leave the test directory as the setup left it: no output, no temporary, none of
+/// `never_written`. With `existing_output` the command runs a second time over an existing file of that
+/// name, which must survive byte for byte.
+struct FailureCase {
+    std::string name = {};  ///< the row's test name: a sentence
+    Setup setup = {};       ///< empty: no inputs
+    std::vector<std::string> args = {};
+    int exit_code = kExitFailure;
+    std::vector<std::string> mentions = {};
+    std::vector<std::string> never_written = {};
+    std::optional<std::string> existing_output = {};
+    std::function<std::string()> skip = {};  ///< why the row cannot run here, or "" (empty: it always can)
+};
+
+void PrintTo(const FailureCase& c, std::ostream* os) { *os << c.name; }
+
+Setup default_png(const std::string& name = "in.png") {
+    return [name](const CliTest& t) { t.write_default_png(name); };
 }
 
-TEST_F(CliTest, BakeDanglingSymlinkInput) {
-    fs::create_symlink(path("gone.png"), path("link.png"));
-    expect_bake_failure({"link.png", "-o", "out.vdb"}, kExitFailure, {"link.png"});
+Setup bytes(const std::string& name, const std::string& content) {
+    return [name, content](const CliTest& t) { write_bytes(t.path(name), content); };
 }
 
-TEST_F(CliTest, BakeUnreadableInputFile) {
-    if (running_as_root()) GTEST_SKIP() << "root reads files regardless of their permissions";
-    write_default_png();
-    fs::permissions(path("in.png"), fs::perms::none);
-    expect_bake_failure({"in.png", "-o", "out.vdb"}, kExitFailure, {"in.png"});
+/// A float image, 0.5 everywhere but `special` at pixel (x, y) of `channel` (see write_float_with).
+Setup float_with(const std::string& name, float special, int x = 3, int y = 2, int channels = 1, int channel = 0) {
+    return [=](const CliTest& t) { t.write_float_with(name, special, x, y, channels, channel); };
 }
 
-TEST_F(CliTest, BakeDirectoryAsInput) {
-    fs::create_directory(path("in.png"));
-    expect_bake_failure({"in.png", "-o", "out.vdb"}, kExitFailure, {"in.png", "directory"});
+Setup truncated(const std::string& name, OIIO::TypeDesc type, int channels, double keep_fraction) {
+    return [=](const CliTest& t) { t.write_truncated(name, type, channels, keep_fraction); };
 }
 
-TEST_F(CliTest, BakeEmptyFile) {
-    write_bytes(path("empty.png"), "");
-    expect_bake_failure({"empty.png", "-o", "out.vdb"}, kExitFailure, {"empty.png"});
+constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+/// bake: unreadable or malformed input images, the memory guard (exit 1), output paths, usage errors.
+std::vector<FailureCase> bake_failures() {
+    return {
+        {.name = "RejectsAMissingInputFile",
+         .args = {"bake", "nope.png", "-o", "out.vdb"},
+         .mentions = {"nope.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsADanglingSymlinkAsInput",
+         .setup = [](const CliTest& t) { fs::create_symlink(t.path("gone.png"), t.path("link.png")); },
+         .args = {"bake", "link.png", "-o", "out.vdb"},
+         .mentions = {"link.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAnUnreadableInputFile",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             fs::permissions(t.path("in.png"), fs::perms::none);
+         },
+         .args = {"bake", "in.png", "-o", "out.vdb"},
+         .mentions = {"in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb",
+         .skip = [] { return running_as_root() ? "root reads files regardless of their permissions" : ""; }},
+        {.name = "RejectsADirectoryAsInput",
+         .setup = [](const CliTest& t) { fs::create_directory(t.path("in.png")); },
+         .args = {"bake", "in.png", "-o", "out.vdb"},
+         .mentions = {"in.png", "directory"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAnEmptyFile",
+         .setup = bytes("empty.png", ""),
+         .args = {"bake", "empty.png", "-o", "out.vdb"},
+         .mentions = {"empty.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsGarbageBytesNamedPng",
+         .setup = bytes("garbage.png", std::string("this is not an image at all; ") + std::string(200, '\x7f')),
+         .args = {"bake", "garbage.png", "-o", "out.vdb"},
+         .mentions = {"garbage.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsGarbageBytesNamedExr",
+         .setup = bytes("garbage.exr", std::string(300, '\x42')),
+         .args = {"bake", "garbage.exr", "-o", "out.vdb"},
+         .mentions = {"garbage.exr"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAPngTruncatedInItsHeader",
+         .setup = [](const CliTest& t) {
+             t.write_default_png("full.png");
+             write_bytes(t.path("truncated.png"), read_bytes(t.path("full.png")).substr(0, 20));  // signature + part of IHDR
+             fs::remove(t.path("full.png"));
+         },
+         .args = {"bake", "truncated.png", "-o", "out.vdb"},
+         .mentions = {"truncated.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // Valid header, image data cut in half. libpng prints its own message on stderr unless silenced.
+        {.name = "RejectsAPngTruncatedInItsPixels",
+         .setup = truncated("truncated.png", OIIO::TypeDesc::UINT8, 1, 0.5),
+         .args = {"bake", "truncated.png", "-o", "out.vdb"},
+         .mentions = {"truncated.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // libjpeg only warns and pads a truncated scan with grey; that must not become a height map.
+        {.name = "RejectsATruncatedJpeg",
+         .setup = truncated("truncated.jpg", OIIO::TypeDesc::UINT8, 3, 0.5),
+         .args = {"bake", "truncated.jpg", "-o", "out.vdb"},
+         .mentions = {"truncated.jpg"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsATruncatedTiff",
+         .setup = truncated("truncated.tif", OIIO::TypeDesc::FLOAT, 1, 0.5),
+         .args = {"bake", "truncated.tif", "-o", "out.vdb"},
+         .mentions = {"truncated.tif"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsATruncatedExr",
+         .setup = truncated("truncated.exr", OIIO::TypeDesc::FLOAT, 1, 0.5),
+         .args = {"bake", "truncated.exr", "-o", "out.vdb"},
+         .mentions = {"truncated.exr"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // OIIO 2.4 opens this and reports a 0x0 image; the loader must refuse it.
+        {.name = "RejectsAZeroSizedPgm",
+         .setup = bytes("zero.pgm", "P5\n0 0\n255\n"),
+         .args = {"bake", "zero.pgm", "-o", "out.vdb"},
+         .mentions = {"zero.pgm"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAZeroWidthPgm",
+         .setup = bytes("zero.pgm", "P5\n0 4\n255\n"),
+         .args = {"bake", "zero.pgm", "-o", "out.vdb"},
+         .mentions = {"zero.pgm"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAPgmHeaderWithoutPixels",
+         .setup = bytes("nodata.pgm", "P5\n4 4\n255\n"),
+         .args = {"bake", "nodata.pgm", "-o", "out.vdb"},
+         .mentions = {"nodata.pgm"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsANanSampleInAnExrAndSaysWhere",
+         .setup = float_with("nan.exr", kNan),
+         .args = {"bake", "nan.exr", "-o", "out.vdb"},
+         .mentions = {"nan.exr", "non-finite", "(3, 2)"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsANanSampleInATiffAndSaysWhere",
+         .setup = float_with("nan.tif", kNan, 0, 7),
+         .args = {"bake", "nan.tif", "-o", "out.exr"},
+         .mentions = {"nan.tif", "non-finite", "(0, 7)"}, .never_written = {"out.exr"}, .existing_output = "out.exr"},
+        {.name = "RejectsAPositiveInfiniteSampleInAnExr",
+         .setup = float_with("inf.exr", kInf),
+         .args = {"bake", "inf.exr", "-o", "out.vdb"},
+         .mentions = {"inf.exr", "non-finite"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsANegativeInfiniteSampleInATiff",
+         .setup = float_with("ninf.tif", -kInf),
+         .args = {"bake", "ninf.tif", "-o", "out.vdb"},
+         .mentions = {"ninf.tif", "non-finite"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsASampleAboveOneInAnExr",
+         .setup = float_with("high.exr", 1.5f),
+         .args = {"bake", "high.exr", "-o", "out.vdb"},
+         .mentions = {"high.exr", "outside [0, 1]"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsANegativeSampleInATiff",
+         .setup = float_with("low.tif", -0.25f),
+         .args = {"bake", "low.tif", "-o", "out.vdb"},
+         .mentions = {"low.tif", "outside [0, 1]"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsANanInTheSelectedChannel",
+         .setup = float_with("two.exr", kNan, 1, 1, 2, 1),
+         .args = {"bake", "two.exr", "--channel", "1", "-o", "out.vdb"},
+         .mentions = {"two.exr", "non-finite"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAChannelBeyondAGreyImage",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--channel", "3", "-o", "out.vdb"},
+         .mentions = {"channel 3", "in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAChannelBeyondAnRgbImage",
+         .setup = [](const CliTest& t) { t.write_image("rgb.png", 8, 8, 3, OIIO::TypeDesc::UINT8, checker(8, 8, 3)); },
+         .args = {"bake", "rgb.png", "--channel", "3", "-o", "out.vdb"},
+         .mentions = {"channel 3", "rgb.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+
+        // The memory guard. The default PNG is 16 x 16, so 16 x 16 x 16 = 4096 voxels.
+        {.name = "RefusesAVolumeOverMaxVoxels",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--max-voxels", "4095", "-o", "out.vdb"},
+         .mentions = {"--max-voxels", "4096"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RefusesAResizedVolumeOverMaxVoxels",  // resized to 32 x 32 x 4 = 4096 voxels
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--resize", "32x32", "--slices", "4", "--max-voxels", "4095", "-o", "out.vdb"},
+         .mentions = {"--max-voxels", "32x32x4"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // The 256-pixel source is loaded before it is resized to 4 x 4 x 1 = 16 voxels.
+        {.name = "RefusesASourceImageOverMaxVoxels",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--resize", "4x4", "--slices", "1", "--max-voxels", "100", "-o", "out.vdb"},
+         .mentions = {"--max-voxels", "in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // A 20-byte file claiming 70000 x 70000 pixels: refused from the header, before any allocation.
+        {.name = "RefusesHugeHeaderDimensionsUnderTheDefaultGuard",
+         .setup = bytes("huge.pgm", "P5\n70000 70000\n255\n"),
+         .args = {"bake", "huge.pgm", "-o", "out.vdb"},
+         .mentions = {"--max-voxels"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+
+        // Output paths.
+        {.name = "RejectsAnOutputInAMissingDirectory",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "-o", "nodir/out.vdb"},
+         .mentions = {"nodir"}, .never_written = {"nodir"}},
+        {.name = "RejectsAnOutputWhoseParentIsAFile",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "-o", "in.png/out.vdb"},
+         .mentions = {"in.png/out.vdb"}, .never_written = {"in.png/out.vdb"}},
+        {.name = "RejectsAnOutputThatIsADirectoryWithAVolumeExtension",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             fs::create_directory(t.path("out.vdb"));
+         },
+         .args = {"bake", "in.png", "-o", "out.vdb"},
+         .mentions = {"out.vdb", "directory"}},  // never_written: the snapshot shows the directory stays empty
+        {.name = "RejectsAnOutputThatIsADirectory",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             fs::create_directory(t.path("outdir"));
+         },
+         .args = {"bake", "in.png", "-o", "outdir"},
+         .mentions = {"outdir", "directory"}},
+        {.name = "RejectsAnOutputThatIsADirectoryWithATrailingSlash",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             fs::create_directory(t.path("outdir"));
+         },
+         .args = {"bake", "in.png", "-o", "outdir/"},
+         .mentions = {"outdir", "directory"}},
+        {.name = "RejectsAnOutputInAnUnwritableDirectory",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             fs::create_directory(t.path("ro"));
+             fs::permissions(t.path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
+         },
+         .args = {"bake", "in.png", "-o", "ro/out.vdb"},
+         .mentions = {"ro/out.vdb"}, .never_written = {"ro/out.vdb"},
+         .skip = [] { return running_as_root() ? "root writes into read-only directories" : ""; }},
+        // /proc refuses new files even to root: the bake runs, then the write fails.
+        {.name = "RejectsAnOutputWhereNoFileCanBeCreated",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "-o", "/proc/reliefdf-test-out.vdb"},
+         .mentions = {"/proc/reliefdf-test-out.vdb"}, .never_written = {"/proc/reliefdf-test-out.vdb"},
+         .skip = [] { return fs::is_directory("/proc/self") ? "" : "no /proc"; }},
+        {.name = "RejectsAPngOutputExtension",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "-o", "out.png"},
+         .exit_code = kExitUsage,
+         .mentions = {".png", "out.png"}, .never_written = {"out.png"}, .existing_output = "out.png"},
+        {.name = "RejectsAnOutputWithoutExtension",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "-o", "out"},
+         .exit_code = kExitUsage,
+         .mentions = {"'out'"}, .never_written = {"out"}, .existing_output = "out"},
+        {.name = "RejectsADoubleOutputExtension",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "-o", "out.vdb.bak"},
+         .exit_code = kExitUsage,
+         .mentions = {".bak"}, .never_written = {"out.vdb.bak"}, .existing_output = "out.vdb.bak"},
+
+        // Usage errors (the bad flag values are the CliBadFlag table).
+        {.name = "RequiresAnOutput",
+         .setup = default_png(),
+         .args = {"bake", "in.png"},
+         .exit_code = kExitUsage,
+         .mentions = {"--output"}, .never_written = {"in.vdb", "in.exr"}},
+        {.name = "RequiresAValueAfterO",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "-o"},
+         .exit_code = kExitUsage,
+         .mentions = {"-o"}, .never_written = {"in.vdb", "in.exr"}},
+        {.name = "RequiresAnInput",
+         .args = {"bake", "-o", "out.vdb"},
+         .exit_code = kExitUsage,
+         .mentions = {"input"}, .never_written = {"out.vdb"}},
+        // Flags are checked before any file is opened.
+        {.name = "ReportsAUsageErrorBeforeAMissingInput",
+         .args = {"bake", "nope.png", "--slices", "0", "-o", "out.vdb"},
+         .exit_code = kExitUsage,
+         .mentions = {"--slices"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+    };
 }
 
-TEST_F(CliTest, BakeGarbageBytesNamedPng) {
-    write_bytes(path("garbage.png"), std::string("this is not an image at all; ") + std::string(200, '\x7f'));
-    expect_bake_failure({"garbage.png", "-o", "out.vdb"}, kExitFailure, {"garbage.png"});
+/// The command line before any subcommand.
+std::vector<FailureCase> top_level_failures() {
+    return {
+        {.name = "RequiresASubcommand", .args = {}, .exit_code = kExitUsage, .mentions = {"subcommand"}},
+        {.name = "RejectsAnUnknownSubcommand", .args = {"frob", "in.png"}, .exit_code = kExitUsage, .mentions = {"frob"}},
+        {.name = "RejectsAnUnknownFlag", .args = {"--bogus"}, .exit_code = kExitUsage, .mentions = {"--bogus"}},
+    };
 }
 
-TEST_F(CliTest, BakeGarbageBytesNamedExr) {
-    write_bytes(path("garbage.exr"), std::string(300, '\x42'));
-    expect_bake_failure({"garbage.exr", "-o", "out.vdb"}, kExitFailure, {"garbage.exr"});
+/// info: files that are no volume (exit 1), usage errors.
+std::vector<FailureCase> info_failures() {
+    return {
+        {.name = "RejectsAMissingFile", .args = {"info", "nope.vdb"}, .mentions = {"nope.vdb"}},
+        {.name = "RejectsADirectory",
+         .setup = [](const CliTest& t) { fs::create_directory(t.path("dir.vdb")); },
+         .args = {"info", "dir.vdb"},
+         .mentions = {"dir.vdb"}},
+        {.name = "RejectsGarbageNamedVdb",
+         .setup = bytes("garbage.vdb", std::string(300, '\x5a')),
+         .args = {"info", "garbage.vdb"},
+         .mentions = {"garbage.vdb"}},
+        {.name = "RejectsAnEmptyVdb", .setup = bytes("empty.vdb", ""), .args = {"info", "empty.vdb"}, .mentions = {"empty.vdb"}},
+        {.name = "RejectsGarbageNamedExr",
+         .setup = bytes("garbage.exr", "garbage, not an OpenEXR file\n"),
+         .args = {"info", "garbage.exr"},
+         .mentions = {"garbage.exr"}},
+        {.name = "RejectsAnExrNotWrittenByReliefdf",
+         .setup = [](const CliTest& t) { t.write_image("photo.exr", 8, 8, 1, OIIO::TypeDesc::FLOAT, noise(64)); },
+         .args = {"info", "photo.exr"},
+         .mentions = {"photo.exr"}},
+        {.name = "RejectsAPngAsAnUnknownVolumeExtension",
+         .setup = default_png(),
+         .args = {"info", "in.png"},
+         .mentions = {".png", "in.png"}},
+        {.name = "RequiresAFile", .args = {"info"}, .exit_code = kExitUsage, .mentions = {"file"}},
+        {.name = "RejectsAnUnknownFlag",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             t.expect_bake({"in.png"}, "out.vdb");
+         },
+         .args = {"info", "--xml", "out.vdb"},
+         .exit_code = kExitUsage,
+         .mentions = {"--xml"}},
+    };
 }
 
-TEST_F(CliTest, BakeTruncatedPngInHeader) {
-    write_default_png("full.png");
-    write_bytes(path("truncated.png"), read_bytes(path("full.png")).substr(0, 20));  // signature + part of IHDR
-    fs::remove(path("full.png"));
-    expect_bake_failure({"truncated.png", "-o", "out.vdb"}, kExitFailure, {"truncated.png"});
+/// compare: files it cannot compare (exit 1), bad flags (exit 2).
+std::vector<FailureCase> compare_failures() {
+    return {
+        {.name = "RejectsAMissingFile", .args = {"compare", "missing.vdb"}, .mentions = {"missing.vdb"}},
+        {.name = "RejectsAnImage", .setup = default_png(), .args = {"compare", "in.png"}, .mentions = {"in.png"}},
+        {.name = "RejectsZeroRays", .args = {"compare", "x.vdb", "--rays", "0"}, .exit_code = kExitUsage, .mentions = {"--rays"}},
+        {.name = "RejectsAPlotThatIsNoPng",
+         .args = {"compare", "x.vdb", "--plot", "plot.txt"},
+         .exit_code = kExitUsage,
+         .mentions = {"--plot"}, .never_written = {"plot.txt"}},
+        {.name = "RejectsPomSamplesWithTheMinimumAboveTheMaximum",
+         .args = {"compare", "x.vdb", "--pom-samples", "50,8"},
+         .exit_code = kExitUsage,
+         .mentions = {"--pom-samples"}},
+        {.name = "RejectsZeroPomSamples",
+         .args = {"compare", "x.vdb", "--pom-samples", "0,8"},
+         .exit_code = kExitUsage,
+         .mentions = {"--pom-samples"}},
+    };
 }
 
-TEST_F(CliTest, BakeTruncatedPngInPixels) {
-    // Valid header, image data cut in half. libpng prints its own message on stderr unless silenced.
-    write_truncated("truncated.png", OIIO::TypeDesc::UINT8, 1, 0.5);
-    expect_bake_failure({"truncated.png", "-o", "out.vdb"}, kExitFailure, {"truncated.png"});
+class CliFailure : public CliTest, public ::testing::WithParamInterface<FailureCase> {};
+
+TEST_P(CliFailure, PrintsOneErrorLineAndWritesNothing) {
+    const FailureCase& c = GetParam();
+    if (c.skip) {
+        const std::string why = c.skip();
+        if (!why.empty()) GTEST_SKIP() << why;
+    }
+    if (c.setup) c.setup(*this);
+    ASSERT_FALSE(HasFailure()) << "the inputs were not written";
+    const auto expect_nothing_written = [&] {
+        for (const std::string& name : c.never_written) {
+            std::error_code ec;
+            EXPECT_FALSE(fs::exists(fs::symlink_status(path(name), ec))) << name << " was written";
+        }
+    };
+    {
+        SCOPED_TRACE("without an existing output");
+        expect_failure(c.args, c.exit_code, c.mentions);
+        expect_nothing_written();
+    }
+    if (c.existing_output) {
+        SCOPED_TRACE("over an existing output " + *c.existing_output);
+        write_bytes(path(*c.existing_output), kPreviousOutput);
+        expect_failure(c.args, c.exit_code, c.mentions);
+        EXPECT_EQ(read_bytes(path(*c.existing_output)), kPreviousOutput);
+    }
 }
 
-TEST_F(CliTest, BakeTruncatedJpeg) {
-    // libjpeg only warns and pads a truncated scan with grey; that must not become a height map.
-    write_truncated("truncated.jpg", OIIO::TypeDesc::UINT8, 3, 0.5);
-    expect_bake_failure({"truncated.jpg", "-o", "out.vdb"}, kExitFailure, {"truncated.jpg"});
-}
+std::string failure_case_name(const ::testing::TestParamInfo<FailureCase>& info) { return info.param.name; }
 
-TEST_F(CliTest, BakeTruncatedTiff) {
-    write_truncated("truncated.tif", OIIO::TypeDesc::FLOAT, 1, 0.5);
-    expect_bake_failure({"truncated.tif", "-o", "out.vdb"}, kExitFailure, {"truncated.tif"});
-}
-
-TEST_F(CliTest, BakeTruncatedExr) {
-    write_truncated("truncated.exr", OIIO::TypeDesc::FLOAT, 1, 0.5);
-    expect_bake_failure({"truncated.exr", "-o", "out.vdb"}, kExitFailure, {"truncated.exr"});
-}
-
-TEST_F(CliTest, BakeZeroSizedPgm) {
-    // OIIO 2.4 opens this and reports a 0x0 image; the loader must refuse it.
-    write_bytes(path("zero.pgm"), "P5\n0 0\n255\n");
-    expect_bake_failure({"zero.pgm", "-o", "out.vdb"}, kExitFailure, {"zero.pgm"});
-}
-
-TEST_F(CliTest, BakeZeroWidthPgm) {
-    write_bytes(path("zero.pgm"), "P5\n0 4\n255\n");
-    expect_bake_failure({"zero.pgm", "-o", "out.vdb"}, kExitFailure, {"zero.pgm"});
-}
-
-TEST_F(CliTest, BakePgmHeaderWithoutPixels) {
-    write_bytes(path("nodata.pgm"), "P5\n4 4\n255\n");
-    expect_bake_failure({"nodata.pgm", "-o", "out.vdb"}, kExitFailure, {"nodata.pgm"});
-}
-
-TEST_F(CliTest, BakeNanSampleExr) {
-    write_float_with("nan.exr", std::numeric_limits<float>::quiet_NaN());
-    expect_bake_failure({"nan.exr", "-o", "out.vdb"}, kExitFailure, {"nan.exr", "non-finite", "(3, 2)"});
-}
-
-TEST_F(CliTest, BakeNanSampleTiff) {
-    write_float_with("nan.tif", std::numeric_limits<float>::quiet_NaN(), 0, 7);
-    expect_bake_failure({"nan.tif", "-o", "out.exr"}, kExitFailure, {"nan.tif", "non-finite", "(0, 7)"}, "out.exr");
-}
-
-TEST_F(CliTest, BakePositiveInfSampleExr) {
-    write_float_with("inf.exr", std::numeric_limits<float>::infinity());
-    expect_bake_failure({"inf.exr", "-o", "out.vdb"}, kExitFailure, {"inf.exr", "non-finite"});
-}
-
-TEST_F(CliTest, BakeNegativeInfSampleTiff) {
-    write_float_with("ninf.tif", -std::numeric_limits<float>::infinity());
-    expect_bake_failure({"ninf.tif", "-o", "out.vdb"}, kExitFailure, {"ninf.tif", "non-finite"});
-}
-
-TEST_F(CliTest, BakeSampleAboveOneExr) {
-    write_float_with("high.exr", 1.5f);
-    expect_bake_failure({"high.exr", "-o", "out.vdb"}, kExitFailure, {"high.exr", "outside [0, 1]"});
-}
-
-TEST_F(CliTest, BakeNegativeSampleTiff) {
-    write_float_with("low.tif", -0.25f);
-    expect_bake_failure({"low.tif", "-o", "out.vdb"}, kExitFailure, {"low.tif", "outside [0, 1]"});
-}
-
-TEST_F(CliTest, BakeNanInSelectedChannel) {
-    write_float_with("two.exr", std::numeric_limits<float>::quiet_NaN(), 1, 1, 2, 1);
-    expect_bake_failure({"two.exr", "--channel", "1", "-o", "out.vdb"}, kExitFailure, {"two.exr", "non-finite"});
-}
-
-TEST_F(CliTest, BakeChannelOutOfRangeGrey) {
-    write_default_png();
-    expect_bake_failure({"in.png", "--channel", "3", "-o", "out.vdb"}, kExitFailure, {"channel 3", "in.png"});
-}
-
-TEST_F(CliTest, BakeChannelOutOfRangeRgb) {
-    write_image("rgb.png", 8, 8, 3, OIIO::TypeDesc::UINT8, checker(8, 8, 3));
-    expect_bake_failure({"rgb.png", "--channel", "3", "-o", "out.vdb"}, kExitFailure, {"channel 3", "rgb.png"});
-}
-
-// ===================================================================================================
-// bake: memory guard (exit 1)
-
-TEST_F(CliTest, BakeMaxVoxelsBelowVolume) {
-    write_default_png();  // 16 x 16 x 16 = 4096 voxels
-    expect_bake_failure({"in.png", "--max-voxels", "4095", "-o", "out.vdb"}, kExitFailure,
-                        {"--max-voxels", "4096"});
-}
-
-TEST_F(CliTest, BakeMaxVoxelsBelowResizedVolume) {
-    write_default_png();  // resized to 32 x 32 x 4 = 4096 voxels
-    expect_bake_failure({"in.png", "--resize", "32x32", "--slices", "4", "--max-voxels", "4095", "-o", "out.vdb"},
-                        kExitFailure, {"--max-voxels", "32x32x4"});
-}
-
-TEST_F(CliTest, BakeMaxVoxelsBelowSourceImage) {
-    write_default_png();  // the 256-pixel source is loaded before it is resized to 4 x 4 x 1 = 16 voxels
-    expect_bake_failure({"in.png", "--resize", "4x4", "--slices", "1", "--max-voxels", "100", "-o", "out.vdb"},
-                        kExitFailure, {"--max-voxels", "in.png"});
-}
-
-TEST_F(CliTest, BakeHugeHeaderDimensionsHitDefaultGuard) {
-    // A 20-byte file claiming 70000 x 70000 pixels: refused from the header, before any allocation.
-    write_bytes(path("huge.pgm"), "P5\n70000 70000\n255\n");
-    expect_bake_failure({"huge.pgm", "-o", "out.vdb"}, kExitFailure, {"--max-voxels"});
-}
-
-TEST_F(CliTest, BakeMaxVoxelsExactlyEnoughSucceeds) {
-    write_default_png();
-    expect_bake({"in.png", "--max-voxels", "4096"}, "out.vdb");
-}
-
-// ===================================================================================================
-// bake: output paths
-
-TEST_F(CliTest, BakeOutputDirectoryMissing) {
-    write_default_png();
-    expect_bake_failure({"in.png", "-o", "nodir/out.vdb"}, kExitFailure, {"nodir"}, std::nullopt);
-    EXPECT_FALSE(fs::exists(path("nodir")));
-}
-
-TEST_F(CliTest, BakeOutputParentIsAFile) {
-    write_default_png();
-    expect_bake_failure({"in.png", "-o", "in.png/out.vdb"}, kExitFailure, {"in.png/out.vdb"}, std::nullopt);
-}
-
-TEST_F(CliTest, BakeOutputIsExistingDirectoryWithVolumeExtension) {
-    write_default_png();
-    fs::create_directory(path("out.vdb"));
-    expect_bake_failure({"in.png", "-o", "out.vdb"}, kExitFailure, {"out.vdb", "directory"}, std::nullopt);
-}
-
-TEST_F(CliTest, BakeOutputIsExistingDirectory) {
-    write_default_png();
-    fs::create_directory(path("outdir"));
-    expect_bake_failure({"in.png", "-o", "outdir"}, kExitFailure, {"outdir", "directory"}, std::nullopt);
-    expect_bake_failure({"in.png", "-o", "outdir/"}, kExitFailure, {"outdir", "directory"}, std::nullopt);
-}
-
-TEST_F(CliTest, BakeOutputInUnwritableDirectory) {
-    if (running_as_root()) GTEST_SKIP() << "root writes into read-only directories";
-    write_default_png();
-    fs::create_directory(path("ro"));
-    fs::permissions(path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
-    expect_bake_failure({"in.png", "-o", "ro/out.vdb"}, kExitFailure, {"ro/out.vdb"}, std::nullopt);
-}
-
-TEST_F(CliTest, BakeOutputWhereNoFileCanBeCreated) {
-    // /proc refuses new files even to root: the bake runs, then the write fails.
-    if (!fs::is_directory("/proc/self")) GTEST_SKIP() << "no /proc";
-    write_default_png();
-    expect_bake_failure({"in.png", "-o", "/proc/reliefdf-test-out.vdb"}, kExitFailure,
-                        {"/proc/reliefdf-test-out.vdb"}, std::nullopt);
-}
-
-TEST_F(CliTest, BakeOutputUnknownExtensionPng) {
-    write_default_png();
-    expect_bake_failure({"in.png", "-o", "out.png"}, kExitUsage, {".png", "out.png"}, "out.png");
-}
-
-TEST_F(CliTest, BakeOutputWithoutExtension) {
-    write_default_png();
-    expect_bake_failure({"in.png", "-o", "out"}, kExitUsage, {"'out'"}, "out");
-}
-
-TEST_F(CliTest, BakeOutputDoubleExtension) {
-    write_default_png();
-    expect_bake_failure({"in.png", "-o", "out.vdb.bak"}, kExitUsage, {".bak"}, "out.vdb.bak");
-}
+INSTANTIATE_TEST_SUITE_P(Bake, CliFailure, ::testing::ValuesIn(bake_failures()), failure_case_name);
+INSTANTIATE_TEST_SUITE_P(TopLevel, CliFailure, ::testing::ValuesIn(top_level_failures()), failure_case_name);
+INSTANTIATE_TEST_SUITE_P(Info, CliFailure, ::testing::ValuesIn(info_failures()), failure_case_name);
+INSTANTIATE_TEST_SUITE_P(Compare, CliFailure, ::testing::ValuesIn(compare_failures()), failure_case_name);
 
 // ===================================================================================================
 // bake: bad flags and values (exit 2)
@@ -659,50 +806,8 @@ INSTANTIATE_TEST_SUITE_P(
                       std::vector<std::string>{"extra.png", "extra.png"}),
     flag_case_name);
 
-TEST_F(CliTest, BakeMissingOutput) {
-    write_default_png();
-    expect_failure({"bake", "in.png"}, kExitUsage, {"--output"});
-}
-
-TEST_F(CliTest, BakeMissingOutputValue) {
-    write_default_png();
-    expect_failure({"bake", "in.png", "-o"}, kExitUsage, {"-o"});
-}
-
-TEST_F(CliTest, BakeMissingInput) {
-    expect_failure({"bake", "-o", "out.vdb"}, kExitUsage, {"input"});
-}
-
-TEST_F(CliTest, UsageErrorBeatsMissingInput) {
-    // Flags are checked before any file is opened.
-    expect_bake_failure({"nope.png", "--slices", "0", "-o", "out.vdb"}, kExitUsage, {"--slices"});
-}
-
-TEST_F(CliTest, NoSubcommand) { expect_failure({}, kExitUsage, {"subcommand"}); }
-
-TEST_F(CliTest, UnknownSubcommand) { expect_failure({"frob", "in.png"}, kExitUsage, {"frob"}); }
-
-TEST_F(CliTest, UnknownTopLevelFlag) { expect_failure({"--bogus"}, kExitUsage, {"--bogus"}); }
-
 // ===================================================================================================
-// info: bad input
-
-TEST_F(CliTest, InfoMissingFile) { expect_failure({"info", "nope.vdb"}, kExitFailure, {"nope.vdb"}); }
-
-TEST_F(CliTest, InfoDirectory) {
-    fs::create_directory(path("dir.vdb"));
-    expect_failure({"info", "dir.vdb"}, kExitFailure, {"dir.vdb"});
-}
-
-TEST_F(CliTest, InfoGarbageVdb) {
-    write_bytes(path("garbage.vdb"), std::string(300, '\x5a'));
-    expect_failure({"info", "garbage.vdb"}, kExitFailure, {"garbage.vdb"});
-}
-
-TEST_F(CliTest, InfoEmptyVdb) {
-    write_bytes(path("empty.vdb"), "");
-    expect_failure({"info", "empty.vdb"}, kExitFailure, {"empty.vdb"});
-}
+// info: truncated volumes (exit 1), each cut at several lengths
 
 TEST_F(CliTest, InfoTruncatedVdb) {
     write_default_png();
@@ -716,11 +821,6 @@ TEST_F(CliTest, InfoTruncatedVdb) {
     }
 }
 
-TEST_F(CliTest, InfoGarbageExr) {
-    write_bytes(path("garbage.exr"), "garbage, not an OpenEXR file\n");
-    expect_failure({"info", "garbage.exr"}, kExitFailure, {"garbage.exr"});
-}
-
 TEST_F(CliTest, InfoTruncatedExr) {
     write_image("noise.png", 32, 32, 1, OIIO::TypeDesc::UINT8, noise(32 * 32));
     expect_bake({"noise.png"}, "full.exr");
@@ -730,24 +830,6 @@ TEST_F(CliTest, InfoTruncatedExr) {
         write_bytes(path("truncated.exr"), bytes.substr(0, keep));
         expect_failure({"info", "truncated.exr"}, kExitFailure, {"truncated.exr"});
     }
-}
-
-TEST_F(CliTest, InfoPlainExrNotWrittenByReliefdf) {
-    write_image("photo.exr", 8, 8, 1, OIIO::TypeDesc::FLOAT, noise(64));
-    expect_failure({"info", "photo.exr"}, kExitFailure, {"photo.exr"});
-}
-
-TEST_F(CliTest, InfoPngIsUnknownVolumeExtension) {
-    write_default_png();
-    expect_failure({"info", "in.png"}, kExitFailure, {".png", "in.png"});
-}
-
-TEST_F(CliTest, InfoMissingArgument) { expect_failure({"info"}, kExitUsage, {"file"}); }
-
-TEST_F(CliTest, InfoUnknownFlag) {
-    write_default_png();
-    expect_bake({"in.png"}, "out.vdb");
-    expect_failure({"info", "--xml", "out.vdb"}, kExitUsage, {"--xml"});
 }
 
 // ===================================================================================================
@@ -783,6 +865,11 @@ protected:
         return bake_both("reference.png", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0);
     }
 };
+
+TEST_F(CliTest, BakeMaxVoxelsExactlyEnoughSucceeds) {
+    write_default_png();
+    expect_bake({"in.png", "--max-voxels", "4096"}, "out.vdb");
+}
 
 TEST_F(CliRoundTrip, FlatImageHasAnalyticDistances) {
     // Height 0 everywhere: the surface lies at depth R; a voxel centre at (k + 0.5) R / D is R - z above it.
@@ -1026,16 +1113,6 @@ TEST_F(CliRoundTrip, CompareWritesHeatMapsAndPlot) {
         ASSERT_TRUE(input) << OIIO::geterror();
         EXPECT_GT(input->spec().width, 100);
     }
-}
-
-TEST_F(CliTest, CompareRejectsFilesWithoutSurfaceAndBadFlags) {
-    expect_failure({"compare", "missing.vdb"}, kExitFailure, {"missing.vdb"});
-    write_default_png();
-    expect_failure({"compare", "in.png"}, kExitFailure, {"in.png"});
-    expect_failure({"compare", "x.vdb", "--rays", "0"}, kExitUsage, {"--rays"});
-    expect_failure({"compare", "x.vdb", "--plot", "plot.txt"}, kExitUsage, {"--plot"});
-    expect_failure({"compare", "x.vdb", "--pom-samples", "50,8"}, kExitUsage, {"--pom-samples"});
-    expect_failure({"compare", "x.vdb", "--pom-samples", "0,8"}, kExitUsage, {"--pom-samples"});
 }
 
 TEST_F(CliRoundTrip, OiiotoolReadsBakedExr) {
