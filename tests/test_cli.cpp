@@ -1008,17 +1008,7 @@ TEST_F(CliRoundTrip, HalfVdb) {
 
 TEST_F(CliRoundTrip, HalfExr) {
     const auto reference = reference_stats();
-    const RunResult r =
-        run({"bake", "reference.png", "--slices", "8", "--depth", "2", "--half", "-q", "-o", "half.exr"});
-    if (r.exit_code != 0) {
-        // The error contract still holds (one line, no file left behind) ...
-        expect_error(r, kExitFailure, {"half.exr"});
-        EXPECT_FALSE(fs::exists(path("half.exr")));
-        // ... but --half to .exr must work.
-        FAIL() << "KNOWN BUG (runtime/ EXR writer, not the CLI): `bake --half -o x.exr` fails: " << r.err;
-    }
-    EXPECT_EQ(r.out, "");
-    EXPECT_EQ(r.err, "");
+    expect_bake({"reference.png", "--slices", "8", "--depth", "2", "--half"}, "half.exr");
     const json j = info_json("half.exr");
     expect_info(j, 16, 16, 8, 2.0, "repeat");
     expect_stats_near(grid_stats(j), reference, 2e-3);
