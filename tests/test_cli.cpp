@@ -267,6 +267,49 @@ public:
         write_bytes(path(name), bytes.substr(0, std::size_t(double(bytes.size()) * keep_fraction)));
     }
 
+    /// A volume as format 1 stored it, without surface samples: `reliefdf bake` of a checkerboard to
+    /// format2.exr (16 x 16 x 4, depth 1), rewritten with plain OpenImageIO without the surface channel
+    /// and its attribute and with format version 1.
+    void write_format_one_exr(const std::string& name) const {
+        write_default_png("format1-source.png");
+        expect_bake({"format1-source.png", "--slices", "4"}, "format2.exr");
+        if (::testing::Test::HasFailure()) return;
+        auto in = OIIO::ImageInput::open(path("format2.exr").string());
+        ASSERT_TRUE(in) << OIIO::geterror();
+        const OIIO::ImageSpec& spec = in->spec();
+        ASSERT_EQ(spec.get_int_attribute("reliefdf:format_version"), 2);
+        ASSERT_EQ(spec.get_int_attribute("reliefdf:surface"), 1);
+        ASSERT_GE(spec.channelindex("surface"), 0);
+        std::vector<float> pixels(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
+        ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data())) << in->geterror();
+        OIIO::ImageSpec old = spec;
+        old.nchannels = spec.nchannels - 1;
+        old.channelnames.clear();
+        for (const std::string& channel : spec.channelnames)
+            if (channel != "surface") old.channelnames.push_back(channel);
+        old.channelformats.clear();
+        old.set_format(OIIO::TypeDesc::FLOAT);
+        old.erase_attribute("reliefdf:surface");
+        old.attribute("reliefdf:format_version", 1);
+        std::vector<float> kept;
+        kept.reserve(pixels.size());
+        for (std::size_t p = 0; p < pixels.size(); ++p)
+            if (int(p % std::size_t(spec.nchannels)) != spec.channelindex("surface")) kept.push_back(pixels[p]);
+        const std::string file = path(name).string();
+        auto out = OIIO::ImageOutput::create(file);
+        ASSERT_TRUE(out) << OIIO::geterror();
+        ASSERT_TRUE(out->open(file, old)) << out->geterror();
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, kept.data())) << out->geterror();
+        ASSERT_TRUE(out->close()) << out->geterror();
+        // What was written, as any EXR reader sees it.
+        auto check = OIIO::ImageInput::open(file);
+        ASSERT_TRUE(check) << OIIO::geterror();
+        EXPECT_EQ(check->spec().get_int_attribute("reliefdf:format_version"), 1);
+        EXPECT_EQ(check->spec().find_attribute("reliefdf:surface"), nullptr);
+        EXPECT_EQ(check->spec().channelindex("surface"), -1);
+        EXPECT_EQ(check->spec().nchannels, spec.nchannels - 1);
+    }
+
     /// The error contract for one failed run.
     static void expect_error(const RunResult& r, int expected_code, const std::vector<std::string>& mentions) {
         SCOPED_TRACE("command: " + r.command);
@@ -686,11 +729,17 @@ std::vector<FailureCase> info_failures() {
     };
 }
 
-/// compare: files it cannot compare (exit 1), bad flags (exit 2).
+/// compare: files it cannot compare (exit 1), bad flags (exit 2). None may leave a heat map or a plot.
 std::vector<FailureCase> compare_failures() {
     return {
         {.name = "RejectsAMissingFile", .args = {"compare", "missing.vdb"}, .mentions = {"missing.vdb"}},
         {.name = "RejectsAnImage", .setup = default_png(), .args = {"compare", "in.png"}, .mentions = {"in.png"}},
+        // A format 1 file reads (the readers accept it), but has nothing to find exact hits on.
+        {.name = "RejectsAFormatOneFileWithoutSurfaceSamples",
+         .setup = [](const CliTest& t) { t.write_format_one_exr("old.exr"); },
+         .args = {"compare", "old.exr", "--rays", "50", "--heatmap", "heat", "--plot", "plot.png"},
+         .mentions = {"'old.exr' has no surface samples (a format 1 file)"},
+         .never_written = {"heat-donnelly.png", "heat-pom.png", "heat-relaxed_cone.png", "plot.png"}},
         {.name = "RejectsZeroRays", .args = {"compare", "x.vdb", "--rays", "0"}, .exit_code = kExitUsage, .mentions = {"--rays"}},
         {.name = "RejectsAPlotThatIsNoPng",
          .args = {"compare", "x.vdb", "--plot", "plot.txt"},
@@ -1103,6 +1152,19 @@ TEST_F(CliRoundTrip, CompareWritesHeatMapsAndPlot) {
         ASSERT_TRUE(input) << OIIO::geterror();
         EXPECT_GT(input->spec().width, 100);
     }
+}
+
+TEST_F(CliRoundTrip, InfoReadsAFormatOneFileWithoutSurfaceSamples) {
+    write_format_one_exr("old.exr");
+    const json old = info_json("old.exr");
+    const json baked = info_json("format2.exr");  // what it was made from
+    expect_info(old, 16, 16, 4, 1.0, "repeat");
+    EXPECT_EQ(old.value("surface_samples", -1), 0);
+    EXPECT_EQ(baked.value("surface_samples", -1), 16 * 16);
+    expect_stats_near(grid_stats(old), grid_stats(baked), 0.0);
+    const RunResult r = run({"info", "old.exr"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("surface: none (a format 1 file"), std::string::npos) << r.out;
 }
 
 TEST_F(CliRoundTrip, OiiotoolReadsBakedExr) {
