@@ -1200,6 +1200,8 @@ INSTANTIATE_TEST_SUITE_P(All, CliHelp,
                                            std::vector<std::string>{"bake", "--version"},
                                            std::vector<std::string>{"info", "--help"},
                                            std::vector<std::string>{"info", "--version"},
+                                           std::vector<std::string>{"compare", "--help"},
+                                           std::vector<std::string>{"compare", "--version"},
                                            std::vector<std::string>{"-h"}),
                          [](const ::testing::TestParamInfo<std::vector<std::string>>& info) {
                              std::string name;
