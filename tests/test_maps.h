@@ -45,7 +45,7 @@ inline TestMap smooth_map(int w, int h, unsigned seed) {
     });
 }
 
-/// The adversarial shapes the issue names: spikes, one-texel walls, steps, wrap seams, constants,
+/// Shapes that break distance bakers: spikes, one-texel walls, steps, wrap seams, constants,
 /// and degenerate sizes.
 inline std::vector<TestMap> adversarial_maps() {
     std::vector<TestMap> maps;
