@@ -3,15 +3,12 @@
 #include <charconv>
 
 namespace reliefdf {
-namespace {
-constexpr std::string_view kConePrefix = "cone";
-}  // namespace
 
-std::string cone_grid_name(int bin) { return std::string(kConePrefix) + std::to_string(bin); }
+std::string cone_grid_name(int bin) { return std::string(kConeGridPrefix) + std::to_string(bin); }
 
 std::optional<int> parse_cone_grid_name(std::string_view name) {
-    if (!name.starts_with(kConePrefix)) return std::nullopt;
-    const std::string_view digits = name.substr(kConePrefix.size());
+    if (!name.starts_with(kConeGridPrefix)) return std::nullopt;
+    const std::string_view digits = name.substr(kConeGridPrefix.size());
     // Canonical decimal only ("cone07" is not cone 7): the name must round-trip.
     if (digits.empty() || (digits.size() > 1 && digits.front() == '0')) return std::nullopt;
     int bin = 0;

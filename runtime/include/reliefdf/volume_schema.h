@@ -53,7 +53,9 @@ inline const std::string kRefinedGrid = "refined";
 /// The reserved name of the surface depth samples in both formats (no grid may use it).
 inline const std::string kSurfaceName = "surface";
 
-/// The directional cone map of bin `bin` of the refined grid's ConeBinning: "cone<bin>".
+/// The directional cone map of bin `bin` of the refined grid's ConeBinning: kConeGridPrefix + bin
+/// in decimal ("cone3").
+inline constexpr std::string_view kConeGridPrefix = "cone";
 std::string cone_grid_name(int bin);
 /// The bin of a cone grid name ("cone3" -> 3), or nullopt for any other name.
 std::optional<int> parse_cone_grid_name(std::string_view name);
