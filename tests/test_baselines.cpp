@@ -156,7 +156,7 @@ Stats measure(const Scene& s, int rays, double max_angle, unsigned seed, Trace&&
         }
         // Where the ray leaves the solid again after its first hit (+inf: it stays in to the floor).
         double exit_after = std::numeric_limits<double>::infinity();
-        walk_exits(*s.field, x - 0.5, y - 0.5, d, s.depth, std::numeric_limits<double>::infinity(),
+        walk_exits(*s.field, texel_to_lattice(x), texel_to_lattice(y), d, s.depth, std::numeric_limits<double>::infinity(),
                    [&](double, double, double z) {
                        if (z / d.z > exact + 1e-9) exit_after = std::min(exit_after, z / d.z);
                    });
@@ -408,10 +408,10 @@ TEST(RelaxedCone, FirstStepFromATexelCentreCrossesAtMostOnce) {
         for (int n = 0; n < 500; ++n) {
             const int i = int(rng() % unsigned(s.field->width())), j = int(rng() % unsigned(s.field->height()));
             const Direction d = sample_cone_direction(radians(85), rng);
-            const TraceHit h = tracer.trace(i + 0.5, j + 0.5, d, o);
+            const TraceHit h = tracer.trace(lattice_to_texel(i), lattice_to_texel(j), d, o);
             EXPECT_EQ(h.fetches, 2);
             EXPECT_EQ(h.steps, 1);
-            const double exact = s.exact(i + 0.5, j + 0.5, d);
+            const double exact = s.exact(lattice_to_texel(i), lattice_to_texel(j), d);
             const double gap = h.z - s.field->depth_at_texel(h.x, h.y);
             if (exact < h.t - 1e-9) {
                 ++crossed;

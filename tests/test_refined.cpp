@@ -200,14 +200,14 @@ void expect_safe_along_rays(const Scene& b, const std::vector<float>& grid, cons
     int failures = 0;
     for (int n = 0; n < rays && failures < 5; ++n) {
         const Direction d = sample_patch_direction(bin, rng);
-        const double ex = u(rng) * s.width - 0.5, ey = u(rng) * s.height - 0.5;  // lattice coordinates
+        const double ex = texel_to_lattice(u(rng) * s.width), ey = texel_to_lattice(u(rng) * s.height);
         const double hit = b.caster->first_hit_lattice(ex, ey, 0.0, d);
         ASSERT_TRUE(std::isfinite(hit));
         for (int q = 0; q < 40; ++q) {
             const double t = hit * q / 40.0;
             const double x = ex + t * d.x, y = ey + t * d.y, z = t * d.z;
-            if (b.field->wrap() == WrapMode::Clamp && (x < -0.5 || y < -0.5 || x > s.width - 0.5 || y > s.height - 0.5)) break;
-            const double value = sample(x + 0.5, y + 0.5, z);
+            if (b.field->wrap() == WrapMode::Clamp && (x < texel_to_lattice(0) || y < texel_to_lattice(0) || x > texel_to_lattice(s.width) || y > texel_to_lattice(s.height))) break;
+            const double value = sample(lattice_to_texel(x), lattice_to_texel(y), z);
             if (value > hit - t + tol) {
                 ADD_FAILURE() << label << ": value " << value << " > free length " << hit - t << " at (" << x << ", " << y
                               << ", " << z << ") along theta " << polar_angle(d) << " phi " << azimuth(d);

@@ -37,7 +37,7 @@ TEST(SurfaceHit, AgreesWithTheCgalRayCaster) {
         const Scene s(map, wrap, 4);  // no volume: the field and the caster only
         const double R = s.depth;
         for (int n = 0; n < 400; ++n) {
-            const double x = u(rng) * map.width - 0.5, y = u(rng) * map.height - 0.5;
+            const double x = texel_to_lattice(u(rng) * map.width), y = texel_to_lattice(u(rng) * map.height);
             const double z = u(rng) * s.field->depth_at_lattice(x, y);
             Direction d = sample_cone_direction(radians(85), rng);
             if (n % 4 == 0) d.z = -d.z;  // upward, as visibility queries go
