@@ -106,20 +106,21 @@ int run_bake(const BakeArgs& args) {
     if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
 
     const LoadedSurface surface = load_surface(args);
-    BakeOptions options = args.bake;
-    options.depth_texels = surface.depth_texels;
-    options.variant = *parse_bake_variant(args.variant);
-    options.donnelly_method = args.exact ? DonnellyMethod::ExactCgal : DonnellyMethod::LowerEnvelope;
     Volume volume;
     {
-        ProgressBar bar(!args.quiet);
-        options.progress = [&bar](BakeStage stage, int done, int total) {
-            bar.update("baking " + std::string(to_string(stage)), done, total);
-        };
+        ProgressBar bar(!args.quiet);  // outlives the options whose callback draws it
+        BakeOptions options = args.bake;
+        options.depth_texels = surface.depth_texels;
+        options.variant = *parse_bake_variant(args.variant);
+        options.donnelly_method = args.exact ? DonnellyMethod::ExactCgal : DonnellyMethod::LowerEnvelope;
+        options.source = fs::path(args.input).filename().string();
+        options.source_parameters = surface.source;
+        if (!args.quiet)
+            options.progress = [&bar](BakeStage stage, int done, int total) {
+                bar.update("baking " + std::string(to_string(stage)), done, total);
+            };
         volume = bake_volume(surface.field, options);
     }
-    volume.source = fs::path(args.input).filename().string();
-    volume.bake.insert(surface.source.begin(), surface.source.end());
     write_volume(volume, output, {.half = args.half});
 
     if (!args.quiet) {

@@ -83,13 +83,22 @@ Volume read_volume_with_surface(const std::string& map) {
     return volume;
 }
 
+/// The tracer over a file's volume: a volume it cannot step is the file's failure, named as such.
+ReliefTracer tracer_for(const Volume& volume, const HeightField& field, const std::string& map) {
+    try {
+        return ReliefTracer(volume, field);
+    } catch (const std::invalid_argument& e) {
+        throw Error("'" + map + "' cannot be traced: " + e.what());
+    }
+}
+
 /// What the methods trace: the file's volume, the surface it was baked from, the tracer over both,
 /// and the relaxed cone map of the same surface. The methods refer into it, so it is not copied.
 struct Scene {
     explicit Scene(const std::string& map)
         : volume(read_volume_with_surface(map)),
           field(volume.shape.width, volume.shape.height, volume.surface_depth, volume.wrap),
-          tracer(volume, field),
+          tracer(tracer_for(volume, field, map)),
           variants(tracer_variants(volume, tracer, map)),  // a file without grids fails before the bake
           cone_ratios(bake_relaxed_cone_map(field)),
           relaxed(field, cone_ratios) {}
@@ -117,7 +126,7 @@ struct Method {
     TraceSteps trace_steps;  ///< the error-after-k curves
     /// false for the baselines: they have no exact finish, so where the stepping stops is their
     /// answer (stop_t = t) and tunnelling is measured there.
-    bool exact_finish;
+    bool exact_finish = true;
 };
 
 // The kernels of the entries. Each is called with (x, y, d) for its converge-mode trace; the

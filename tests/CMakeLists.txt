@@ -23,6 +23,9 @@ endif()
 
 add_executable(test_refined test_refined.cpp)
 target_link_libraries(test_refined PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
+if(RELIEFDF_SANITIZE)
+  target_compile_definitions(test_refined PRIVATE RELIEFDF_SANITIZER_BUILD=1)  # coarser brute-force directions
+endif()
 gtest_discover_tests(test_refined DISCOVERY_TIMEOUT 60)
 
 # The runtime as another CMake project uses it (not in the sanitizer build: the consumer is not
@@ -61,6 +64,7 @@ if(NOT RELIEFDF_SANITIZE)
   add_test(NAME bake.pinned_bytes
     COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DDATA=${PROJECT_SOURCE_DIR}/data
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/pinned-bakes -DLIST=${CMAKE_CURRENT_SOURCE_DIR}/pinned_bakes.txt
+            -DPYTHON=${RELIEFDF_SYSTEM_PYTHON} -DDIGEST=${CMAKE_CURRENT_SOURCE_DIR}/vdb_digest.py
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pinned_bakes.cmake)
   set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600)
 endif()

@@ -82,13 +82,18 @@ TEST(BakeVolume, RecordsTheConeAndBinsEveryRefinedAndConeGridIsSteppedBy) {
         EXPECT_EQ(number(g, kParamConeBands), 3) << g.name;
         EXPECT_EQ(number(g, kParamConeSectors), 2) << g.name;
     }
-    // Each cone grid names its bin and the bin's patch as ConeBinning cuts it.
-    const ConeBinning binning{radians(80), 3, 2};
+    // Each cone grid names its bin and the bin's patch: 3 equal polar bands of 80/3 degrees times
+    // 2 azimuth sectors of 180, bin = band * 2 + sector.
     for (int b = 0; b < 6; ++b) {
         const Grid& g = *v.find(cone_grid_name(b));
+        const int band = b / 2, sector = b % 2;
         EXPECT_EQ(number(g, kParamConeBin), b);
-        EXPECT_NEAR(number(g, kParamThetaMinDeg), degrees(binning.bin(b).theta0), 1e-12);
-        EXPECT_NEAR(number(g, kParamPhiMaxDeg), degrees(binning.bin(b).phi1), 1e-12);
+        EXPECT_EQ(number(g, kParamConeBand), band);
+        EXPECT_EQ(number(g, kParamConeSector), sector);
+        EXPECT_NEAR(number(g, kParamThetaMinDeg), 80.0 * band / 3, 1e-9);
+        EXPECT_NEAR(number(g, kParamThetaMaxDeg), 80.0 * (band + 1) / 3, 1e-9);
+        EXPECT_NEAR(number(g, kParamPhiMinDeg), 180.0 * sector, 1e-9);
+        EXPECT_NEAR(number(g, kParamPhiMaxDeg), 180.0 * (sector + 1), 1e-9);
     }
     // What the tracer reads back is what was asked for.
     const HeightField field = field_of(test::random_map(8, 8, 1));
@@ -158,15 +163,30 @@ TEST_F(TracerContract, RejectsARefinedGridWithoutEachParameterItStepsBy) {
 }
 
 TEST_F(TracerContract, RejectsNonNumericAndOutOfRangeConeParameters) {
-    const std::vector<std::pair<std::string, ParameterValue>> bad = {
-        {kParamMaxAngleDeg, std::string("80")}, {kParamMaxAngleDeg, 90.0},       {kParamMaxAngleDeg, 0.0},
-        {kParamMaxAngleDeg, std::nan("")},      {kParamConeBands, std::int64_t(0)}, {kParamConeSectors, 1.5},
-        {kParamConeBands, std::int64_t(1) << 40}};
-    for (const auto& [key, value] : bad) {
-        SCOPED_TRACE(key + " = " + to_string(value));
+    struct Row {
+        std::string key;
+        ParameterValue value;
+        std::string message;
+    };
+    const std::string angle = "has " + kParamMaxAngleDeg + " = ";
+    auto bins = [](const std::string& bands_by_sectors) {
+        return "has " + kParamConeBands + " x " + kParamConeSectors + " = " + bands_by_sectors +
+               ", not whole numbers >= 1 with at most 65536 bins";
+    };
+    const std::vector<Row> rows = {
+        {kParamMaxAngleDeg, std::string("80"), "has a non-numeric parameter '" + kParamMaxAngleDeg + "'"},
+        {kParamMaxAngleDeg, 90.0, angle + "90, outside (0, 90)"},
+        {kParamMaxAngleDeg, 0.0, angle + "0, outside (0, 90)"},
+        {kParamMaxAngleDeg, std::nan(""), angle + "nan, outside (0, 90)"},
+        {kParamConeBands, std::int64_t(0), bins("0 x 2")},
+        {kParamConeSectors, 1.5, bins("2 x 1.5")},
+        {kParamConeBands, std::int64_t(1) << 40, bins("1099511627776 x 2")}};
+    for (const Row& row : rows) {
+        SCOPED_TRACE(row.key + " = " + to_string(row.value));
         Volume saved = volume;
-        grid(kRefinedGrid).parameters[key] = value;
-        EXPECT_NE(rejection().find("ReliefTracer: grid 'refined'"), std::string::npos);
+        grid(kRefinedGrid).parameters[row.key] = row.value;
+        const std::string message = rejection();
+        EXPECT_NE(message.find("ReliefTracer: grid 'refined' " + row.message), std::string::npos) << message;
         volume = std::move(saved);
     }
 }

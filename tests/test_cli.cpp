@@ -1162,6 +1162,8 @@ TEST_F(CliRoundTrip, InfoReadsAFormatOneFileWithoutSurfaceSamples) {
     expect_info(old, 16, 16, 4, 1.0, "repeat");
     EXPECT_EQ(old.value("surface_samples", -1), 0);
     EXPECT_EQ(baked.value("surface_samples", -1), 16 * 16);
+    EXPECT_EQ(old.value("format_version", -1), 1);  // the file's version, not the build's
+    EXPECT_EQ(baked.value("format_version", -1), 2);
     expect_stats_near(grid_stats(old), grid_stats(baked), 0.0);
     const RunResult r = run({"info", "old.exr"});
     EXPECT_EQ(r.exit_code, 0) << r.err;

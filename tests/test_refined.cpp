@@ -31,6 +31,15 @@ double angle_between(const Direction& a, const Direction& b) {
 
 /// Dense directions over a patch, edges included: rings every `step` in theta, azimuths every
 /// `step` of arc.
+/// The direction step of the brute-force references, scaled. Coarser directions make the brute force
+/// a looser upper bound of the true infimum, never a wrong one; the sanitizer build (slow CGAL, and
+/// there to find memory and UB errors in the same code paths) uses twice the release build's step.
+#if defined(RELIEFDF_SANITIZER_BUILD)
+constexpr double kBruteForceStepScale = 2;
+#else
+constexpr double kBruteForceStepScale = 1;
+#endif
+
 std::vector<Direction> dense_directions(const DirectionPatch& bin, double step) {
     std::vector<Direction> dirs;
     const int rings = std::max(1, int(std::ceil((bin.theta1 - bin.theta0) / step)));
@@ -141,7 +150,7 @@ struct Gap {
 TEST(Refined, NeverAboveBruteForceAndNeverBelowDonnellyMinusM) {
     const RefinedOptions options = options_for_tests();
     const DirectionPatch cone{0, options.binning.max_angle, 0, 2 * std::numbers::pi, {}, 0};
-    const std::vector<Direction> dirs = dense_directions(cone, deg(2.5));
+    const std::vector<Direction> dirs = dense_directions(cone, deg(2.5) * kBruteForceStepScale);
     Gap total;
     for (const Case& c : refined_cases()) {
         SCOPED_TRACE(c.map.name);
@@ -266,7 +275,7 @@ TEST(ConeMaps, NeverAboveTheBruteForceOfTheirBin) {
         const float tol = float(1e-4 * s.depth_texels);
         for (int bin = 0; bin < options.binning.count(); ++bin) {
             const std::vector<float>& cone = cone_map(b, bin);
-            const std::vector<Direction> dirs = dense_directions(options.binning.bin(bin), deg(2));
+            const std::vector<Direction> dirs = dense_directions(options.binning.bin(bin), deg(2) * kBruteForceStepScale);
             std::vector<double> brute(s.voxel_count());
             tbb::parallel_for(std::size_t(0), s.voxel_count(), [&](std::size_t v) {
                 const int i = int(v % s.width), j = int(v / s.width % s.height), k = int(v / (std::size_t(s.width) * s.height));

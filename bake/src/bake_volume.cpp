@@ -24,6 +24,11 @@ void check_options(const HeightField& field, const BakeOptions& o) {
         throw std::invalid_argument("bake_volume: cone_bins must be a multiple of cone_sectors >= 1");
     if (o.cone_bins > 0 && o.variant == BakeVariant::Donnelly)
         throw std::invalid_argument("bake_volume: cone maps need the refined variant");
+    // The refined bake checks these too, but only after the Donnelly bake it is bounded from.
+    if (o.variant != BakeVariant::Donnelly && !(o.max_angle_deg > 0 && o.max_angle_deg < 90))
+        throw std::invalid_argument("bake_volume: max_angle_deg must be in (0, 90)");
+    if (o.variant != BakeVariant::Donnelly && o.directions < 1)
+        throw std::invalid_argument("bake_volume: directions must be at least 1");
 }
 
 /// A progress callback for one stage, or none.
@@ -45,12 +50,10 @@ Grid bake_donnelly_grid(const HeightField& field, const VolumeShape& shape, cons
     options.interpolate_slices_up_to = o.interpolate_slices_up_to;
     options.progress = stage_progress(o, BakeStage::Donnelly);
     grid.values = bake_donnelly(field, shape, options);
-    // The same test bake_donnelly applies: interpolation needs three slices and thin ones.
-    const bool interpolated = shape.slice_thickness() <= o.interpolate_slices_up_to && shape.slices >= 3;
     grid.parameters = {{kParamMethod, kMethodLowerEnvelope},
                        {kParamExactBandTexels, 2.0},
                        {kParamLateralSubdivision, std::int64_t(o.lateral_subdivision)},
-                       {kParamSlicesInterpolated, std::int64_t(interpolated ? 1 : 0)}};
+                       {kParamSlicesInterpolated, std::int64_t(interpolates_slices(shape, options) ? 1 : 0)}};
     return grid;
 }
 
@@ -122,7 +125,11 @@ Volume bake_volume(const HeightField& field, const BakeOptions& options) {
     volume.shape = {field.width(), field.height(), options.slices, options.depth_texels};
     volume.wrap = field.wrap();
     volume.surface_depth = field.depths();  // for exact final hits (ReliefTracer, reliefdf compare)
-    volume.bake = {{kBakeReliefdfVersion, std::string(RELIEFDF_VERSION)}};
+    volume.source = options.source;
+    volume.bake = options.source_parameters;
+    if (volume.bake.contains(kBakeReliefdfVersion))
+        throw std::invalid_argument("bake_volume: the source parameters may not set " + kBakeReliefdfVersion);
+    volume.bake[kBakeReliefdfVersion] = std::string(RELIEFDF_VERSION);
 
     Grid donnelly = bake_donnelly_grid(field, volume.shape, options);
     if (options.variant == BakeVariant::Donnelly) {

@@ -346,7 +346,7 @@ std::vector<float> bake_donnelly(const HeightField& field, const VolumeShape& sh
     const std::size_t slice_size = std::size_t(shape.width) * shape.height;
     auto slice = [&](int k) { return volume.data() + std::size_t(k) * slice_size; };
     // Odd slices with a baked slice on either side are bounded from them; the rest are baked.
-    const bool interpolate = shape.slice_thickness() <= options.interpolate_slices_up_to;
+    const bool interpolate = interpolates_slices(shape, options);
     auto between = [&](int k) { return interpolate && k % 2 == 1 && k + 1 < shape.slices; };
     std::vector<int> baked, bounded;
     for (int k = 0; k < shape.slices; ++k) (between(k) ? bounded : baked).push_back(k);

@@ -112,7 +112,7 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
 
     std::vector<float> heights(npix);
     const int nc = spec.nchannels;
-    const bool luminance = !options.channel && nc >= 3;  // as source_parameters() records it
+    const bool luminance = reads_luminance(map.source, options);
     const int channel = options.channel.value_or(0);
     for (std::size_t p = 0; p < npix; ++p) {
         const float* px = &pixels[p * nc];
@@ -146,7 +146,7 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
 }
 
 Parameters source_parameters(const HeightMapInfo& source, const HeightMapOptions& options, bool invert) {
-    const bool luminance = !options.channel && source.channels >= 3;  // the rule load_height_map applies
+    const bool luminance = reads_luminance(source, options);
     return {{kBakeInvert, std::int64_t(invert)},
             {kBakeChannel, luminance ? ParameterValue(kBakeChannelLuminance) : ParameterValue(std::int64_t(options.channel.value_or(0)))},
             {kBakeSourceWidth, std::int64_t(source.width)},

@@ -331,8 +331,8 @@ struct CrossSectionPass {
                 const CentralLines::Interval& iv = list[q];
                 long i = a + iv.dx, j = b + iv.dy;
                 if (repeat) {
-                    if (i >= shape.width) i -= shape.width;
-                    if (j >= shape.height) j -= shape.height;
+                    i = wrap_periodic(i, shape.width);
+                    j = wrap_periodic(j, shape.height);
                 } else if (i < 0 || j < 0 || i >= shape.width || j >= shape.height) {
                     cs.value[q] = -kInf;  // unknown; deeper intervals may be back in the tile
                     continue;

@@ -43,7 +43,7 @@ const std::string kAttrAtlasCols(kExrAtlasCols);
 const std::string kAttrAtlasRows(kExrAtlasRows);
 const std::string kAttrVariants(kExrVariants);
 const std::string kAttrSurface(kExrSurface);
-const std::string kAttrBakePrefix = attribute("bake:");
+const std::string kAttrBakePrefix = attribute(kMetaBakePrefix);
 
 std::string variant_prefix(const std::string& variant) { return attribute(variant) + ":"; }
 

@@ -42,7 +42,9 @@ int MetadataReader::format_version(const std::string& key) const {
 WrapMode MetadataReader::wrap(const std::string& key) const {
     const std::string text = this->text(key);
     const std::optional<WrapMode> mode = parse_wrap_mode(text);
-    if (!mode) throw_invalid(path_, source_.field(key) + " is '" + text + "', expected 'repeat' or 'clamp'");
+    if (!mode)
+        throw_invalid(path_, source_.field(key) + " is '" + text + "', expected '" + std::string(to_string(WrapMode::Repeat)) +
+                                 "' or '" + std::string(to_string(WrapMode::Clamp)) + "'");
     return *mode;
 }
 

@@ -61,7 +61,7 @@ private:
     T required(const std::string& key, const std::string& expected_type) const;
 
     const MetadataSource& source_;
-    const std::filesystem::path& path_;
+    std::filesystem::path path_;
 };
 
 }  // namespace reliefdf::detail

@@ -19,7 +19,8 @@ RelaxedConeTracer::RelaxedConeTracer(const HeightField& field, const std::vector
 
 double RelaxedConeTracer::cone_ratio(double x, double y, ConeLookup lookup) const {
     const double u = texel_to_lattice(x), v = texel_to_lattice(y);
-    // Nearest: the sample whose texel holds (x, y).
+    // Nearest: the sample whose texel holds (x, y). Rounded from u, v as the lookup always was
+    // (floor(u + 0.5), which is not always floor(x) in floating point), so results stay identical.
     if (lookup == ConeLookup::Nearest) return ratio_at(long(std::floor(lattice_to_texel(u))), long(std::floor(lattice_to_texel(v))));
     const double fu = std::floor(u), fv = std::floor(v);
     const long i = long(fu), j = long(fv);

@@ -5,7 +5,7 @@
 /// Both layouts are specified in README.md ("File formats"). In short:
 ///  - .vdb: one openvdb::FloatGrid per variant, named after it; index (i,j,k) = voxel (i,j,k); the
 ///    transform maps index space to texel space (voxel size 1, 1, R/D, voxel centres at
-///    (i+0.5, j+0.5, (k+0.5)R/D)); metadata on every grid (see kMeta* below).
+///    (i+0.5, j+0.5, (k+0.5)R/D)); metadata on every grid (kMeta* in volume_schema.h).
 ///  - .exr: single-part scanline image, one FLOAT (or HALF) channel per variant named after it; slice k
 ///    is the W x H tile at column k mod cols, row k div cols, cols = ceil(sqrt(D)), rows = ceil(D/cols);
 ///    unused tiles hold 0; the metadata as "reliefdf:*" header attributes.

@@ -4,11 +4,11 @@
 /// parameters and of the bake metadata, and their fixed values. The baker writes them, the codecs
 /// carry them, the tracer and `reliefdf compare` read them back; this header is the only place they
 /// are spelled. docs/algorithms.md explains the quantities; README.md "File formats" how each
-/// format stores them. File metadata names are string_views the codecs build keys from; grid names
-/// and parameter keys are std::strings, so that they key Parameters directly.
+/// format stores them. File metadata names and the cone grid prefix are string_views the codecs and
+/// cone_grid_name() build names from; grid names and parameter keys are std::strings, so that they
+/// key Parameters directly.
 #include <optional>
 #include <string>
-#include <cstddef>
 #include <string_view>
 
 namespace reliefdf {

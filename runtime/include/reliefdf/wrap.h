@@ -4,7 +4,8 @@
 ///
 /// A tile n samples wide is indexed by any integer i. Repeat tiles the plane periodically
 /// (i mod n, the floor modulo); clamp repeats the border sample. The baker, the samplers, the exact
-/// finish and the baselines all go through wrap_index(), so that they agree on every seam.
+/// finish and the baselines take their indices from these functions (the AVX2 tracer kernel from
+/// a vector copy of wrap_periodic), so that they agree on every seam.
 #include <optional>
 #include <string_view>
 

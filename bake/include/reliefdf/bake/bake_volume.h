@@ -5,10 +5,12 @@
 /// CLI, the tests and the benchmarks call it, so a volume is assembled in exactly one way.
 #include <functional>
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "reliefdf/bake/donnelly_distance.h"
 #include "reliefdf/bake/refined_distance.h"
+#include "reliefdf/angles.h"
 #include "reliefdf/height_field.h"
 #include "reliefdf/volume.h"
 
@@ -39,12 +41,16 @@ struct BakeOptions {
     DonnellyMethod donnelly_method = DonnellyMethod::LowerEnvelope;
     int lateral_subdivision = DonnellyOptions{}.lateral_subdivision;         ///< LowerEnvelope only
     double interpolate_slices_up_to = DonnellyOptions{}.interpolate_slices_up_to;  ///< LowerEnvelope only
-    double max_angle_deg = 80;      ///< θmax of the refined and cone maps, degrees in (0, 90)
+    double max_angle_deg = degrees(ConeBinning{}.max_angle);  ///< θmax of the refined and cone maps, degrees in (0, 90)
     int directions = RefinedOptions{}.directions;
     /// Directional cone maps: cone_bins = bands × cone_sectors bins, 0 for none. Needs a variant
     /// with the refined map, and cone_sectors must divide cone_bins.
     int cone_bins = 0;
     int cone_sectors = 4;
+    /// Where the heights came from: Volume::source (a file name) and the source's bake metadata
+    /// (height_map_loader.h: source_parameters), both stored as given.
+    std::string source;
+    Parameters source_parameters;
     /// Called with (stage, done, total) from any thread; optional.
     std::function<void(BakeStage, int, int)> progress;
 };
@@ -52,10 +58,9 @@ struct BakeOptions {
 /// Bakes `field` into a volume of field.width() × field.height() × options.slices voxels spanning
 /// options.depth_texels, with field.wrap(). Grids, in order:
 /// donnelly (unless variant is Refined), refined and cone0 … cone<K-1> (unless it is Donnelly).
-/// The result carries the surface samples and the bake metadata the baker knows
-/// (kBakeReliefdfVersion); a caller that loaded the field from a file adds Volume::source and the
-/// source's bake metadata (height_map_loader.h: source_parameters). Deterministic for any thread
-/// count. Throws std::invalid_argument on inconsistent options.
+/// The result carries the surface samples, options.source and the bake metadata: the source's
+/// parameters and kBakeReliefdfVersion. Deterministic for any thread count. Throws
+/// std::invalid_argument on inconsistent options, before any work.
 Volume bake_volume(const HeightField& field, const BakeOptions& options);
 
 }  // namespace reliefdf

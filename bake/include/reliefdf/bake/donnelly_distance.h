@@ -40,6 +40,12 @@ struct DonnellyOptions {
     std::function<void(int, int)> progress;
 };
 
+/// Whether bake_donnelly bounds any slice from its neighbours instead of baking it: slices at most
+/// options.interpolate_slices_up_to thick, and at least three of them.
+inline bool interpolates_slices(const VolumeShape& shape, const DonnellyOptions& options) {
+    return shape.slice_thickness() <= options.interpolate_slices_up_to && shape.slices >= 3;
+}
+
 /// Slices between two baked ones (Δz from each) use that E^2 - |P|^2 is concave in P (E^2 is an
 /// infimum of |P - s|^2 over the solid's points s, i.e. |P|^2 plus an infimum of affine functions),
 /// so E(P)^2 >= (E(P-)^2 + E(P+)^2)/2 - Δz^2, together with E(P) >= E(P+) (the solid lies below:

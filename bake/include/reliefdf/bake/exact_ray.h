@@ -2,6 +2,7 @@
 /// @file exact_ray.h
 /// @brief First intersection of a ray with the triangulated, tiled height field (CGAL AABB tree,
 /// exact predicates): the ground truth the refined baker and the runtime tracers are tested against.
+#include <limits>
 #include <memory>
 
 #include "reliefdf/height_field.h"
@@ -23,9 +24,10 @@ public:
     /// first point of the solid: 0 when the origin is in it, +inf when the ray leaves the tiled
     /// region without a hit (or exits through the top plane).
     double first_hit_lattice(double x, double y, double z, const Direction& d) const;
-    /// The same from a texel-space ray's origin (its t_max is not applied: the reference looks as far as `reach`).
+    /// The same for a texel-space ray: +inf also when the hit lies beyond ray.t_max.
     double first_hit(const Ray& ray) const {
-        return first_hit_lattice(texel_to_lattice(ray.x), texel_to_lattice(ray.y), ray.z, ray.d);
+        const double t = first_hit_lattice(texel_to_lattice(ray.x), texel_to_lattice(ray.y), ray.z, ray.d);
+        return t <= ray.t_max ? t : std::numeric_limits<double>::infinity();
     }
 
 private:

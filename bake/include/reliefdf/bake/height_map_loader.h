@@ -33,6 +33,12 @@ struct HeightMap {
     HeightMapInfo source;
 };
 
+/// Whether load_height_map reads Rec. 709 luminance (RGB(A) without an explicit channel) rather than
+/// one channel.
+inline bool reads_luminance(const HeightMapInfo& source, const HeightMapOptions& options) {
+    return !options.channel && source.channels >= 3;
+}
+
 /// Throws reliefdf::Error with a one-line message on a missing, unreadable, corrupt, empty or
 /// volumetric image, a channel out of range, or a NaN/Inf/out-of-[0,1] sample.
 HeightMapInfo probe_height_map(const std::filesystem::path& path);
