@@ -1,7 +1,8 @@
 #pragma once
 /// @file atomic_file.h
 /// @brief Replace a file all at once: readers see either the old contents or the complete new ones.
-/// Every file reliefdf writes (volumes, images, reports) goes through this one path.
+/// Every file reliefdf writes (volumes, images, reports) goes through this one path. Implemented in
+/// reliefdf::volume_io.
 
 #include <filesystem>
 #include <fstream>
