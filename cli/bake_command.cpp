@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "commands.h"
+#include "number_flag.h"
 #include "progress_bar.h"
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/height_field.h"
@@ -40,12 +41,14 @@ struct BakeArgs {
     BakeOptions bake;  ///< slices, the Donnelly and refined knobs, cone bins
 };
 
+/// "WxH" with whole numbers 1 <= W, H <= 65536 (the number rule of every flag: no overflow, no junk).
 std::optional<std::pair<int, int>> parse_size(const std::string& text) {
-    int w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) return std::nullopt;
-    if (w < 1 || h < 1 || w > 65536 || h > 65536) return std::nullopt;
-    return std::pair{w, h};
+    const std::size_t x = text.find_first_of("xX");
+    if (x == std::string::npos) return std::nullopt;
+    const std::optional<int> w = parse_number<int>(std::string_view(text).substr(0, x));
+    const std::optional<int> h = parse_number<int>(std::string_view(text).substr(x + 1));
+    if (!w || !h || *w < 1 || *h < 1 || *w > 65536 || *h > 65536) return std::nullopt;
+    return std::pair{*w, *h};
 }
 
 /// Fails before any work when the output could not be written at the end.
@@ -119,7 +122,13 @@ int run_bake(const BakeArgs& args) {
             options.progress = [&bar](BakeStage stage, int done, int total) {
                 bar.update("baking " + std::string(to_string(stage)), done, total);
             };
-        volume = bake_volume(surface.field, options);
+        try {
+            volume = bake_volume(surface.field, options);
+        } catch (const std::invalid_argument& e) {
+            // Every option comes from a flag, and the flags are checked: what the bake still refuses
+            // is a combination of them.
+            throw UsageError(e.what());
+        }
     }
     write_volume(volume, output, {.half = args.half});
 
@@ -145,60 +154,43 @@ std::function<int()> add_bake_command(CLI::App& app) {
     cmd->add_option("--variant", args->variant, "Map variant to bake")
         ->check(CLI::IsMember({"donnelly", "refined", "both"}))
         ->capture_default_str();
-    cmd->add_option("--slices", args->bake.slices, "Number of depth slices D")
-        ->check(CLI::Range(1, 4096))
-        ->capture_default_str();
-    cmd->add_option("--depth", args->depth, "Relief depth R in texels (default: max(width, height) / 16)")
-        ->check(CLI::Range(1e-6, 1e6))
-        ->check(CLI::Validator(  // CLI::Range lets NaN through (every comparison with it is false)
-            [](const std::string& s) {
-                return std::isnan(std::strtod(s.c_str(), nullptr)) ? "Value " + s + " is not a number" : std::string();
-            },
-            ""));
+    add_number(cmd, "--slices", args->bake.slices, 1, 4096, "Number of depth slices D")->capture_default_str();
+    add_number(cmd, "--depth", args->depth, 1e-6, 1e6, "Relief depth R in texels (default: max(width, height) / 16)");
     cmd->add_option("--resize", args->resize, "Resample the height map to WxH first")
         ->check(CLI::Validator(
             [](const std::string& s) { return parse_size(s) ? std::string() : "expected WxH with 1 <= W, H <= 65536"; },
             "WxH"));
-    cmd->add_option("--channel", args->channel, "Image channel to read (default: luminance of RGB, else channel 0)")
-        ->check(CLI::Range(0, 1023));
+    add_number(cmd, "--channel", args->channel, 0, 1023, "Image channel to read (default: luminance of RGB, else channel 0)");
     cmd->add_flag("--invert", args->invert, "The image stores depth (1 = deepest) instead of height");
     cmd->add_option("--wrap", args->wrap, "Tiling at the borders")
         ->check(CLI::IsMember({"repeat", "clamp"}))
         ->capture_default_str();
     cmd->add_flag("--exact", args->exact, "Exact distances with a CGAL AABB tree (slow; for verification)");
-    cmd->add_option("--threads", args->threads, "Worker threads, 0 = all cores")
-        ->check(CLI::Range(0, 1024))
-        ->capture_default_str();
+    add_number(cmd, "--threads", args->threads, 0, 1024, "Worker threads, 0 = all cores")->capture_default_str();
     cmd->add_flag("--half", args->half, "Store 16-bit floats");
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar or summary");
-    cmd->add_option("--max-voxels", args->max_voxels, "Refuse volumes (and source images) larger than this")
-        ->check(CLI::Range(std::uint64_t(1), std::uint64_t(kMaxReadableVoxels)))
+    add_number(cmd, "--max-voxels", args->max_voxels, std::uint64_t(1), std::uint64_t(kMaxReadableVoxels),
+               "Refuse volumes (and source images) larger than this")
         ->capture_default_str();
-    cmd->add_option("--lateral-subdivision", args->bake.lateral_subdivision,
-                    "Bound sites per texel of the fast bake: larger is tighter (off by ~1/s texel beyond the exact "
-                    "2-texel band) and slower")
-        ->check(CLI::Range(1, 8))
+    add_number(cmd, "--lateral-subdivision", args->bake.lateral_subdivision, 1, 8,
+               "Bound sites per texel of the fast bake: larger is tighter (off by ~1/s texel beyond the exact "
+               "2-texel band) and slower")
         ->capture_default_str();
-    cmd->add_option("--interpolate-slices", args->bake.interpolate_slices_up_to,
-                    "Fast bake: when slices are at most this thick (texels), bound every other slice from its two "
-                    "neighbours (1.2-1.8x faster, slightly looser); 0 = bake every slice")
-        ->check(CLI::Range(0.0, 1e6))
+    add_number(cmd, "--interpolate-slices", args->bake.interpolate_slices_up_to, 0.0, 1e6,
+               "Fast bake: when slices are at most this thick (texels), bound every other slice from its two "
+               "neighbours (1.2-1.8x faster, slightly looser); 0 = bake every slice")
         ->capture_default_str();
-    cmd->add_option("--max-angle", args->bake.max_angle_deg,
-                    "Refined map: largest angle (degrees) between a view ray and the downward normal")
-        ->check(CLI::Range(1.0, 89.0))
+    add_number(cmd, "--max-angle", args->bake.max_angle_deg, 1.0, 89.0,
+               "Refined map: largest angle (degrees) between a view ray and the downward normal")
         ->capture_default_str();
-    cmd->add_option("--directions", args->bake.directions,
-                    "Refined map: sweep directions over the cone, at least (bake time is linear in it)")
-        ->check(CLI::Range(1, 65536))
+    add_number(cmd, "--directions", args->bake.directions, 1, 65536,
+               "Refined map: sweep directions over the cone, at least (bake time is linear in it)")
         ->capture_default_str();
-    cmd->add_option("--cones", args->bake.cone_bins,
-                    "Directional cone maps: K = bands x --cone-sectors bins (equal polar bands, equal azimuth "
-                    "sectors), one extra grid each; 0 = none")
-        ->check(CLI::Range(0, 1024))
+    add_number(cmd, "--cones", args->bake.cone_bins, 0, 1024,
+               "Directional cone maps: K = bands x --cone-sectors bins (equal polar bands, equal azimuth "
+               "sectors), one extra grid each; 0 = none")
         ->capture_default_str();
-    cmd->add_option("--cone-sectors", args->bake.cone_sectors, "Azimuth sectors of the cone bins; must divide --cones")
-        ->check(CLI::Range(1, 64))
+    add_number(cmd, "--cone-sectors", args->bake.cone_sectors, 1, 64, "Azimuth sectors of the cone bins; must divide --cones")
         ->capture_default_str();
     return [args] {
         if (args->bake.cone_bins > 0 && args->variant == "donnelly") throw UsageError("--cones needs --variant refined or both");

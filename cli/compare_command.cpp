@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "number_flag.h"
 #include "reliefdf/atomic_file.h"
 #include "reliefdf/bake/exact_ray.h"
 #include "reliefdf/bake/relaxed_cone_map.h"
@@ -488,15 +489,15 @@ std::function<int()> add_compare_command(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("compare", "Step counts and errors of every variant in a volume, on the same random rays");
     cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
     cmd->add_option("map", args->map, "A .vdb or .exr volume written by reliefdf bake (format 2)")->required();
-    cmd->add_option("--rays", args->rays, "Random rays (entry uniform on the tile, direction uniform over the cone)")
-        ->check(CLI::Range(1, 100000000))
+    add_number(cmd, "--rays", args->rays, 1, 100000000, "Random rays (entry uniform on the tile, direction uniform over the cone)")
         ->capture_default_str();
-    cmd->add_option("--seed", args->seed, "Random seed (the output is deterministic for a seed)")->capture_default_str();
-    cmd->add_option("--max-angle", args->max_angle, "Cone of the random rays, degrees from the downward normal")
-        ->check(CLI::Range(0.0, 85.0))  // the exact reference tiles the surface R tan(angle) far
+    add_number(cmd, "--seed", args->seed, 0u, std::numeric_limits<unsigned>::max(),
+               "Random seed (the output is deterministic for a seed)")
         ->capture_default_str();
-    cmd->add_option("--epsilon", args->epsilon, "Stop distance of the stepping, and the tunnelling tolerance, texels")
-        ->check(CLI::Range(1e-6, 100.0))
+    // The exact reference tiles the surface R tan(angle) far.
+    add_number(cmd, "--max-angle", args->max_angle, 0.0, 85.0, "Cone of the random rays, degrees from the downward normal")
+        ->capture_default_str();
+    add_number(cmd, "--epsilon", args->epsilon, 1e-6, 100.0, "Stop distance of the stepping, and the tunnelling tolerance, texels")
         ->capture_default_str();
     cmd->add_flag("--json", args->json, "Print JSON instead of a table");
     cmd->add_option("--heatmap", args->heatmap, "Write PREFIX-<variant>.png step-count heat maps of a perspective view");
@@ -504,7 +505,7 @@ std::function<int()> add_compare_command(CLI::App& app) {
     cmd->add_option("--pom-samples", args->pom_samples, "POM baseline: MIN,MAX linear samples (by view angle)")
         ->delimiter(',')
         ->expected(2)
-        ->check(CLI::Range(1, 4096))
+        ->check(number_in(1, 4096))
         ->capture_default_str();
     return [args] {
         if (!args->plot.empty() && fs::path(args->plot).extension() != ".png") throw UsageError("--plot must name a .png file");

@@ -754,6 +754,12 @@ std::vector<FailureCase> compare_failures() {
          .args = {"compare", "x.vdb", "--pom-samples", "0,8"},
          .exit_code = kExitUsage,
          .mentions = {"--pom-samples"}},
+        // Not numbers in the flag's range: NaN and infinities pass CLI11's own range checks.
+        {.name = "RejectsANanEpsilon", .args = {"compare", "x.vdb", "--epsilon", "nan"}, .exit_code = kExitUsage, .mentions = {"--epsilon"}},
+        {.name = "RejectsAnInfiniteMaxAngle", .args = {"compare", "x.vdb", "--max-angle", "inf"}, .exit_code = kExitUsage, .mentions = {"--max-angle"}},
+        {.name = "RejectsARayCountInExponentForm", .args = {"compare", "x.vdb", "--rays", "1e99"}, .exit_code = kExitUsage, .mentions = {"--rays"}},
+        {.name = "RejectsANegativeSeed", .args = {"compare", "x.vdb", "--seed", "-1"}, .exit_code = kExitUsage, .mentions = {"--seed"}},
+        {.name = "RejectsASeedBeyond32Bits", .args = {"compare", "x.vdb", "--seed", "4294967296"}, .exit_code = kExitUsage, .mentions = {"--seed"}},
     };
 }
 
@@ -851,6 +857,18 @@ INSTANTIATE_TEST_SUITE_P(
                       std::vector<std::string>{"--variant", "refined", "--cones", "4", "--cone-sectors", "0",
                                                "--cone-sectors"},
                       std::vector<std::string>{"--cones", "4", "--cones"},  // needs --variant refined or both
+                      // NaN, infinities, overflow and wrap-around (CLI11's range checks let NaN through).
+                      std::vector<std::string>{"--interpolate-slices", "nan", "--interpolate-slices"},
+                      std::vector<std::string>{"--variant", "refined", "--max-angle", "nan", "--max-angle"},
+                      std::vector<std::string>{"--depth", "-inf", "--depth"},
+                      std::vector<std::string>{"--depth", "1e400", "--depth"},
+                      std::vector<std::string>{"--resize", "4294967360x64", "--resize"},
+                      std::vector<std::string>{"--resize", "64x4294967297", "--resize"},
+                      std::vector<std::string>{"--resize", "64x64 ", "--resize"},
+                      std::vector<std::string>{"--slices", "99999999999999999999", "--slices"},
+                      std::vector<std::string>{"--max-voxels", "18446744073709551616", "--max-voxels"},
+                      std::vector<std::string>{"--lateral-subdivision", "2.5", "--lateral-subdivision"},
+                      std::vector<std::string>{"--channel", "nan", "--channel"},
                       std::vector<std::string>{"--bogus", "--bogus"},
                       std::vector<std::string>{"--slices", "--slices"},  // value missing
                       std::vector<std::string>{"extra.png", "extra.png"}),
