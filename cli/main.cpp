@@ -7,10 +7,13 @@
 #include <vector>
 
 #include "commands.h"
+#include "reliefdf/atomic_file.h"
 #include "reliefdf/error.h"
 
 int main(int argc, char** argv) {
     using namespace reliefdf;
+    // Ctrl-C or a kill during a write leaves no temporary beside the target.
+    remove_temporaries_on_termination_signals();
     CLI::App app{"reliefdf: bakes height maps into distance volumes for per-pixel displacement mapping", "reliefdf"};
     app.set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
     app.require_subcommand(1);

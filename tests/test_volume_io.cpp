@@ -15,7 +15,9 @@
 #include <openvdb/openvdb.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -30,6 +32,7 @@
 #include <tuple>
 #include <vector>
 
+#include "reliefdf/atomic_file.h"
 #include "reliefdf/error.h"
 #include "reliefdf/volume_io.h"
 #include "test_support.h"
@@ -231,6 +234,51 @@ INSTANTIATE_TEST_SUITE_P(Shapes, RoundTrip,
                              return c.extension.substr(1) + "_" + std::to_string(c.width) + "x" +
                                     std::to_string(c.height) + "x" + std::to_string(c.slices);
                          });
+
+// --- temporaries ---
+
+/// A pid no process has: a child's, after it has exited and been reaped.
+pid_t dead_pid() {
+    const pid_t child = ::fork();
+    if (child == 0) ::_exit(0);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    return child;
+}
+
+TEST_F(VolumeIo, AWriteRemovesTemporariesDeadWritersLeftAndNoOthers) {
+    const fs::path target = dir_ / "out.vdb";
+    const std::string dead = ".out.vdb.tmp-" + std::to_string(dead_pid()) + "-0";
+    const std::string live = ".out.vdb.tmp-" + std::to_string(::getppid()) + "-3";  // our parent runs
+    const std::string other_target = ".other.vdb.tmp-" + std::to_string(dead_pid()) + "-0";
+    const std::string not_a_temporary = ".out.vdb.tmp-12ab-0";
+    for (const std::string& name : {dead, live, other_target, not_a_temporary}) test::write_bytes(dir_ / name, "left");
+    write_volume(make_volume(3, 2, 2), target);
+    const std::vector<std::string> left = directory_entries();
+    EXPECT_EQ(std::count(left.begin(), left.end(), dead), 0);
+    for (const std::string& kept : {live, other_target, not_a_temporary, std::string("out.vdb")})
+        EXPECT_EQ(std::count(left.begin(), left.end(), kept), 1) << kept;
+}
+
+TEST_F(VolumeIo, ATerminationSignalDuringAWriteRemovesItsTemporary) {
+    const fs::path target = dir_ / "out.vdb";
+    test::write_bytes(target, "old");
+    for (const int signal : {SIGTERM, SIGINT, SIGHUP}) {
+        SCOPED_TRACE(signal);
+        EXPECT_EXIT(
+            {
+                remove_temporaries_on_termination_signals();
+                write_file_atomically(target, [signal](std::ofstream& out) {
+                    out << "partial";
+                    out.flush();
+                    std::raise(signal);
+                });
+            },
+            ::testing::KilledBySignal(signal), "");
+        EXPECT_EQ(directory_entries(), std::vector<std::string>{"out.vdb"});  // no temporary left
+        EXPECT_EQ(test::read_bytes(target), "old");                           // the old file stays
+    }
+}
 
 TEST_F(VolumeIo, UpperCaseExtensionsWork) {
     const Volume volume = make_volume(3, 2, 2);

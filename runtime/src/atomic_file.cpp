@@ -1,12 +1,19 @@
 #include "reliefdf/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cerrno>
+#include <climits>
+#include <csignal>
+#include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 #include "reliefdf/error.h"
@@ -37,22 +44,101 @@ void check_destination(const fs::path& target) {
     if (fs::is_directory(fs::status(target, ec))) fail(target, std::generic_category().message(EISDIR));
 }
 
+// ".<target name>.tmp-": every temporary of a target starts with it, followed by "<pid>-<n>".
+std::string temporary_prefix(const fs::path& target) {
+    // Appended piecewise: GCC 12 warns falsely (-Wrestrict, PR 105651) on "." + std::string.
+    std::string name = ".";
+    name += target.filename().string();
+    return name + ".tmp-";
+}
+
 // Next to the target so the final rename stays within one file system (and is therefore atomic);
 // hidden by the leading dot; the pid and a process-wide counter keep concurrent writers apart.
 fs::path temporary_path_for(const fs::path& target) {
     static std::atomic<unsigned long> counter{0};
-    // Appended piecewise: GCC 12 warns falsely (-Wrestrict, PR 105651) on "." + std::string.
-    std::string name = ".";
-    name += target.filename().string();
-    name += ".tmp-" + std::to_string(::getpid()) + "-" +
-            std::to_string(counter.fetch_add(1, std::memory_order_relaxed));
-    return target.parent_path() / name;
+    return target.parent_path() / (temporary_prefix(target) + std::to_string(::getpid()) + "-" +
+                                   std::to_string(counter.fetch_add(1, std::memory_order_relaxed)));
+}
+
+// The pid in a temporary's name ("<prefix><pid>-<n>", digits only), or nullopt for other names.
+std::optional<pid_t> writer_of(std::string_view name, std::string_view prefix) {
+    if (!name.starts_with(prefix)) return std::nullopt;
+    name.remove_prefix(prefix.size());
+    const std::size_t dash = name.find('-');
+    if (dash == 0 || dash == std::string_view::npos || dash + 1 == name.size()) return std::nullopt;
+    auto digits = [](std::string_view s) { return s.find_first_not_of("0123456789") == std::string_view::npos; };
+    if (!digits(name.substr(0, dash)) || !digits(name.substr(dash + 1)) || dash > 9) return std::nullopt;
+    return static_cast<pid_t>(std::stol(std::string(name.substr(0, dash))));
+}
+
+// Temporaries of `target` whose writer is gone: kill(pid, 0) fails with ESRCH only when no process
+// has that pid. A pid that was reused by an unrelated process keeps its file (it is left, never
+// wrongly removed). Best effort: a file that cannot be removed stays.
+void remove_stale_temporaries(const fs::path& target) {
+    const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    const std::string prefix = temporary_prefix(target);
+    std::error_code ec;
+    for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+        const std::optional<pid_t> pid = writer_of(it->path().filename().string(), prefix);
+        if (!pid || *pid == ::getpid() || *pid <= 0) continue;
+        if (::kill(*pid, 0) == -1 && errno == ESRCH) {
+            std::error_code ignored;
+            if (it->is_regular_file(ignored)) fs::remove(it->path(), ignored);
+        }
+    }
+}
+
+// The temporaries open in this process, for the termination-signal handler: fixed slots of
+// C strings, published with a release store once written, so the handler (which may only call
+// async-signal-safe functions: unlink) reads complete paths or none.
+struct OpenTemporaries {
+    static constexpr std::size_t kSlots = 16;
+    std::array<std::array<char, PATH_MAX>, kSlots> paths{};
+    std::array<std::atomic<bool>, kSlots> used{};
+
+    /// The slot holding `path`, or -1 when all are taken or the path is too long (then a signal
+    /// leaves that file; a later write removes it as stale).
+    int add(const fs::path& path) {
+        const std::string& text = path.native();
+        if (text.size() >= PATH_MAX) return -1;
+        for (std::size_t s = 0; s < kSlots; ++s) {
+            bool expected = false;
+            if (!claimed[s].compare_exchange_strong(expected, true)) continue;
+            std::memcpy(paths[s].data(), text.c_str(), text.size() + 1);
+            used[s].store(true, std::memory_order_release);
+            return int(s);
+        }
+        return -1;
+    }
+    void remove(int slot) {
+        if (slot < 0) return;
+        used[std::size_t(slot)].store(false, std::memory_order_release);
+        claimed[std::size_t(slot)].store(false, std::memory_order_release);
+    }
+    void unlink_all() {
+        for (std::size_t s = 0; s < kSlots; ++s)
+            if (used[s].load(std::memory_order_acquire)) ::unlink(paths[s].data());
+    }
+
+private:
+    std::array<std::atomic<bool>, kSlots> claimed{};
+};
+
+OpenTemporaries& open_temporaries() {
+    static OpenTemporaries registry;  // constructed before any handler can see it (first write or install)
+    return registry;
+}
+
+extern "C" void remove_temporaries_and_reraise(int signal) {
+    open_temporaries().unlink_all();
+    ::signal(signal, SIG_DFL);
+    ::raise(signal);
 }
 
 // Owns the temporary from the moment it may exist: every exit that does not commit removes it.
 class TemporaryFile {
 public:
-    explicit TemporaryFile(fs::path path) : path_(std::move(path)) {
+    explicit TemporaryFile(fs::path path) : path_(std::move(path)), slot_(open_temporaries().add(path_)) {
         // A leftover of a crashed process that had our pid; removing it first means we never write
         // through a stale symlink of that name.
         std::error_code ignored;
@@ -65,12 +151,19 @@ public:
             std::error_code ignored;
             fs::remove(path_, ignored);
         }
+        open_temporaries().remove(slot_);
     }
     const fs::path& path() const { return path_; }
-    void mark_committed() { committed_ = true; }
+    /// After the rename the temporary's name is gone; a signal has nothing left to remove.
+    void mark_committed() {
+        open_temporaries().remove(slot_);
+        slot_ = -1;
+        committed_ = true;
+    }
 
 private:
     fs::path path_;
+    int slot_;
     bool committed_ = false;
 };
 
@@ -113,6 +206,16 @@ void write_file_atomically(const fs::path& target, const std::function<void(std:
     fs::rename(temporary.path(), target, ec);
     if (ec) fail(target, ec.message());
     temporary.mark_committed();
+    remove_stale_temporaries(target);
+}
+
+void remove_temporaries_on_termination_signals() {
+    open_temporaries();  // constructed here, not first inside a handler
+    struct sigaction action {};
+    action.sa_handler = remove_temporaries_and_reraise;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;
+    for (const int signal : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(signal, &action, nullptr);
 }
 
 }  // namespace reliefdf

@@ -13,7 +13,15 @@ namespace reliefdf {
 /// Runs `write` on a binary stream to a fresh temporary file next to `target`, then renames it onto
 /// `target`. On any failure (missing or non-directory parent, `write` throwing, an I/O error on the
 /// stream, a failed rename) the temporary is removed, `target` is left as it was, and
-/// reliefdf::Error("cannot write '<target>': <reason>") is thrown.
+/// reliefdf::Error("cannot write '<target>': <reason>") is thrown. The temporary is named
+/// ".<target name>.tmp-<pid>-<n>"; after a successful rename, such temporaries of `target` left by
+/// processes that no longer exist (a crash, SIGKILL) are removed too. A live writer's are never
+/// touched.
 void write_file_atomically(const std::filesystem::path& target, const std::function<void(std::ofstream&)>& write);
+
+/// Makes SIGINT, SIGTERM and SIGHUP remove the temporaries write_file_atomically has open before
+/// the process ends by the signal as it would have (the default action). For programs; call it
+/// once, before writing. Handlers the program installed for those signals are replaced.
+void remove_temporaries_on_termination_signals();
 
 }  // namespace reliefdf
