@@ -155,7 +155,7 @@ std::function<int()> add_bake_command(CLI::App& app) {
         ->check(CLI::IsMember({"donnelly", "refined", "both"}))
         ->capture_default_str();
     add_number(cmd, "--slices", args->bake.slices, 1, 4096, "Number of depth slices D")->capture_default_str();
-    add_number(cmd, "--depth", args->depth, 1e-6, 1e6, "Relief depth R in texels (default: max(width, height) / 16)");
+    add_number(cmd, "--depth", args->depth, 1e-6, kMaxDepthTexels, "Relief depth R in texels (default: max(width, height) / 16)");
     cmd->add_option("--resize", args->resize, "Resample the height map to WxH first")
         ->check(CLI::Validator(
             [](const std::string& s) { return parse_size(s) ? std::string() : "expected WxH with 1 <= W, H <= 65536"; },

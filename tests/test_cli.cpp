@@ -563,6 +563,19 @@ std::vector<FailureCase> bake_failures() {
          .setup = float_with("high.exr", 1.5f),
          .args = {"bake", "high.exr", "-o", "out.vdb"},
          .mentions = {"high.exr", "outside [0, 1]"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAnRgbPixelOutOfRangeWhoseLuminanceIsInRange",
+         .setup =
+             [](const CliTest& t) {
+                 std::vector<float> rgb(8 * 8 * 3, 0.5f);
+                 rgb[3 * (2 * 8 + 3) + 0] = 2.0f;  // (2, -0.5, 0.5): luminance 0.104
+                 rgb[3 * (2 * 8 + 3) + 1] = -0.5f;
+                 t.write_image("rgb.exr", 8, 8, 3, OIIO::TypeDesc::FLOAT, rgb);
+             },
+         .args = {"bake", "rgb.exr", "-o", "out.vdb"},
+         .mentions = {"rgb.exr", "outside [0, 1]", "(3, 2)"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsADeviceThatNeverEnds",
+         .args = {"bake", "/dev/zero", "-o", "out.vdb"},
+         .mentions = {"/dev/zero", "not a regular file"}, .never_written = {"out.vdb"}},
         {.name = "RejectsANegativeSampleInATiff",
          .setup = float_with("low.tif", -0.25f),
          .args = {"bake", "low.tif", "-o", "out.vdb"},

@@ -630,6 +630,8 @@ TEST_F(VolumeIo, ExrHeaderProblemsAreNamed) {
     };
     const std::vector<Case> cases = {
         {"missing attribute", "reliefdf:depth_texels", {}, "attribute 'reliefdf:depth_texels' is missing"},
+        {"absurd depth", "", [](Imf::Header& h) { h.insert("reliefdf:depth_texels", Imf::DoubleAttribute(1e308)); },
+         "depth_texels 1e+308 must be positive and at most 1e+06"},
         {"missing variants", "reliefdf:variants", {}, "attribute 'reliefdf:variants' is missing"},
         {"missing version", "reliefdf:format_version", {}, "attribute 'reliefdf:format_version' is missing"},
         {"wrong type", "reliefdf:width", [](Imf::Header& h) { h.insert("reliefdf:width", Imf::FloatAttribute(2.0f)); },

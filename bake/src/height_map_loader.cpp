@@ -53,6 +53,9 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::filesystem::path& path) 
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error("cannot open " + quoted(path) + ": no such file");
     if (std::filesystem::is_directory(path, ec)) throw Error("cannot read " + quoted(path) + ": is a directory");
+    // Devices, FIFOs and sockets have no end a decoder can rely on (/dev/zero never ends).
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw Error("cannot read " + quoted(path) + ": not a regular file");
     std::unique_ptr<OIIO::ImageInput> in;
     {
         QuietStderr quiet;
@@ -116,14 +119,17 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
     const int channel = options.channel.value_or(0);
     for (std::size_t p = 0; p < npix; ++p) {
         const float* px = &pixels[p * nc];
-        float h = luminance ? 0.2126f * px[0] + 0.7152f * px[1] + 0.0722f * px[2] : px[channel];
-        if (!std::isfinite(h))
-            throw Error("image " + quoted(path) + " has a non-finite sample at " + pixel(p, spec.width));
-        // A float image's values are trusted only inside [0,1]; a small tolerance absorbs the
-        // luminance weights' rounding on white pixels.
-        if (h < -1e-6f || h > 1.0f + 1e-6f)
-            throw Error("image " + quoted(path) + " has sample " + std::to_string(h) + " at " + pixel(p, spec.width) +
-                        " outside [0, 1]; normalise the height map first");
+        // Every sample read must be a height in [0, 1] itself: an RGB pixel (2, -0.5, 0.5) has an
+        // in-range luminance but is no height map.
+        for (int c = luminance ? 0 : channel; c < (luminance ? 3 : channel + 1); ++c) {
+            if (!std::isfinite(px[c]))
+                throw Error("image " + quoted(path) + " has a non-finite sample at " + pixel(p, spec.width));
+            if (px[c] < 0.0f || px[c] > 1.0f)
+                throw Error("image " + quoted(path) + " has sample " + std::to_string(px[c]) + " at " + pixel(p, spec.width) +
+                            " outside [0, 1]; normalise the height map first");
+        }
+        // The luminance weights sum to 1 only up to float rounding: white may come out a hair above.
+        const float h = luminance ? 0.2126f * px[0] + 0.7152f * px[1] + 0.0722f * px[2] : px[channel];
         heights[p] = std::clamp(h, 0.0f, 1.0f);
     }
 

@@ -75,8 +75,9 @@ std::optional<std::string> shape_problem(const VolumeShape& shape) {
         return "dimensions " + dimensions(shape) + " exceed the limit of " + std::to_string(kMaxReadableVoxels) +
                " voxels";
     // The slice thickness must be positive too: it is a voxel size, and a tiny depth can underflow it.
-    if (!std::isfinite(shape.depth_texels) || !(shape.depth_texels > 0) || !(shape.slice_thickness() > 0))
-        return "depth_texels " + number(shape.depth_texels) + " must be finite and positive";
+    if (!std::isfinite(shape.depth_texels) || !(shape.depth_texels > 0) || !(shape.slice_thickness() > 0) ||
+        shape.depth_texels > kMaxDepthTexels)
+        return "depth_texels " + number(shape.depth_texels) + " must be positive and at most " + number(kMaxDepthTexels);
     return std::nullopt;
 }
 

@@ -26,6 +26,10 @@ namespace reliefdf {
 inline constexpr int kFormatVersion = 2;
 inline constexpr int kOldestReadableFormatVersion = 1;
 
+/// The deepest relief a volume may span, texels: far beyond any real map (a 16384-texel tile as deep
+/// as it is wide is 1.6e4). `bake --depth` and both readers hold volumes to it.
+inline constexpr double kMaxDepthTexels = 1e6;
+
 /// Voxel grid dimensions and the relief depth they span.
 struct VolumeShape {
     int width = 0;
