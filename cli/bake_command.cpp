@@ -74,11 +74,16 @@ void check_sizes(const BakeArgs& args, const HeightMapInfo& info, int width, int
         throw Error("image '" + args.input + "' is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
                     " = " + std::to_string(source_pixels) + " pixels, more than --max-voxels " +
                     std::to_string(args.max_voxels));
-    const std::uint64_t voxels = std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(args.bake.slices);
+    // Every grid the file will hold counts: cone maps are a grid each.
+    BakeOptions grids = args.bake;
+    grids.variant = *parse_bake_variant(args.variant);
+    const int count = grid_count(grids);
+    const std::uint64_t voxels =
+        std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(args.bake.slices) * std::uint64_t(count);
     if (voxels > args.max_voxels)
         throw Error("volume " + std::to_string(width) + "x" + std::to_string(height) + "x" +
-                    std::to_string(args.bake.slices) + " has " + std::to_string(voxels) + " voxels, more than --max-voxels " +
-                    std::to_string(args.max_voxels));
+                    std::to_string(args.bake.slices) + (count > 1 ? " in " + std::to_string(count) + " grids" : "") +
+                    " has " + std::to_string(voxels) + " voxels, more than --max-voxels " + std::to_string(args.max_voxels));
 }
 
 /// The height map as a surface, and the bake metadata that says how it was read.
@@ -170,7 +175,7 @@ std::function<int()> add_bake_command(CLI::App& app) {
     cmd->add_flag("--half", args->half, "Store 16-bit floats");
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar or summary");
     add_number(cmd, "--max-voxels", args->max_voxels, std::uint64_t(1), std::uint64_t(kMaxReadableVoxels),
-               "Refuse volumes (and source images) larger than this")
+               "Refuse volumes (voxels of all grids, cone maps included) and source images (pixels) larger than this")
         ->capture_default_str();
     add_number(cmd, "--lateral-subdivision", args->bake.lateral_subdivision, 1, 8,
                "Bound sites per texel of the fast bake: larger is tighter (off by ~1/s texel beyond the exact "

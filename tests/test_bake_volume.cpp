@@ -56,6 +56,9 @@ TEST(BakeVolume, HoldsTheGridsOfTheVariantInOrderWithTheSurfaceAndShape) {
     EXPECT_EQ(both.wrap, WrapMode::Repeat);
     EXPECT_EQ(both.surface_depth, field.depths());
     for (const Grid& g : both.grids) EXPECT_EQ(g.values.size(), both.shape.voxel_count()) << g.name;
+    for (const BakeOptions& o : {options_for(BakeVariant::Donnelly), options_for(BakeVariant::Refined),
+                                 options_for(BakeVariant::Both), options_for(BakeVariant::Refined, 6)})
+        EXPECT_EQ(std::size_t(grid_count(o)), bake_volume(field, o).grids.size()) << to_string(o.variant);
 }
 
 TEST(BakeVolume, GridsEqualTheComponentBakesTheyAreMadeOf) {

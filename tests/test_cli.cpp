@@ -602,6 +602,13 @@ std::vector<FailureCase> bake_failures() {
          .setup = default_png(),
          .args = {"bake", "in.png", "--resize", "32x32", "--slices", "4", "--max-voxels", "4095", "-o", "out.vdb"},
          .mentions = {"--max-voxels", "32x32x4"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // 16 x 16 x 4 = 1024 voxels, in donnelly, refined and 8 cone grids: 10240.
+        {.name = "RefusesConeMapsThatTakeTheVolumeOverMaxVoxels",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--resize", "16x16", "--slices", "4", "--variant", "both", "--cones", "8",
+                  "--max-voxels", "10000", "-o", "out.vdb"},
+         .mentions = {"--max-voxels", "16x16x4 in 10 grids has 10240 voxels"}, .never_written = {"out.vdb"},
+         .existing_output = "out.vdb"},
         // The 256-pixel source is loaded before it is resized to 4 x 4 x 1 = 16 voxels.
         {.name = "RefusesASourceImageOverMaxVoxels",
          .setup = default_png(),

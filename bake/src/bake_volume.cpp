@@ -119,6 +119,12 @@ std::string_view to_string(BakeVariant variant) {
 
 std::string_view to_string(BakeStage stage) { return stage == BakeStage::Donnelly ? "donnelly" : "refined"; }
 
+int grid_count(const BakeOptions& options) {
+    const int donnelly = options.variant == BakeVariant::Refined ? 0 : 1;
+    const int refined = options.variant == BakeVariant::Donnelly ? 0 : 1 + options.cone_bins;
+    return donnelly + refined;
+}
+
 Volume bake_volume(const HeightField& field, const BakeOptions& options) {
     check_options(field, options);
     Volume volume;

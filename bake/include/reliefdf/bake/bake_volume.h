@@ -55,6 +55,10 @@ struct BakeOptions {
     std::function<void(BakeStage, int, int)> progress;
 };
 
+/// How many grids bake_volume returns for `options`: donnelly, refined and the cone grids, as the
+/// variant asks for them. A volume of S voxels stores S times this many values.
+int grid_count(const BakeOptions& options);
+
 /// Bakes `field` into a volume of field.width() × field.height() × options.slices voxels spanning
 /// options.depth_texels, with field.wrap(). Grids, in order:
 /// donnelly (unless variant is Refined), refined and cone0 … cone<K-1> (unless it is Donnelly).
