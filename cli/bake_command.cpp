@@ -56,6 +56,9 @@ void check_output_path(const fs::path& out) {
     std::error_code ec;
     // Before the extension: `-o some/dir` would otherwise be reported as an unknown extension ''.
     if (fs::is_directory(out, ec)) throw Error("cannot write '" + out.string() + "': is a directory");
+    // Links are written through (write_file_atomically); one to nothing would fail only after the bake.
+    if (fs::is_symlink(fs::symlink_status(out, ec)) && !fs::exists(out, ec))
+        throw Error("cannot write '" + out.string() + "': it is a symbolic link to a file that does not exist");
     if (!volume_format_from_path(out))
         throw UsageError("unknown output extension '" + out.extension().string() + "' for '" + out.string() +
                          "' (use .vdb or .exr)");

@@ -260,6 +260,26 @@ TEST_F(VolumeIo, AWriteRemovesTemporariesDeadWritersLeftAndNoOthers) {
         EXPECT_EQ(std::count(left.begin(), left.end(), kept), 1) << kept;
 }
 
+TEST_F(VolumeIo, AWriteThroughASymbolicLinkReplacesTheFileItNamesAndKeepsTheLink) {
+    fs::create_directory(dir_ / "real");
+    test::write_bytes(dir_ / "real" / "volume.vdb", "old");
+    fs::create_symlink("real/volume.vdb", dir_ / "link.vdb");
+    const Volume volume = make_volume(3, 2, 2);
+    write_volume(volume, dir_ / "link.vdb");
+    EXPECT_TRUE(fs::is_symlink(dir_ / "link.vdb"));
+    EXPECT_EQ(fs::read_symlink(dir_ / "link.vdb"), "real/volume.vdb");
+    expect_same_volume(read_volume(dir_ / "real" / "volume.vdb"), volume);
+    EXPECT_EQ(directory_entries(), (std::vector<std::string>{"link.vdb", "real"}));  // no temporary left
+}
+
+TEST_F(VolumeIo, ADanglingSymbolicLinkIsRefusedAndNothingIsCreated) {
+    fs::create_symlink("nowhere/volume.vdb", dir_ / "link.vdb");
+    const std::string message = write_error(make_volume(3, 2, 2), dir_ / "link.vdb");
+    EXPECT_NE(message.find("symbolic link"), std::string::npos) << message;
+    EXPECT_EQ(directory_entries(), std::vector<std::string>{"link.vdb"});
+    EXPECT_FALSE(fs::exists(dir_ / "nowhere"));
+}
+
 TEST_F(VolumeIo, ATerminationSignalDuringAWriteRemovesItsTemporary) {
     const fs::path target = dir_ / "out.vdb";
     test::write_bytes(target, "old");

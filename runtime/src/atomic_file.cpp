@@ -177,9 +177,22 @@ int sync_to_disk(const fs::path& file) {
     return error;
 }
 
+// A target that is a symbolic link is written through, as cp does: the link stays and the file it
+// names is replaced (atomically, in that file's directory). A dangling link is refused, as GNU cp
+// refuses it: writing would create a file somewhere the user never named.
+fs::path resolve_symlinks(const fs::path& target) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(target, ec))) return target;
+    const fs::path resolved = fs::weakly_canonical(target, ec);
+    if (ec) fail(target, ec.message());
+    if (!fs::exists(resolved, ec)) fail(target, "it is a symbolic link to '" + resolved.string() + "', which does not exist");
+    return resolved;
+}
+
 }  // namespace
 
-void write_file_atomically(const fs::path& target, const std::function<void(std::ofstream&)>& write) {
+void write_file_atomically(const fs::path& requested, const std::function<void(std::ofstream&)>& write) {
+    const fs::path target = resolve_symlinks(requested);
     check_destination(target);
     TemporaryFile temporary(temporary_path_for(target));
 

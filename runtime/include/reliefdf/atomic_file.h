@@ -16,7 +16,8 @@ namespace reliefdf {
 /// reliefdf::Error("cannot write '<target>': <reason>") is thrown. The temporary is named
 /// ".<target name>.tmp-<pid>-<n>"; after a successful rename, such temporaries of `target` left by
 /// processes that no longer exist (a crash, SIGKILL) are removed too. A live writer's are never
-/// touched.
+/// touched. A `target` that is a symbolic link is written through, as cp does: the link stays and
+/// the file it names is replaced; a link to nothing is refused.
 void write_file_atomically(const std::filesystem::path& target, const std::function<void(std::ofstream&)>& write);
 
 /// Makes SIGINT, SIGTERM and SIGHUP remove the temporaries write_file_atomically has open before
