@@ -295,7 +295,7 @@ TEST(ConeMaps, NeverAboveTheBruteForceOfTheirBin) {
 TEST(ConeMaps, GrazingBinsStepFartherThanTheWholeConeOverFlatGround) {
     // Over a flat floor the whole-cone map cannot beat the vertical distance h; the band of
     // directions from 40 to 80 degrees travels h / cos(40) = 1.3 h. The conservative bound keeps
-    // only part of that gain (README "Refined map": the tube losses), but must keep some of it.
+    // only part of that gain (docs/algorithms.md "How τ is bounded": the tube losses), but must keep some of it.
     const Case flat{make_map("flat", 16, 16, [](int, int) { return 0.0; }), WrapMode::Repeat, 16, 16};
     RefinedOptions options = options_for_tests(2, 1);
     options.binning.max_angle = deg(80);

@@ -2,7 +2,7 @@
 /// @file volume.h
 /// @brief The baked distance volume: shape, wrap mode, one grid per map variant, and metadata.
 ///
-/// Geometry convention (shared by every tool; README "Geometry", ray.h for the coordinate spaces):
+/// Geometry convention (shared by every tool; README "Geometry (shared by every tool)", ray.h for the coordinate spaces):
 ///  - x, y in texels; z = depth below the top plane in texels, 0 at the top, depth_texels at the floor.
 ///  - Voxel (i, j, k) has its centre at (i + 0.5, j + 0.5, (k + 0.5) * depth_texels / slices).
 ///  - Values are Euclidean distances in texels (the metric is not assumed cubic).
