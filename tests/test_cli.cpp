@@ -573,6 +573,20 @@ std::vector<FailureCase> bake_failures() {
              },
          .args = {"bake", "rgb.exr", "-o", "out.vdb"},
          .mentions = {"rgb.exr", "outside [0, 1]", "(3, 2)"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // A TGA header has no checksum: 8 x 8 pixels re-labelled 65535 x 16000 (1.05e9 pixels, under
+        // the default --max-voxels) in a file of a few hundred bytes.
+        {.name = "RejectsAHeaderClaimingFarMorePixelsThanTheFileCanHold",
+         .setup =
+             [](const CliTest& t) {
+                 t.write_image("small.tga", 8, 8, 1, OIIO::TypeDesc::UINT8, noise(64));
+                 std::string bytes = read_bytes(t.path("small.tga"));
+                 ASSERT_GT(bytes.size(), 16u);
+                 bytes[12] = char(0xFF), bytes[13] = char(0xFF);  // width 65535, little-endian
+                 bytes[14] = char(0x80), bytes[15] = char(0x3E);  // height 16000
+                 write_bytes(t.path("bomb.tga"), bytes);
+             },
+         .args = {"bake", "bomb.tga", "--resize", "64x64", "-o", "out.vdb"},
+         .mentions = {"bomb.tga", "65535x16000", "damaged"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         {.name = "RejectsADeviceThatNeverEnds",
          .args = {"bake", "/dev/zero", "-o", "out.vdb"},
          .mentions = {"/dev/zero", "not a regular file"}, .never_written = {"out.vdb"}},
