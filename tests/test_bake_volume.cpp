@@ -40,10 +40,10 @@ std::vector<std::string> names(const Volume& v) {
     return out;
 }
 
-/// The value of a numeric parameter, whichever of int64 and double it is stored as.
+/// The value of a numeric parameter; -1 (never a valid one here) when it is missing or a string.
 double number(const Grid& g, const std::string& key) {
-    const ParameterValue& v = g.parameters.at(key);
-    return std::holds_alternative<double>(v) ? std::get<double>(v) : double(std::get<std::int64_t>(v));
+    const auto it = g.parameters.find(key);
+    return it == g.parameters.end() ? -1 : as_number(it->second).value_or(-1);
 }
 
 TEST(BakeVolume, HoldsTheGridsOfTheVariantInOrderWithTheSurfaceAndShape) {

@@ -153,10 +153,10 @@ struct Scene {
     double number(const std::string& grid_name, const std::string& key) const {
         const Grid* g = volume.find(grid_name);
         const auto it = g ? g->parameters.find(key) : Parameters::const_iterator{};
-        if (g == nullptr || it == g->parameters.end())
-            throw std::logic_error("scene " + name + " has no parameter '" + key + "' of grid '" + grid_name + "'");
-        if (const auto* i = std::get_if<std::int64_t>(&it->second)) return double(*i);
-        return std::get<double>(it->second);
+        const std::optional<double> value = g && it != g->parameters.end() ? as_number(it->second) : std::nullopt;
+        if (!value)
+            throw std::logic_error("scene " + name + " has no numeric parameter '" + key + "' of grid '" + grid_name + "'");
+        return *value;
     }
 
 private:

@@ -23,8 +23,7 @@ namespace {
 double required_number(const Grid& grid, const std::string& key) {
     const auto it = grid.parameters.find(key);
     if (it == grid.parameters.end()) fail(grid, "lacks the parameter '" + key + "'");
-    if (const auto* d = std::get_if<double>(&it->second)) return *d;
-    if (const auto* i = std::get_if<std::int64_t>(&it->second)) return double(*i);
+    if (const std::optional<double> value = as_number(it->second)) return *value;
     fail(grid, "has a non-numeric parameter '" + key + "'");
 }
 

@@ -27,6 +27,12 @@ std::string to_string(const ParameterValue& value) {
     return std::visit(Visitor{}, value);
 }
 
+std::optional<double> as_number(const ParameterValue& value) {
+    if (const auto* d = std::get_if<double>(&value)) return *d;
+    if (const auto* i = std::get_if<std::int64_t>(&value)) return double(*i);
+    return std::nullopt;
+}
+
 const Grid* Volume::find(std::string_view name) const {
     auto it = std::find_if(grids.begin(), grids.end(), [&](const Grid& g) { return g.name == name; });
     return it == grids.end() ? nullptr : &*it;

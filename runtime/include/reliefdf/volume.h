@@ -58,6 +58,8 @@ struct VolumeShape {
 using ParameterValue = std::variant<std::int64_t, double, std::string>;
 using Parameters = std::map<std::string, ParameterValue>;
 std::string to_string(const ParameterValue& value);
+/// The value as a number, whichever of int64 and double it is stored as; nullopt for a string.
+std::optional<double> as_number(const ParameterValue& value);
 
 /// One map variant (named as in volume_schema.h): a dense x-fastest array of shape.voxel_count().
 struct Grid {
