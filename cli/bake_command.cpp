@@ -27,7 +27,6 @@ namespace fs = std::filesystem;
 struct BakeArgs {
     std::string input;
     std::string output;
-    std::string variant = "donnelly";
     std::optional<double> depth;
     std::string resize;
     std::optional<int> channel;
@@ -38,7 +37,7 @@ struct BakeArgs {
     bool half = false;
     bool quiet = false;
     std::uint64_t max_voxels = std::uint64_t(1) << 30;
-    BakeOptions bake;  ///< slices, the Donnelly and refined knobs, cone bins
+    BakeOptions bake;  ///< variant, slices, the Donnelly and refined knobs, cone bins
 };
 
 /// "WxH" with whole numbers 1 <= W, H <= 65536 (the number rule of every flag: no overflow, no junk).
@@ -78,9 +77,7 @@ void check_sizes(const BakeArgs& args, const HeightMapInfo& info, int width, int
                     " = " + std::to_string(source_pixels) + " pixels, more than --max-voxels " +
                     std::to_string(args.max_voxels));
     // Every grid the file will hold counts: cone maps are a grid each.
-    BakeOptions grids = args.bake;
-    grids.variant = *parse_bake_variant(args.variant);
-    const int count = grid_count(grids);
+    const int count = grid_count(args.bake);
     const std::uint64_t voxels =
         std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(args.bake.slices) * std::uint64_t(count);
     if (voxels > args.max_voxels)
@@ -122,7 +119,6 @@ int run_bake(const BakeArgs& args) {
         ProgressBar bar(!args.quiet);  // outlives the options whose callback draws it
         BakeOptions options = args.bake;
         options.depth_texels = surface.depth_texels;
-        options.variant = *parse_bake_variant(args.variant);
         options.donnelly_method = args.exact ? DonnellyMethod::ExactCgal : DonnellyMethod::LowerEnvelope;
         options.source = fs::path(args.input).filename().string();
         options.source_parameters = surface.source;
@@ -144,7 +140,7 @@ int run_bake(const BakeArgs& args) {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const VolumeShape& shape = volume.shape;
         std::cerr << "wrote " << output.string() << ": " << shape.width << "x" << shape.height << "x" << shape.slices
-                  << " voxels, depth " << shape.depth_texels << " texels, variant " << args.variant << " ("
+                  << " voxels, depth " << shape.depth_texels << " texels, variant " << to_string(args.bake.variant) << " ("
                   << seconds << " s)\n";
     }
     return 0;
@@ -159,9 +155,13 @@ std::function<int()> add_bake_command(CLI::App& app) {
     cmd->add_option("input", args->input, "Height map (any format OpenImageIO reads)")->required();
     cmd->add_option("-o,--output", args->output, "Output volume: .vdb (OpenVDB grids) or .exr (flipbook atlas)")
         ->required();
-    cmd->add_option("--variant", args->variant, "Map variant to bake")
-        ->check(CLI::IsMember({"donnelly", "refined", "both"}))
-        ->capture_default_str();
+    cmd->add_option_function<std::string>(
+           "--variant", [args](const std::string& text) { args->bake.variant = *parse_bake_variant(text); },
+           "Map variant to bake")
+        ->check(CLI::Validator(
+            [](const std::string& text) { return parse_bake_variant(text) ? std::string() : "expected donnelly, refined or both"; },
+            "{donnelly,refined,both}"))
+        ->default_str(std::string(to_string(args->bake.variant)));
     add_number(cmd, "--slices", args->bake.slices, 1, 4096, "Number of depth slices D")->capture_default_str();
     add_number(cmd, "--depth", args->depth, 1e-6, kMaxDepthTexels, "Relief depth R in texels (default: max(width, height) / 16)");
     cmd->add_option("--resize", args->resize, "Resample the height map to WxH first")
@@ -201,7 +201,7 @@ std::function<int()> add_bake_command(CLI::App& app) {
     add_number(cmd, "--cone-sectors", args->bake.cone_sectors, 1, 64, "Azimuth sectors of the cone bins; must divide --cones")
         ->capture_default_str();
     return [args] {
-        if (args->bake.cone_bins > 0 && args->variant == "donnelly") throw UsageError("--cones needs --variant refined or both");
+        if (args->bake.cone_bins > 0 && args->bake.variant == BakeVariant::Donnelly) throw UsageError("--cones needs --variant refined or both");
         if (args->bake.cone_bins % args->bake.cone_sectors != 0)
             throw UsageError("--cones " + std::to_string(args->bake.cone_bins) + " is not a multiple of --cone-sectors " +
                              std::to_string(args->bake.cone_sectors));
