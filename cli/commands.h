@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "reliefdf/error.h"
+#include "reliefdf/volume_io.h"
 
 namespace reliefdf::cli {
 
@@ -19,6 +20,13 @@ class UsageError : public Error {
 public:
     using Error::Error;
 };
+
+/// --unverified: also read .vdb files without an integrity trailer (VolumeReadOptions).
+inline void add_unverified_flag(CLI::App* command, VolumeReadOptions& options) {
+    command->add_flag("--unverified", options.allow_unverified_vdb,
+                      "Also read a .vdb without reliefdf's integrity trailer (another tool's, or an older reliefdf's); "
+                      "OpenVDB then parses unchecked bytes, and a damaged file can crash it");
+}
 
 std::function<int()> add_bake_command(CLI::App& app);
 std::function<int()> add_info_command(CLI::App& app);

@@ -49,6 +49,7 @@ struct CompareArgs {
     std::string heatmap;
     std::string plot;
     std::vector<int> pom_samples = {8, 50};  ///< min, max (the DirectX SDK sample's)
+    VolumeReadOptions read;
 };
 
 /// A random ray of the comparison, and where it truly first meets the surface.
@@ -77,8 +78,8 @@ std::vector<TracerVariant> tracer_variants(const Volume& volume, const ReliefTra
 
 /// The volume in `map`, which must have the surface samples that the exact reference and the
 /// baselines intersect.
-Volume read_volume_with_surface(const std::string& map) {
-    Volume volume = read_volume(map);
+Volume read_volume_with_surface(const std::string& map, const VolumeReadOptions& options) {
+    Volume volume = read_volume(map, options);
     if (volume.surface_depth.empty())
         throw Error("'" + map + "' has no surface samples (a format 1 file); bake it again to compare");
     return volume;
@@ -96,8 +97,8 @@ ReliefTracer tracer_for(const Volume& volume, const HeightField& field, const st
 /// What the methods trace: the file's volume, the surface it was baked from, the tracer over both,
 /// and the relaxed cone map of the same surface. The methods refer into it, so it is not copied.
 struct Scene {
-    explicit Scene(const std::string& map)
-        : volume(read_volume_with_surface(map)),
+    Scene(const std::string& map, const VolumeReadOptions& options)
+        : volume(read_volume_with_surface(map, options)),
           field(volume.shape.width, volume.shape.height, volume.surface_depth, volume.wrap),
           tracer(tracer_for(volume, field, map)),
           variants(tracer_variants(volume, tracer, map)),  // a file without grids fails before the bake
@@ -462,7 +463,7 @@ void report(const CompareArgs& args, const std::vector<Method>& methods, std::ve
 }
 
 int run_compare(const CompareArgs& args) {
-    const Scene scene(args.map);
+    const Scene scene(args.map, args.read);
     TraceOptions converge;
     converge.epsilon = args.epsilon;
     PomOptions pom;
@@ -489,6 +490,7 @@ std::function<int()> add_compare_command(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("compare", "Step counts and errors of every variant in a volume, on the same random rays");
     cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
     cmd->add_option("map", args->map, "A .vdb or .exr volume written by reliefdf bake (format 2)")->required();
+    add_unverified_flag(cmd, args->read);
     add_number(cmd, "--rays", args->rays, 1, 100000000, "Random rays (entry uniform on the tile, direction uniform over the cone)")
         ->capture_default_str();
     add_number(cmd, "--seed", args->seed, 0u, std::numeric_limits<unsigned>::max(),

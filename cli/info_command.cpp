@@ -18,6 +18,7 @@ namespace fs = std::filesystem;
 struct InfoArgs {
     std::string file;
     bool json = false;
+    VolumeReadOptions read;
 };
 
 nlohmann::json to_json(const Parameters& params) {
@@ -40,7 +41,7 @@ std::string mebibytes(double bytes) {
 
 int run_info(const InfoArgs& args) {
     const fs::path path(args.file);
-    const Volume volume = read_volume(path);
+    const Volume volume = read_volume(path, args.read);
     const VolumeShape& s = volume.shape;
     std::error_code ec;
     const auto file_bytes = fs::file_size(path, ec);
@@ -102,6 +103,7 @@ std::function<int()> add_info_command(CLI::App& app) {
     cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
     cmd->add_option("file", args->file, "A .vdb or .exr volume written by reliefdf bake")->required();
     cmd->add_flag("--json", args->json, "Print JSON instead of text");
+    add_unverified_flag(cmd, args->read);
     return [args] { return run_info(*args); };
 }
 

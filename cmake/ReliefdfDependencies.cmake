@@ -15,6 +15,7 @@ endif()
 find_package(OpenVDB REQUIRED)   # needs Boost.Iostreams (libboost-iostreams-dev)
 
 find_package(OpenEXR REQUIRED CONFIG)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the .vdb integrity trailer
 find_package(Imath REQUIRED CONFIG)
 
 # The rest is for the baker, the CLI, the tests and the benchmarks.

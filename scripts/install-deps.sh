@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libopenvdb-dev libboost-iostreams-dev   # FindOpenVDB.cmake needs Boost.Iostreams; the package omits it
   libopenexr-dev libimath-dev
+  libssl-dev                              # SHA-256 (OpenSSL) of the .vdb integrity trailer
   libopenimageio-dev openimageio-tools
   libcgal-dev libgmp-dev libmpfr-dev
   libtbb-dev

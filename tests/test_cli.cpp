@@ -752,6 +752,25 @@ std::vector<FailureCase> info_failures() {
          .setup = default_png(),
          .args = {"info", "in.png"},
          .mentions = {".png", "in.png"}},
+        {.name = "RejectsAVdbWithoutTheIntegrityTrailerAndNamesTheFlagThatReadsIt",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             t.expect_bake({"in.png"}, "out.vdb");
+             const std::string bytes = read_bytes(t.path("out.vdb"));
+             write_bytes(t.path("old.vdb"), bytes.substr(0, bytes.size() - 88));  // reliefdf's output before it
+         },
+         .args = {"info", "old.vdb"},
+         .mentions = {"'old.vdb' has no reliefdf integrity trailer", "--unverified"}},
+        {.name = "RejectsAVdbWithOneFlippedBitBeforeOpenVdbParsesIt",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             t.expect_bake({"in.png", "--variant", "both"}, "out.vdb");
+             std::string bytes = read_bytes(t.path("out.vdb"));
+             bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+             write_bytes(t.path("flipped.vdb"), bytes);
+         },
+         .args = {"info", "flipped.vdb"},
+         .mentions = {"'flipped.vdb' is damaged"}},
         {.name = "RequiresAFile", .args = {"info"}, .exit_code = kExitUsage, .mentions = {"file"}},
         {.name = "RejectsAnUnknownFlag",
          .setup = [](const CliTest& t) {
@@ -775,6 +794,17 @@ std::vector<FailureCase> compare_failures() {
          .args = {"compare", "old.exr", "--rays", "50", "--heatmap", "heat", "--plot", "plot.png"},
          .mentions = {"'old.exr' has no surface samples (a format 1 file)"},
          .never_written = {"heat-donnelly.png", "heat-pom.png", "heat-relaxed_cone.png", "plot.png"}},
+        {.name = "RejectsADamagedVdb",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             t.expect_bake({"in.png"}, "out.vdb");
+             std::string bytes = read_bytes(t.path("out.vdb"));
+             bytes[100] = static_cast<char>(bytes[100] ^ 0x01);
+             write_bytes(t.path("flipped.vdb"), bytes);
+         },
+         .args = {"compare", "flipped.vdb", "--rays", "50", "--heatmap", "heat"},
+         .mentions = {"'flipped.vdb' is damaged"},
+         .never_written = {"heat-donnelly.png"}},
         {.name = "RejectsZeroRays", .args = {"compare", "x.vdb", "--rays", "0"}, .exit_code = kExitUsage, .mentions = {"--rays"}},
         {.name = "RejectsAPlotThatIsNoPng",
          .args = {"compare", "x.vdb", "--plot", "plot.txt"},
@@ -1069,6 +1099,27 @@ TEST_F(CliRoundTrip, InfoJsonMatchesBakeFlags) {
 TEST_F(CliRoundTrip, DefaultDepthAndSlices) {
     write_image("noise.png", 32, 24, 1, OIIO::TypeDesc::UINT8, noise(32 * 24));
     bake_both("noise.png", {}, 32, 24, 16, 2.0);  // R = max(W, H) / 16, D = 16
+}
+
+TEST_F(CliRoundTrip, UnverifiedReadsAVdbWithoutTheIntegrityTrailer) {
+    write_default_png();
+    expect_bake({"in.png", "--slices", "4"}, "out.vdb");
+    const std::string bytes = read_bytes(path("out.vdb"));
+    write_bytes(path("old.vdb"), bytes.substr(0, bytes.size() - 88));
+    for (const char* command : {"info", "compare"}) {
+        SCOPED_TRACE(command);
+        const RunResult verified = run({command, "out.vdb", "--json"});
+        const RunResult unverified = run({command, "old.vdb", "--json", "--unverified"});
+        ASSERT_EQ(verified.exit_code, 0) << verified.err;
+        ASSERT_EQ(unverified.exit_code, 0) << unverified.err;
+        json a = json::parse(verified.out), b = json::parse(unverified.out);
+        for (json* j : {&a, &b}) j->erase(command == std::string("info") ? "file" : "map");
+        if (command == std::string("info")) {
+            EXPECT_EQ(a["file_bytes"].get<std::size_t>(), b["file_bytes"].get<std::size_t>() + 88);
+            for (json* j : {&a, &b}) j->erase("file_bytes");
+        }
+        EXPECT_EQ(a, b);
+    }
 }
 
 TEST_F(CliRoundTrip, InfoTextMode) {

@@ -13,11 +13,13 @@
 #include <ImfStringAttribute.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <openssl/sha.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -94,9 +96,9 @@ void expect_same_volume(const Volume& actual, const Volume& expected) {
 }
 
 // The error read_volume(path) throws, or "" if it does not.
-std::string read_error(const fs::path& path) {
+std::string read_error(const fs::path& path, const VolumeReadOptions& options = {}) {
     try {
-        read_volume(path);
+        read_volume(path, options);
     } catch (const Error& e) {
         return e.what();
     }
@@ -113,8 +115,8 @@ std::string write_error(const Volume& volume, const fs::path& path, const Volume
 }
 
 // A read failure must name the file, explain itself on one line, and not be an unrelated exception.
-void expect_read_error(const fs::path& path, const std::string& fragment) {
-    const std::string message = read_error(path);
+void expect_read_error(const fs::path& path, const std::string& fragment, const VolumeReadOptions& options = {}) {
+    const std::string message = read_error(path, options);
     ASSERT_FALSE(message.empty()) << path << " was accepted";
     EXPECT_NE(message.find("'" + path.string() + "'"), std::string::npos) << message;
     EXPECT_NE(message.find(fragment), std::string::npos) << message;
@@ -629,13 +631,14 @@ TEST_F(VolumeIo, GarbageIsRejected) {
     std::string garbage(4096, '\0');
     for (char& c : garbage) c = static_cast<char>(rng());
     write_bytes(dir_ / "x.vdb", garbage);
-    expect_read_error(dir_ / "x.vdb", "is not a readable VDB file");
+    expect_read_error(dir_ / "x.vdb", "has no reliefdf integrity trailer");
+    expect_read_error(dir_ / "x.vdb", "is not a readable VDB file", {.allow_unverified_vdb = true});
     write_bytes(dir_ / "x.exr", garbage);
     expect_read_error(dir_ / "x.exr", "is not a readable EXR file");
     // Each format's magic number in the other's extension.
     write_volume(make_volume(2, 2, 2), dir_ / "real.exr");
     fs::copy_file(dir_ / "real.exr", dir_ / "fake.vdb");
-    expect_read_error(dir_ / "fake.vdb", "is not a readable VDB file");
+    expect_read_error(dir_ / "fake.vdb", "is not a readable VDB file", {.allow_unverified_vdb = true});
     write_volume(make_volume(2, 2, 2), dir_ / "real.vdb");
     fs::copy_file(dir_ / "real.vdb", dir_ / "fake.exr");
     expect_read_error(dir_ / "fake.exr", "is not a readable EXR file");
@@ -721,9 +724,36 @@ TEST_F(VolumeIo, ExrNonFiniteValuesAreRejected) {
     expect_read_error(path, "non-finite value inf at voxel (0, 0, 0)");
 }
 
+// The integrity trailer of README "File formats", built from that text alone (not from the reader's
+// code): it lets the tests craft files that pass verification and reach the checks behind it.
+std::string trailer_per_specification(const std::string& payload, const VolumeShape& shape, std::uint32_t grids) {
+    std::string fields;
+    const auto put = [&](std::uint64_t value, int bytes) {
+        for (int b = 0; b < bytes; ++b) fields.push_back(static_cast<char>(value >> (8 * b)));
+    };
+    put(1, 4);
+    put(grids, 4);
+    put(payload.size(), 8);
+    put(std::uint32_t(shape.width), 4);
+    put(std::uint32_t(shape.height), 4);
+    put(std::uint32_t(shape.slices), 4);
+    put(0, 4);
+    put(std::bit_cast<std::uint64_t>(shape.depth_texels), 8);
+    const std::string hashed = payload + fields;
+    unsigned char digest[SHA256_DIGEST_LENGTH];
+    SHA256(reinterpret_cast<const unsigned char*>(hashed.data()), hashed.size(), digest);
+    return fields + std::string(reinterpret_cast<const char*>(digest), sizeof digest) + "RELIEFDF-TRAILER";
+}
+
+enum class Trailer { None, Sealed };
+
 // Reads the .vdb at `from`, lets `edit` change its grids, and writes them to `to` with plain OpenVDB.
-void rewrite_vdb(const fs::path& from, const fs::path& to, const std::function<void(openvdb::GridPtrVec&)>& edit) {
+// Sealed, a trailer for `from`'s shape and the edited grid count follows: a crafted file that passes
+// verification. Without, the file is what other tools (and reliefdf before the trailer) write.
+void rewrite_vdb(const fs::path& from, const fs::path& to, const std::function<void(openvdb::GridPtrVec&)>& edit,
+                 Trailer trailer = Trailer::Sealed) {
     openvdb::initialize();
+    const VolumeShape shape = read_volume(from).shape;
     openvdb::io::File in(from.string());
     in.open(false);
     openvdb::GridPtrVecPtr grids = in.getGrids();
@@ -731,10 +761,87 @@ void rewrite_vdb(const fs::path& from, const fs::path& to, const std::function<v
     in.close();
     edit(*grids);
     openvdb::io::File(to.string()).write(*grids, *meta);
+    if (trailer == Trailer::Sealed) {
+        const std::string payload = read_bytes(to);
+        write_bytes(to, payload + trailer_per_specification(payload, shape, std::uint32_t(grids->size())));
+    }
 }
 
 openvdb::FloatGrid& float_grid(openvdb::GridPtrVec& grids, std::size_t n) {
     return *openvdb::gridPtrCast<openvdb::FloatGrid>(grids.at(n));
+}
+
+// --- the .vdb integrity trailer ---
+
+TEST_F(VolumeIo, EveryVdbEndsInTheTrailerTheSpecificationDescribes) {
+    for (const bool surface : {false, true}) {
+        Volume volume = make_volume(6, 5, 3);
+        if (surface) volume.surface_depth.assign(30, 0.5f);
+        const fs::path path = dir_ / "v.vdb";
+        write_volume(volume, path);
+        const std::string bytes = read_bytes(path);
+        ASSERT_GT(bytes.size(), 88u);
+        const std::string payload = bytes.substr(0, bytes.size() - 88);
+        EXPECT_EQ(bytes.substr(payload.size()),
+                  trailer_per_specification(payload, volume.shape, std::uint32_t(volume.grids.size() + surface)));
+    }
+}
+
+TEST_F(VolumeIo, AFileSealedPerTheSpecificationReadsBackIdentically) {
+    const fs::path good = dir_ / "good.vdb";
+    write_volume(make_volume(5, 3, 7), good);
+    rewrite_vdb(good, dir_ / "sealed.vdb", [](openvdb::GridPtrVec&) {});
+    expect_same_volume(read_volume(dir_ / "sealed.vdb"), read_volume(good));
+}
+
+TEST_F(VolumeIo, AVdbWithoutTheTrailerIsReadOnlyWhenUnverifiedReadsAreAllowed) {
+    const fs::path good = dir_ / "good.vdb";
+    write_volume(make_volume(5, 3, 7), good);
+    const fs::path plain = dir_ / "plain.vdb";
+    rewrite_vdb(good, plain, [](openvdb::GridPtrVec&) {}, Trailer::None);
+    expect_read_error(plain, "has no reliefdf integrity trailer");
+    expect_read_error(plain, "--unverified");
+    expect_same_volume(read_volume(plain, {.allow_unverified_vdb = true}), read_volume(good));
+    // reliefdf's own output before the trailer: the same OpenVDB stream without its last 88 bytes.
+    const std::string bytes = read_bytes(good);
+    write_bytes(plain, bytes.substr(0, bytes.size() - 88));
+    expect_read_error(plain, "has no reliefdf integrity trailer");
+    expect_same_volume(read_volume(plain, {.allow_unverified_vdb = true}), read_volume(good));
+}
+
+// A single flipped bit anywhere, payload or trailer, is refused before OpenVDB parses the file. Without
+// the trailer, OpenVDB 10.0.1 crashes on some of these (heap overflow in bloscFromStream).
+TEST_F(VolumeIo, EveryFlippedBitOfAVdbIsRefusedAsDamage) {
+    Volume volume = make_volume(9, 7, 5);
+    volume.surface_depth.assign(63, 0.5f);
+    const fs::path good = dir_ / "good.vdb";
+    write_volume(volume, good);
+    const std::string bytes = read_bytes(good);
+    const fs::path path = dir_ / "flipped.vdb";
+    std::mt19937 rng(3);
+    for (std::size_t at = 0; at < bytes.size(); at += at + 88 >= bytes.size() ? 1 : 1 + rng() % 7) {
+        std::string flipped = bytes;
+        flipped[at] = static_cast<char>(flipped[at] ^ (1 << (rng() % 8)));
+        write_bytes(path, flipped);
+        SCOPED_TRACE("byte " + std::to_string(at) + " of " + std::to_string(bytes.size()));
+        expect_read_error(path, "is damaged: ");
+    }
+}
+
+TEST_F(VolumeIo, MetadataThatDisagreesWithAValidTrailerIsRefused) {
+    const fs::path good = dir_ / "good.vdb";
+    write_volume(make_volume(5, 3, 7), good);
+    const fs::path bad = dir_ / "bad.vdb";
+    // Every grid claims 65536 rows; the trailer, sealed for the real shape, still says 3.
+    rewrite_vdb(good, bad, [](auto& g) {
+        for (auto& grid : g) grid->insertMeta("height", openvdb::Int64Metadata(65536));
+    });
+    expect_read_error(bad, "disagrees with its integrity trailer");
+    // One grid left, sealed as the two the trailer of the original recorded.
+    rewrite_vdb(good, bad, [](auto& g) { g.pop_back(); }, Trailer::None);
+    const std::string payload = read_bytes(bad);
+    write_bytes(bad, payload + trailer_per_specification(payload, read_volume(good).shape, 2));
+    expect_read_error(bad, "disagrees with its integrity trailer");
 }
 
 TEST_F(VolumeIo, VdbProblemsAreNamed) {
@@ -742,8 +849,8 @@ TEST_F(VolumeIo, VdbProblemsAreNamed) {
     write_volume(make_volume(5, 3, 7), good);
     {
         // The plain-OpenVDB rewrite itself must not break anything.
-        rewrite_vdb(good, dir_ / "same.vdb", [](openvdb::GridPtrVec&) {});
-        expect_same_volume(read_volume(dir_ / "same.vdb"), read_volume(good));
+        rewrite_vdb(good, dir_ / "same.vdb", [](openvdb::GridPtrVec&) {}, Trailer::None);
+        expect_same_volume(read_volume(dir_ / "same.vdb", {.allow_unverified_vdb = true}), read_volume(good));
     }
     struct Case {
         const char* what;

@@ -10,7 +10,7 @@ set(RELIEFDF_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter t
 
 add_executable(test_volume_io ${CMAKE_CURRENT_LIST_DIR}/test_volume_io.cpp)
 # OpenVDB and OpenEXR directly too: the tests craft malformed files with the plain libraries.
-target_link_libraries(test_volume_io PRIVATE reliefdf_volume_io OpenVDB::openvdb OpenEXR::OpenEXR reliefdf_test_support
+target_link_libraries(test_volume_io PRIVATE reliefdf_volume_io OpenVDB::openvdb OpenEXR::OpenEXR OpenSSL::Crypto reliefdf_test_support
   GTest::gtest_main)
 target_compile_definitions(test_volume_io PRIVATE
   RELIEFDF_CHECK_VDB_SCRIPT="${CMAKE_CURRENT_LIST_DIR}/check_vdb.py"

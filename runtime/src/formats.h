@@ -26,7 +26,7 @@ void write_exr(const Volume& volume, std::ofstream& out, const std::string& file
 // Readers receive the path of an existing regular file and throw Error with a complete message. The
 // caller still runs volume_problem() on the result, so readers only check what is format-specific and
 // what they need before allocating (shape_problem()).
-Volume read_vdb(const std::filesystem::path& path);
+Volume read_vdb(const std::filesystem::path& path, const VolumeReadOptions& options);
 Volume read_exr(const std::filesystem::path& path);
 
 /// Why `shape` cannot be stored or read (dimensions < 1, too many voxels, bad depth), or nullopt.

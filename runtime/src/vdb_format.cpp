@@ -5,6 +5,7 @@
 #include <openvdb/tools/Dense.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -12,12 +13,14 @@
 #include <fstream>
 #include <istream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <vector>
 
 #include "formats.h"
 #include "metadata_reader.h"
+#include "vdb_trailer.h"
 #include "zero_padded_input.h"
 #include "reliefdf/error.h"
 
@@ -183,6 +186,60 @@ void check_transform(const openvdb::GridBase& grid, const VolumeShape& shape, co
     }
 }
 
+// The whole file, read through a checked stream. The caller made sure it is a regular file.
+std::string read_file_bytes(const fs::path& path) {
+    std::ifstream file;
+    file.exceptions(std::ios::goodbit);
+    errno = 0;
+    file.open(path, std::ios::in | std::ios::binary);
+    if (!file)
+        throw Error("cannot open " + quoted(path) + ": " +
+                    (errno != 0 ? std::generic_category().message(errno) : std::string("open failed")));
+    std::string bytes;
+    std::array<char, 1 << 16> chunk{};
+    while (file.read(chunk.data(), chunk.size()) || file.gcount() > 0)
+        bytes.append(chunk.data(), static_cast<std::size_t>(file.gcount()));
+    if (file.bad()) throw Error("cannot read " + quoted(path) + ": read error");
+    return bytes;
+}
+
+// OpenVDB's parse of an in-memory stream. Not io::File: it reads through its own std::ifstream, which
+// it does not check, and on a truncated stream OpenVDB then runs away with garbage sizes; see
+// zero_padded_input.h. io::Stream reads from our stream, and also keeps the grids in file order where
+// io::File sorts them by name. The bytes are released before the grids are returned.
+openvdb::GridPtrVecPtr parse_vdb_stream(std::string bytes, const fs::path& path) {
+    std::stringbuf memory(std::move(bytes), std::ios::in | std::ios::binary);
+    ZeroPaddedInput padded(memory, /*max_padding=*/std::size_t(1) << 20);
+    std::istream in(&padded);
+    // Past the padding limit, fail at once rather than with the garbage of unchecked reads.
+    in.exceptions(std::ios::failbit | std::ios::badbit);
+    const auto unreadable = [&](const std::string& reason) {
+        return Error(quoted(path) + " is not a readable VDB file: " +
+                     (padded.overran() ? "unexpected end of file (truncated?)" : one_line(reason)));
+    };
+    openvdb::GridPtrVecPtr grids;
+    try {
+        openvdb::io::Stream stream(in, /*delayLoad=*/false);
+        grids = stream.getGrids();
+    } catch (const std::exception& e) {
+        throw unreadable(e.what());
+    }
+    if (padded.overran()) throw unreadable("");
+    return grids;
+}
+
+// A verified trailer vouches for the shape and the grid count; the metadata must say the same.
+void check_against_trailer(const Volume& volume, std::size_t grid_count, const VdbTrailer& trailer,
+                           const fs::path& path) {
+    if (volume.shape != trailer.shape || grid_count != trailer.grid_count)
+        throw_invalid(path, "its metadata (" + std::to_string(grid_count) + " grids of " +
+                                std::to_string(volume.shape.width) + " x " + std::to_string(volume.shape.height) +
+                                " x " + std::to_string(volume.shape.slices) + ") disagrees with its integrity trailer (" +
+                                std::to_string(trailer.grid_count) + " grids of " + std::to_string(trailer.shape.width) +
+                                " x " + std::to_string(trailer.shape.height) + " x " +
+                                std::to_string(trailer.shape.slices) + ")");
+}
+
 }  // namespace
 
 void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOptions& options) {
@@ -190,6 +247,7 @@ void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOption
     const openvdb::CoordBBox bbox = index_bbox(volume.shape);
     const openvdb::math::Transform::Ptr transform = texel_transform(volume.shape);
     openvdb::GridCPtrVec grids;
+    const std::size_t grids_written = volume.grids.size() + (volume.surface_depth.empty() ? 0 : 1);
     for (const Grid& grid : volume.grids) {
         openvdb::FloatGrid::Ptr vdb = openvdb::FloatGrid::create(/*background=*/0.0f);
         vdb->setName(grid.name);
@@ -217,35 +275,31 @@ void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOption
     }
     openvdb::MetaMap file_meta;
     file_meta.insertMeta(str(kMetaCreator), openvdb::StringMetadata("reliefdf"));
-    CheckedStreamArchive().write_to(out, grids, file_meta);
+    // The trailer's checksum covers the whole stream, so the stream is assembled in memory first (the
+    // archive seeks back to fill in grid offsets); the file then gets it and the trailer in two writes.
+    std::ostringstream payload(std::ios::out | std::ios::binary);
+    CheckedStreamArchive().write_to(payload, grids, file_meta);
+    if (!payload) throw Error("OpenVDB could not serialise the grids");
+    grids.clear();  // the trees are no longer needed beside the serialised stream
+    const std::string_view bytes = payload.view();
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    const std::string trailer = encode_vdb_trailer(bytes, volume.shape, static_cast<std::uint32_t>(grids_written));
+    out.write(trailer.data(), static_cast<std::streamsize>(trailer.size()));
 }
 
-Volume read_vdb(const fs::path& path) {
+Volume read_vdb(const fs::path& path, const VolumeReadOptions& options) {
     openvdb::initialize();
-    openvdb::GridPtrVecPtr grids;
-    // Not io::File: it reads through its own std::ifstream, which it does not check, and on a truncated
-    // file OpenVDB then runs away with garbage sizes; see zero_padded_input.h. io::Stream reads from our
-    // stream, and also keeps the grids in file order where io::File sorts them by name.
-    std::filebuf file;
-    errno = 0;
-    if (file.open(path, std::ios::in | std::ios::binary) == nullptr)
-        throw Error("cannot open " + quoted(path) + ": " +
-                    (errno != 0 ? std::generic_category().message(errno) : std::string("open failed")));
-    ZeroPaddedInput padded(file, /*max_padding=*/std::size_t(1) << 20);
-    std::istream in(&padded);
-    // Past the padding limit, fail at once rather than with the garbage of unchecked reads.
-    in.exceptions(std::ios::failbit | std::ios::badbit);
-    const auto unreadable = [&](const std::string& reason) {
-        return Error(quoted(path) + " is not a readable VDB file: " +
-                     (padded.overran() ? "unexpected end of file (truncated?)" : one_line(reason)));
-    };
-    try {
-        openvdb::io::Stream stream(in, /*delayLoad=*/false);
-        grids = stream.getGrids();
-    } catch (const std::exception& e) {
-        throw unreadable(e.what());
+    // The bytes are read once and both verified and parsed from memory, so what OpenVDB parses is what
+    // was verified even if the file changes meanwhile.
+    std::string bytes = read_file_bytes(path);
+    const std::optional<VdbTrailer> trailer = verify_vdb_trailer(bytes, path);
+    if (trailer) {
+        bytes.resize(trailer->payload_bytes);
+    } else if (!options.allow_unverified_vdb) {
+        throw Error(quoted(path) + " has no reliefdf integrity trailer (written by another tool or an older reliefdf, "
+                                   "or damaged); read it with --unverified to trust OpenVDB's unchecked parser with it");
     }
-    if (padded.overran()) throw unreadable("");
+    openvdb::GridPtrVecPtr grids = parse_vdb_stream(std::move(bytes), path);
     if (!grids || grids->empty()) throw_invalid(path, "the file has no grids");
     for (auto grid = grids->begin(); grid != grids->end(); ++grid) {
         const auto same_name = [&](const openvdb::GridBase::Ptr& other) { return other->getName() == (*grid)->getName(); };
@@ -293,6 +347,7 @@ Volume read_vdb(const fs::path& path) {
             volume.surface_depth.resize(std::size_t(volume.shape.width) * std::size_t(volume.shape.height));
             DenseXyz dense(plane, volume.surface_depth.data());
             openvdb::tools::copyToDense(*grid, dense);
+            (*grids)[g]->clear();  // its tree is no longer needed beside the dense copy
             continue;
         }
         Grid& out = volume.grids.emplace_back();
@@ -301,7 +356,9 @@ Volume read_vdb(const fs::path& path) {
         out.values.resize(volume.shape.voxel_count());
         DenseXyz dense(bbox, out.values.data());
         openvdb::tools::copyToDense(*grid, dense);
+        (*grids)[g]->clear();
     }
+    if (trailer) check_against_trailer(volume, grids->size(), *trailer, path);
     return volume;  // values are checked for finiteness by the caller
 }
 

@@ -188,11 +188,11 @@ void write_volume(const Volume& volume, const fs::path& path, const VolumeWriteO
     });
 }
 
-Volume read_volume(const fs::path& path) {
+Volume read_volume(const fs::path& path, const VolumeReadOptions& options) {
     const VolumeFormat format = format_of(path);
     check_readable(path);
     try {
-        Volume volume = format == VolumeFormat::Vdb ? detail::read_vdb(path) : detail::read_exr(path);
+        Volume volume = format == VolumeFormat::Vdb ? detail::read_vdb(path, options) : detail::read_exr(path);
         if (auto problem = detail::volume_problem(volume, /*half=*/false)) detail::throw_invalid(path, *problem);
         return volume;
     } catch (const std::bad_alloc&) {

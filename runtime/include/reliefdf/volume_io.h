@@ -9,6 +9,7 @@
 ///  - .exr: single-part scanline image, one FLOAT (or HALF) channel per variant named after it; slice k
 ///    is the W x H tile at column k mod cols, row k div cols, cols = ceil(sqrt(D)), rows = ceil(D/cols);
 ///    unused tiles hold 0; the metadata as "reliefdf:*" header attributes.
+/// Every .vdb ends in an 88-byte integrity trailer (shape, length, SHA-256) that other tools ignore.
 /// Writes are atomic (temporary file in the target directory + rename). Reads validate every field and
 /// size and throw reliefdf::Error with a one-line message on anything malformed.
 
@@ -31,8 +32,17 @@ struct VolumeWriteOptions {
 
 /// Writes `volume` in the format named by the extension of `path`. Throws reliefdf::Error.
 void write_volume(const Volume& volume, const std::filesystem::path& path, const VolumeWriteOptions& options = {});
+struct VolumeReadOptions {
+    /// Also read .vdb files that carry no reliefdf integrity trailer: other tools' files, and
+    /// reliefdf's own from before the trailer. OpenVDB 10.0.1 then parses bytes nobody checked, and a
+    /// damaged file can crash it or make it allocate gigabytes (README "Reliability").
+    bool allow_unverified_vdb = false;
+};
+
 /// Reads a volume written by write_volume (format from the extension). Throws reliefdf::Error.
-Volume read_volume(const std::filesystem::path& path);
+/// A .vdb must end in the integrity trailer write_volume appends (unless options say otherwise); its
+/// SHA-256 is checked before OpenVDB parses a byte.
+Volume read_volume(const std::filesystem::path& path, const VolumeReadOptions& options = {});
 
 /// Atlas layout of the EXR flipbook for D slices.
 struct AtlasLayout {
