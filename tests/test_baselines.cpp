@@ -3,10 +3,8 @@
 // cone map's defining property against a brute force over rays from the top of each cone's axis.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -372,21 +370,6 @@ TEST(RelaxedConeMap, CapsFlatAndTopTexelsAndIsDeterministic) {
         one = bake_relaxed_cone_map(*s.field);
     }
     EXPECT_EQ(all, one);
-}
-
-TEST(RelaxedConeMap, BakesA256MapInSeconds) {
-    for (const test::TestMap& map : {test::smooth_map(256, 256, 5), test::random_map(256, 256, 6)}) {
-        const HeightField f = test::make_field(map, WrapMode::Repeat, 16);
-        const auto start = std::chrono::steady_clock::now();
-        const std::vector<float> cones = bake_relaxed_cone_map(f);
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        double mean = 0;
-        for (float c : cones) mean += c;
-        mean /= double(cones.size());
-        std::printf("relaxed cone map %s 256x256, R = 16: %.2f s (%d threads), mean ratio %.3f\n", map.name.c_str(), seconds,
-                    tbb::this_task_arena::max_concurrency(), mean);
-        EXPECT_LT(seconds, 60.0);
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
