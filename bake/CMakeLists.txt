@@ -5,7 +5,8 @@ add_library(reliefdf_bake
   src/refined_distance.cpp
   src/relaxed_cone_map.cpp)
 target_include_directories(reliefdf_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(reliefdf_bake PUBLIC reliefdf_runtime PRIVATE OpenImageIO::OpenImageIO TBB::tbb)
+# reliefdf_volume_io for exr_file_check.h: EXR height maps are checked before OpenImageIO opens them.
+target_link_libraries(reliefdf_bake PUBLIC reliefdf_runtime PRIVATE reliefdf_volume_io OpenImageIO::OpenImageIO TBB::tbb)
 
 # CGAL stays in this one target: the exact (verification) distance path.
 # bake_volume() lives here too: its exact Donnelly method needs the CGAL path.

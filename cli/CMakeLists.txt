@@ -1,5 +1,10 @@
-add_executable(reliefdf main.cpp bake_command.cpp info_command.cpp compare_command.cpp progress_bar.cpp)
-target_link_libraries(reliefdf PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_volume_io
+# The subcommands and their parser, apart from main() so the fuzz harness can link the parser.
+add_library(reliefdf_cli STATIC command_line.cpp bake_command.cpp info_command.cpp compare_command.cpp progress_bar.cpp)
+target_include_directories(reliefdf_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(reliefdf_cli PUBLIC reliefdf_bake reliefdf_bake_exact reliefdf_volume_io
   CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb OpenImageIO::OpenImageIO)
-target_compile_definitions(reliefdf PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(reliefdf_cli PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")
+
+add_executable(reliefdf main.cpp)
+target_link_libraries(reliefdf PRIVATE reliefdf_cli)
 install(TARGETS reliefdf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

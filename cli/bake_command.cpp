@@ -1,7 +1,9 @@
 // `reliefdf bake`: height map -> distance volume file.
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -24,6 +26,13 @@ namespace {
 namespace fs = std::filesystem;
 
 /// The command line: what only the CLI decides (files, threads, limits), and the bake's own options.
+/// This machine's physical memory in MiB (the default of --max-memory), or 2^40 if unknown.
+std::uint64_t physical_memory_mib() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page_bytes = ::sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || page_bytes <= 0) return std::uint64_t(1) << 40;
+    return std::uint64_t(pages) * std::uint64_t(page_bytes) >> 20;
+}
+
 struct BakeArgs {
     std::string input;
     std::string output;
@@ -37,6 +46,7 @@ struct BakeArgs {
     bool half = false;
     bool quiet = false;
     std::uint64_t max_voxels = std::uint64_t(1) << 30;
+    std::uint64_t max_memory_mib = physical_memory_mib();
     BakeOptions bake;  ///< variant, slices, the Donnelly and refined knobs, cone bins
 };
 
@@ -68,8 +78,9 @@ void check_output_path(const fs::path& out) {
                                          : "directory '" + dir.string() + "' does not exist"));
 }
 
-/// The image's pixels and the volume's voxels, each against --max-voxels, before either is
-/// allocated (the loader allocates the whole source image before any --resize).
+/// The image's pixels and the volume's voxels, each against --max-voxels, and the bake's estimated
+/// peak memory against --max-memory, before anything is allocated (the loader allocates the whole
+/// source image before any --resize).
 void check_sizes(const BakeArgs& args, const HeightMapInfo& info, int width, int height) {
     const std::uint64_t source_pixels = std::uint64_t(info.width) * std::uint64_t(info.height);
     if (source_pixels > args.max_voxels)
@@ -84,6 +95,15 @@ void check_sizes(const BakeArgs& args, const HeightMapInfo& info, int width, int
         throw Error("volume " + std::to_string(width) + "x" + std::to_string(height) + "x" +
                     std::to_string(args.bake.slices) + (count > 1 ? " in " + std::to_string(count) + " grids" : "") +
                     " has " + std::to_string(voxels) + " voxels, more than --max-voxels " + std::to_string(args.max_voxels));
+    // The decoded image (float samples, and a resized copy) and the bake itself.
+    const std::uint64_t image_bytes = source_pixels * std::uint64_t(std::max(info.channels, 1)) * sizeof(float) * 2;
+    const std::uint64_t peak_mib = (image_bytes + bake_peak_bytes(width, height, args.bake)) >> 20;
+    if (peak_mib > args.max_memory_mib)
+        throw Error("baking " + std::to_string(width) + "x" + std::to_string(height) + "x" +
+                    std::to_string(args.bake.slices) + " (" + std::string(to_string(args.bake.variant)) +
+                    (args.bake.cone_bins > 0 ? ", " + std::to_string(args.bake.cone_bins) + " cone maps" : "") +
+                    ") needs about " + std::to_string(peak_mib) + " MiB, more than --max-memory " +
+                    std::to_string(args.max_memory_mib) + " MiB");
 }
 
 /// The height map as a surface, and the bake metadata that says how it was read.
@@ -180,6 +200,9 @@ std::function<int()> add_bake_command(CLI::App& app) {
     add_number(cmd, "--max-voxels", args->max_voxels, std::uint64_t(1), std::uint64_t(kMaxReadableVoxels),
                "Refuse volumes (voxels of all grids, cone maps included) and source images (pixels) larger than this")
         ->capture_default_str();
+    add_number(cmd, "--max-memory", args->max_memory_mib, std::uint64_t(1), std::uint64_t(1) << 40,
+               "Refuse bakes whose estimated peak memory (image, grids and working set) exceeds this many MiB "
+               "(default: this machine's physical memory)");
     add_number(cmd, "--lateral-subdivision", args->bake.lateral_subdivision, 1, 8,
                "Bound sites per texel of the fast bake: larger is tighter (off by ~1/s texel beyond the exact "
                "2-texel band) and slower")

@@ -1,11 +1,8 @@
 // reliefdf: bake height maps into distance volumes and inspect them.
-#include <CLI/CLI.hpp>
-
-#include <cstdio>
 #include <iostream>
-#include <string>
-#include <vector>
+#include <new>
 
+#include "command_line.h"
 #include "commands.h"
 #include "reliefdf/atomic_file.h"
 #include "reliefdf/error.h"
@@ -14,37 +11,11 @@ int main(int argc, char** argv) {
     using namespace reliefdf;
     // Ctrl-C or a kill during a write leaves no temporary beside the target.
     remove_temporaries_on_termination_signals();
-    CLI::App app{"reliefdf: bakes height maps into distance volumes for per-pixel displacement mapping", "reliefdf"};
-    app.set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
-    app.require_subcommand(1);
-    std::function<int()> run_bake = cli::add_bake_command(app);
-    std::function<int()> run_info = cli::add_info_command(app);
-    std::function<int()> run_compare = cli::add_compare_command(app);
+    cli::CommandLine command_line;
+    if (const auto exit_code = command_line.parse(argc, argv, std::cout, std::cerr)) return *exit_code;
 
     try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForAllHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::CallForVersion& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        // CLI11 reports `reliefdf frob` as "A subcommand is required"; name the word it did not know.
-        const std::vector<std::string> rest = app.remaining();
-        if (app.get_subcommands().empty() && !rest.empty()) {
-            std::cerr << "reliefdf: usage error: unknown " << (rest.front().starts_with('-') ? "option" : "command")
-                      << " '" << one_line(rest.front()) << "' (expected bake, info or compare; see reliefdf --help)\n";
-            return cli::kExitUsage;
-        }
-        std::cerr << "reliefdf: usage error: " << one_line(e.what()) << " (see reliefdf --help)\n";
-        return cli::kExitUsage;
-    }
-
-    try {
-        if (app.got_subcommand("bake")) return run_bake();
-        if (app.got_subcommand("compare")) return run_compare();
-        return run_info();
+        return command_line.run();
     } catch (const cli::UsageError& e) {
         std::cerr << "reliefdf: usage error: " << one_line(e.what()) << " (see reliefdf --help)\n";
         return cli::kExitUsage;

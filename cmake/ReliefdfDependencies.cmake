@@ -42,3 +42,8 @@ endforeach()
 find_package(CGAL REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
+
+# Debian's python3-openvdb installs pyopenvdb for the system interpreter only (a pyenv python3 on PATH
+# does not see it), hence an absolute path rather than find_package(Python3). Tests and the fuzz seed
+# corpora use it.
+set(RELIEFDF_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter that can import pyopenvdb")

@@ -13,7 +13,9 @@ packages=(
   libtbb-dev
   libcli11-dev nlohmann-json3-dev
   libgtest-dev
+  clang libfuzzer-14-dev libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets
   python3-openvdb python3-numpy
+  time                                    # tests/bitflip_sweep.py measures peak memory with GNU time
   fonts-dejavu-core                       # the labels of `reliefdf compare --plot`
 )
 

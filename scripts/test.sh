@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the whole test suite: the release build, then the same tests built with
-# AddressSanitizer + UndefinedBehaviorSanitizer (skip the latter with RELIEFDF_SKIP_SANITIZERS=1).
+# AddressSanitizer + UndefinedBehaviorSanitizer (skip with RELIEFDF_SKIP_SANITIZERS=1), then every
+# libFuzzer target for RELIEFDF_FUZZ_SECONDS (default 60) each (skip with RELIEFDF_SKIP_FUZZ=1).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
@@ -12,4 +13,8 @@ if [ "${RELIEFDF_SKIP_SANITIZERS:-0}" != 1 ]; then
   # TBB's worker threads outlive main(); their allocations are not leaks of ours.
   ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir "$root/build-asan" --output-on-failure --parallel "$(nproc)"
+fi
+
+if [ "${RELIEFDF_SKIP_FUZZ:-0}" != 1 ]; then
+  bash "$root/scripts/fuzz.sh" "${RELIEFDF_FUZZ_SECONDS:-60}" "$root/build-fuzz"
 fi

@@ -68,3 +68,19 @@ if(NOT RELIEFDF_SANITIZE)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pinned_bakes.cmake)
   set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600)
 endif()
+
+# Bit-flip sweep of a sample .vdb (tests/bitflip_sweep.py; docs/reliability.md has the full sweep):
+# every flipped file is refused with one line or reads identically, with no sanitizer report and
+# bounded memory. The suite flips every 16th header and metadata byte, every trailer byte and 200
+# payload bytes.
+find_program(RELIEFDF_GNU_TIME time PATHS /usr/bin NO_DEFAULT_PATH)
+if(RELIEFDF_GNU_TIME)
+  add_test(NAME reliability.bake_sweep_sample
+    COMMAND reliefdf bake ${PROJECT_SOURCE_DIR}/data/bricks.png -o ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb
+            --variant both --slices 8 --resize 64x64 --quiet)
+  set_tests_properties(reliability.bake_sweep_sample PROPERTIES FIXTURES_SETUP sweep_sample)
+  add_test(NAME reliability.bitflip_sweep
+    COMMAND ${RELIEFDF_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bitflip_sweep.py $<TARGET_FILE:reliefdf>
+            ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb --stride 16 --random 200 --jobs 1)
+  set_tests_properties(reliability.bitflip_sweep PROPERTIES FIXTURES_REQUIRED sweep_sample TIMEOUT 900)
+endif()

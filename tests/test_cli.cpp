@@ -504,6 +504,19 @@ std::vector<FailureCase> bake_failures() {
          .setup = bytes("garbage.exr", std::string(300, '\x42')),
          .args = {"bake", "garbage.exr", "-o", "out.vdb"},
          .mentions = {"garbage.exr"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAnExrHeightMapWhoseAttributeClaimsGigabytesBeforeAllocatingThem",
+         .setup = [](const CliTest& t) {
+             t.write_image("huge-attribute.exr", 8, 8, 1, OIIO::TypeDesc::FLOAT, std::vector<float>(64, 0.5f));
+             std::string bytes = read_bytes(t.path("huge-attribute.exr"));
+             const std::string key = std::string("compression") + '\0' + "compression" + '\0';
+             const std::size_t at = bytes.find(key);
+             ASSERT_NE(at, std::string::npos);
+             bytes.replace(at + key.size(), 4, std::string("\x00\x00\x80\x65", 4));  // 1.7 GB, little-endian
+             write_bytes(t.path("huge-attribute.exr"), bytes);
+         },
+         .args = {"bake", "huge-attribute.exr", "-o", "out.vdb"},
+         .mentions = {"huge-attribute.exr", "attribute 'compression' (compression) has size 1702887424, its type has 1"},
+         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         {.name = "RejectsAPngTruncatedInItsHeader",
          .setup = [](const CliTest& t) {
              t.write_default_png("full.png");
@@ -623,6 +636,14 @@ std::vector<FailureCase> bake_failures() {
                   "--max-voxels", "10000", "-o", "out.vdb"},
          .mentions = {"--max-voxels", "16x16x4 in 10 grids has 10240 voxels"}, .never_written = {"out.vdb"},
          .existing_output = "out.vdb"},
+        // 256 x 256 x 32 = 2^21 voxels: far under --max-voxels, but the refined bake's working set
+        // (bake_peak_bytes: the grid and about six more floats per voxel) is about 56 MiB.
+        {.name = "RefusesARefinedBakeWhoseWorkingSetExceedsMaxMemory",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--resize", "256x256", "--slices", "32", "--variant", "refined", "--max-memory", "50",
+                  "-o", "out.vdb"},
+         .mentions = {"256x256x32 (refined) needs about 56 MiB, more than --max-memory 50 MiB"},
+         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // The 256-pixel source is loaded before it is resized to 4 x 4 x 1 = 16 voxels.
         {.name = "RefusesASourceImageOverMaxVoxels",
          .setup = default_png(),

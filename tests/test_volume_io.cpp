@@ -644,6 +644,45 @@ TEST_F(VolumeIo, GarbageIsRejected) {
     expect_read_error(dir_ / "fake.exr", "is not a readable EXR file");
 }
 
+// OpenEXR allocates an attribute's declared size before reading it (1.7 GB for a fuzzed 2.5 KB file):
+// sizes that run past the end of the file, or that disagree with what the reader consumes, are refused
+// before OpenEXR opens it (exr_file_check.h).
+TEST_F(VolumeIo, AnExrAttributeClaimingMoreBytesThanTheFileHoldsIsRefusedBeforeOpenExrReadsIt) {
+    const fs::path path = dir_ / "v.exr";
+    write_volume(make_volume(4, 3, 2), path);
+    std::string bytes = read_bytes(path);
+    // "reliefdf:source\0string\0" then the int32 size: claim 1.7 GB.
+    const std::string key = std::string("reliefdf:source") + '\0' + "string" + '\0';
+    const std::size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const std::uint32_t claimed = 1702129152;
+    for (int b = 0; b < 4; ++b) bytes[at + key.size() + std::size_t(b)] = static_cast<char>(claimed >> (8 * b));
+    write_bytes(path, bytes);
+    expect_read_error(path, "attribute 'reliefdf:source' (string) declares 1702129152 bytes, and ");
+    // A negative size too.
+    for (int b = 0; b < 4; ++b) bytes[at + key.size() + std::size_t(b)] = '\xff';
+    write_bytes(path, bytes);
+    expect_read_error(path, "attribute 'reliefdf:source' has no valid size");
+    // A fixed-size attribute whose declared size differs from its type's, and a channel list whose
+    // channels run past its declared size: OpenEXR's C++ reader and OpenEXRCore would each read another
+    // header from there.
+    write_volume(make_volume(4, 3, 2), path);
+    bytes = read_bytes(path);
+    const std::string window = std::string("dataWindow") + '\0' + "box2i" + '\0';
+    bytes[bytes.find(window) + window.size()] = 17;
+    write_bytes(path, bytes);
+    expect_read_error(path, "attribute 'dataWindow' (box2i) has size 17, its type has 16");
+    write_volume(make_volume(4, 3, 2), path);
+    bytes = read_bytes(path);
+    const std::string channels = std::string("channels") + '\0' + "chlist" + '\0';
+    --bytes[bytes.find(channels) + channels.size()];
+    write_bytes(path, bytes);
+    expect_read_error(path, "attribute 'channels' (chlist) holds ");
+    // A name without its NUL.
+    write_bytes(path, bytes.substr(0, 8) + std::string(300, 'a'));
+    expect_read_error(path, "without its NUL");
+}
+
 TEST_F(VolumeIo, ExrHeaderProblemsAreNamed) {
     struct Case {
         const char* what;

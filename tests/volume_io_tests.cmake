@@ -4,9 +4,6 @@ if(NOT TARGET GTest::gtest_main)
 endif()
 include(GoogleTest)
 
-# Debian's python3-openvdb installs pyopenvdb for the system interpreter only (a pyenv python3 on PATH
-# does not see it), hence an absolute path rather than find_package(Python3).
-set(RELIEFDF_SYSTEM_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter that can import pyopenvdb")
 
 add_executable(test_volume_io ${CMAKE_CURRENT_LIST_DIR}/test_volume_io.cpp)
 # OpenVDB and OpenEXR directly too: the tests craft malformed files with the plain libraries.

@@ -1,6 +1,9 @@
 #include "reliefdf/bake/bake_volume.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -123,6 +126,15 @@ int grid_count(const BakeOptions& options) {
     const int donnelly = options.variant == BakeVariant::Refined ? 0 : 1;
     const int refined = options.variant == BakeVariant::Donnelly ? 0 : 1 + options.cone_bins;
     return donnelly + refined;
+}
+
+std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options) {
+    // Floats per voxel beside the stored grids, from measured peaks (bench/run_memory_bench.py): the
+    // Donnelly bake and the writer about 2, a bake with the refined map about 5.5.
+    const double working = options.variant == BakeVariant::Donnelly ? 2.0 : 6.0;
+    const double voxels = double(width) * double(height) * double(std::max(options.slices, 1));
+    const double bytes = voxels * (grid_count(options) + working) * double(sizeof(float));
+    return bytes >= 1.8e19 ? std::numeric_limits<std::uint64_t>::max() : static_cast<std::uint64_t>(bytes);
 }
 
 Volume bake_volume(const HeightField& field, const BakeOptions& options) {

@@ -165,7 +165,9 @@ public:
         // transposed writes fill whole cache lines.
         constexpr int kBlock = 16;
         std::vector<float> g(std::size_t(W) * rows);
-        const auto [x0, x1] = ax_.span(reach);
+        // Plain variables, not a structured binding: clang before 16 cannot capture those in lambdas.
+        const auto x_span = ax_.span(reach);
+        const long x0 = x_span.first, x1 = x_span.second;
         tbb::parallel_for(tbb::blocked_range<int>(0, (rows + kBlock - 1) / kBlock), [&](const tbb::blocked_range<int>& r) {
             LowerEnvelope env;
             std::vector<float> row(static_cast<std::size_t>(ax_.count)), f(static_cast<std::size_t>(x1 - x0 + 1));
@@ -185,7 +187,8 @@ public:
             }
         });
         // y pass: D(i, j) = min over rows b of (j - b)^2 + g(i, b), columns in blocks likewise.
-        const auto [y0, y1] = ay_.span(reach);
+        const auto y_span = ay_.span(reach);
+        const long y0 = y_span.first, y1 = y_span.second;
         tbb::parallel_for(tbb::blocked_range<int>(0, (W + kBlock - 1) / kBlock), [&](const tbb::blocked_range<int>& r) {
             LowerEnvelope env;
             std::vector<float> f(std::size_t(y1 - y0 + 1)), block(std::size_t(kBlock) * H);

@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "reliefdf/error.h"
+#include "reliefdf/exr_file_check.h"
 #include "reliefdf/volume_schema.h"
 
 namespace reliefdf {
@@ -56,6 +57,11 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::filesystem::path& path) 
     // Devices, FIFOs and sockets have no end a decoder can rely on (/dev/zero never ends).
     if (!std::filesystem::is_regular_file(path, ec))
         throw Error("cannot read " + quoted(path) + ": not a regular file");
+    // OpenImageIO picks its reader by content too, so any file with OpenEXR's magic number is checked:
+    // OpenEXR's C++ reader allocates what the headers declare before reading it (exr_file_check.h).
+    if (has_exr_magic(path))
+        if (auto problem = exr_file_problem(path))
+            throw Error("cannot read image " + quoted(path) + ": " + one_line(*problem));
     std::unique_ptr<OIIO::ImageInput> in;
     {
         QuietStderr quiet;

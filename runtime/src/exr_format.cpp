@@ -23,6 +23,7 @@
 #include "formats.h"
 #include "metadata_reader.h"
 #include "reliefdf/error.h"
+#include "reliefdf/exr_file_check.h"
 
 namespace reliefdf::detail {
 namespace {
@@ -175,6 +176,8 @@ Volume read_exr_file(const fs::path& path) {
     bool tiled = false, deep = false, multi_part = false;
     if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multi_part))
         throw Error(quoted(path) + " is not a readable EXR file: not an OpenEXR image");
+    // OpenEXR's C++ reader allocates what the headers declare before reading it (exr_file_check.h).
+    if (auto problem = exr_file_problem(path)) throw Error(quoted(path) + " is not a readable EXR file: " + one_line(*problem));
     if (tiled || deep || multi_part)
         throw_invalid(path, std::string("it is a ") + (multi_part ? "multi-part" : deep ? "deep" : "tiled") +
                                 " image, expected single-part scanline");

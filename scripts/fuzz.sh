@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, ASan + UBSan) and runs each for SECONDS (default 60).
+# Usage: scripts/fuzz.sh [SECONDS] [BUILD_DIR]      (default BUILD_DIR: build-fuzz)
+# Each target starts from its seed corpus (bakes of the sample maps, made by this build) and the
+# regression corpus in tests/fuzz/corpus/. New coverage goes to BUILD_DIR/fuzz-corpus/<target>/, which
+# later runs resume from; a finding goes to BUILD_DIR/fuzz-findings/ and fails the script.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+seconds="${1:-60}"
+build_dir="${2:-$root/build-fuzz}"
+targets=(read_vdb read_exr height_map command_line)
+
+bash "$root/scripts/install-deps.sh"
+CC=clang CXX=clang++ cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DRELIEFDF_FUZZ=ON -DRELIEFDF_BUILD_TESTS=OFF >/dev/null
+cmake --build "$build_dir" --parallel "$(nproc)" --target fuzz_targets fuzz_seeds
+
+mkdir -p "$build_dir/fuzz-findings"
+status=0
+for target in "${targets[@]}"; do
+  corpus="$build_dir/fuzz-corpus/$target"
+  mkdir -p "$corpus"
+  echo "fuzz: $target for ${seconds} s" >&2
+  # -malloc_limit_mb: a single allocation past 1 GiB is a finding (the inputs are kilobytes).
+  # detect_leaks=0: TBB's worker threads outlive the process's last input.
+  if ! ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      "$build_dir/tests/fuzz/fuzz_$target" -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
+      -timeout=30 -print_final_stats=1 -artifact_prefix="$build_dir/fuzz-findings/$target-" \
+      "$corpus" "$build_dir/fuzz-seeds/$target" "$root/tests/fuzz/corpus/$target" \
+      >"$build_dir/fuzz-$target.log" 2>&1; then
+    echo "fuzz: $target FOUND a failure; see $build_dir/fuzz-$target.log and $build_dir/fuzz-findings/" >&2
+    tail -n 40 "$build_dir/fuzz-$target.log" >&2
+    status=1
+  else
+    grep -E "stat::number_of_executed_units|cov: " "$build_dir/fuzz-$target.log" | tail -n 2 >&2 || true
+  fi
+done
+exit "$status"

@@ -1,0 +1,44 @@
+# Fuzz targets: one LLVMFuzzerTestOneInput per input surface reliefdf exposes.
+#  - fuzz_<target> (with -DRELIEFDF_FUZZ=ON and clang): libFuzzer binaries; scripts/fuzz.sh runs them.
+#  - fuzz_regression_<target> (any build with tests): replays tests/fuzz/corpus/<target>/, the inputs
+#    that once broke reliefdf, in the normal suite (release and sanitizer builds).
+set(RELIEFDF_FUZZ_TARGETS read_vdb read_exr height_map command_line)
+
+function(reliefdf_fuzz_target name source)
+  set(libraries ${ARGN})
+  set(definitions "")
+  if(name STREQUAL "read_vdb")
+    set(definitions RELIEFDF_FUZZ_EXTENSION=".vdb")
+  elseif(name STREQUAL "read_exr")
+    set(definitions RELIEFDF_FUZZ_EXTENSION=".exr")
+  endif()
+  if(RELIEFDF_BUILD_TESTS)
+    add_executable(fuzz_regression_${name} ${source} regression_main.cpp)
+    target_link_libraries(fuzz_regression_${name} PRIVATE ${libraries})
+    target_compile_definitions(fuzz_regression_${name} PRIVATE ${definitions})
+    add_test(NAME fuzz.regression.${name}
+      COMMAND fuzz_regression_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  endif()
+  if(RELIEFDF_FUZZ)
+    add_executable(fuzz_${name} ${source})
+    target_link_libraries(fuzz_${name} PRIVATE ${libraries})
+    target_compile_definitions(fuzz_${name} PRIVATE ${definitions})
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    add_dependencies(fuzz_targets fuzz_${name})
+  endif()
+endfunction()
+
+if(RELIEFDF_FUZZ)
+  add_custom_target(fuzz_targets)
+  # Seed corpora from bakes of the sample maps (data/), made by this build's CLI.
+  add_custom_target(fuzz_seeds
+    COMMAND ${RELIEFDF_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.py
+            $<TARGET_FILE:reliefdf> ${PROJECT_SOURCE_DIR}/data ${CMAKE_BINARY_DIR}/fuzz-seeds
+    DEPENDS reliefdf ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.py
+    COMMENT "Fuzz seed corpora from bakes of the sample maps")
+endif()
+
+reliefdf_fuzz_target(read_vdb fuzz_read_volume.cpp reliefdf_volume_io)
+reliefdf_fuzz_target(read_exr fuzz_read_volume.cpp reliefdf_volume_io)
+reliefdf_fuzz_target(height_map fuzz_height_map.cpp reliefdf_bake)
+reliefdf_fuzz_target(command_line fuzz_command_line.cpp reliefdf_cli)

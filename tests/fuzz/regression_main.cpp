@@ -1,0 +1,42 @@
+// Runs a libFuzzer target's LLVMFuzzerTestOneInput on files, without libFuzzer: the normal test suite
+// (release and sanitizer builds, any compiler) replays tests/fuzz/corpus/<target>/ through it.
+// usage: fuzz_regression_<target> FILE_OR_DIRECTORY...
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
+
+int main(int argc, char** argv) {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> files;
+    for (int a = 1; a < argc; ++a) {
+        if (fs::is_directory(argv[a])) {
+            for (const auto& entry : fs::directory_iterator(argv[a]))
+                if (entry.is_regular_file()) files.push_back(entry.path());
+        } else {
+            files.emplace_back(argv[a]);
+        }
+    }
+    std::sort(files.begin(), files.end());
+    if (files.empty()) {
+        std::fprintf(stderr, "no inputs\n");
+        return 1;
+    }
+    for (const fs::path& file : files) {
+        std::ifstream in(file, std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        if (!in.good() && !in.eof()) {
+            std::fprintf(stderr, "cannot read %s\n", file.c_str());
+            return 1;
+        }
+        LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+    }
+    std::printf("%zu inputs ran\n", files.size());
+    return 0;
+}
