@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
-#include <iterator>
 #include <utility>
 #include <memory>
 #include <system_error>
@@ -100,7 +99,7 @@ std::optional<std::string> part_problem(exr_const_context_t context, int part, s
 
 class HeaderBytes {
 public:
-    explicit HeaderBytes(std::string bytes) : bytes_(std::move(bytes)) {}
+    explicit HeaderBytes(const std::string& bytes) : bytes_(bytes) {}
     std::size_t position() const { return at_; }
     std::size_t left() const { return bytes_.size() - at_; }
     std::optional<std::string> name() {  // NUL-terminated, at most 255 characters
@@ -124,7 +123,7 @@ public:
     }
 
 private:
-    std::string bytes_;
+    const std::string& bytes_;
     std::size_t at_ = 0;
 };
 
@@ -186,10 +185,8 @@ std::optional<std::string> value_problem(const std::string& type, std::int64_t s
     return std::nullopt;
 }
 
-std::optional<std::string> layout_problem(const std::filesystem::path& path) {
-    std::ifstream file(path, std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-    HeaderBytes in(std::move(bytes));
+std::optional<std::string> walk_headers(const std::string& bytes) {
+    HeaderBytes in(bytes);
     if (!in.skip(4)) return "it ends inside its magic number";
     const std::optional<std::int64_t> version = in.i32();
     if (!version) return "it ends inside its version field";
@@ -213,6 +210,22 @@ std::optional<std::string> layout_problem(const std::filesystem::path& path) {
     }
 }
 
+// The walk over a prefix of the file that grows until the walk no longer runs out of bytes: headers
+// come first and are small, so the pixel data is never read. Headers needing more than the first
+// 256 MiB are refused.
+std::optional<std::string> layout_problem(const std::filesystem::path& path, std::uint64_t file_bytes) {
+    constexpr std::size_t kMaxHeaderBytes = std::size_t(1) << 28;
+    std::ifstream file(path, std::ios::binary);
+    std::string bytes;
+    std::array<char, 1 << 16> chunk{};
+    for (std::size_t prefix = std::size_t(1) << 20;; prefix *= 16) {
+        while (bytes.size() < prefix && (file.read(chunk.data(), chunk.size()) || file.gcount() > 0))
+            bytes.append(chunk.data(), static_cast<std::size_t>(file.gcount()));
+        std::optional<std::string> problem = walk_headers(bytes);
+        if (!problem || bytes.size() >= file_bytes || prefix >= kMaxHeaderBytes) return problem;
+    }
+}
+
 }  // namespace
 
 bool has_exr_magic(const std::filesystem::path& path) {
@@ -227,7 +240,7 @@ std::optional<std::string> exr_file_problem(const std::filesystem::path& path, b
     const std::uintmax_t file_bytes = std::filesystem::file_size(path, error);
     if (error) return "cannot tell its size: " + error.message();
 
-    if (auto problem = layout_problem(path)) return problem;
+    if (auto problem = layout_problem(path, file_bytes)) return problem;
     CoreCheckState state;
     state.max_allocation = std::size_t(file_bytes) + (std::size_t(1) << 20);
     current_check = &state;
