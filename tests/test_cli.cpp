@@ -637,7 +637,7 @@ std::vector<FailureCase> bake_failures() {
          .mentions = {"--max-voxels", "16x16x4 in 10 grids has 10240 voxels"}, .never_written = {"out.vdb"},
          .existing_output = "out.vdb"},
         // 256 x 256 x 32 = 2^21 voxels: far under --max-voxels, but the refined bake's working set
-        // (bake_peak_bytes: the grid and about six more floats per voxel) is about 56 MiB.
+        // (bake_peak_bytes: 2.5 + 4.5 floats per voxel) makes its peak about 56 MiB.
         {.name = "RefusesARefinedBakeWhoseWorkingSetExceedsMaxMemory",
          .setup = default_png(),
          .args = {"bake", "in.png", "--resize", "256x256", "--slices", "32", "--variant", "refined", "--max-memory", "50",

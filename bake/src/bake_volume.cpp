@@ -129,11 +129,13 @@ int grid_count(const BakeOptions& options) {
 }
 
 std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options) {
-    // Floats per voxel beside the stored grids, from measured peaks (bench/run_memory_bench.py): the
-    // Donnelly bake and the writer about 2, a bake with the refined map about 5.5.
-    const double working = options.variant == BakeVariant::Donnelly ? 2.0 : 6.0;
+    // Floats per voxel, fitted to measured peaks with a margin (bench/run_memory_bench.py): each grid
+    // about 2.1 (its values, the writer's OpenVDB tree and the serialised stream), plus the working set:
+    // about 1.3 for the Donnelly bake alone, about 4 once the refined passes run.
+    const double per_grid = 2.5;
+    const double working = options.variant == BakeVariant::Donnelly ? 1.5 : 4.5;
     const double voxels = double(width) * double(height) * double(std::max(options.slices, 1));
-    const double bytes = voxels * (grid_count(options) + working) * double(sizeof(float));
+    const double bytes = voxels * (per_grid * grid_count(options) + working) * double(sizeof(float));
     return bytes >= 1.8e19 ? std::numeric_limits<std::uint64_t>::max() : static_cast<std::uint64_t>(bytes);
 }
 

@@ -60,10 +60,10 @@ struct BakeOptions {
 int grid_count(const BakeOptions& options);
 
 /// An upper estimate of the bytes a bake of a width × height surface holds at its peak, writing
-/// included: the grids bake_volume returns, the working set of its passes (the refined bake keeps
-/// several more floats per voxel: the Donnelly map, interior and cross-section distances,
-/// accumulators) and the writer's copy of the grids. bench/run_memory_bench.py compares it with the
-/// measured peak.
+/// included: the grids bake_volume returns and the writer's copies of them (an OpenVDB tree and the
+/// serialised stream), and the working set of the passes (the refined bake keeps several more floats
+/// per voxel: the Donnelly map, interior and cross-section distances, accumulators).
+/// bench/run_memory_bench.py compares it with the measured peak.
 std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options);
 
 /// Bakes `field` into a volume of field.width() × field.height() × options.slices voxels spanning
