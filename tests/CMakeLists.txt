@@ -79,8 +79,15 @@ if(RELIEFDF_GNU_TIME)
     COMMAND reliefdf bake ${PROJECT_SOURCE_DIR}/data/bricks.png -o ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb
             --variant both --slices 8 --resize 64x64 --quiet)
   set_tests_properties(reliability.bake_sweep_sample PROPERTIES FIXTURES_SETUP sweep_sample)
+  # Under the sanitizers, resident memory is mostly ASan's shadow and quarantine: not judged there.
+  if(RELIEFDF_SANITIZE)
+    set(sweep_memory_factor 0)
+  else()
+    set(sweep_memory_factor 4)
+  endif()
   add_test(NAME reliability.bitflip_sweep
     COMMAND ${RELIEFDF_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bitflip_sweep.py $<TARGET_FILE:reliefdf>
-            ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb --stride 16 --random 200 --jobs 1)
+            ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb --stride 16 --random 200 --jobs 1
+            --memory-factor ${sweep_memory_factor})
   set_tests_properties(reliability.bitflip_sweep PROPERTIES FIXTURES_REQUIRED sweep_sample TIMEOUT 900)
 endif()

@@ -103,7 +103,8 @@ def main():
     parser.add_argument("--random", type=int, default=2000)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--memory-factor", type=float, default=4.0)
+    parser.add_argument("--memory-factor", type=float, default=4.0,
+                        help="peak memory bound in honest sizes; 0: not judged (sanitizer builds)")
     parser.add_argument("--unverified", action="store_true")
     parser.add_argument("--stride", type=int, default=1, help="flip every STRIDE-th header/metadata byte only")
     args = parser.parse_args()
@@ -167,7 +168,7 @@ def main():
         else:
             problem = f"exit {code}" + (" (signal)" if code < 0 else "")
         excess = max(0, peak - baseline)
-        if problem is None and excess > args.memory_factor * honest:
+        if problem is None and args.memory_factor > 0 and excess > args.memory_factor * honest:
             problem = f"peak memory {excess / 2**20:.1f} MiB over the baseline"
         return offset, bit, code, excess, problem, err.decode(errors="replace").strip().split("\n")[0][:160]
 
@@ -186,7 +187,11 @@ def main():
     print("exit codes: " + ", ".join(f"{code}: {count}" for code, count in sorted(codes.items())))
     print(f"largest peak memory above the baseline: {worst[3] / 2**20:.2f} MiB "
           f"({worst[3] / honest:.2f}x the honest size), flip of byte {worst[0]} bit {worst[1]}")
-    print(f"failing flips: {len(failures)}")
+    kinds = {}
+    for failure in failures:
+        kind = re.sub(r"[\d.]+ MiB", "N MiB", failure[4])
+        kinds[kind] = kinds.get(kind, 0) + 1
+    print(f"failing flips: {len(failures)}" + "".join(f"; {count} {kind}" for kind, count in sorted(kinds.items())))
     for offset, bit, code, excess, problem, first in failures[:50]:
         print(f"  byte {offset} bit {bit}: {problem}; exit {code}; {first}")
     for name in os.listdir(work):
