@@ -29,7 +29,6 @@ from concurrent.futures import ThreadPoolExecutor
 
 TRAILER_BYTES = 88
 SANITIZER_REPORT = re.compile(rb"ERROR: AddressSanitizer|ERROR: LeakSanitizer|runtime error:|WARNING: MemorySanitizer")
-METADATA_TYPES = {b"string", b"int64", b"int32", b"double", b"float", b"bool", b"vec3i", b"vec3s", b"vec3d"}
 
 
 def metadata_blocks(data):
@@ -57,7 +56,7 @@ def parse_metamap(data, offset, count):
             return None
         at = name[1]
         kind = read_string(data, at, 32)
-        if kind is None or not (kind[0] in METADATA_TYPES or re.fullmatch(rb"[A-Za-z_][A-Za-z0-9_]*", kind[0])):
+        if kind is None or not re.fullmatch(rb"[A-Za-z_][A-Za-z0-9_]*", kind[0]):
             return None
         at = kind[1]
         value = read_string(data, at, 1 << 20)

@@ -11,6 +11,8 @@
 #include <memory>
 #include <system_error>
 
+#include "file_bytes.h"
+
 namespace reliefdf {
 namespace {
 
@@ -215,12 +217,8 @@ std::optional<std::string> walk_headers(const std::string& bytes) {
 // 256 MiB are refused.
 std::optional<std::string> layout_problem(const std::filesystem::path& path, std::uint64_t file_bytes) {
     constexpr std::size_t kMaxHeaderBytes = std::size_t(1) << 28;
-    std::ifstream file(path, std::ios::binary);
-    std::string bytes;
-    std::array<char, 1 << 16> chunk{};
     for (std::size_t prefix = std::size_t(1) << 20;; prefix *= 16) {
-        while (bytes.size() < prefix && (file.read(chunk.data(), chunk.size()) || file.gcount() > 0))
-            bytes.append(chunk.data(), static_cast<std::size_t>(file.gcount()));
+        const std::string bytes = detail::read_file_bytes(path, prefix);
         std::optional<std::string> problem = walk_headers(bytes);
         if (!problem || bytes.size() >= file_bytes || prefix >= kMaxHeaderBytes) return problem;
     }

@@ -5,8 +5,6 @@
 #include <openvdb/tools/Dense.h>
 
 #include <algorithm>
-#include <array>
-#include <cerrno>
 #include <climits>
 #include <cmath>
 #include <exception>
@@ -15,9 +13,9 @@
 #include <memory>
 #include <sstream>
 #include <string>
-#include <system_error>
 #include <vector>
 
+#include "file_bytes.h"
 #include "formats.h"
 #include "metadata_reader.h"
 #include "vdb_trailer.h"
@@ -184,23 +182,6 @@ void check_transform(const openvdb::GridBase& grid, const VolumeShape& shape, co
                                 to_string(ParameterValue(dz)) + ") with voxel (0,0,0) centred at (0.5, 0.5, " +
                                 to_string(ParameterValue(0.5 * dz)) + ")");
     }
-}
-
-// The whole file, read through a checked stream. The caller made sure it is a regular file.
-std::string read_file_bytes(const fs::path& path) {
-    std::ifstream file;
-    file.exceptions(std::ios::goodbit);
-    errno = 0;
-    file.open(path, std::ios::in | std::ios::binary);
-    if (!file)
-        throw Error("cannot open " + quoted(path) + ": " +
-                    (errno != 0 ? std::generic_category().message(errno) : std::string("open failed")));
-    std::string bytes;
-    std::array<char, 1 << 16> chunk{};
-    while (file.read(chunk.data(), chunk.size()) || file.gcount() > 0)
-        bytes.append(chunk.data(), static_cast<std::size_t>(file.gcount()));
-    if (file.bad()) throw Error("cannot read " + quoted(path) + ": read error");
-    return bytes;
 }
 
 // OpenVDB's parse of an in-memory stream. Not io::File: it reads through its own std::ifstream, which
