@@ -1,6 +1,7 @@
 # reliefdf_bake: height map -> distance volumes.
 add_library(reliefdf_bake
   src/height_map_loader.cpp
+  src/png_file_check.cpp
   src/donnelly_distance.cpp
   src/refined_distance.cpp
   src/relaxed_cone_map.cpp)

@@ -14,6 +14,7 @@
 #include "reliefdf/error.h"
 #include "reliefdf/exr_file_check.h"
 #include "reliefdf/volume_schema.h"
+#include "png_file_check.h"
 
 namespace reliefdf {
 namespace {
@@ -61,6 +62,10 @@ std::unique_ptr<OIIO::ImageInput> open_image(const std::filesystem::path& path) 
     // OpenEXR's C++ reader allocates what the headers declare before reading it (exr_file_check.h).
     if (has_exr_magic(path))
         if (auto problem = exr_file_problem(path))
+            throw Error("cannot read image " + quoted(path) + ": " + one_line(*problem));
+    // libpng allocates what a chunk's length declares before reading it (png_file_check.h).
+    if (has_png_signature(path))
+        if (auto problem = png_file_problem(path))
             throw Error("cannot read image " + quoted(path) + ": " + one_line(*problem));
     std::unique_ptr<OIIO::ImageInput> in;
     {

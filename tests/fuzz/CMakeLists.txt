@@ -18,6 +18,9 @@ function(reliefdf_fuzz_target name source)
     target_compile_definitions(fuzz_regression_${name} PRIVATE ${definitions})
     add_test(NAME fuzz.regression.${name}
       COMMAND fuzz_regression_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    # Under ASan an allocation past 1 GiB aborts the replay, as -malloc_limit_mb does in scripts/fuzz.sh.
+    set_tests_properties(fuzz.regression.${name} PROPERTIES ENVIRONMENT
+      "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:max_allocation_size_mb=1024:allocator_may_return_null=0")
   endif()
   if(RELIEFDF_FUZZ)
     add_executable(fuzz_${name} ${source})
