@@ -43,6 +43,10 @@ add_executable(test_tracer test_tracer.cpp)
 target_link_libraries(test_tracer PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_tracer DISCOVERY_TIMEOUT 60)
 
+add_executable(test_texture_filter test_texture_filter.cpp)
+target_link_libraries(test_texture_filter PRIVATE reliefdf_runtime GTest::gtest_main)
+gtest_discover_tests(test_texture_filter DISCOVERY_TIMEOUT 60)
+
 add_executable(test_bake_volume test_bake_volume.cpp)
 target_link_libraries(test_bake_volume PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_bake_volume DISCOVERY_TIMEOUT 60)
