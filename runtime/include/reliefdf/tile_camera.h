@@ -2,13 +2,15 @@
 /// @file tile_camera.h
 /// @brief A pinhole camera above a relief tile, looking at its centre: the view rays a renderer
 /// sends through the tile, each starting where it enters the top plane (texel space, depth down).
-/// `reliefdf compare --heatmap` and `reliefdf_bench_tracer --coherent` both use it.
+/// `reliefdf compare --heatmap` and `reliefdf_bench_tracer --coherent` both use it; its
+/// screen_to_top_plane map is what a rasterizer of the same view interpolates.
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <optional>
 
 #include "reliefdf/direction_bins.h"
+#include "reliefdf/texture/rational_linear_map.h"
 
 namespace reliefdf {
 
@@ -40,10 +42,15 @@ public:
         half_ = std::tan(fov / 2);
     }
 
-    /// The ray through pixel (px, py) of a size x size image (row 0 at the top); nullopt when it
-    /// does not go down into the relief.
-    std::optional<ViewRay> ray(int px, int py, int size) const {
-        const double sx = (2 * (px + 0.5) / size - 1) * half_, sy = (1 - 2 * (py + 0.5) / size) * half_;
+    /// @brief The ray through screen point (x, y) of a width x height image; nullopt when it does
+    /// not go down into the relief.
+    /// @param x, y continuous screen coordinates: pixel (i, j) covers [i, i+1) x [j, j+1), its
+    /// centre at (i + 0.5, j + 0.5), row 0 at the top. Any value, also outside the image.
+    /// @param width, height the image, pixels (> 0). The field of view spans the width; the height
+    /// sees `height / width` of it, so pixels are square.
+    std::optional<ViewRay> ray_through(double x, double y, int width, int height) const {
+        const double aspect = double(height) / width;
+        const double sx = (2 * x / width - 1) * half_, sy = (1 - 2 * y / height) * aspect * half_;
         double d[3];
         for (int k = 0; k < 3; ++k) d[k] = fwd_[k] + sx * right_[k] + sy * up_[k];
         const double dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
@@ -54,6 +61,33 @@ public:
         r.x = eye_[0] + t * r.d.x;
         r.y = eye_[1] + t * r.d.y;
         return r;
+    }
+
+    /// The ray through the centre of pixel (px, py) of a size x size image (row 0 at the top):
+    /// ray_through(px + 0.5, py + 0.5, size, size).
+    std::optional<ViewRay> ray(int px, int py, int size) const { return ray_through(px + 0.5, py + 0.5, size, size); }
+
+    /// @brief Where the ray through each screen point of a width x height image enters the top
+    /// plane, as Heckbert's rational-linear map (texture/rational_linear_map.h): the same screen
+    /// coordinates and field of view as ray_through, whose entries it reproduces to rounding.
+    /// @note The map's denominator is the unnormalised view direction's z: > 0 exactly where
+    /// ray_through has a ray (up to rounding at the horizon). The camera does not roll (its right
+    /// vector is level), so d = 0: q is constant along a row and the rows are affine.
+    RationalLinearMap screen_to_top_plane(int width, int height) const {
+        // The unnormalised direction through (x, y) is c + x·dx + y·dy (ray_through's sx, sy are
+        // linear in x, y); the entry eye + t·d with t = −eye_z / d_z is (eye·d_z − eye_z·d) / d_z.
+        const double aspect = double(height) / width;
+        const double sx_per_x = 2 * half_ / width, sy_per_y = -2 * aspect * half_ / height;
+        double c[3], dx[3], dy[3];
+        for (int k = 0; k < 3; ++k) {
+            c[k] = fwd_[k] - half_ * right_[k] + aspect * half_ * up_[k];
+            dx[k] = sx_per_x * right_[k];
+            dy[k] = sy_per_y * up_[k];
+        }
+        auto numerator = [&](int axis, const double* g) { return eye_[axis] * g[2] - eye_[2] * g[axis]; };
+        return {.a1 = numerator(0, dx), .b1 = numerator(0, dy), .c1 = numerator(0, c),
+                .a2 = numerator(1, dx), .b2 = numerator(1, dy), .c2 = numerator(1, c),
+                .d = dx[2], .e = dy[2], .f = c[2]};
     }
 
 private:
