@@ -43,6 +43,12 @@ add_executable(test_tracer test_tracer.cpp)
 target_link_libraries(test_tracer PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_tracer DISCOVERY_TIMEOUT 60)
 
+# Perspective-correct texture coordinates (runtime headers only). The prefix puts "mapping" in every
+# test name, so that ctest -R mapping selects them.
+add_executable(test_texture_mapping test_texture_mapping.cpp)
+target_link_libraries(test_texture_mapping PRIVATE reliefdf_runtime GTest::gtest_main)
+gtest_discover_tests(test_texture_mapping TEST_PREFIX "texture_mapping." DISCOVERY_TIMEOUT 60)
+
 add_executable(test_bake_volume test_bake_volume.cpp)
 target_link_libraries(test_bake_volume PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_bake_volume DISCOVERY_TIMEOUT 60)
