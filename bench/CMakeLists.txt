@@ -16,3 +16,8 @@ target_link_libraries(reliefdf_bench_refined PRIVATE reliefdf_bake reliefdf_bake
 # Throughput of the runtime tracer: rays/s per variant, one thread and all (docs/benchmarks.md "Tracer throughput").
 add_executable(reliefdf_bench_tracer bench_tracer.cpp)
 target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake_exact reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
+
+# Perspective-correct texture coordinates and their screen differences over a frame: three evaluations
+# per pixel against the scanline walker's iterative form (runtime headers; bench_support.h's median).
+add_executable(reliefdf_bench_texture_derivatives bench_texture_derivatives.cpp)
+target_link_libraries(reliefdf_bench_texture_derivatives PRIVATE reliefdf_runtime reliefdf_bake reliefdf_sample_maps CLI11::CLI11)
