@@ -10,6 +10,7 @@
 #include <numbers>
 #include <optional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "reliefdf/angles.h"
@@ -93,29 +94,44 @@ std::optional<TopPlanePoint> eye_ray_entry(const View& view, double x, double y,
 /// Float precision at a coordinate of this size: one float ulp-scale step of max(|value|, tile side).
 double float_tolerance(double value) { return FLT_EPSILON * std::max(std::abs(value), kTileSide); }
 
-TEST(RationalLinearMap, ClosedFormAndWalkerGiveWhereTheRayFromTheEyeMeetsTheTopPlaneOverAWholeFrame) {
+::testing::Message describe(const View& view) {
+    return ::testing::Message() << "elevation " << view.elevation_deg << " azimuth " << view.azimuth_deg << " roll " << view.roll_deg;
+}
+
+/// For every view of kViews, its map and at every pixel (i, j) of its kFrameWidth x kFrameHeight
+/// frame in scanline order: at_pixel(view, map, walker, i, j, compared), the walker standing at the
+/// pixel's centre (one walker per row, started at its first pixel and advanced pixel by pixel).
+/// at_pixel counts in `compared` the pixels it checked: more than half of every frame must be
+/// (the rest see the sky). Stops at the first fatal failure.
+template <class AtPixel>
+void walk_every_frame(AtPixel&& at_pixel) {
     for (const View& view : kViews) {
-        SCOPED_TRACE(::testing::Message() << "elevation " << view.elevation_deg << " azimuth " << view.azimuth_deg << " roll "
-                                          << view.roll_deg);
+        SCOPED_TRACE(describe(view));
         const RationalLinearMap map = rolled_map(view, kFrameWidth, kFrameHeight);
         long compared = 0;
         for (int j = 0; j < kFrameHeight; ++j) {
-            const double y = j + 0.5;
-            ScanlineWalker walker(map, 0.5, y);
+            ScanlineWalker walker(map, 0.5, j + 0.5);
             for (int i = 0; i < kFrameWidth; ++i, walker.advance()) {
-                const double x = i + 0.5;
-                const std::optional<TopPlanePoint> ref = eye_ray_entry(view, x, y, kFrameWidth, kFrameHeight);
-                if (!ref) continue;  // the sky: no entry to compare (its denominator: TileCamera test below)
-                const TopPlanePoint closed = map.evaluate(x, y), walked = walker.point();
-                ASSERT_NEAR(closed.x, ref->x, float_tolerance(ref->x)) << "pixel " << i << ", " << j;
-                ASSERT_NEAR(closed.y, ref->y, float_tolerance(ref->y)) << "pixel " << i << ", " << j;
-                ASSERT_NEAR(walked.x, ref->x, float_tolerance(ref->x)) << "pixel " << i << ", " << j;
-                ASSERT_NEAR(walked.y, ref->y, float_tolerance(ref->y)) << "pixel " << i << ", " << j;
-                ++compared;
+                at_pixel(view, map, std::as_const(walker), i, j, compared);
+                if (::testing::Test::HasFatalFailure()) return;
             }
         }
         EXPECT_GT(compared, kFrameWidth * kFrameHeight / 2);
     }
+}
+
+TEST(RationalLinearMap, ClosedFormAndWalkerGiveWhereTheRayFromTheEyeMeetsTheTopPlaneOverAWholeFrame) {
+    walk_every_frame([](const View& view, const RationalLinearMap& map, const ScanlineWalker& walker, int i, int j, long& compared) {
+        const double x = i + 0.5, y = j + 0.5;
+        const std::optional<TopPlanePoint> ref = eye_ray_entry(view, x, y, kFrameWidth, kFrameHeight);
+        if (!ref) return;  // the sky: no entry to compare (its denominator: TileCamera test below)
+        const TopPlanePoint closed = map.evaluate(x, y), walked = walker.point();
+        ASSERT_NEAR(closed.x, ref->x, float_tolerance(ref->x)) << "pixel " << i << ", " << j;
+        ASSERT_NEAR(closed.y, ref->y, float_tolerance(ref->y)) << "pixel " << i << ", " << j;
+        ASSERT_NEAR(walked.x, ref->x, float_tolerance(ref->x)) << "pixel " << i << ", " << j;
+        ASSERT_NEAR(walked.y, ref->y, float_tolerance(ref->y)) << "pixel " << i << ", " << j;
+        ++compared;
+    });
 }
 
 TEST(TileCamera, RaysEnterTheTopPlaneWhereItsMapSaysAndMissWhereItsDenominatorIsNotPositive) {
@@ -193,45 +209,33 @@ TEST(TileCamera, TheFieldOfViewSpansTheImageWidthWithSquarePixels) {
 }
 
 TEST(ScanlineWalker, IterativeForwardDifferencesEqualThreeEvaluationsOverAWholeFrame) {
-    for (const View& view : kViews) {
-        SCOPED_TRACE(::testing::Message() << "elevation " << view.elevation_deg << " azimuth " << view.azimuth_deg << " roll "
-                                          << view.roll_deg);
-        const RationalLinearMap map = rolled_map(view, kFrameWidth, kFrameHeight);
-        long compared = 0;
-        for (int j = 0; j < kFrameHeight; ++j) {
-            const double y = j + 0.5;
-            ScanlineWalker walker(map, 0.5, y);
-            for (int i = 0; i < kFrameWidth; ++i, walker.advance()) {
-                const double x = i + 0.5;
-                // Where the pixel or a neighbour sees the sky the differences are not of the relief.
-                if (!(map.denominator(x, y) > 0 && map.denominator(x + 1, y) > 0 && map.denominator(x, y + 1) > 0)) continue;
-                const ScreenDerivatives direct = forward_differences_direct(map, x, y), walked = walker.differences();
-                // Float precision of each difference itself, plus a thousandth of a float step of the
-                // coordinates the direct form subtracts (it cancels the digits neighbours share; near
-                // the horizon a neighbour is far larger than the pixel's own point).
-                const TopPlanePoint p = map.evaluate(x, y), right = map.evaluate(x + 1, y), below = map.evaluate(x, y + 1);
-                const double scale = std::max({std::abs(p.x), std::abs(p.y), std::abs(right.x), std::abs(right.y),
-                                               std::abs(below.x), std::abs(below.y)});
-                auto tol = [&](double difference) { return FLT_EPSILON * std::abs(difference) + 1e-3 * float_tolerance(scale); };
-                ASSERT_NEAR(walked.ux, direct.ux, tol(direct.ux)) << "pixel " << i << ", " << j;
-                ASSERT_NEAR(walked.vx, direct.vx, tol(direct.vx)) << "pixel " << i << ", " << j;
-                ASSERT_NEAR(walked.uy, direct.uy, tol(direct.uy)) << "pixel " << i << ", " << j;
-                ASSERT_NEAR(walked.vy, direct.vy, tol(direct.vy)) << "pixel " << i << ", " << j;
-                const MappedPixel both = walker.pixel();
-                ASSERT_EQ(both.point.x, walker.point().x);
-                ASSERT_EQ(both.differences.uy, walked.uy);
-                ++compared;
-            }
-        }
-        EXPECT_GT(compared, kFrameWidth * kFrameHeight / 2);
-    }
+    walk_every_frame([](const View&, const RationalLinearMap& map, const ScanlineWalker& walker, int i, int j, long& compared) {
+        const double x = i + 0.5, y = j + 0.5;
+        // Where the pixel or a neighbour sees the sky the differences are not of the relief.
+        if (!(map.denominator(x, y) > 0 && map.denominator(x + 1, y) > 0 && map.denominator(x, y + 1) > 0)) return;
+        const ScreenDerivatives direct = forward_differences_direct(map, x, y), walked = walker.differences();
+        // Float precision of each difference itself, plus a thousandth of a float step of the
+        // coordinates the direct form subtracts (it cancels the digits neighbours share; near
+        // the horizon a neighbour is far larger than the pixel's own point).
+        const TopPlanePoint p = map.evaluate(x, y), right = map.evaluate(x + 1, y), below = map.evaluate(x, y + 1);
+        const double scale = std::max({std::abs(p.x), std::abs(p.y), std::abs(right.x), std::abs(right.y),
+                                       std::abs(below.x), std::abs(below.y)});
+        auto tol = [&](double difference) { return FLT_EPSILON * std::abs(difference) + 1e-3 * float_tolerance(scale); };
+        ASSERT_NEAR(walked.ux, direct.ux, tol(direct.ux)) << "pixel " << i << ", " << j;
+        ASSERT_NEAR(walked.vx, direct.vx, tol(direct.vx)) << "pixel " << i << ", " << j;
+        ASSERT_NEAR(walked.uy, direct.uy, tol(direct.uy)) << "pixel " << i << ", " << j;
+        ASSERT_NEAR(walked.vy, direct.vy, tol(direct.vy)) << "pixel " << i << ", " << j;
+        const MappedPixel both = walker.pixel();
+        ASSERT_EQ(both.point.x, walker.point().x);
+        ASSERT_EQ(both.differences.uy, walked.uy);
+        ++compared;
+    });
 }
 
 TEST(RationalLinearMap, JacobianEqualsACentralDifferenceWithATinyStep) {
     constexpr double h = 1e-4;  // pixels
     for (const View& view : kViews) {
-        SCOPED_TRACE(::testing::Message() << "elevation " << view.elevation_deg << " azimuth " << view.azimuth_deg << " roll "
-                                          << view.roll_deg);
+        SCOPED_TRACE(describe(view));
         const RationalLinearMap map = rolled_map(view, kFrameWidth, kFrameHeight);
         for (int j = 0; j < kFrameHeight; j += 3)
             for (int i = 0; i < kFrameWidth; i += 3) {
