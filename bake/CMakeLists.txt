@@ -2,6 +2,8 @@
 add_library(reliefdf_bake
   src/height_map_loader.cpp
   src/png_file_check.cpp
+  src/image_input.cpp
+  src/color_image_loader.cpp
   src/donnelly_distance.cpp
   src/refined_distance.cpp
   src/relaxed_cone_map.cpp)

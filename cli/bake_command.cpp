@@ -14,6 +14,7 @@
 
 #include "commands.h"
 #include "number_flag.h"
+#include "output_path.h"
 #include "progress_bar.h"
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/height_field.h"
@@ -50,32 +51,12 @@ struct BakeArgs {
     BakeOptions bake;  ///< variant, slices, the Donnelly and refined knobs, cone bins
 };
 
-/// "WxH" with whole numbers 1 <= W, H <= 65536 (the number rule of every flag: no overflow, no junk).
-std::optional<std::pair<int, int>> parse_size(const std::string& text) {
-    const std::size_t x = text.find_first_of("xX");
-    if (x == std::string::npos) return std::nullopt;
-    const std::optional<int> w = parse_number<int>(std::string_view(text).substr(0, x));
-    const std::optional<int> h = parse_number<int>(std::string_view(text).substr(x + 1));
-    if (!w || !h || *w < 1 || *h < 1 || *w > 65536 || *h > 65536) return std::nullopt;
-    return std::pair{*w, *h};
-}
-
 /// Fails before any work when the output could not be written at the end.
 void check_output_path(const fs::path& out) {
-    std::error_code ec;
-    // Before the extension: `-o some/dir` would otherwise be reported as an unknown extension ''.
-    if (fs::is_directory(out, ec)) throw Error("cannot write '" + out.string() + "': is a directory");
-    // Links are written through (write_file_atomically); one to nothing would fail only after the bake.
-    if (fs::is_symlink(fs::symlink_status(out, ec)) && !fs::exists(out, ec))
-        throw Error("cannot write '" + out.string() + "': it is a symbolic link to a file that does not exist");
+    check_output_location(out);
     if (!volume_format_from_path(out))
         throw UsageError("unknown output extension '" + out.extension().string() + "' for '" + out.string() +
                          "' (use .vdb or .exr)");
-    const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
-    if (!fs::is_directory(dir, ec))
-        throw Error("cannot write '" + out.string() + "': " +
-                    (fs::exists(dir, ec) ? "'" + dir.string() + "' is not a directory"
-                                         : "directory '" + dir.string() + "' does not exist"));
 }
 
 /// The image's pixels and the volume's voxels, each against --max-voxels, and the bake's estimated

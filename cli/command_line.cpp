@@ -15,6 +15,7 @@ CommandLine::CommandLine()
     bake_ = add_bake_command(app_);
     info_ = add_info_command(app_);
     compare_ = add_compare_command(app_);
+    render_ = add_render_command(app_);
 }
 
 std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
@@ -31,7 +32,7 @@ std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::os
         const std::vector<std::string> rest = app_.remaining();
         if (app_.get_subcommands().empty() && !rest.empty()) {
             err << "reliefdf: usage error: unknown " << (rest.front().starts_with('-') ? "option" : "command") << " '"
-                << one_line(rest.front()) << "' (expected bake, info or compare; see reliefdf --help)\n";
+                << one_line(rest.front()) << "' (expected bake, info, compare or render; see reliefdf --help)\n";
             return kExitUsage;
         }
         err << "reliefdf: usage error: " << one_line(e.what()) << " (see reliefdf --help)\n";
@@ -43,6 +44,7 @@ std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::os
 int CommandLine::run() const {
     if (app_.got_subcommand("bake")) return bake_();
     if (app_.got_subcommand("compare")) return compare_();
+    if (app_.got_subcommand("render")) return render_();
     return info_();
 }
 

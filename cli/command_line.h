@@ -26,7 +26,7 @@ public:
 
 private:
     CLI::App app_;
-    std::function<int()> bake_, info_, compare_;
+    std::function<int()> bake_, info_, compare_, render_;
 };
 
 }  // namespace reliefdf::cli

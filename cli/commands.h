@@ -31,5 +31,6 @@ inline void add_unverified_flag(CLI::App* command, VolumeReadOptions& options) {
 std::function<int()> add_bake_command(CLI::App& app);
 std::function<int()> add_info_command(CLI::App& app);
 std::function<int()> add_compare_command(CLI::App& app);
+std::function<int()> add_render_command(CLI::App& app);
 
 }  // namespace reliefdf::cli

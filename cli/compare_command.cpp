@@ -22,7 +22,9 @@
 #include <vector>
 
 #include "commands.h"
+#include "image_output.h"
 #include "number_flag.h"
+#include "volume_input.h"
 #include "reliefdf/atomic_file.h"
 #include "reliefdf/bake/exact_ray.h"
 #include "reliefdf/bake/relaxed_cone_map.h"
@@ -76,29 +78,11 @@ std::vector<TracerVariant> tracer_variants(const Volume& volume, const ReliefTra
     return methods;
 }
 
-/// The volume in `map`, which must have the surface samples that the exact reference and the
-/// baselines intersect.
-Volume read_volume_with_surface(const std::string& map, const VolumeReadOptions& options) {
-    Volume volume = read_volume(map, options);
-    if (volume.surface_depth.empty())
-        throw Error("'" + map + "' has no surface samples (a format 1 file); bake it again to compare");
-    return volume;
-}
-
-/// The tracer over a file's volume: a volume it cannot step is the file's failure, named as such.
-ReliefTracer tracer_for(const Volume& volume, const HeightField& field, const std::string& map) {
-    try {
-        return ReliefTracer(volume, field);
-    } catch (const std::invalid_argument& e) {
-        throw Error("'" + map + "' cannot be traced: " + e.what());
-    }
-}
-
 /// What the methods trace: the file's volume, the surface it was baked from, the tracer over both,
 /// and the relaxed cone map of the same surface. The methods refer into it, so it is not copied.
 struct Scene {
     Scene(const std::string& map, const VolumeReadOptions& options)
-        : volume(read_volume_with_surface(map, options)),
+        : volume(read_volume_with_surface(map, options, "compare")),
           field(volume.shape.width, volume.shape.height, volume.surface_depth, volume.wrap),
           tracer(tracer_for(volume, field, map)),
           variants(tracer_variants(volume, tracer, map)),  // a file without grids fails before the bake
@@ -226,38 +210,11 @@ nlohmann::json summarize(Stats& s, std::size_t rays) {
     return j;
 }
 
-/// Maps t in [0, 1] to a perceptually ordered ramp (dark blue -> teal -> yellow), for heat maps.
-void ramp(double t, float rgb[3]) {
-    static const float stops[5][3] = {{0.27f, 0.00f, 0.33f}, {0.23f, 0.32f, 0.55f}, {0.13f, 0.57f, 0.55f},
-                                      {0.37f, 0.79f, 0.38f}, {0.99f, 0.91f, 0.14f}};
-    t = std::clamp(t, 0.0, 1.0) * 4;
-    const int i = std::min(3, int(t));
-    const double f = t - i;
-    for (int c = 0; c < 3; ++c) rgb[c] = float(stops[i][c] + f * (stops[i + 1][c] - stops[i][c]));
-}
-
-/// Writes `image` as a PNG through write_file_atomically, the one path every file reliefdf writes
-/// takes. OIIO encodes into memory: ImageBuf::write with a write proxy is the same encoder and the same
-/// settings as ImageBuf::write to a file, so the bytes do not depend on where they go.
-void write_png(OIIO::ImageBuf& image, const std::string& path) {
-    write_file_atomically(path, [&](std::ofstream& out) {
-        std::vector<unsigned char> png;
-        OIIO::Filesystem::IOVecOutput proxy(png);
-        image.set_write_ioproxy(&proxy);
-        // "png" picks the encoder; `path` is only a name to it, as the bytes go to the proxy.
-        const bool encoded = image.write(path, OIIO::TypeUnknown, "png");
-        image.set_write_ioproxy(nullptr);  // the proxy dies with this scope
-        if (!encoded) throw std::runtime_error(image.geterror());
-        out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
-    });
-}
-
 /// Fetch counts (steps plus the exact finish's cells; the baselines' reads) of a perspective view of
 /// the tile (TileCamera: 45 degrees up, 30 around, looking at its centre); every pixel's ray is
 /// traced from where it enters the top plane, by the method's converge-mode trace.
 void write_heatmap(const Trace& trace, const VolumeShape& shape, const std::string& path) {
     constexpr int kSize = 256;
-    OIIO::ImageBuf image(OIIO::ImageSpec(kSize, kSize, 3, OIIO::TypeDesc::UINT8));
     const TileCamera camera(shape.width, shape.height);
     std::vector<int> steps(std::size_t(kSize) * kSize, -1);
     tbb::parallel_for(0, kSize, [&](int py) {
@@ -267,21 +224,7 @@ void write_heatmap(const Trace& trace, const VolumeShape& shape, const std::stri
             steps[std::size_t(py) * kSize + px] = trace(r->x, r->y, r->d).fetches;
         }
     });
-    // Colour scale: 0 steps to the 99th percentile of the view (the rest saturate), so that maps with
-    // few steps still show structure. The same scale for every variant would need them all first.
-    std::vector<int> seen;
-    for (int s : steps)
-        if (s >= 0) seen.push_back(s);
-    std::sort(seen.begin(), seen.end());
-    const double scale = seen.empty() ? 1.0 : std::max(1, seen[seen.size() * 99 / 100]);
-    for (int py = 0; py < kSize; ++py)
-        for (int px = 0; px < kSize; ++px) {
-            const int s = steps[std::size_t(py) * kSize + px];
-            float rgb[3] = {0.1f, 0.1f, 0.1f};
-            if (s >= 0) ramp(double(s) / scale, rgb);
-            image.setpixel(px, py, rgb);
-        }
-    write_png(image, path);
+    write_fetch_heatmap(steps, kSize, kSize, path);
 }
 
 /// A TrueType font for the plot's labels: DejaVu Sans (Debian's fonts-dejavu-core, which the

@@ -56,4 +56,14 @@ CLI::Option* add_number(CLI::App* cmd, const std::string& name, Target& target, 
     return cmd->add_option(name, target, help)->check(number_in<T>(lo, hi));
 }
 
+/// "WxH" with whole numbers 1 <= W, H <= 65536 (--resize, --size) (the number rule of every flag: no overflow, no junk).
+inline std::optional<std::pair<int, int>> parse_size(const std::string& text) {
+    const std::size_t x = text.find_first_of("xX");
+    if (x == std::string::npos) return std::nullopt;
+    const std::optional<int> w = parse_number<int>(std::string_view(text).substr(0, x));
+    const std::optional<int> h = parse_number<int>(std::string_view(text).substr(x + 1));
+    if (!w || !h || *w < 1 || *h < 1 || *w > 65536 || *h > 65536) return std::nullopt;
+    return std::pair{*w, *h};
+}
+
 }  // namespace reliefdf::cli

@@ -46,14 +46,24 @@ inline double value_noise(double u, double v, int period, std::uint32_t seed) {
     return a + sy * (b - a);
 }
 
-/// Running-bond bricks with bevelled edges and mortar grooves: steps and walls.
-inline double bricks(double u, double v) {
+/// Where (u, v) lies in the running bond of 8 rows of 4 bricks: the brick's row and column, and the
+/// distance to its nearest edge (in texels at 256^2).
+struct BrickCell {
+    int row = 0, col = 0;
+    double edge = 0;
+};
+inline BrickCell brick_cell(double u, double v) {
     const double rows = 8, cols = 4;
     const double y = v * rows;
     const int row = int(std::floor(y));
     const double x = u * cols + (row % 2 ? 0.5 : 0.0);
     const double fx = x - std::floor(x), fy = y - row;
-    const double edge = std::min({fx, 1 - fx, fy, 1 - fy}) * 32.0;  // in texels-ish at 256
+    return {row, int(std::floor(x)) % int(cols), std::min({fx, 1 - fx, fy, 1 - fy}) * 32.0};
+}
+
+/// Running-bond bricks with bevelled edges and mortar grooves: steps and walls.
+inline double bricks(double u, double v) {
+    const double edge = brick_cell(u, v).edge;
     const double bevel = smoothstep(0.6, 2.5, edge);
     const double grain = 0.04 * value_noise(u, v, 32, 7);
     return 0.15 + 0.8 * bevel - grain * bevel;
@@ -110,6 +120,72 @@ inline std::vector<std::uint16_t> render_u16(HeightFunction height, int size) {
         for (int i = 0; i < size; ++i) {
             const double h = std::clamp(height((i + 0.5) / size, (j + 0.5) / size), 0.0, 1.0);
             pixels[std::size_t(j) * std::size_t(size) + std::size_t(i)] = std::uint16_t(std::lround(h * 65535.0));
+        }
+    return pixels;
+}
+
+/// An sRGB-encoded colour in [0, 1]^3.
+struct SampleColor {
+    double r = 0, g = 0, b = 0;
+};
+
+/// Colour textures for the filter comparisons (reliefdf render --color): high-frequency content
+/// that shows aliasing and blur.
+/// A 16 x 16 black-and-white checkerboard.
+inline SampleColor checker_color(double u, double v) {
+    const int parity = (int(std::floor(u * 16)) + int(std::floor(v * 16))) & 1;
+    return parity ? SampleColor{0.95, 0.95, 0.95} : SampleColor{0.05, 0.05, 0.05};
+}
+
+/// The bricks map's layout in colour: each brick its own shade of red, the mortar grooves light grey.
+inline SampleColor bricks_color(double u, double v) {
+    const BrickCell cell = brick_cell(u, v);
+    if (cell.edge < 1.2) return {0.78, 0.76, 0.70};
+    const double shade = 0.75 + 0.25 * hash01(std::uint32_t(cell.col), std::uint32_t(cell.row), 3);
+    const double grain = 0.1 * value_noise(u, v, 64, 5);
+    return {shade * (0.72 - grain), shade * (0.26 - 0.5 * grain), shade * (0.18 - 0.5 * grain)};
+}
+
+/// Rows of "RELIEF" in a 5 x 7 pixel font, dark on light: thin strokes and sharp corners.
+inline SampleColor text_color(double u, double v) {
+    // One glyph per letter, rows top to bottom, bit 4 = leftmost column.
+    static constexpr std::array<std::array<std::uint8_t, 7>, 6> kGlyphs{{
+        {0x1e, 0x11, 0x11, 0x1e, 0x14, 0x12, 0x11},  // R
+        {0x1f, 0x10, 0x10, 0x1e, 0x10, 0x10, 0x1f},  // E
+        {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1f},  // L
+        {0x0e, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0e},  // I
+        {0x1f, 0x10, 0x10, 0x1e, 0x10, 0x10, 0x1f},  // E
+        {0x1f, 0x10, 0x10, 0x1e, 0x10, 0x10, 0x10},  // F
+    }};
+    // 8 lines of 6 letters per tile; each letter cell 6 x 9 font pixels (a column and two rows of space).
+    const double cx = u * 6, cy = v * 8;
+    const int letter = int(std::floor(cx)) % 6, line = int(std::floor(cy));
+    const int px = int(std::floor((cx - std::floor(cx)) * 6)), py = int(std::floor((cy - std::floor(cy)) * 9)) - 1;
+    const int shifted = (letter + line) % 6;  // each line starts one letter later
+    const bool ink = px < 5 && py >= 0 && py < 7 && (kGlyphs[std::size_t(shifted)][std::size_t(py)] >> (4 - px) & 1);
+    return ink ? SampleColor{0.08, 0.10, 0.30} : SampleColor{0.93, 0.90, 0.80};
+}
+
+using ColorFunction = SampleColor (*)(double, double);
+
+struct SampleTexture {
+    std::string_view name;  ///< Also the PNG's base name in data/.
+    ColorFunction color;
+};
+
+inline constexpr std::array<SampleTexture, 3> kSampleTextures{{
+    {"checker_color", checker_color}, {"bricks_color", bricks_color}, {"text_color", text_color}}};
+
+/// The texture at the texel centres of a size x size tile as 8-bit sRGB, interleaved RGB.
+inline std::vector<std::uint8_t> render_rgb8(ColorFunction color, int size) {
+    std::vector<std::uint8_t> pixels(std::size_t(size) * std::size_t(size) * 3);
+    for (int j = 0; j < size; ++j)
+        for (int i = 0; i < size; ++i) {
+            const SampleColor c = color((i + 0.5) / size, (j + 0.5) / size);
+            std::uint8_t* p = &pixels[(std::size_t(j) * std::size_t(size) + std::size_t(i)) * 3];
+            p[0] = std::uint8_t(std::lround(std::clamp(c.r, 0.0, 1.0) * 255));
+            p[1] = std::uint8_t(std::lround(std::clamp(c.g, 0.0, 1.0) * 255));
+            p[2] = std::uint8_t(std::lround(std::clamp(c.b, 0.0, 1.0) * 255));
         }
     return pixels;
 }

@@ -208,6 +208,23 @@ TEST(TileCamera, TheFieldOfViewSpansTheImageWidthWithSquarePixels) {
         }
 }
 
+TEST(TileCamera, ImagesAreUprightAndNotMirrored) {
+    // Row 0 looks farthest (the horizon is up), and a point right of the image centre lies to the
+    // right of the view direction as seen from above the tile: x right, y down the tile, so that
+    // right = (-forward.y, forward.x) in texel space, the orientation of the tile's own image.
+    for (const View& view : {View{45, 30}, View{20, 200}, View{70, 300}}) {
+        SCOPED_TRACE(::testing::Message() << view.elevation_deg << " up, " << view.azimuth_deg << " around");
+        const TileCamera camera = camera_of(view);
+        const Eye eye = eye_of(view);
+        const ViewRay centre = camera.ray_through(320, 180, kFrameWidth, kFrameHeight).value();
+        const ViewRay upper = camera.ray_through(320, 100, kFrameWidth, kFrameHeight).value();
+        const ViewRay right = camera.ray_through(400, 180, kFrameWidth, kFrameHeight).value();
+        EXPECT_GT(std::hypot(upper.x - eye.x, upper.y - eye.y), std::hypot(centre.x - eye.x, centre.y - eye.y));
+        const double fx = centre.x - eye.x, fy = centre.y - eye.y;
+        EXPECT_GT((right.x - centre.x) * -fy + (right.y - centre.y) * fx, 0);
+    }
+}
+
 TEST(ScanlineWalker, IterativeForwardDifferencesEqualThreeEvaluationsOverAWholeFrame) {
     walk_every_frame([](const View&, const RationalLinearMap& map, const ScanlineWalker& walker, int i, int j, long& compared) {
         const double x = i + 0.5, y = j + 0.5;

@@ -36,9 +36,11 @@ public:
         for (int k = 0; k < 3; ++k) fwd_[k] = f[k] / fl;
         const double rl = std::hypot(fwd_[0], fwd_[1]);
         right_[0] = -fwd_[1] / rl, right_[1] = fwd_[0] / rl, right_[2] = 0;
-        up_[0] = fwd_[1] * right_[2] - fwd_[2] * right_[1];
-        up_[1] = fwd_[2] * right_[0] - fwd_[0] * right_[2];
-        up_[2] = fwd_[0] * right_[1] - fwd_[1] * right_[0];
+        // up = right x fwd: toward the sky (negative depth), so that row 0 sees farthest and the image
+        // is not mirrored (right = fwd x up in texel space, x right, y down the tile, z into the relief).
+        up_[0] = right_[1] * fwd_[2] - right_[2] * fwd_[1];
+        up_[1] = right_[2] * fwd_[0] - right_[0] * fwd_[2];
+        up_[2] = right_[0] * fwd_[1] - right_[1] * fwd_[0];
         half_ = std::tan(fov / 2);
     }
 

@@ -1,0 +1,71 @@
+// The colour-texture loader (color_image_loader.h).
+#include "reliefdf/bake/color_image_loader.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
+#include "image_input.h"
+#include "reliefdf/error.h"
+
+namespace reliefdf {
+namespace {
+
+/// Whether the stored samples are sRGB-encoded: what the file says, else what its pixel type implies
+/// (8- and 16-bit images are display-referred; float images are linear).
+bool is_srgb_encoded(const OIIO::ImageSpec& spec) {
+    const std::string space = spec.get_string_attribute("oiio:ColorSpace");
+    if (!space.empty()) return OIIO::Strutil::iequals(space, "sRGB");
+    return !spec.format.is_floating_point();
+}
+
+}  // namespace
+
+ColorImage load_color_image(const std::filesystem::path& path, const ColorImageOptions& options) {
+    auto in = open_image_checked(path);
+    const OIIO::ImageSpec spec = in->spec();
+    check_claimed_size(path, spec, options.max_pixels);
+    const std::vector<float> samples = read_all_channels(path, *in);
+    const int nc = spec.nchannels, w = spec.width, h = spec.height;
+    std::vector<float> rgb(std::size_t(w) * std::size_t(h) * 3);
+    for (std::size_t p = 0; p < std::size_t(w) * std::size_t(h); ++p) {
+        const float* px = &samples[p * std::size_t(nc)];
+        for (int c = 0; c < 3; ++c) {
+            const float v = px[nc >= 3 ? c : 0];
+            if (!std::isfinite(v) || v < 0)
+                throw Error("image " + quoted(path) + " has sample " + std::to_string(v) + " at pixel (" +
+                            std::to_string(p % std::size_t(w)) + ", " + std::to_string(p / std::size_t(w)) +
+                            "); a colour texture needs finite samples >= 0");
+            rgb[p * 3 + std::size_t(c)] = v;
+        }
+    }
+    OIIO::ImageBuf image(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT), rgb.data());
+    if (is_srgb_encoded(spec)) {
+        OIIO::ImageBuf linear;
+        if (!OIIO::ImageBufAlgo::colorconvert(linear, image, "sRGB", "linear"))
+            throw Error("cannot convert " + quoted(path) + " to linear RGB: " + first_line(linear.geterror()));
+        image = std::move(linear);
+    }
+    int tw = w, th = h;
+    if (options.power_of_two) {
+        tw = int(std::min(8192u, std::bit_ceil(unsigned(w))));
+        th = int(std::min(8192u, std::bit_ceil(unsigned(h))));
+    }
+    if (tw != w || th != h) {
+        OIIO::ImageBuf resized;
+        if (!OIIO::ImageBufAlgo::resize(resized, image, "", 0.0f, OIIO::ROI(0, tw, 0, th, 0, 1, 0, 3)))
+            throw Error("cannot resize " + quoted(path) + ": " + first_line(resized.geterror()));
+        image = std::move(resized);
+    }
+    std::vector<float> out(std::size_t(tw) * std::size_t(th) * 3);
+    image.get_pixels(OIIO::ROI(0, tw, 0, th, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.data());
+    std::vector<Rgb> pixels(std::size_t(tw) * std::size_t(th));
+    for (std::size_t p = 0; p < pixels.size(); ++p)
+        pixels[p] = {std::max(0.0f, out[p * 3]), std::max(0.0f, out[p * 3 + 1]), std::max(0.0f, out[p * 3 + 2])};  // filter ringing
+    return ColorImage(tw, th, std::move(pixels));
+}
+
+}  // namespace reliefdf

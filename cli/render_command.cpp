@@ -1,0 +1,196 @@
+// `reliefdf render`: a perspective view of the tiled, relief-mapped plane (relief_renderer.h), with a
+// colour texture filtered as asked, diffuse shading from the height map, optional self-shadowing, the
+// supersampled reference, and the per-pixel fetch heat map.
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "image_output.h"
+#include "number_flag.h"
+#include "output_path.h"
+#include "progress_bar.h"
+#include "reliefdf/bake/color_image_loader.h"
+#include "reliefdf/relief_renderer.h"
+#include "volume_input.h"
+
+namespace reliefdf::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RenderArgs {
+    std::string map, output, color, size = "512x512", steps_out;
+    std::vector<double> camera = {45, 30, 60};  ///< elevation, azimuth, field of view (degrees)
+    std::vector<double> light = {50, 120};      ///< elevation, azimuth (degrees)
+    double distance = 1.2;
+    int threads = 0;
+    bool quiet = false;
+    RenderOptions render;
+    VolumeReadOptions read;
+};
+
+/// A CLI11 check that `text` is one of the names `parse` accepts.
+template <class Parse>
+CLI::Validator one_of(Parse parse, std::string expected) {
+    return CLI::Validator([parse, expected](const std::string& text) { return parse(text) ? std::string() : "expected " + expected; },
+                          expected);
+}
+
+/// The output format from the extension: "png" (8-bit sRGB) or "openexr" (linear float).
+std::string image_format(const fs::path& out) {
+    const std::string ext = out.extension().string();
+    if (ext == ".png") return "png";
+    if (ext == ".exr") return "openexr";
+    throw UsageError("unknown output extension '" + ext + "' for '" + out.string() + "' (use .png or .exr)");
+}
+
+void write_render(const ReliefRenderer& renderer, const std::string& path, const std::string& format) {
+    const int w = renderer.width(), h = renderer.height();
+    OIIO::ImageBuf linear(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT),
+                          const_cast<Rgb*>(renderer.colours().data()));  // read only: ImageBuf wraps without copying
+    if (format == "openexr") {
+        OIIO::ImageBuf copy;
+        copy.copy(linear);
+        write_image(copy, path, format);
+        return;
+    }
+    OIIO::ImageBuf srgb;
+    if (!OIIO::ImageBufAlgo::colorconvert(srgb, linear, "linear", "sRGB")) throw Error("cannot encode sRGB: " + srgb.geterror());
+    OIIO::ImageBuf bytes;
+    if (!bytes.copy(srgb, OIIO::TypeDesc::UINT8)) throw Error("cannot encode sRGB: " + bytes.geterror());
+    write_image(bytes, path, format);
+}
+
+int run_render(RenderArgs& args) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::string format = image_format(args.output);
+    check_output_location(args.output);
+    if (!args.steps_out.empty()) {
+        if (fs::path(args.steps_out).extension() != ".png") throw UsageError("--steps-out must name a .png file");
+        check_output_location(args.steps_out);
+    }
+    const std::optional<std::pair<int, int>> size = parse_size(args.size);
+    args.render.width = size->first;
+    args.render.height = size->second;
+    args.render.elevation_deg = args.camera[0];
+    args.render.azimuth_deg = args.camera[1];
+    args.render.fov_deg = args.camera[2];
+    args.render.distance_tiles = args.distance;
+    args.render.light_elevation_deg = args.light[0];
+    args.render.light_azimuth_deg = args.light[1];
+    if (!(args.render.elevation_deg > 0)) throw UsageError("--camera: the elevation must be above 0 degrees");
+    if (!(args.render.fov_deg > 0 && args.render.fov_deg < 180)) throw UsageError("--camera: the field of view must be in (0, 180)");
+    if (double(args.render.width) * args.render.height > double(1 << 26))
+        throw UsageError("--size " + args.size + " has more than 2^26 pixels");
+
+    const Volume volume = read_volume_with_surface(args.map, args.read, "render");
+    const HeightField field(volume.shape.width, volume.shape.height, volume.surface_depth, volume.wrap);
+    const ReliefTracer tracer = tracer_for(volume, field, args.map);
+    std::optional<MipPyramid> pyramid;
+    if (!args.color.empty()) pyramid.emplace(load_color_image(args.color), volume.wrap);
+
+    std::optional<tbb::global_control> thread_limit;
+    if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
+    ReliefRenderer renderer(tracer, field, pyramid ? &*pyramid : nullptr, args.render);
+    {
+        ProgressBar bar(!args.quiet);
+        std::atomic<int> rows_done = 0;
+        const int h = renderer.height(), passes = args.render.spp > 0 ? 1 : 2;
+        // Pass 1 traces every row before pass 2 filters: the neighbour footprint reads the next row's hits.
+        for (int pass = 0; pass < passes; ++pass) {
+            const bool shading = pass + 1 == passes;
+            tbb::parallel_for(tbb::blocked_range<int>(0, h, 1), [&](const tbb::blocked_range<int>& rows) {
+                if (shading)
+                    renderer.shade_rows(rows.begin(), rows.end());
+                else
+                    renderer.trace_rows(rows.begin(), rows.end());
+                bar.update(args.render.spp > 0 ? "rendering the reference" : "rendering", rows_done += int(rows.size()), h * passes);
+            });
+        }
+    }
+    write_render(renderer, args.output, format);
+    if (!args.steps_out.empty()) write_fetch_heatmap(renderer.fetches(), renderer.width(), renderer.height(), args.steps_out);
+    if (!args.quiet) {
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::cerr << "wrote " << args.output << ": " << renderer.width() << "x" << renderer.height() << ", "
+                  << (args.render.spp > 0 ? "reference, " + std::to_string(args.render.spp) + " rays per pixel"
+                                          : "filter " + std::string(to_string(args.render.filter)))
+                  << " (" << seconds << " s)\n";
+    }
+    return 0;
+}
+
+}  // namespace
+
+std::function<int()> add_render_command(CLI::App& app) {
+    auto args = std::make_shared<RenderArgs>();
+    CLI::App* cmd = app.add_subcommand("render", "Render a perspective view of the tiled, relief-mapped plane");
+    cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
+    cmd->add_option("map", args->map, "A .vdb or .exr volume written by reliefdf bake (format 2)")->required();
+    cmd->add_option("-o,--output", args->output, "Output image: .png (8-bit sRGB) or .exr (linear float)")->required();
+    add_unverified_flag(cmd, args->read);
+    cmd->add_option("--color", args->color,
+                    "Colour texture, one copy per tile (any format OpenImageIO reads; resampled to powers of two); "
+                    "default: white, shading only");
+    cmd->add_option("--size", args->size, "Image size WxH")
+        ->check(CLI::Validator([](const std::string& s) { return parse_size(s) ? std::string() : "expected WxH with 1 <= W, H <= 65536"; },
+                               "WxH"))
+        ->capture_default_str();
+    cmd->add_option("--camera", args->camera, "ELEV,AZIM,FOV in degrees: above the plane, around it, horizontal field of view")
+        ->delimiter(',')
+        ->expected(3)
+        ->check(number_in(-360.0, 360.0))
+        ->capture_default_str();
+    add_number(cmd, "--distance", args->distance, 0.01, 1000.0, "Camera distance from the tile's centre, in tile sizes")
+        ->capture_default_str();
+    cmd->add_option_function<std::string>("--filter", [args](const std::string& text) { args->render.filter = *parse_render_filter(text); },
+                    "Texture filter: nearest, bilinear, trilinear, ewa or ewa-visibility (EWA without the texels relief hides)")
+        ->check(one_of(parse_render_filter, "nearest, bilinear, trilinear, ewa or ewa-visibility"))
+        ->default_str(std::string(to_string(args->render.filter)));
+    cmd->add_option_function<std::string>("--variant", [args](const std::string& text) { args->render.trace.variant = *parse_trace_variant(text); },
+                    "Map the view rays step through: donnelly, refined or cones (missing grids fall back to donnelly)")
+        ->check(one_of(parse_trace_variant, "donnelly, refined or cones"))
+        ->default_str(std::string(to_string(args->render.trace.variant)));
+    cmd->add_flag("--no-parallax", [args](std::int64_t) { args->render.parallax = false; },
+                  "Texture the flat top plane (normal mapping only)");
+    cmd->add_option("--light", args->light, "ELEV,AZIM of the light in degrees")
+        ->delimiter(',')
+        ->expected(2)
+        ->check(number_in(-360.0, 360.0))
+        ->capture_default_str();
+    cmd->add_flag("--shadows", args->render.shadows, "Self-shadowing: trace toward the light from every shaded point");
+    add_number(cmd, "--spp", args->render.spp, 1, 65536,
+               "Render the reference: N stratified sub-pixel rays per pixel, each intersected exactly and textured bilinearly");
+    cmd->add_option("--steps-out", args->steps_out, "Also write the per-pixel fetch heat map as a PNG");
+    add_number(cmd, "--max-anisotropy", args->render.texture.max_anisotropy, 1.0, 1024.0, "EWA: longest ellipse per width")
+        ->capture_default_str();
+    cmd->add_option_function<std::string>("--weight", [args](const std::string& text) { args->render.texture.weight = *parse_pixel_weight(text); },
+                    "EWA's Gaussian weight: exp, power8, table or weight-map")
+        ->check(one_of(parse_pixel_weight, "exp, power8, table or weight-map"))
+        ->default_str(std::string(to_string(args->render.texture.weight)));
+    cmd->add_option_function<std::string>(
+        "--footprint", [args](const std::string& text) { args->render.footprint = *parse_footprint_source(text); },
+                    "Texture footprint under parallax: plane (the top plane's Jacobian) or neighbours (differences of neighbouring hits)")
+        ->check(one_of(parse_footprint_source, "plane or neighbours"))
+        ->default_str(std::string(to_string(args->render.footprint)));
+    add_number(cmd, "--threads", args->threads, 0, 1024, "Worker threads, 0 = all cores (the image does not depend on it)")
+        ->capture_default_str();
+    add_number(cmd, "--seed", args->render.seed, std::uint64_t(0), std::uint64_t(-1), "Seed of the reference's sub-pixel positions")
+        ->capture_default_str();
+    cmd->add_flag("-q,--quiet", args->quiet, "No progress bar or summary");
+    return [args] { return run_render(*args); };
+}
+
+}  // namespace reliefdf::cli
