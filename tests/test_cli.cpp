@@ -848,6 +848,78 @@ std::vector<FailureCase> compare_failures() {
     };
 }
 
+/// A bake of the default checkerboard, `map.vdb`, the map the render rows draw.
+Setup default_map() {
+    return [](const CliTest& t) {
+        t.write_default_png();
+        t.expect_bake({"in.png", "--slices", "4"}, "map.vdb");
+    };
+}
+
+/// render: a bad map or colour image (exit 1), bad cameras, sizes and output names (exit 2); never an
+/// output or a heat map.
+std::vector<FailureCase> render_failures() {
+    const std::vector<std::string> none_written = {"out.png", "steps.png"};
+    return {
+        {.name = "RejectsAMissingMap", .args = {"render", "missing.vdb", "-o", "out.png"}, .mentions = {"missing.vdb"},
+         .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsAFormatOneFileWithoutSurfaceSamples",
+         .setup = [](const CliTest& t) { t.write_format_one_exr("old.exr"); },
+         .args = {"render", "old.exr", "-o", "out.png", "--steps-out", "steps.png"},
+         .mentions = {"'old.exr' has no surface samples (a format 1 file); bake it again to render"},
+         .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsAMissingColourImage", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--color", "nope.png"}, .mentions = {"nope.png"},
+         .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsACorruptColourImage",
+         .setup = [](const CliTest& t) {
+             default_map()(t);
+             write_bytes(t.path("garbage.png"), std::string("\x89PNG\r\n\x1a\n") + std::string(100, '\x42'));
+         },
+         .args = {"render", "map.vdb", "-o", "out.png", "--color", "garbage.png", "--steps-out", "steps.png"},
+         .mentions = {"garbage.png"}, .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsAColourImageWithANegativeSample",
+         .setup = [](const CliTest& t) {
+             default_map()(t);
+             t.write_float_with("negative.exr", -0.5f, 3, 2, 3, 1);
+         },
+         .args = {"render", "map.vdb", "-o", "out.png", "--color", "negative.exr"},
+         .mentions = {"negative.exr", "pixel (3, 2)"}, .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsAnOutputInAMissingDirectory", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "no/such/dir/out.png"}, .mentions = {"does not exist"}},
+        {.name = "RejectsAnUnknownOutputExtension", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.jpg"}, .exit_code = kExitUsage, .mentions = {"'.jpg'"},
+         .never_written = {"out.jpg"}},
+        {.name = "RejectsStepsOutThatIsNoPng", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--steps-out", "steps.exr"}, .exit_code = kExitUsage,
+         .mentions = {"--steps-out"}, .never_written = {"out.png", "steps.exr"}},
+        {.name = "RejectsACameraBelowThePlane", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--camera", "0,30,60"}, .exit_code = kExitUsage,
+         .mentions = {"--camera"}, .never_written = none_written},
+        {.name = "RejectsAFieldOfViewOf180Degrees", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--camera", "45,30,180"}, .exit_code = kExitUsage,
+         .mentions = {"--camera"}, .never_written = none_written},
+        {.name = "RejectsACameraOfTwoValues", .args = {"render", "map.vdb", "-o", "out.png", "--camera", "45,30"},
+         .exit_code = kExitUsage, .mentions = {"--camera"}},
+        {.name = "RejectsANanCameraAngle", .args = {"render", "map.vdb", "-o", "out.png", "--camera", "nan,30,60"},
+         .exit_code = kExitUsage, .mentions = {"--camera"}},
+        {.name = "RejectsASizeWithoutAHeight", .args = {"render", "map.vdb", "-o", "out.png", "--size", "64"},
+         .exit_code = kExitUsage, .mentions = {"--size"}},
+        {.name = "RejectsAZeroWidth", .args = {"render", "map.vdb", "-o", "out.png", "--size", "0x64"},
+         .exit_code = kExitUsage, .mentions = {"--size"}},
+        {.name = "RejectsASizeOfMoreThan2To26Pixels", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--size", "16384x8192"}, .exit_code = kExitUsage,
+         .mentions = {"--size"}, .never_written = none_written},
+        {.name = "RejectsAnUnknownFilter", .args = {"render", "map.vdb", "-o", "out.png", "--filter", "lanczos"},
+         .exit_code = kExitUsage, .mentions = {"--filter"}},
+        {.name = "RejectsZeroSamplesPerPixel", .args = {"render", "map.vdb", "-o", "out.png", "--spp", "0"},
+         .exit_code = kExitUsage, .mentions = {"--spp"}},
+        {.name = "RejectsAnInfiniteDistance", .args = {"render", "map.vdb", "-o", "out.png", "--distance", "inf"},
+         .exit_code = kExitUsage, .mentions = {"--distance"}},
+        {.name = "RejectsAMissingOutput", .args = {"render", "map.vdb"}, .exit_code = kExitUsage, .mentions = {"--output"}},
+    };
+}
+
 class CliFailure : public CliTest, public ::testing::WithParamInterface<FailureCase> {};
 
 TEST_P(CliFailure, PrintsOneErrorLineAndWritesNothing) {
@@ -883,6 +955,7 @@ INSTANTIATE_TEST_SUITE_P(Bake, CliFailure, ::testing::ValuesIn(bake_failures()),
 INSTANTIATE_TEST_SUITE_P(TopLevel, CliFailure, ::testing::ValuesIn(top_level_failures()), failure_case_name);
 INSTANTIATE_TEST_SUITE_P(Info, CliFailure, ::testing::ValuesIn(info_failures()), failure_case_name);
 INSTANTIATE_TEST_SUITE_P(Compare, CliFailure, ::testing::ValuesIn(compare_failures()), failure_case_name);
+INSTANTIATE_TEST_SUITE_P(Render, CliFailure, ::testing::ValuesIn(render_failures()), failure_case_name);
 
 // ===================================================================================================
 // bake: bad flags and values (exit 2)
@@ -1307,6 +1380,78 @@ TEST_F(CliRoundTrip, OiiotoolReadsBakedExr) {
 }
 
 // ===================================================================================================
+// render: every filter and the reference, both formats, threads
+
+/// The image `name` in the test directory: its shape and float pixels (PNG bytes as OIIO reads them).
+struct ReadImage {
+    int width = 0, height = 0, channels = 0;
+    std::vector<float> pixels;
+};
+ReadImage read_image(const fs::path& file) {
+    ReadImage image;
+    auto in = OIIO::ImageInput::open(file.string());
+    if (!in) {
+        ADD_FAILURE() << "cannot read " << file << ": " << OIIO::geterror();
+        return image;
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    image.width = spec.width, image.height = spec.height, image.channels = spec.nchannels;
+    image.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
+    EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) << in->geterror();
+    return image;
+}
+
+TEST_F(CliTest, RenderWritesEveryFilterAndTheReferenceAsPngOrExr) {
+    default_map()(*this);
+    write_image("colour.png", 16, 16, 3, OIIO::TypeDesc::UINT8, noise(16 * 16 * 3));
+    std::vector<std::vector<std::string>> variants;
+    for (const char* filter : {"nearest", "bilinear", "trilinear", "ewa", "ewa-visibility"})
+        variants.push_back({"--filter", filter});
+    variants.push_back({"--spp", "4", "--shadows"});
+    variants.push_back({"--no-parallax", "--light", "30,200", "--footprint", "neighbours", "--weight", "exp"});
+    std::vector<std::vector<float>> images;
+    for (const auto& flags : variants)
+        for (const std::string output : {"out.png", "out.exr"}) {
+            std::vector<std::string> args{"render", "map.vdb", "-o", output, "--color", "colour.png", "--size", "40x24", "-q"};
+            args.insert(args.end(), flags.begin(), flags.end());
+            const RunResult r = run(args);
+            SCOPED_TRACE(r.command);
+            ASSERT_EQ(r.exit_code, 0) << r.err;
+            EXPECT_EQ(r.err, "");
+            const ReadImage image = read_image(path(output));
+            EXPECT_EQ(image.width, 40);
+            EXPECT_EQ(image.height, 24);
+            EXPECT_EQ(image.channels, 3);
+            for (float v : image.pixels) ASSERT_TRUE(v >= 0 && v <= 1) << v;
+            if (output == "out.exr") images.push_back(image.pixels);
+            fs::remove(path(output));
+        }
+    // The filters differ from one another (each flag reaches the renderer).
+    for (std::size_t a = 0; a < images.size(); ++a)
+        for (std::size_t b = a + 1; b < images.size(); ++b) EXPECT_NE(images[a], images[b]) << a << " vs " << b;
+}
+
+TEST_F(CliTest, RenderIsByteIdenticalForAnyThreadCountAndWritesTheFetchHeatMap) {
+    default_map()(*this);
+    std::vector<std::string> outputs;
+    for (const char* threads : {"1", "2", "3"}) {
+        const std::string out = std::string("t") + threads + ".png", steps = std::string("s") + threads + ".png";
+        const RunResult r = run({"render", "map.vdb", "-o", out, "--steps-out", steps, "--size", "48x32", "--threads", threads,
+                                 "--filter", "ewa-visibility", "-q"});
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        outputs.push_back(read_bytes(path(out)) + read_bytes(path(steps)));
+        const ReadImage heat = read_image(path(steps));
+        EXPECT_EQ(heat.width, 48);
+        EXPECT_EQ(heat.height, 32);
+    }
+    EXPECT_EQ(outputs[0], outputs[1]);
+    EXPECT_EQ(outputs[0], outputs[2]);
+    const RunResult summary = run({"render", "map.vdb", "-o", "loud.png", "--size", "8x8"});
+    EXPECT_EQ(summary.exit_code, 0) << summary.err;
+    EXPECT_NE(summary.err.find("wrote loud.png: 8x8, filter ewa"), std::string::npos) << summary.err;
+}
+
+// ===================================================================================================
 // --help and --version
 
 class CliHelp : public CliTest, public ::testing::WithParamInterface<std::vector<std::string>> {};
@@ -1329,6 +1474,8 @@ INSTANTIATE_TEST_SUITE_P(All, CliHelp,
                                            std::vector<std::string>{"info", "--version"},
                                            std::vector<std::string>{"compare", "--help"},
                                            std::vector<std::string>{"compare", "--version"},
+                                           std::vector<std::string>{"render", "--help"},
+                                           std::vector<std::string>{"render", "--version"},
                                            std::vector<std::string>{"-h"}),
                          [](const ::testing::TestParamInfo<std::vector<std::string>>& info) {
                              std::string name;
