@@ -4,6 +4,7 @@ add_library(reliefdf_bake
   src/png_file_check.cpp
   src/image_input.cpp
   src/color_image_loader.cpp
+  src/horizon_bake.cpp
   src/donnelly_distance.cpp
   src/refined_distance.cpp
   src/relaxed_cone_map.cpp)

@@ -22,6 +22,7 @@
 #include "output_path.h"
 #include "progress_bar.h"
 #include "reliefdf/bake/color_image_loader.h"
+#include "reliefdf/bake/horizon_bake.h"
 #include "reliefdf/relief_renderer.h"
 #include "volume_input.h"
 
@@ -37,6 +38,8 @@ struct RenderArgs {
     double distance = 1.2;
     int threads = 0;
     bool quiet = false;
+    std::string visibility = "horizon";
+    HorizonOptions horizon;
     RenderOptions render;
     VolumeReadOptions read;
 };
@@ -103,6 +106,11 @@ int run_render(RenderArgs& args) {
 
     std::optional<tbb::global_control> thread_limit;
     if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
+    std::optional<HorizonMap> horizon;
+    if (args.render.filter == RenderFilter::EWAVisibility && args.render.parallax && args.visibility == "horizon") {
+        horizon.emplace(bake_horizon_map(field, args.horizon));
+        args.render.horizon = &*horizon;
+    }
     ReliefRenderer renderer(tracer, field, pyramid ? &*pyramid : nullptr, args.render);
     {
         ProgressBar bar(!args.quiet);
@@ -170,6 +178,12 @@ std::function<int()> add_render_command(CLI::App& app) {
         ->expected(2)
         ->check(number_in(-360.0, 360.0))
         ->capture_default_str();
+    cmd->add_option("--visibility", args->visibility,
+                    "ewa-visibility: how texels are tested, horizon (a horizon map baked from the surface, tracing "
+                    "only below its minimum elevation) or trace (ReliefTracer::visible for every texel)")
+        ->check(CLI::IsMember({"horizon", "trace"}))
+        ->capture_default_str();
+    add_number(cmd, "--horizon-sectors", args->horizon.sectors, 4, 256, "Azimuths of the horizon map")->capture_default_str();
     cmd->add_flag("--shadows", args->render.shadows, "Self-shadowing: trace toward the light from every shaded point");
     add_number(cmd, "--spp", args->render.spp, 1, 65536,
                "Render the reference: N stratified sub-pixel rays per pixel, each intersected exactly and textured bilinearly");

@@ -57,6 +57,10 @@ add_executable(test_relief_renderer test_relief_renderer.cpp)
 target_link_libraries(test_relief_renderer PRIVATE reliefdf_bake reliefdf_bake_exact GTest::gtest_main)
 gtest_discover_tests(test_relief_renderer DISCOVERY_TIMEOUT 60)
 
+add_executable(test_horizon_map test_horizon_map.cpp)
+target_link_libraries(test_horizon_map PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main)
+gtest_discover_tests(test_horizon_map DISCOVERY_TIMEOUT 60)
+
 add_executable(test_bake_volume test_bake_volume.cpp)
 target_link_libraries(test_bake_volume PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_bake_volume DISCOVERY_TIMEOUT 60)

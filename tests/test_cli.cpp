@@ -917,6 +917,10 @@ std::vector<FailureCase> render_failures() {
         {.name = "RejectsAnInfiniteDistance", .args = {"render", "map.vdb", "-o", "out.png", "--distance", "inf"},
          .exit_code = kExitUsage, .mentions = {"--distance"}},
         {.name = "RejectsAMissingOutput", .args = {"render", "map.vdb"}, .exit_code = kExitUsage, .mentions = {"--output"}},
+        {.name = "RejectsAnUnknownVisibilityTest", .args = {"render", "map.vdb", "-o", "out.png", "--visibility", "guess"},
+         .exit_code = kExitUsage, .mentions = {"--visibility"}},
+        {.name = "RejectsAHorizonMapOfThreeSectors", .args = {"render", "map.vdb", "-o", "out.png", "--horizon-sectors", "3"},
+         .exit_code = kExitUsage, .mentions = {"--horizon-sectors"}},
     };
 }
 
@@ -1407,6 +1411,7 @@ TEST_F(CliTest, RenderWritesEveryFilterAndTheReferenceAsPngOrExr) {
     std::vector<std::vector<std::string>> variants;
     for (const char* filter : {"nearest", "bilinear", "trilinear", "ewa", "ewa-visibility"})
         variants.push_back({"--filter", filter});
+    variants.push_back({"--filter", "ewa-visibility", "--visibility", "trace", "--max-anisotropy", "4"});
     variants.push_back({"--spp", "4", "--shadows"});
     variants.push_back({"--no-parallax", "--light", "30,200", "--footprint", "neighbours", "--weight", "exp"});
     std::vector<std::vector<float>> images;

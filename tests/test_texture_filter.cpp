@@ -253,6 +253,29 @@ TEST(TextureFilter, EwaOfAConstantTextureIsThatConstantForAnyFootprint) {
         expect_near(filter_texture(pyramid, {0.5, 0.5}, dx, {0.01, 0.2}), {0.25f, 0.5f, 0.75f}, 1e-6, "");
 }
 
+TEST(TextureFilter, EveryFilterStaysWithinTheTexturesRangeForExtremeFootprints) {
+    // Grazing views give derivatives of many tiles per pixel, thin ellipses and degenerate ones.
+    const ColorImage image = random_image(64, 16, 12);
+    float lo = 1, hi = 0;
+    for (const Rgb& c : image.pixels()) lo = std::min({lo, c.r, c.g, c.b}), hi = std::max({hi, c.r, c.g, c.b});
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<double> exponent(-8, 6), sign(-1, 1), coordinate(-1e4, 1e4);
+    for (const WrapMode wrap : {WrapMode::Repeat, WrapMode::Clamp}) {
+        const MipPyramid pyramid(image, wrap);
+        for (int n = 0; n < 3000; ++n) {
+            const auto d = [&] { return sign(rng) * std::pow(10.0, exponent(rng)); };
+            const TexCoord st{coordinate(rng), coordinate(rng)}, dx{d(), d()}, dy{n % 3 == 0 ? TexCoord{0, 0} : TexCoord{d(), d()}};
+            for (const TextureFilter filter : {TextureFilter::Trilinear, TextureFilter::EWA})
+                for (const PixelWeight weight : {PixelWeight::QuadraticFormTable, PixelWeight::WeightMap2D}) {
+                    const Rgb c = filter_texture(pyramid, st, dx, dy, {.filter = filter, .weight = weight});
+                    for (const float v : {c.r, c.g, c.b})
+                        ASSERT_TRUE(v >= lo - 1e-5f && v <= hi + 1e-5f) << v << " for dx " << dx.s << ", " << dx.t << " dy "
+                                                                     << dy.s << ", " << dy.t << " (" << to_string(filter) << ")";
+                }
+        }
+    }
+}
+
 TEST(TextureFilter, FilterNamesRoundTrip) {
     for (const TextureFilter f : {TextureFilter::Nearest, TextureFilter::Bilinear, TextureFilter::Trilinear, TextureFilter::EWA})
         EXPECT_EQ(parse_texture_filter(to_string(f)), f);

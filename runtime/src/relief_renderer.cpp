@@ -93,6 +93,8 @@ ReliefRenderer::ReliefRenderer(const ReliefTracer& tracer, const HeightField& su
         throw std::invalid_argument("render: the camera must look down at the tile (elevation in (0, 90], field of view "
                                     "in (0, 180), distance > 0)");
     if (options.spp < 0 || options.spp > 65536) throw std::invalid_argument("render: spp must be in [0, 65536]");
+    if (options.horizon && (options.horizon->width() != surface.width() || options.horizon->height() != surface.height()))
+        throw std::invalid_argument("render: the horizon map's size differs from the surface's");
     options_.texture.filter = options.filter == RenderFilter::EWAVisibility ? TextureFilter::EWA
                                                                             : *parse_texture_filter(to_string(options.filter));
     const std::size_t pixels = std::size_t(options.width) * std::size_t(options.height);
@@ -155,8 +157,10 @@ Rgb ReliefRenderer::filtered_albedo(int px, int py) const {
     if (options_.filter != RenderFilter::EWAVisibility || !options_.parallax)
         return filter_texture(*colour_, st, dst_dx, dst_dy, options_.texture);
     const Direction toward_viewer{-hit.d.x, -hit.d.y, -hit.d.z};
+    const HorizonQuery query = options_.horizon ? options_.horizon->query(toward_viewer) : HorizonQuery{};
     const TexelMask visible_from_viewer = [&](TexCoord texel) {
         const double x = texel.s * w, y = texel.t * h;
+        if (query.answerable) return *options_.horizon->visible(long(std::floor(x)), long(std::floor(y)), query);
         return tracer_.visible(x, y, surface_.depth_at_texel(x, y), toward_viewer);
     };
     return filter_texture_masked(*colour_, st, dst_dx, dst_dy, options_.texture, visible_from_viewer);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "reliefdf/height_field.h"
+#include "reliefdf/horizon_map.h"
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/texture/rational_linear_map.h"
 #include "reliefdf/texture/texture_filter.h"
@@ -51,6 +52,10 @@ struct RenderOptions {
     FootprintSource footprint = FootprintSource::PlaneJacobian;
     TraceOptions trace;            ///< variant and stepping of the view rays
     bool parallax = true;          ///< false: texture the top plane where the view ray enters it
+    /// EWAVisibility: answers each texel's visibility from this horizon map (the texel's nearest height
+    /// sample) where it can, else traces (ReliefTracer::visible). Null: traces every texel. Must
+    /// outlive the renderer and match the surface's size.
+    const HorizonMap* horizon = nullptr;
     double light_elevation_deg = 50, light_azimuth_deg = 120;  ///< direction toward the light
     bool shadows = false;          ///< trace toward the light from every shaded point
     int spp = 0;                   ///< > 0: the reference, with this many stratified sub-pixel rays per pixel

@@ -118,10 +118,12 @@ WeightedSum ewa_sum(const MipPyramid& pyramid, int l, TexCoord st, const Footpri
     const double w = level.width(), h = level.height();
     const double sx = w / pyramid.level(0).width(), sy = h / pyramid.level(0).height();
     double suu = ellipse.suu * sx * sx + 1, suv = ellipse.suv * sx * sy, svv = ellipse.svv * sy * sy + 1;
+    // A footprint wider than twice the level covers whole periods of it: shrink it to that width (and
+    // widen it by the reconstruction filter again, so that it still holds a texel in every direction).
     const double widest = 2 * std::max(w, h);
     if (const double extent2 = std::max(suu, svv); extent2 > widest * widest) {
         const double k = widest * widest / extent2;
-        suu *= k, suv *= k, svv *= k;
+        suu = suu * k + 1, suv *= k, svv = svv * k + 1;
     }
     const double det = suu * svv - suv * suv;
     const double iuu = svv / det, iuv = -suv / det, ivv = suu / det;  // Σ_l^-1
