@@ -21,3 +21,7 @@ target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake_exact reliefdf
 # per pixel against the scanline walker's iterative form (runtime headers; bench_support.h's median).
 add_executable(reliefdf_bench_texture_derivatives bench_texture_derivatives.cpp)
 target_link_libraries(reliefdf_bench_texture_derivatives PRIVATE reliefdf_runtime reliefdf_bake reliefdf_sample_maps CLI11::CLI11)
+
+# The visibility test of visibility-aware EWA: the exact trace against the horizon map (docs/texturing.md "Visibility test").
+add_executable(reliefdf_bench_visibility bench_visibility.cpp)
+target_link_libraries(reliefdf_bench_visibility PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps CLI11::CLI11 TBB::tbb)

@@ -89,10 +89,20 @@ TEST(HorizonMap, AlongEveryStoredAzimuthItAnswersAsTheTracersVisibilityTest) {
     EXPECT_GT(hidden, compared / 20) << "the maps must hide a fair share of the directions for the test to mean anything";
 }
 
-TEST(HorizonMap, LeavesQueriesBelowItsMinimumElevationToTheTracer) {
-    const HorizonMap horizon(2, 2, 4, radians(5), WrapMode::Repeat, std::vector<float>(16, 0.0f));
-    EXPECT_FALSE(horizon.query({std::cos(radians(3)), 0, -std::sin(radians(3))}).answerable);
-    EXPECT_FALSE(horizon.query({0, 0, 1}).answerable);  // downward
+TEST(HorizonMap, BelowItsMinimumElevationItOnlyAnswersHidden) {
+    // Sample (1, 0) has a horizon of tan 3 degrees at azimuth 0; the rest 0.
+    std::vector<float> values(16, 0.0f);
+    values[1] = float(std::tan(radians(3)));
+    const HorizonMap horizon(2, 2, 4, radians(5), WrapMode::Repeat, values);
+    const auto toward = [](double elevation_deg) {
+        return Direction{std::cos(radians(elevation_deg)), 0, -std::sin(radians(elevation_deg))};
+    };
+    EXPECT_FALSE(horizon.query(toward(4)).answerable);
+    EXPECT_EQ(horizon.visible(1, 0, horizon.query(toward(2))), std::optional<bool>(false));  // under a known horizon
+    EXPECT_EQ(horizon.visible(1, 0, horizon.query(toward(4))), std::nullopt);               // above it, but too low to tell
+    EXPECT_EQ(horizon.visible(0, 0, horizon.query(toward(4))), std::nullopt);
+    EXPECT_EQ(horizon.visible(1, 0, horizon.query(toward(6))), std::optional<bool>(true));
+    EXPECT_EQ(horizon.visible(1, 0, horizon.query({0, 0, 1})), std::nullopt);  // downward
     EXPECT_TRUE(horizon.visible(0, 0, horizon.query({0, 0, -1})).value());
     EXPECT_THROW(HorizonMap(2, 2, 4, radians(5), WrapMode::Repeat, std::vector<float>(15, 0.0f)), std::invalid_argument);
     EXPECT_THROW(HorizonMap(2, 2, 4, radians(5), WrapMode::Repeat, std::vector<float>(16, -1.0f)), std::invalid_argument);

@@ -58,7 +58,7 @@ HorizonMap bake_horizon_map(const HeightField& field, const HorizonOptions& opti
                 const double exact = horizon_tangent(field, i, j, 2 * std::numbers::pi * k / s, min_tan);
                 float stored = float(exact);
                 if (double(stored) < exact) stored = std::nextafter(stored, std::numeric_limits<float>::infinity());
-                values[(std::size_t(j) * std::size_t(w) + std::size_t(i)) * std::size_t(s) + std::size_t(k)] = stored;
+                values[(std::size_t(k) * std::size_t(h) + std::size_t(j)) * std::size_t(w) + std::size_t(i)] = stored;
             }
     });
     return HorizonMap(w, h, s, radians(options.min_elevation_deg), field.wrap(), std::move(values));

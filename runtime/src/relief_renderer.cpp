@@ -158,9 +158,12 @@ Rgb ReliefRenderer::filtered_albedo(int px, int py) const {
         return filter_texture(*colour_, st, dst_dx, dst_dy, options_.texture);
     const Direction toward_viewer{-hit.d.x, -hit.d.y, -hit.d.z};
     const HorizonQuery query = options_.horizon ? options_.horizon->query(toward_viewer) : HorizonQuery{};
+    // (Without a horizon map, or where it cannot tell, the exact trace answers.)
     const TexelMask visible_from_viewer = [&](TexCoord texel) {
         const double x = texel.s * w, y = texel.t * h;
-        if (query.answerable) return *options_.horizon->visible(long(std::floor(x)), long(std::floor(y)), query);
+        if (options_.horizon)
+            if (const std::optional<bool> seen = options_.horizon->visible(long(std::floor(x)), long(std::floor(y)), query))
+                return *seen;
         return tracer_.visible(x, y, surface_.depth_at_texel(x, y), toward_viewer);
     };
     return filter_texture_masked(*colour_, st, dst_dx, dst_dy, options_.texture, visible_from_viewer);

@@ -28,17 +28,17 @@ struct HorizonQuery {
     int sector0 = 0, sector1 = 0;  ///< the stored azimuths around the direction
     float weight1 = 0;             ///< interpolation weight of sector1
     double tan_elevation = 0;      ///< of the direction above the top plane
-    bool answerable = false;       ///< false: too close to the plane (below min_elevation) or not upward
+    bool answerable = false;       ///< false: below min_elevation (only "hidden" is certain) or not upward
 };
 
 class HorizonMap {
 public:
-    /// `tan_horizon` holds width x height x sectors values, sector fastest then x then y (sample (i, j),
-    /// sector s at (j * width + i) * sectors + s), each >= 0. Throws std::invalid_argument on a
+    /// `tan_horizon` holds width x height x sectors values, one width x height layer per azimuth (sample
+    /// (i, j), azimuth s at (s * height + j) * width + i: the layout of a W x H x S 3D texture), each >= 0. Throws std::invalid_argument on a
     /// mismatch, an empty shape, fewer than 4 sectors or a value that is negative or not finite.
     HorizonMap(int width, int height, int sectors, double min_elevation, WrapMode wrap, std::vector<float> tan_horizon)
-        : width_(width), height_(height), sectors_(sectors), min_elevation_(min_elevation), wrap_(wrap),
-          values_(std::move(tan_horizon)) {
+        : width_(width), height_(height), sectors_(sectors), min_elevation_(min_elevation),
+          tan_min_elevation_(std::tan(min_elevation)), wrap_(wrap), values_(std::move(tan_horizon)) {
         if (width <= 0 || height <= 0 || sectors < 4)
             throw std::invalid_argument("horizon map: empty shape or fewer than 4 sectors");
         if (values_.size() != std::size_t(width) * std::size_t(height) * std::size_t(sectors))
@@ -57,10 +57,7 @@ public:
     const std::vector<float>& values() const { return values_; }
 
     /// The stored tangent at sample (i, j) (any integers, wrapped) for azimuth index s.
-    float tan_horizon(long i, long j, int s) const {
-        const std::size_t at = std::size_t(wrap_index(j, height_, wrap_)) * std::size_t(width_) + std::size_t(wrap_index(i, width_, wrap_));
-        return values_[at * std::size_t(sectors_) + std::size_t(s)];
-    }
+    float tan_horizon(long i, long j, int s) const { return values_[layer_offset(s) + sample_offset(i, j)]; }
 
     /// The azimuth of direction index s, radians.
     double azimuth_of(int s) const { return 2 * std::numbers::pi * s / sectors_; }
@@ -71,7 +68,7 @@ public:
         const double horizontal = std::hypot(toward_viewer.x, toward_viewer.y);
         if (!(toward_viewer.z < 0)) return q;
         q.tan_elevation = horizontal > 0 ? -toward_viewer.z / horizontal : INFINITY;
-        q.answerable = q.tan_elevation >= std::tan(min_elevation_);
+        q.answerable = q.tan_elevation >= tan_min_elevation_;
         double phi = std::atan2(toward_viewer.y, toward_viewer.x);
         if (phi < 0) phi += 2 * std::numbers::pi;
         const double position = phi / (2 * std::numbers::pi) * sectors_;
@@ -82,17 +79,26 @@ public:
         return q;
     }
 
-    /// Whether sample (i, j) sees along the query's direction over the relief; nullopt when the query
-    /// is not answerable (ask ReliefTracer::visible instead).
+    /// Whether sample (i, j) sees along the query's direction over the relief; nullopt when the map
+    /// cannot tell (ask ReliefTracer::visible instead): the direction is not upward, or it lies below the
+    /// minimum elevation and above the stored horizon (which, computed only out to where nothing rises
+    /// above the minimum elevation, is a lower bound of the true one there).
     std::optional<bool> visible(long i, long j, const HorizonQuery& q) const {
-        if (!q.answerable) return std::nullopt;
-        const float h = tan_horizon(i, j, q.sector0) * (1 - q.weight1) + tan_horizon(i, j, q.sector1) * q.weight1;
-        return q.tan_elevation > double(h);
+        if (!(q.tan_elevation > 0)) return std::nullopt;
+        const std::size_t at = sample_offset(i, j);
+        const float h = values_[layer_offset(q.sector0) + at] * (1 - q.weight1) + values_[layer_offset(q.sector1) + at] * q.weight1;
+        if (q.tan_elevation > double(h)) return q.answerable ? std::optional<bool>(true) : std::nullopt;
+        return false;
     }
 
 private:
+    std::size_t sample_offset(long i, long j) const {
+        return std::size_t(wrap_index(j, height_, wrap_)) * std::size_t(width_) + std::size_t(wrap_index(i, width_, wrap_));
+    }
+    std::size_t layer_offset(int s) const { return std::size_t(s) * std::size_t(width_) * std::size_t(height_); }
+
     int width_, height_, sectors_;
-    double min_elevation_;
+    double min_elevation_, tan_min_elevation_;
     WrapMode wrap_;
     std::vector<float> values_;
 };
