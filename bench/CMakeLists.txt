@@ -21,3 +21,8 @@ target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake_exact reliefdf
 # per pixel against the scanline walker's iterative form (runtime headers; bench_support.h's median).
 add_executable(reliefdf_bench_texture_derivatives bench_texture_derivatives.cpp)
 target_link_libraries(reliefdf_bench_texture_derivatives PRIVATE reliefdf_runtime reliefdf_bake reliefdf_sample_maps CLI11::CLI11)
+
+# Texture filters on the flat tiled plane: weight evaluations, lookups/s against OpenImageIO's TextureSystem on the
+# same texture and derivatives, PSNR/SSIM against a supersampled reference (bench/README.md "Texture filters").
+add_executable(reliefdf_bench_texture bench_texture.cpp)
+target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_bake CLI11::CLI11 TBB::tbb OpenImageIO::OpenImageIO)
