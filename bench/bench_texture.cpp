@@ -603,9 +603,10 @@ int main(int argc, char** argv) {
     std::printf("\nFastest first:");
     for (std::size_t k = 0; k < by_speed.size(); ++k) {
         const std::size_t w = by_speed[k];
-        std::printf("%s %s %s (%.2f× exp; error %.1e, PSNR vs exp ≥ %s dB)", k ? ";" : "",
-                    std::string(reliefdf::to_string(weights[w].first)).c_str(), rate(lookups_per_pass, best_of(weights[w].second)).c_str(),
-                    best_of(Method::EwaExp) / best_of(weights[w].second), errors[w], format_number(worst_psnr[w], "%.1f").c_str());
+        std::printf("%s %s %s (%.2f× exp", k ? ";" : "", std::string(reliefdf::to_string(weights[w].first)).c_str(),
+                    rate(lookups_per_pass, best_of(weights[w].second)).c_str(), best_of(Method::EwaExp) / best_of(weights[w].second));
+        if (weights[w].first != PixelWeight::Exp) std::printf("; error %.1e, PSNR vs exp ≥ %.1f dB", errors[w], worst_psnr[w]);
+        std::printf(")");
     }
     std::printf(".\n");
 
