@@ -25,3 +25,8 @@ target_link_libraries(reliefdf_bench_texture_derivatives PRIVATE reliefdf_runtim
 # The visibility test of visibility-aware EWA: the exact trace against the horizon map (docs/texturing.md "Visibility test").
 add_executable(reliefdf_bench_visibility bench_visibility.cpp)
 target_link_libraries(reliefdf_bench_visibility PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
+
+# Texture filters on the flat tiled plane: weight evaluations, lookups/s against OpenImageIO's TextureSystem on the
+# same texture and derivatives, PSNR/SSIM against a supersampled reference (bench/README.md "Texture filters").
+add_executable(reliefdf_bench_texture bench_texture.cpp)
+target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_bake CLI11::CLI11 TBB::tbb OpenImageIO::OpenImageIO)
