@@ -190,6 +190,9 @@ std::function<int()> add_render_command(CLI::App& app) {
     cmd->add_option("--steps-out", args->steps_out, "Also write the per-pixel fetch heat map as a PNG");
     add_number(cmd, "--max-anisotropy", args->render.texture.max_anisotropy, 1.0, 1024.0, "EWA: longest ellipse per width")
         ->capture_default_str();
+    add_number(cmd, "--pixel-sigma", args->render.texture.pixel_sigma, 0.05, 4.0,
+               "EWA: standard deviation of the pixel's Gaussian, pixels (cut off at twice it)")
+        ->capture_default_str();
     cmd->add_option_function<std::string>("--weight", [args](const std::string& text) { args->render.texture.weight = *parse_pixel_weight(text); },
                     "EWA's Gaussian weight: exp, power8, table or weight-map")
         ->check(one_of(parse_pixel_weight, "exp, power8, table or weight-map"))

@@ -113,8 +113,8 @@ TEST(TextureFilter, TrilinearBlendsTheTwoLevelsAroundTheOpenGlLevelOfDetail) {
 
 /// EWA on level l by its definition: Heckbert's ellipse A U^2 + B U V + C V^2 = F from the level's
 /// texel-space derivatives, widened by the unit reconstruction filter (A and C plus one, F = AC - B^2/4),
-/// and the Gaussian exp(-2 Q) with Q = (A U^2 + B U V + C V^2) / F summed over every texel of every
-/// tile within reach.
+/// and the Gaussian exp(-2 Q) minus its rim value exp(-2), Q = (A U^2 + B U V + C V^2) / F, summed
+/// over every texel of every tile within reach.
 Rgb ewa_brute_force(const ColorImage& level, TexCoord st, TexCoord dx, TexCoord dy, WrapMode wrap) {
     const double w = level.width(), h = level.height();
     const double ux = dx.s * w, vx = dx.t * h, uy = dy.s * w, vy = dy.t * h;
@@ -126,7 +126,7 @@ Rgb ewa_brute_force(const ColorImage& level, TexCoord st, TexCoord dx, TexCoord 
         for (long i = long(cu) - 3 * long(w) - 40; i <= long(cu) + 3 * long(w) + 40; ++i) {
             const double du = (i + 0.5) - cu, dv = (j + 0.5) - cv;
             const double q = (a * du * du + b * du * dv + c * dv * dv) / f;
-            if (q < 1) sum.add(texel_of(level, i, j, wrap), std::exp(-2 * q));
+            if (q < 1) sum.add(texel_of(level, i, j, wrap), std::exp(-2 * q) - std::exp(-2.0));
         }
     return sum.mean();
 }
@@ -140,13 +140,18 @@ TEST(TextureFilter, EwaOnOneLevelIsTheDirectSumOfExpWeightsOverHeckbertsEllipse)
         for (int n = 0; n < 150; ++n) {
             const TexCoord st{coordinate(rng), coordinate(rng)};
             const TexCoord dx{derivative(rng), derivative(rng)}, dy{derivative(rng), derivative(rng)};
-            FootprintEllipse e = footprint_ellipse(pyramid, dx, dy, 1e9);  // no anisotropy clamp
-            for (int l = 0; l < 3; ++l) {
-                const WeightedSum sum = ewa_sum(pyramid, l, st, e, PixelWeight::Exp);
-                ASSERT_GT(sum.weight, 0);
-                const Rgb ewa{float(sum.r / sum.weight), float(sum.g / sum.weight), float(sum.b / sum.weight)};
-                expect_near(ewa, ewa_brute_force(pyramid.level(l), st, dx, dy, wrap), 1e-5,
-                            "level " + std::to_string(l) + " sample " + std::to_string(n));
+            // The default pixel (σ = 1/2, cut off at one pixel), and a narrower one: its ellipse is the
+            // derivatives' scaled by 2σ.
+            for (const double sigma : {0.5, 0.3}) {
+                FootprintEllipse e = footprint_ellipse(pyramid, dx, dy, 1e9, sigma);  // no anisotropy clamp
+                const TexCoord cut_dx{dx.s * 2 * sigma, dx.t * 2 * sigma}, cut_dy{dy.s * 2 * sigma, dy.t * 2 * sigma};
+                for (int l = 0; l < 3; ++l) {
+                    const WeightedSum sum = ewa_sum(pyramid, l, st, e, PixelWeight::Exp);
+                    ASSERT_GT(sum.weight, 0);
+                    const Rgb ewa{float(sum.r / sum.weight), float(sum.g / sum.weight), float(sum.b / sum.weight)};
+                    expect_near(ewa, ewa_brute_force(pyramid.level(l), st, cut_dx, cut_dy, wrap), 1e-5,
+                                "level " + std::to_string(l) + " sample " + std::to_string(n));
+                }
             }
         }
     }
@@ -202,8 +207,8 @@ TEST(TextureFilter, EwaBlendsTheTwoLevelsAroundTheMinorAxisLevel) {
 }
 
 TEST(TextureFilter, EveryWeightEvaluationApproximatesTheGaussian) {
-    // Per weight: the largest error against exp(-2 Q) over Q in [0, 1), and the largest change of a
-    // filtered colour against EWA with exp() on a random texture.
+    // Per weight: the largest error against exp(-2 Q) - exp(-2) over Q in [0, 1), and the largest
+    // change of a filtered colour against EWA with exp() on a random texture.
     for (int k = 0; k < 1000; ++k) {
         const double q = (k + 0.5) / 1000;
         EXPECT_NEAR(GaussianPixelWeight::from_table(q), GaussianPixelWeight::exact(q), 1.01 / GaussianPixelWeight::kTableSize);

@@ -1,6 +1,8 @@
 // The Gaussian pixel weight's tables (pixel_weight.h).
 #include "reliefdf/texture/pixel_weight.h"
 
+#include <algorithm>
+
 namespace reliefdf {
 
 std::optional<PixelWeight> parse_pixel_weight(std::string_view text) {
@@ -39,7 +41,7 @@ GaussianPixelWeight::weight_map() {
         for (int j = 0; j < kWeightMapSize; ++j)
             for (int i = 0; i < kWeightMapSize; ++i) {
                 const double p = (i + 0.5) * 2.0 / kWeightMapSize - 1.0, q = (j + 0.5) * 2.0 / kWeightMapSize - 1.0;
-                t[std::size_t(j) * kWeightMapSize + std::size_t(i)] = float(exact(p * p + q * q));
+                t[std::size_t(j) * kWeightMapSize + std::size_t(i)] = float(std::max(0.0, exact(p * p + q * q)));
             }
         return t;
     }();

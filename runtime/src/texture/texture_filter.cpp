@@ -87,8 +87,10 @@ std::string_view to_string(TextureFilter filter) {
     return "?";
 }
 
-FootprintEllipse footprint_ellipse(const MipPyramid& pyramid, TexCoord dst_dx, TexCoord dst_dy, double max_anisotropy) {
-    FootprintEllipse e = covariance_of(pyramid, dst_dx, dst_dy);
+FootprintEllipse footprint_ellipse(const MipPyramid& pyramid, TexCoord dst_dx, TexCoord dst_dy, double max_anisotropy,
+                                   double pixel_sigma) {
+    const double cutoff = 2 * pixel_sigma;  // the ellipse of a 2σ screen circle
+    FootprintEllipse e = covariance_of(pyramid, {dst_dx.s * cutoff, dst_dx.t * cutoff}, {dst_dy.s * cutoff, dst_dy.t * cutoff});
     const double top = pyramid.levels() - 1;
     if (!std::isfinite(e.suu) || !std::isfinite(e.suv) || !std::isfinite(e.svv)) {
         const double side = std::exp2(top);
@@ -146,6 +148,7 @@ WeightedSum ewa_sum(const MipPyramid& pyramid, int l, TexCoord st, const Footpri
             if (!(q_form < 1)) continue;
             if (mask && !mask({(double(i) + 0.5) / w, (double(j) + 0.5) / h})) continue;
             const double k = evaluate(q_form, du, dv);
+            if (!(k > 0)) continue;
             const Rgb& c = pyramid.texel(l, i, j);
             sum.r += k * c.r, sum.g += k * c.g, sum.b += k * c.b, sum.weight += k;
             sum.texels += k > 0;
@@ -166,7 +169,7 @@ Rgb filter_texture(const MipPyramid& pyramid, TexCoord st, TexCoord dst_dx, TexC
             return lerp(pyramid.bilinear(l, st), pyramid.bilinear(l + 1, st), lod - l);
         }
         case TextureFilter::EWA: {
-            const FootprintEllipse e = footprint_ellipse(pyramid, dst_dx, dst_dy, options.max_anisotropy);
+            const FootprintEllipse e = footprint_ellipse(pyramid, dst_dx, dst_dy, options.max_anisotropy, options.pixel_sigma);
             const int l = int(e.lod);
             const Rgb fine = normalised(ewa_sum(pyramid, l, st, e, options.weight));
             if (l + 1 >= pyramid.levels() || e.lod == l) return fine;
@@ -178,7 +181,7 @@ Rgb filter_texture(const MipPyramid& pyramid, TexCoord st, TexCoord dst_dx, TexC
 
 Rgb filter_texture_masked(const MipPyramid& pyramid, TexCoord st, TexCoord dst_dx, TexCoord dst_dy,
                           const TextureFilterOptions& options, const TexelMask& mask) {
-    const FootprintEllipse e = footprint_ellipse(pyramid, dst_dx, dst_dy, options.max_anisotropy);
+    const FootprintEllipse e = footprint_ellipse(pyramid, dst_dx, dst_dy, options.max_anisotropy, options.pixel_sigma);
     const int l = int(e.lod);
     const WeightedSum fine = ewa_sum(pyramid, l, st, e, options.weight, mask);
     const bool blend = l + 1 < pyramid.levels() && e.lod != l;

@@ -35,18 +35,22 @@ struct TextureFilterOptions {
     double max_anisotropy = 16;
     /// EWA: how the Gaussian weight is evaluated (bench_texture compares them).
     PixelWeight weight = PixelWeight::QuadraticFormTable;
+    /// EWA: σ of the pixel model's Gaussian, pixels; the footprint is cut off at 2σ.
+    double pixel_sigma = 0.5;
 };
 
-/// A pixel footprint in level-0 texel space, after the anisotropy clamp.
+/// A pixel footprint in level-0 texel space, after the anisotropy clamp: the ellipse at which the
+/// pixel model's Gaussian is cut off, 2σ pixels around the centre.
 struct FootprintEllipse {
-    double suu = 0, suv = 0, svv = 0;  ///< covariance Σ = J J^T, level-0 texels squared
+    double suu = 0, suv = 0, svv = 0;  ///< Σ = (2σ)^2 J J^T, level-0 texels squared
     double major = 0, minor = 0;       ///< semi-axes (square roots of Σ's eigenvalues), level-0 texels
     double lod = 0;                    ///< log2(minor), in [0, levels - 1]
 };
 
 /// The footprint ellipse of derivatives dst_dx, dst_dy (texture space per pixel) on `pyramid`'s
-/// level 0. Non-finite derivatives give the coarsest level.
-FootprintEllipse footprint_ellipse(const MipPyramid& pyramid, TexCoord dst_dx, TexCoord dst_dy, double max_anisotropy);
+/// level 0, for a pixel Gaussian of `pixel_sigma` pixels. Non-finite derivatives give the coarsest level.
+FootprintEllipse footprint_ellipse(const MipPyramid& pyramid, TexCoord dst_dx, TexCoord dst_dy, double max_anisotropy,
+                                   double pixel_sigma = 0.5);
 
 /// Which texels an EWA lookup may use: called with each candidate texel's centre in texture space,
 /// unwrapped (the tile the lookup's centre lies in, or a neighbour), true to keep the texel.
