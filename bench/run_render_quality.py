@@ -41,6 +41,7 @@ FILTERS = ["nearest", "bilinear", "trilinear", "ewa", "ewa-visibility"]
 ALL_MAPS = ["bricks", "rocks", "studs", "dunes"]
 ALL_TEXTURES = ["checker", "bricks", "text"]
 AZIMUTH, FOV = 30, 60
+BACKGROUND = np.array([0.02, 0.02, 0.03])  # ReliefRenderer::kBackground: pixels whose rays all miss the relief
 _SECONDS = re.compile(r"\(([0-9.eE+-]+) s\)\s*$")
 
 
@@ -70,6 +71,7 @@ def run_view(args, volume: Path, map_name: str, elevation: float, texture: str, 
               "reference": render(args, volume, texture, elevation, ref_path, ["--spp", str(args.spp)]), "filters": {}}
     reference = read_image(ref_path)
     result["reference"]["nonfinite"] = nonfinite_pixels(reference)
+    result["background_share"] = float(np.all(np.abs(reference - BACKGROUND) < 1e-6, axis=-1).mean())
     for f in FILTERS:
         path = work / f"{stem}_{f}.exr"
         timing = render(args, volume, texture, elevation, path, ["--filter", f])
@@ -106,7 +108,8 @@ def report(args, results: list[dict], info: dict) -> str:
       f"(seed 0). PSNR: linear RGB clamped to [0, 1], peak 1, over every pixel of the frame (the background "
       f"above the horizon included, identical in all renders). SSIM: Rec. 709 luminance of the clamped linear "
       f"RGB, 11×11 Gaussian window σ = 1.5, K1 = 0.01, K2 = 0.03, L = 1, mean over window positions inside the "
-      f"frame. NaN pixels count as 0 in both.\n")
+      f"frame. NaN pixels count as 0 in both. \"background\": the share of pixels that show only the background "
+      f"in the reference (no sub-pixel ray meets the relief).\n")
 
     elevations = sorted({r["elevation"] for r in results})
     for e in elevations:
@@ -120,12 +123,13 @@ def report(args, results: list[dict], info: dict) -> str:
 
     for metric, digits, title in (("psnr", 2, "Mean PSNR (dB)"), ("ssim", 4, "Mean SSIM")):
         p(f"### {title} per filter and elevation\n")
-        p("| elevation | views | " + " | ".join(FILTERS) + " |")
-        p("|---:|---:|" + "---:|" * len(FILTERS))
+        p("| elevation | views | background | " + " | ".join(FILTERS) + " |")
+        p("|---:|---:|---:|" + "---:|" * len(FILTERS))
         for e in elevations + [None]:
             rows = [r for r in results if e is None or r["elevation"] == e]
             label = "all" if e is None else f"{e:g}°"
-            p(f"| {label} | {len(rows)} | " + " | ".join(
+            share = 100 * float(np.mean([r["background_share"] for r in rows]))
+            p(f"| {label} | {len(rows)} | {share:.1f} % | " + " | ".join(
                 fmt(float(np.mean([r["filters"][f][metric] for r in rows])), digits) for f in FILTERS) + " |")
         p("")
 
