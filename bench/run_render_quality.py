@@ -37,7 +37,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from render_metrics import (ROOT, cpu_model, git_revision, load_average, nonfinite_pixels, psnr, read_image,  # noqa: E402
                             ssim, stale_binary, usable_cores)
 
-FILTERS = ["nearest", "bilinear", "trilinear", "ewa", "ewa-visibility"]
+FILTERS = ["nearest", "bilinear", "trilinear", "ewa", "ewa-visibility", "ewa-visibility/nb"]
+# Each column's render flags; "/nb": the footprint from differences of neighbouring pixels' hits
+# (--footprint neighbours) instead of the top plane's Jacobian.
+FILTER_FLAGS = {f: ["--filter", f.split("/")[0]] + (["--footprint", "neighbours"] if f.endswith("/nb") else [])
+                for f in FILTERS}
 ALL_MAPS = ["bricks", "rocks", "studs", "dunes"]
 ALL_TEXTURES = ["checker", "bricks", "text"]
 AZIMUTH, FOV = 30, 60
@@ -73,8 +77,8 @@ def run_view(args, volume: Path, map_name: str, elevation: float, texture: str, 
     result["reference"]["nonfinite"] = nonfinite_pixels(reference)
     result["background_share"] = float(np.all(np.abs(reference - BACKGROUND) < 1e-6, axis=-1).mean())
     for f in FILTERS:
-        path = work / f"{stem}_{f}.exr"
-        timing = render(args, volume, texture, elevation, path, ["--filter", f])
+        path = work / f"{stem}_{f.replace('/', '-')}.exr"
+        timing = render(args, volume, texture, elevation, path, FILTER_FLAGS[f])
         image = read_image(path)
         result["filters"][f] = {**timing, "psnr": psnr(image, reference), "ssim": ssim(image, reference),
                                 "nonfinite": nonfinite_pixels(image)}

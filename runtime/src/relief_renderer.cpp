@@ -166,7 +166,10 @@ Rgb ReliefRenderer::filtered_albedo(int px, int py) const {
                 return *seen;
         return tracer_.visible(x, y, surface_.depth_at_texel(x, y), toward_viewer);
     };
-    return filter_texture_masked(*colour_, st, dst_dx, dst_dy, options_.texture, visible_from_viewer);
+    // Masked levels: those whose texels span at most two height samples.
+    const double texels_per_sample = double(colour_->level(0).width()) / surface_.width();
+    const int masked_levels = 2 + std::max(0, int(std::floor(std::log2(std::max(1.0, texels_per_sample)))));
+    return filter_texture_masked(*colour_, st, dst_dx, dst_dy, options_.texture, visible_from_viewer, masked_levels);
 }
 
 Rgb ReliefRenderer::reference_pixel(int px, int py, int& fetches) const {

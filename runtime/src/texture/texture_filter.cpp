@@ -180,12 +180,14 @@ Rgb filter_texture(const MipPyramid& pyramid, TexCoord st, TexCoord dst_dx, TexC
 }
 
 Rgb filter_texture_masked(const MipPyramid& pyramid, TexCoord st, TexCoord dst_dx, TexCoord dst_dy,
-                          const TextureFilterOptions& options, const TexelMask& mask) {
+                          const TextureFilterOptions& options, const TexelMask& mask, int masked_levels) {
     const FootprintEllipse e = footprint_ellipse(pyramid, dst_dx, dst_dy, options.max_anisotropy, options.pixel_sigma);
     const int l = int(e.lod);
-    const WeightedSum fine = ewa_sum(pyramid, l, st, e, options.weight, mask);
+    static const TexelMask keep_all;
+    const WeightedSum fine = ewa_sum(pyramid, l, st, e, options.weight, l < masked_levels ? mask : keep_all);
     const bool blend = l + 1 < pyramid.levels() && e.lod != l;
-    const WeightedSum coarse = blend ? ewa_sum(pyramid, l + 1, st, e, options.weight, mask) : WeightedSum{};
+    const WeightedSum coarse =
+        blend ? ewa_sum(pyramid, l + 1, st, e, options.weight, l + 1 < masked_levels ? mask : keep_all) : WeightedSum{};
     if (fine.weight > 0 && coarse.weight > 0) return lerp(normalised(fine), normalised(coarse), e.lod - l);
     if (fine.weight > 0) return normalised(fine);
     if (coarse.weight > 0) return normalised(coarse);

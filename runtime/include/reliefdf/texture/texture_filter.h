@@ -78,7 +78,9 @@ Rgb filter_texture(const MipPyramid& pyramid, TexCoord st, TexCoord dst_dx, TexC
 /// (Romanyuk & Dudnyk 2017, visibility-aware filtering: `mask` says whether the relief point under
 /// a texel centre is visible from the viewer). Without any kept texel on either level, the
 /// bilinear sample of level 0 at st (the traced hit's own texel). Ignores options.filter.
+/// @param masked_levels the mask applies on levels below it only: a coarser texel averages surface
+///        points both hidden and visible, which its centre's visibility does not tell apart.
 Rgb filter_texture_masked(const MipPyramid& pyramid, TexCoord st, TexCoord dst_dx, TexCoord dst_dy,
-                          const TextureFilterOptions& options, const TexelMask& mask);
+                          const TextureFilterOptions& options, const TexelMask& mask, int masked_levels = 1 << 30);
 
 }  // namespace reliefdf
