@@ -14,8 +14,8 @@ texture), the mean PSNR and SSIM per filter and elevation, ewa-visibility minus 
 mean render time per filter.
 
 usage: bench/run_render_quality.py [--size WxH] [--spp N] [--maps a,b] [--elevations 15,30]
-                                   [--textures checker,text] [--jobs J] [--threads T] [--binary PATH]
-                                   [--keep DIR] [--json PATH]
+                                   [--textures checker,text] [--filters ewa,ewa-visibility/trace]
+                                   [--jobs J] [--threads T] [--binary PATH] [--keep DIR] [--json PATH]
 """
 from __future__ import annotations
 
@@ -38,15 +38,37 @@ from render_metrics import (ROOT, cpu_model, git_revision, load_average, nonfini
                             ssim, stale_binary, usable_cores)
 
 FILTERS = ["nearest", "bilinear", "trilinear", "ewa", "ewa-visibility", "ewa-visibility/nb"]
-# Each column's render flags; "/nb": the footprint from differences of neighbouring pixels' hits
-# (--footprint neighbours) instead of the top plane's Jacobian.
-FILTER_FLAGS = {f: ["--filter", f.split("/")[0]] + (["--footprint", "neighbours"] if f.endswith("/nb") else [])
-                for f in FILTERS}
+# A column is a --filter name with optional suffixes: "/nb", the footprint from differences of
+# neighbouring pixels' hits (--footprint neighbours) instead of the top plane's Jacobian; "/trace",
+# ewa-visibility testing every texel with ReliefTracer::visible (--visibility trace) instead of the
+# horizon map. E.g. "ewa-visibility/nb/trace".
+SUFFIX_FLAGS = {"nb": ["--footprint", "neighbours"], "trace": ["--visibility", "trace"]}
+FILTER_NAMES = ["nearest", "bilinear", "trilinear", "ewa", "ewa-visibility"]
+# The CLI options the views leave at their defaults; the header prints them as `render --help` does.
+DEFAULTED = ["distance", "light", "variant", "footprint", "visibility", "horizon-sectors", "weight", "pixel-sigma",
+             "max-anisotropy"]
+_HELP_DEFAULT = re.compile(r"^\s+--([\w-]+) [A-Z]+(?::[^=\n]*)?=(\S+)", re.M)
 ALL_MAPS = ["bricks", "rocks", "studs", "dunes"]
 ALL_TEXTURES = ["checker", "bricks", "text"]
 AZIMUTH, FOV = 30, 60
 BACKGROUND = np.array([0.02, 0.02, 0.03])  # ReliefRenderer::kBackground: pixels whose rays all miss the relief
 _SECONDS = re.compile(r"\(([0-9.eE+-]+) s\)\s*$")
+
+
+def filter_flags(column: str) -> list[str]:
+    """The render flags of a column name (see FILTERS); ValueError for an unknown name or suffix."""
+    name, *suffixes = column.split("/")
+    if name not in FILTER_NAMES or any(x not in SUFFIX_FLAGS for x in suffixes):
+        raise ValueError(f"unknown filter column '{column}': a filter of {', '.join(FILTER_NAMES)} "
+                         f"with optional suffixes /{', /'.join(SUFFIX_FLAGS)}")
+    return ["--filter", name] + [flag for x in suffixes for flag in SUFFIX_FLAGS[x]]
+
+
+def cli_defaults(binary: str) -> dict:
+    """The defaults `reliefdf render --help` prints for the options in DEFAULTED."""
+    text = subprocess.run([binary, "render", "--help"], capture_output=True, text=True).stdout
+    found = dict(_HELP_DEFAULT.findall(text))
+    return {name: found[name] for name in DEFAULTED if name in found}
 
 
 def texture_path(name: str) -> Path:
@@ -76,9 +98,9 @@ def run_view(args, volume: Path, map_name: str, elevation: float, texture: str, 
     reference = read_image(ref_path)
     result["reference"]["nonfinite"] = nonfinite_pixels(reference)
     result["background_share"] = float(np.all(np.abs(reference - BACKGROUND) < 1e-6, axis=-1).mean())
-    for f in FILTERS:
+    for f in args.filters:
         path = work / f"{stem}_{f.replace('/', '-')}.exr"
-        timing = render(args, volume, texture, elevation, path, FILTER_FLAGS[f])
+        timing = render(args, volume, texture, elevation, path, filter_flags(f))
         image = read_image(path)
         result["filters"][f] = {**timing, "psnr": psnr(image, reference), "ssim": ssim(image, reference),
                                 "nonfinite": nonfinite_pixels(image)}
@@ -93,50 +115,7 @@ def fmt(x: float, digits: int = 2) -> str:
     return "inf" if x == float("inf") else f"{x:.{digits}f}"
 
 
-def report(args, results: list[dict], info: dict) -> str:
-    lines = []
-    p = lines.append
-    p("# reliefdf render: texture filters against the supersampled reference\n")
-    p("```sh")
-    p(info["command"])
-    p("```\n")
-    p(f"Machine: {info['cpu']}, {info['cores']} usable cores; reliefdf {info['reliefdf']}; "
-      f"load average {info['load_start']} at the start, {info['load_end']} at the end; "
-      f"{args.jobs} render(s) at a time, `--threads {args.threads}` each.")
-    if info["stale"]:
-        p(f"\n**WARNING**: sources are newer than {args.binary}: rebuild, or these numbers are not the tree's.")
-    p("")
-    p(f"Views: {args.size}, `--camera ELEV,{AZIMUTH},{FOV}`, the CLI's other defaults (distance 1.2 tiles, light "
-      f"50°,120°, no shadows, default variant and footprint); maps baked with `reliefdf bake data/<map>.png "
-      f"--variant both --slices 16`; colour textures `data/<texture>_color.png`. Reference: `--spp {args.spp}` "
-      f"(seed 0). PSNR: linear RGB clamped to [0, 1], peak 1, over every pixel of the frame (the background "
-      f"above the horizon included, identical in all renders). SSIM: Rec. 709 luminance of the clamped linear "
-      f"RGB, 11×11 Gaussian window σ = 1.5, K1 = 0.01, K2 = 0.03, L = 1, mean over window positions inside the "
-      f"frame. NaN pixels count as 0 in both. \"background\": the share of pixels that show only the background "
-      f"in the reference (no sub-pixel ray meets the relief).\n")
-
-    elevations = sorted({r["elevation"] for r in results})
-    for e in elevations:
-        p(f"### PSNR (dB), elevation {e:g}°\n")
-        p("| map | texture | " + " | ".join(FILTERS) + " |")
-        p("|---|---|" + "---:|" * len(FILTERS))
-        for r in results:
-            if r["elevation"] == e:
-                p(f"| {r['map']} | {r['texture']} | " + " | ".join(fmt(r["filters"][f]["psnr"]) for f in FILTERS) + " |")
-        p("")
-
-    for metric, digits, title in (("psnr", 2, "Mean PSNR (dB)"), ("ssim", 4, "Mean SSIM")):
-        p(f"### {title} per filter and elevation\n")
-        p("| elevation | views | background | " + " | ".join(FILTERS) + " |")
-        p("|---:|---:|---:|" + "---:|" * len(FILTERS))
-        for e in elevations + [None]:
-            rows = [r for r in results if e is None or r["elevation"] == e]
-            label = "all" if e is None else f"{e:g}°"
-            share = 100 * float(np.mean([r["background_share"] for r in rows]))
-            p(f"| {label} | {len(rows)} | {share:.1f} % | " + " | ".join(
-                fmt(float(np.mean([r["filters"][f][metric] for r in rows])), digits) for f in FILTERS) + " |")
-        p("")
-
+def ewa_visibility_minus_ewa(p, results: list[dict], elevations: list[float]) -> None:
     p("### ewa-visibility minus ewa, PSNR (dB) per view\n")
     delta = [(r, r["filters"]["ewa-visibility"]["psnr"] - r["filters"]["ewa"]["psnr"]) for r in results]
     p("| elevation | views | mean | min | max | views where it loses |")
@@ -159,12 +138,62 @@ def report(args, results: list[dict], info: dict) -> str:
         p("ewa-visibility has the higher PSNR in every view.")
     p("")
 
+
+def report(args, results: list[dict], info: dict) -> str:
+    lines = []
+    p = lines.append
+    p("# reliefdf render: texture filters against the supersampled reference\n")
+    p("```sh")
+    p(info["command"])
+    p("```\n")
+    p(f"Machine: {info['cpu']}, {info['cores']} usable cores; reliefdf {info['reliefdf']}; "
+      f"load average {info['load_start']} at the start, {info['load_end']} at the end; "
+      f"{args.jobs} render(s) at a time, `--threads {args.threads}` each.")
+    if info["stale"]:
+        p(f"\n**WARNING**: sources are newer than {args.binary}: rebuild, or these numbers are not the tree's.")
+    p("")
+    defaults = ", ".join(f"`--{k} {v}`" for k, v in info["cli_defaults"].items())
+    columns = ", ".join(f"{f} (`{shlex.join(filter_flags(f))}`)" for f in args.filters)
+    p(f"Views: {args.size}, `--camera ELEV,{AZIMUTH},{FOV}`, no shadows, the CLI's defaults for the rest ({defaults}); "
+      f"columns: {columns}; maps baked with `reliefdf bake data/<map>.png --variant both --slices 16`; "
+      f"colour textures `data/<texture>_color.png`. Reference: `--spp {args.spp}` "
+      f"(seed 0). PSNR: linear RGB clamped to [0, 1], peak 1, over every pixel of the frame (the background "
+      f"above the horizon included, identical in all renders). SSIM: Rec. 709 luminance of the clamped linear "
+      f"RGB, 11×11 Gaussian window σ = 1.5, K1 = 0.01, K2 = 0.03, L = 1, mean over window positions inside the "
+      f"frame. NaN pixels count as 0 in both. \"background\": the share of pixels that show only the background "
+      f"in the reference (no sub-pixel ray meets the relief).\n")
+
+    elevations = sorted({r["elevation"] for r in results})
+    for e in elevations:
+        p(f"### PSNR (dB), elevation {e:g}°\n")
+        p("| map | texture | " + " | ".join(args.filters) + " |")
+        p("|---|---|" + "---:|" * len(args.filters))
+        for r in results:
+            if r["elevation"] == e:
+                p(f"| {r['map']} | {r['texture']} | " + " | ".join(fmt(r["filters"][f]["psnr"]) for f in args.filters) + " |")
+        p("")
+
+    for metric, digits, title in (("psnr", 2, "Mean PSNR (dB)"), ("ssim", 4, "Mean SSIM")):
+        p(f"### {title} per filter and elevation\n")
+        p("| elevation | views | background | " + " | ".join(args.filters) + " |")
+        p("|---:|---:|---:|" + "---:|" * len(args.filters))
+        for e in elevations + [None]:
+            rows = [r for r in results if e is None or r["elevation"] == e]
+            label = "all" if e is None else f"{e:g}°"
+            share = 100 * float(np.mean([r["background_share"] for r in rows]))
+            p(f"| {label} | {len(rows)} | {share:.1f} % | " + " | ".join(
+                fmt(float(np.mean([r["filters"][f][metric] for r in rows])), digits) for f in args.filters) + " |")
+        p("")
+
+    if "ewa" in args.filters and "ewa-visibility" in args.filters:
+        ewa_visibility_minus_ewa(p, results, elevations)
+
     p("### Mean render time per filter\n")
     p(f"Seconds per {args.size} render, mean over {len(results)} views: as the CLI reports it (loading the volume "
       f"and texture, rendering, writing the EXR) and the wall time of the process.\n")
     p("| render | CLI s | process s |")
     p("|---|---:|---:|")
-    rows = [(f, [r["filters"][f] for r in results]) for f in FILTERS]
+    rows = [(f, [r["filters"][f] for r in results]) for f in args.filters]
     rows.append((f"reference (--spp {args.spp})", [r["reference"] for r in results]))
     for name, timings in rows:
         cli = [t["cli_s"] for t in timings if t["cli_s"] is not None]
@@ -193,6 +222,8 @@ def main():
     parser.add_argument("--elevations", default="15,30,60", help="camera elevations in degrees (default 15,30,60)")
     parser.add_argument("--textures", default=",".join(ALL_TEXTURES),
                         help="colour textures data/<name>_color.png (default checker,bricks,text)")
+    parser.add_argument("--filters", default=",".join(FILTERS),
+                        help="columns: filters with optional /nb and /trace suffixes (default " + ",".join(FILTERS) + ")")
     parser.add_argument("--jobs", type=int, default=1, help="views rendered at a time (default 1)")
     parser.add_argument("--threads", type=int, default=1, help="--threads of each render (default 1; 0 = all cores)")
     parser.add_argument("--binary", default=str(ROOT / "build" / "cli" / "reliefdf"), help="the reliefdf CLI")
@@ -207,13 +238,19 @@ def main():
     maps = args.maps.split(",")
     elevations = [float(e) for e in args.elevations.split(",")]
     textures = args.textures.split(",")
+    args.filters = args.filters.split(",")
+    try:
+        for f in args.filters:
+            filter_flags(f)
+    except ValueError as e:
+        sys.exit(str(e))
     for t in textures:
         if not texture_path(t).is_file():
             sys.exit(f"no colour texture {texture_path(t)}")
 
     info = {"command": shlex.join(["bench/run_render_quality.py"] + sys.argv[1:]), "cpu": cpu_model(),
             "cores": usable_cores(), "reliefdf": git_revision(), "load_start": load_average(),
-            "stale": stale_binary(Path(args.binary))}
+            "stale": stale_binary(Path(args.binary)), "cli_defaults": cli_defaults(args.binary)}
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="reliefdf-quality-") as tmp:
         work = Path(args.keep) if args.keep else Path(tmp)
