@@ -38,7 +38,7 @@ struct RenderArgs {
     double distance = 1.2;
     int threads = 0;
     bool quiet = false;
-    std::string visibility = "horizon";
+    std::string visibility = "trace";
     HorizonOptions horizon;
     RenderOptions render;
     VolumeReadOptions read;
@@ -179,8 +179,8 @@ std::function<int()> add_render_command(CLI::App& app) {
         ->check(number_in(-360.0, 360.0))
         ->capture_default_str();
     cmd->add_option("--visibility", args->visibility,
-                    "ewa-visibility: how texels are tested, horizon (a horizon map baked from the surface, tracing "
-                    "only below its minimum elevation) or trace (ReliefTracer::visible for every texel)")
+                    "ewa-visibility: how texels are tested, trace (ReliefTracer::visible for every texel) or horizon "
+                    "(a horizon map baked from the surface at start, tracing only where it cannot tell)")
         ->check(CLI::IsMember({"horizon", "trace"}))
         ->capture_default_str();
     add_number(cmd, "--horizon-sectors", args->horizon.sectors, 4, 256, "Azimuths of the horizon map")->capture_default_str();

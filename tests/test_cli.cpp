@@ -1411,7 +1411,7 @@ TEST_F(CliTest, RenderWritesEveryFilterAndTheReferenceAsPngOrExr) {
     std::vector<std::vector<std::string>> variants;
     for (const char* filter : {"nearest", "bilinear", "trilinear", "ewa", "ewa-visibility"})
         variants.push_back({"--filter", filter});
-    variants.push_back({"--filter", "ewa-visibility", "--visibility", "trace", "--max-anisotropy", "4"});
+    variants.push_back({"--filter", "ewa-visibility", "--visibility", "horizon", "--max-anisotropy", "4"});
     variants.push_back({"--spp", "4", "--shadows"});
     variants.push_back({"--no-parallax", "--light", "30,200", "--footprint", "neighbours", "--weight", "exp"});
     std::vector<std::vector<float>> images;
