@@ -29,4 +29,4 @@ target_link_libraries(reliefdf_bench_visibility PRIVATE reliefdf_bake reliefdf_b
 # Texture filters on the flat tiled plane: weight evaluations, lookups/s against OpenImageIO's TextureSystem on the
 # same texture and derivatives, PSNR/SSIM against a supersampled reference (bench/README.md "Texture filters").
 add_executable(reliefdf_bench_texture bench_texture.cpp)
-target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_bake CLI11::CLI11 TBB::tbb OpenImageIO::OpenImageIO)
+target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb OpenImageIO::OpenImageIO)

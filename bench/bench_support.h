@@ -1,8 +1,9 @@
 #pragma once
-// Shared by the benchmarks: the sample maps as the PNGs would load, and a median.
+// Shared by the benchmarks: the sample maps as the PNGs would load, a median, and the machine header.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,25 @@ inline std::vector<float> load_heights(const std::string& map, int size) {
     reliefdf::HeightMapOptions options;
     options.resize = std::pair{size, size};
     return reliefdf::load_height_map(map, options).heights;
+}
+
+/// The CPU model as /proc/cpuinfo names it, for the benchmarks' headers.
+inline std::string cpu_model() {
+    std::ifstream in("/proc/cpuinfo");
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("model name", 0) == 0) {
+            const std::size_t colon = line.find(':');
+            return colon == std::string::npos ? line : line.substr(line.find_first_not_of(" \t", colon + 1));
+        }
+    return "unknown CPU";
+}
+
+/// The 1, 5 and 15 minute load averages, for the benchmarks' headers (the machine is shared).
+inline std::string load_average() {
+    std::ifstream in("/proc/loadavg");
+    std::string a, b, c;
+    in >> a >> b >> c;
+    return a + " " + b + " " + c;
 }
 
 inline double median(std::vector<double> v) {

@@ -39,6 +39,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_support.h"
 #include "reliefdf/angles.h"
 #include "reliefdf/bake/color_image_loader.h"
 #include "reliefdf/texture/mip_pyramid.h"
@@ -399,23 +400,6 @@ double make_tx(const MipPyramid& pyramid, const std::string& path) {
 // ---------------------------------------------------------------------------------------------
 // The header
 
-std::string cpu_model() {
-    std::ifstream in("/proc/cpuinfo");
-    for (std::string line; std::getline(in, line);)
-        if (line.rfind("model name", 0) == 0) {
-            const std::size_t colon = line.find(':');
-            return colon == std::string::npos ? line : line.substr(line.find_first_not_of(" \t", colon + 1));
-        }
-    return "unknown CPU";
-}
-
-std::string load_average() {
-    std::ifstream in("/proc/loadavg");
-    std::string a, b, c;
-    in >> a >> b >> c;
-    return a + " " + b + " " + c;
-}
-
 std::string compiler() {
 #if defined(__clang__)
     return "clang " __clang_version__;
@@ -457,13 +441,13 @@ int main(int argc, char** argv) {
 
     std::string command = argv[0];
     for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
-    const std::string machine = cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " + compiler() +
+    const std::string machine = reliefdf::bench::cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " + compiler() +
                                 ", OpenImageIO " OIIO_VERSION_STRING;
     const auto started = std::chrono::steady_clock::now();
-    const std::string load_at_start = load_average();
+    const std::string load_at_start = reliefdf::bench::load_average();
     auto table_header = [&](const char* title) {
         std::printf("\n### %s\n\nCommand: `%s`  \nMachine: %s; load average %s at start, %s now\n\n", title, command.c_str(),
-                    machine.c_str(), load_at_start.c_str(), load_average().c_str());
+                    machine.c_str(), load_at_start.c_str(), reliefdf::bench::load_average().c_str());
     };
 
     // Temporary directory for the .tx files.
@@ -642,7 +626,7 @@ int main(int argc, char** argv) {
             std::printf(" %+.2f |  %+.2f |\n", vs_tri, vs_oiio);
             ++cases, met_trilinear += vs_tri >= 1, met_oiio += vs_oiio >= 0;
         }
-    std::printf("\nGoals: EWA ≥ trilinear + 1 dB in %d of %d cases; EWA ≥ OIIO anisotropic in %d of %d.\n\n", met_trilinear,
+    std::printf("\nEWA ≥ trilinear + 1 dB in %d of %d views; EWA ≥ OIIO anisotropic in %d of %d.\n\n", met_trilinear,
                 cases, met_oiio, cases);
     std::printf("Non-finite filtered pixels over the nine frames (counted as black):");
     for (std::size_t c = 0; c < compared.size(); ++c) std::printf("%s %s %zu", c ? "," : "", method_name(compared[c]), non_finite[c]);

@@ -26,13 +26,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-std::string cpu_model() {
-    std::ifstream in("/proc/cpuinfo");
-    for (std::string line; std::getline(in, line);)
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown CPU";
-}
-
 /// One EWA-like batch: a direction toward the viewer and the samples of one ellipse around a hit.
 struct Batch {
     reliefdf::Direction toward_viewer;
@@ -58,7 +51,7 @@ int main(int argc, char** argv) {
     std::string command;
     for (int a = 0; a < argc; ++a) command += (a ? " " : "") + std::string(argv[a]);
     std::printf("# %s\n# %s, one thread for the queries; %dx%d maps, depth size/16, %d slices, %d sectors\n\n", command.c_str(),
-                cpu_model().c_str(), size, size, slices, sectors);
+                bench::cpu_model().c_str(), size, size, slices, sectors);
     std::printf("| map | elevation | queries | hidden (trace) | disagree | horizon says visible, trace hidden | trace ns/query | horizon ns/query | speed-up | unanswerable |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     std::vector<std::string> bake_rows;

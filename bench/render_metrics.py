@@ -1,17 +1,20 @@
 """Image helpers shared by the render bench scripts: reading an image as float through oiiotool,
-PSNR and SSIM against a reference, and the machine header.
+PSNR and SSIM against a reference, and the machine header (machine_info.py).
 
 Images are read with `oiiotool --dumpdata` (OpenImageIO's command-line tool prints every pixel value as
 text), so only numpy is needed on the Python side: no OpenImageIO Python bindings, no EXR module.
 """
 from __future__ import annotations
 
-import os
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine_info import cpu_model, git_revision, load_average, usable_cores  # noqa: E402,F401 (re-exported)
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -81,48 +84,6 @@ def ssim(image: np.ndarray, reference: np.ndarray, sigma: float = 1.5, radius: i
     sxy = _gaussian_valid(x * y, kernel) - mx * my
     s = ((2 * mx * my + c1) * (2 * sxy + c2)) / ((mx * mx + my * my + c1) * (sxx + syy + c2))
     return float(s.mean())
-
-
-def cpu_model() -> str:
-    """The CPU model as /proc/cpuinfo names it (x86 'model name'; some ARM kernels say 'Model')."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                key, _, value = line.partition(":")
-                if key.strip() in ("model name", "Model", "Hardware"):
-                    return value.strip()
-    except OSError:
-        pass
-    import platform
-
-    return platform.processor() or "unknown"
-
-
-def usable_cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:
-        return os.cpu_count() or 1
-
-
-def load_average() -> str:
-    try:
-        with open("/proc/loadavg", encoding="utf-8") as f:
-            return " ".join(f.read().split()[:3])
-    except OSError:
-        return "unknown"
-
-
-def git_revision() -> str:
-    """Which reliefdf was measured: the commit, and whether the work tree had changes on top."""
-    try:
-        head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        return head + (" + uncommitted changes" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def stale_binary(exe: Path) -> bool:

@@ -24,7 +24,6 @@ import argparse
 import importlib.metadata
 import json
 import multiprocessing
-import os
 import subprocess
 import sys
 import tempfile
@@ -33,54 +32,14 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine_info import cpu_model, git_revision, load_average, usable_cores  # noqa: E402
+
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_EXE = ROOT / "build" / "bench" / "reliefdf_bench_donnelly"
 CASES = [(256, 16), (512, 32), (1024, 64)]  # (N, D); R = N/16, so R/D = 1 texel per slice
 QUICK_CASES = CASES[:2]
 ALL_MAPS = ["bricks", "rocks", "studs", "dunes"]
-
-
-def cpu_model() -> str:
-    """The CPU model as /proc/cpuinfo names it (x86 'model name'; some ARM kernels say 'Model')."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                key, _, value = line.partition(":")
-                if key.strip() in ("model name", "Model", "Hardware"):
-                    return value.strip()
-    except OSError:
-        pass
-    import platform
-
-    return platform.processor() or "unknown"
-
-
-def usable_cores() -> int:
-    """Cores this process may run on; TBB's default concurrency (--threads 0) honours the same mask."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:
-        return os.cpu_count() or 1
-
-
-def load_average() -> str:
-    try:
-        with open("/proc/loadavg", encoding="utf-8") as f:
-            return " ".join(f.read().split()[:3])
-    except OSError:
-        return "unknown"
-
-
-def git_revision() -> str:
-    """Which reliefdf was measured: the commit, and whether the work tree had changes on top."""
-    try:
-        head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        return head + (" + uncommitted changes" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def stale_build(exe: Path) -> bool:

@@ -39,6 +39,18 @@ Direction toward_light(double elevation, double azimuth) {
 
 Rgb modulate(Rgb albedo, double shade) { return albedo * float(shade); }
 
+/// The texture filter a render filter runs (visibility-aware EWA is EWA with a mask).
+TextureFilter texture_filter_of(RenderFilter filter) {
+    switch (filter) {
+        case RenderFilter::Nearest: return TextureFilter::Nearest;
+        case RenderFilter::Bilinear: return TextureFilter::Bilinear;
+        case RenderFilter::Trilinear: return TextureFilter::Trilinear;
+        case RenderFilter::EWA:
+        case RenderFilter::EWAVisibility: return TextureFilter::EWA;
+    }
+    return TextureFilter::EWA;
+}
+
 }  // namespace
 
 std::optional<RenderFilter> parse_render_filter(std::string_view text) {
@@ -55,14 +67,7 @@ std::optional<RenderFilter> parse_render_filter(std::string_view text) {
 }
 
 std::string_view to_string(RenderFilter filter) {
-    switch (filter) {
-        case RenderFilter::Nearest: return to_string(TextureFilter::Nearest);
-        case RenderFilter::Bilinear: return to_string(TextureFilter::Bilinear);
-        case RenderFilter::Trilinear: return to_string(TextureFilter::Trilinear);
-        case RenderFilter::EWA: return to_string(TextureFilter::EWA);
-        case RenderFilter::EWAVisibility: return "ewa-visibility";
-    }
-    return "?";
+    return filter == RenderFilter::EWAVisibility ? "ewa-visibility" : to_string(texture_filter_of(filter));
 }
 
 std::optional<FootprintSource> parse_footprint_source(std::string_view text) {
@@ -95,8 +100,12 @@ ReliefRenderer::ReliefRenderer(const ReliefTracer& tracer, const HeightField& su
     if (options.spp < 0 || options.spp > 65536) throw std::invalid_argument("render: spp must be in [0, 65536]");
     if (options.horizon && (options.horizon->width() != surface.width() || options.horizon->height() != surface.height()))
         throw std::invalid_argument("render: the horizon map's size differs from the surface's");
-    options_.texture.filter = options.filter == RenderFilter::EWAVisibility ? TextureFilter::EWA
-                                                                            : *parse_texture_filter(to_string(options.filter));
+    options_.texture.filter = texture_filter_of(options.filter);
+    if (colour) {
+        // Masked levels: those whose texels span at most two height samples.
+        const double texels_per_sample = double(colour->level(0).width()) / surface.width();
+        masked_levels_ = 2 + std::max(0, int(std::floor(std::log2(std::max(1.0, texels_per_sample)))));
+    }
     const std::size_t pixels = std::size_t(options.width) * std::size_t(options.height);
     hits_.resize(pixels);
     colours_.assign(pixels, kBackground);
@@ -166,10 +175,7 @@ Rgb ReliefRenderer::filtered_albedo(int px, int py) const {
                 return *seen;
         return tracer_.visible(x, y, surface_.depth_at_texel(x, y), toward_viewer);
     };
-    // Masked levels: those whose texels span at most two height samples.
-    const double texels_per_sample = double(colour_->level(0).width()) / surface_.width();
-    const int masked_levels = 2 + std::max(0, int(std::floor(std::log2(std::max(1.0, texels_per_sample)))));
-    return filter_texture_masked(*colour_, st, dst_dx, dst_dy, options_.texture, visible_from_viewer, masked_levels);
+    return filter_texture_masked(*colour_, st, dst_dx, dst_dy, options_.texture, visible_from_viewer, masked_levels_);
 }
 
 Rgb ReliefRenderer::reference_pixel(int px, int py, int& fetches) const {

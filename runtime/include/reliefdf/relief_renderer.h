@@ -107,6 +107,7 @@ private:
     TileCamera camera_;
     RationalLinearMap screen_map_;
     Direction light_;
+    int masked_levels_ = 0;  ///< EWAVisibility masks the levels below it (filter_texture_masked)
     std::vector<PixelHit> hits_;
     std::vector<Rgb> colours_;
     std::vector<int> fetches_;
