@@ -48,6 +48,8 @@ struct BakeArgs {
     bool quiet = false;
     std::uint64_t max_voxels = std::uint64_t(1) << 30;
     std::uint64_t max_memory_mib = physical_memory_mib();
+    std::optional<int> horizon_sectors;
+    std::optional<double> horizon_min_elevation_deg;
     BakeOptions bake;  ///< variant, slices, the Donnelly and refined knobs, cone bins
 };
 
@@ -68,13 +70,15 @@ void check_sizes(const BakeArgs& args, const HeightMapInfo& info, int width, int
         throw Error("image '" + args.input + "' is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
                     " = " + std::to_string(source_pixels) + " pixels, more than --max-voxels " +
                     std::to_string(args.max_voxels));
-    // Every grid the file will hold counts: cone maps are a grid each.
+    // Every grid the file will hold counts: cone maps are a grid each, the horizon map's azimuths a slice each.
     const int count = grid_count(args.bake);
-    const std::uint64_t voxels =
-        std::uint64_t(width) * std::uint64_t(height) * std::uint64_t(args.bake.slices) * std::uint64_t(count);
+    const std::uint64_t plane = std::uint64_t(width) * std::uint64_t(height);
+    const std::uint64_t horizon_values = args.bake.horizon ? plane * std::uint64_t(args.bake.horizon->sectors) : 0;
+    const std::uint64_t voxels = plane * std::uint64_t(args.bake.slices) * std::uint64_t(count) + horizon_values;
     if (voxels > args.max_voxels)
         throw Error("volume " + std::to_string(width) + "x" + std::to_string(height) + "x" +
                     std::to_string(args.bake.slices) + (count > 1 ? " in " + std::to_string(count) + " grids" : "") +
+                    (args.bake.horizon ? " with a " + std::to_string(args.bake.horizon->sectors) + "-sector horizon map" : "") +
                     " has " + std::to_string(voxels) + " voxels, more than --max-voxels " + std::to_string(args.max_voxels));
     // The decoded image (float samples, and a resized copy) and the bake itself.
     const std::uint64_t image_bytes = source_pixels * std::uint64_t(std::max(info.channels, 1)) * sizeof(float) * 2;
@@ -204,11 +208,22 @@ std::function<int()> add_bake_command(CLI::App& app) {
         ->capture_default_str();
     add_number(cmd, "--cone-sectors", args->bake.cone_sectors, 1, 64, "Azimuth sectors of the cone bins; must divide --cones")
         ->capture_default_str();
+    add_number(cmd, "--horizon", args->horizon_sectors, kMinHorizonSectors, kMaxHorizonSectors,
+               "Also store a horizon map of S azimuths (render --filter ewa-visibility --visibility horizon reads it)");
+    add_number(cmd, "--horizon-min-elevation", args->horizon_min_elevation_deg, 0.1, 89.0,
+               "Horizon map: below this elevation (degrees) it only answers 'hidden' (default: " +
+                   to_string(ParameterValue(HorizonOptions{}.min_elevation_deg)) + ")");
     return [args] {
         if (args->bake.cone_bins > 0 && args->bake.variant == BakeVariant::Donnelly) throw UsageError("--cones needs --variant refined or both");
         if (args->bake.cone_bins % args->bake.cone_sectors != 0)
             throw UsageError("--cones " + std::to_string(args->bake.cone_bins) + " is not a multiple of --cone-sectors " +
                              std::to_string(args->bake.cone_sectors));
+        if (args->horizon_sectors)
+            args->bake.horizon = HorizonOptions{
+                .sectors = *args->horizon_sectors,
+                .min_elevation_deg = args->horizon_min_elevation_deg.value_or(HorizonOptions{}.min_elevation_deg)};
+        else if (args->horizon_min_elevation_deg)
+            throw UsageError("--horizon-min-elevation needs --horizon");
         return run_bake(*args);
     };
 }

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "reliefdf/angles.h"
 #include "reliefdf/volume_io.h"
 
 namespace reliefdf::cli {
@@ -45,7 +46,8 @@ int run_info(const InfoArgs& args) {
     const VolumeShape& s = volume.shape;
     std::error_code ec;
     const auto file_bytes = fs::file_size(path, ec);
-    const std::size_t memory_bytes = s.voxel_count() * sizeof(float) * volume.grids.size();
+    const std::size_t horizon_values = volume.horizon ? volume.horizon->values().size() : 0;
+    const std::size_t memory_bytes = (s.voxel_count() * volume.grids.size() + horizon_values) * sizeof(float);
     const char* format = *volume_format_from_path(path) == VolumeFormat::Vdb ? "vdb" : "exr";
 
     if (args.json) {
@@ -65,6 +67,14 @@ int run_info(const InfoArgs& args) {
         j["memory_bytes"] = memory_bytes;
         // The height samples exact hits are computed against (format 2); 0 in older files.
         j["surface_samples"] = volume.surface_depth.size();
+        if (volume.horizon) {
+            const auto [lo, hi] = std::ranges::minmax(volume.horizon->values());
+            j["horizon"] = {{"sectors", volume.horizon->sectors()},
+                            {"min_elevation_deg", degrees(volume.horizon->min_elevation())},
+                            {"min_tangent", lo}, {"max_tangent", hi}};
+        } else {
+            j["horizon"] = nullptr;
+        }
         j["grids"] = nlohmann::json::array();
         for (const Grid& g : volume.grids) {
             const GridStats st = compute_stats(g);
@@ -86,6 +96,11 @@ int run_info(const InfoArgs& args) {
     } else {
         const auto [lo, hi] = std::minmax_element(volume.surface_depth.begin(), volume.surface_depth.end());
         std::cout << "surface: " << s.width << " x " << s.height << " depth samples, " << *lo << " to " << *hi << " texels\n";
+    }
+    if (volume.horizon) {
+        const auto [lo, hi] = std::ranges::minmax(volume.horizon->values());
+        std::cout << "horizon: " << volume.horizon->sectors() << " azimuths, tangent " << lo << " to " << hi
+                  << ", answers above " << degrees(volume.horizon->min_elevation()) << " degrees\n";
     }
     for (const Grid& g : volume.grids) {
         const GridStats st = compute_stats(g);

@@ -38,8 +38,8 @@ struct RenderArgs {
     double distance = 1.2;
     int threads = 0;
     bool quiet = false;
-    std::string visibility = "trace";
-    HorizonOptions horizon;
+    std::string visibility = "auto";
+    std::optional<int> horizon_sectors;
     RenderOptions render;
     VolumeReadOptions read;
 };
@@ -107,9 +107,18 @@ int run_render(RenderArgs& args) {
     std::optional<tbb::global_control> thread_limit;
     if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
     std::optional<HorizonMap> horizon;
-    if (args.render.filter == RenderFilter::EWAVisibility && args.render.parallax && args.visibility == "horizon") {
-        horizon.emplace(bake_horizon_map(field, args.horizon));
-        args.render.horizon = &*horizon;
+    // auto: the file's horizon map when it has one (bake --horizon), else the exact trace.
+    const bool use_horizon = args.visibility == "horizon" || (args.visibility == "auto" && volume.horizon);
+    if (args.render.filter == RenderFilter::EWAVisibility && args.render.parallax && use_horizon) {
+        // The map's own horizon map (bake --horizon) unless another sector count is asked for.
+        if (volume.horizon && (!args.horizon_sectors || *args.horizon_sectors == volume.horizon->sectors())) {
+            args.render.horizon = &*volume.horizon;
+        } else {
+            HorizonOptions options;
+            options.sectors = args.horizon_sectors.value_or(options.sectors);
+            horizon.emplace(bake_horizon_map(field, options));
+            args.render.horizon = &*horizon;
+        }
     }
     ReliefRenderer renderer(tracer, field, pyramid ? &*pyramid : nullptr, args.render);
     {
@@ -134,8 +143,11 @@ int run_render(RenderArgs& args) {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::cerr << "wrote " << args.output << ": " << renderer.width() << "x" << renderer.height() << ", "
                   << (args.render.spp > 0 ? "reference, " + std::to_string(args.render.spp) + " rays per pixel"
-                                          : "filter " + std::string(to_string(args.render.filter)))
-                  << " (" << seconds << " s)\n";
+                                          : "filter " + std::string(to_string(args.render.filter)));
+        if (args.render.horizon != nullptr)
+            std::cerr << ", " << (horizon ? "a horizon map baked at start" : "the file's horizon map") << " ("
+                      << args.render.horizon->sectors() << " azimuths)";
+        std::cerr << " (" << seconds << " s)\n";
     }
     return 0;
 }
@@ -179,11 +191,14 @@ std::function<int()> add_render_command(CLI::App& app) {
         ->check(number_in(-360.0, 360.0))
         ->capture_default_str();
     cmd->add_option("--visibility", args->visibility,
-                    "ewa-visibility: how texels are tested, trace (ReliefTracer::visible for every texel) or horizon "
-                    "(a horizon map baked from the surface at start, tracing only where it cannot tell)")
-        ->check(CLI::IsMember({"horizon", "trace"}))
+                    "ewa-visibility: how texels are tested, trace (ReliefTracer::visible for every texel), horizon "
+                    "(one fetch from a horizon map, tracing only where it cannot tell) or auto (horizon if the map "
+                    "stores one, else trace)")
+        ->check(CLI::IsMember({"auto", "horizon", "trace"}))
         ->capture_default_str();
-    add_number(cmd, "--horizon-sectors", args->horizon.sectors, 4, 256, "Azimuths of the horizon map")->capture_default_str();
+    add_number(cmd, "--horizon-sectors", args->horizon_sectors, kMinHorizonSectors, kMaxHorizonSectors,
+               "Azimuths of the horizon map (default: the map's own, from bake --horizon, else a " +
+                   std::to_string(HorizonOptions{}.sectors) + "-sector map baked at start)");
     cmd->add_flag("--shadows", args->render.shadows, "Self-shadowing: trace toward the light from every shaded point");
     add_number(cmd, "--spp", args->render.spp, 1, 65536,
                "Render the reference: N stratified sub-pixel rays per pixel, each intersected exactly and textured bilinearly");

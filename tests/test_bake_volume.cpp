@@ -77,6 +77,31 @@ TEST(BakeVolume, GridsEqualTheComponentBakesTheyAreMadeOf) {
     }
 }
 
+TEST(BakeVolume, AHorizonMapIsTheHorizonBakeOfTheSameSamplesAndLeavesTheGridsAlone) {
+    for (const WrapMode wrap : {WrapMode::Repeat, WrapMode::Clamp}) {
+        const HeightField field = field_of(test::smooth_map(10, 8, 5), wrap);
+        BakeOptions o = options_for(BakeVariant::Both);
+        const Volume plain = bake_volume(field, o);
+        EXPECT_FALSE(plain.horizon.has_value());
+        o.horizon = HorizonOptions{.sectors = 12, .min_elevation_deg = 3};
+        int horizon_reports = 0;
+        o.progress = [&](BakeStage stage, int, int) { horizon_reports += stage == BakeStage::Horizon; };
+        const Volume v = bake_volume(field, o);
+        ASSERT_TRUE(v.horizon.has_value());
+        const HorizonMap direct = bake_horizon_map(field, *o.horizon);
+        EXPECT_EQ(v.horizon->sectors(), 12);
+        EXPECT_EQ(v.horizon->wrap(), wrap);
+        EXPECT_DOUBLE_EQ(v.horizon->min_elevation(), radians(3));
+        EXPECT_EQ(v.horizon->values(), direct.values());
+        EXPECT_EQ(horizon_reports, field.height());  // one report per row
+        ASSERT_EQ(names(v), names(plain));
+        for (std::size_t g = 0; g < v.grids.size(); ++g) EXPECT_EQ(v.grids[g].values, plain.grids[g].values) << v.grids[g].name;
+        EXPECT_GT(bake_peak_bytes(10, 8, o), bake_peak_bytes(10, 8, options_for(BakeVariant::Both)));
+        o.horizon->sectors = kMinHorizonSectors - 1;
+        EXPECT_THROW(bake_volume(field, o), std::invalid_argument);
+    }
+}
+
 TEST(BakeVolume, RecordsTheConeAndBinsEveryRefinedAndConeGridIsSteppedBy) {
     const Volume v = bake_volume(field_of(test::random_map(8, 8, 1)), options_for(BakeVariant::Refined, 6));
     ASSERT_EQ(v.grids.size(), 7u);

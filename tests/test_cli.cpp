@@ -649,6 +649,20 @@ std::vector<FailureCase> bake_failures() {
          .setup = default_png(),
          .args = {"bake", "in.png", "--resize", "4x4", "--slices", "1", "--max-voxels", "100", "-o", "out.vdb"},
          .mentions = {"--max-voxels", "in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // 16 x 16 x 4 = 1024 voxels and a 16 x 16 x 64 horizon map: 17408.
+        {.name = "RefusesAHorizonMapThatTakesTheVolumeOverMaxVoxels",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--slices", "4", "--horizon", "64", "--max-voxels", "17407", "-o", "out.vdb"},
+         .mentions = {"--max-voxels", "16x16x4 with a 64-sector horizon map has 17408 voxels"},
+         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAHorizonMapOfThreeAzimuths",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--horizon", "3", "-o", "out.vdb"}, .exit_code = kExitUsage,
+         .mentions = {"--horizon"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAHorizonElevationWithoutAHorizonMap",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--horizon-min-elevation", "5", "-o", "out.vdb"}, .exit_code = kExitUsage,
+         .mentions = {"--horizon-min-elevation needs --horizon"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // A 20-byte file claiming 70000 x 70000 pixels: refused from the header, before any allocation.
         {.name = "RefusesHugeHeaderDimensionsUnderTheDefaultGuard",
          .setup = bytes("huge.pgm", "P5\n70000 70000\n255\n"),
@@ -1434,6 +1448,53 @@ TEST_F(CliTest, RenderWritesEveryFilterAndTheReferenceAsPngOrExr) {
     // The filters differ from one another (each flag reaches the renderer).
     for (std::size_t a = 0; a < images.size(); ++a)
         for (std::size_t b = a + 1; b < images.size(); ++b) EXPECT_NE(images[a], images[b]) << a << " vs " << b;
+}
+
+TEST_F(CliTest, BakeStoresAHorizonMapThatRenderUsesInsteadOfBakingOne) {
+    write_default_png();
+    expect_bake({"in.png", "--slices", "4"}, "plain.vdb");
+    for (const char* name : {"stored.vdb", "stored.exr"}) {
+        SCOPED_TRACE(name);
+        expect_bake({"in.png", "--slices", "4", "--horizon", "8"}, name);
+        const RunResult info = run({"info", name});
+        ASSERT_EQ(info.exit_code, 0) << info.err;
+        EXPECT_NE(info.out.find("horizon: 8 azimuths"), std::string::npos) << info.out;
+        const RunResult json = run({"info", "--json", name});
+        ASSERT_EQ(json.exit_code, 0) << json.err;
+        EXPECT_EQ(nlohmann::json::parse(json.out)["horizon"]["sectors"], 8);
+        EXPECT_EQ(nlohmann::json::parse(json.out)["grids"].size(), 1u);  // the horizon map is not a grid
+    }
+    EXPECT_EQ(nlohmann::json::parse(run({"info", "--json", "plain.vdb"}).out)["horizon"], nullptr);
+    // The stored map is the map render would bake: both renders are the same bytes.
+    const std::vector<std::string> common = {"--size", "40x24", "--filter", "ewa-visibility", "--visibility", "horizon"};
+    const auto render = [&](const std::string& map, const std::string& out, std::vector<std::string> extra) {
+        std::vector<std::string> args{"render", map, "-o", out};
+        args.insert(args.end(), common.begin(), common.end());
+        args.insert(args.end(), extra.begin(), extra.end());
+        return run(args);
+    };
+    const RunResult stored = render("stored.vdb", "stored.png", {});
+    ASSERT_EQ(stored.exit_code, 0) << stored.err;
+    EXPECT_NE(stored.err.find("the file's horizon map (8 azimuths)"), std::string::npos) << stored.err;
+    const RunResult baked = render("plain.vdb", "baked.png", {"--horizon-sectors", "8"});
+    ASSERT_EQ(baked.exit_code, 0) << baked.err;
+    EXPECT_NE(baked.err.find("a horizon map baked at start (8 azimuths)"), std::string::npos) << baked.err;
+    EXPECT_EQ(read_bytes(path("stored.png")), read_bytes(path("baked.png")));
+    const RunResult exr = render("stored.exr", "exr.png", {"-q"});
+    ASSERT_EQ(exr.exit_code, 0) << exr.err;
+    EXPECT_EQ(read_bytes(path("exr.png")), read_bytes(path("baked.png")));
+    // By default (--visibility auto) render uses a stored map, and traces every texel without one.
+    const RunResult automatic = run({"render", "stored.vdb", "-o", "auto.png", "--size", "40x24", "--filter", "ewa-visibility"});
+    ASSERT_EQ(automatic.exit_code, 0) << automatic.err;
+    EXPECT_NE(automatic.err.find("the file's horizon map (8 azimuths)"), std::string::npos) << automatic.err;
+    EXPECT_EQ(read_bytes(path("auto.png")), read_bytes(path("baked.png")));
+    const RunResult traced = run({"render", "plain.vdb", "-o", "traced.png", "--size", "40x24", "--filter", "ewa-visibility"});
+    ASSERT_EQ(traced.exit_code, 0) << traced.err;
+    EXPECT_EQ(traced.err.find("horizon"), std::string::npos) << traced.err;
+    // Another sector count is baked at start.
+    const RunResult other = render("stored.vdb", "other.png", {"--horizon-sectors", "12"});
+    ASSERT_EQ(other.exit_code, 0) << other.err;
+    EXPECT_NE(other.err.find("a horizon map baked at start (12 azimuths)"), std::string::npos) << other.err;
 }
 
 TEST_F(CliTest, RenderIsByteIdenticalForAnyThreadCountAndWritesTheFetchHeatMap) {

@@ -194,6 +194,42 @@ TEST_P(RoundTrip, SurfaceSamplesAreExactEvenWithHalf) {
     EXPECT_TRUE(read_volume(path).surface_depth.empty());
 }
 
+// A horizon map of random tangents, with more azimuths than the EXR atlas has tiles (so that it
+// takes two channels) unless `sectors` says otherwise.
+HorizonMap make_horizon_map(const Volume& volume, int sectors = 0, unsigned seed = 5) {
+    const AtlasLayout layout = atlas_layout(volume.shape.slices);
+    if (sectors == 0) sectors = std::max(kMinHorizonSectors, layout.cols * layout.rows + 3);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> tangent(0.0f, 9.0f);
+    std::vector<float> values(std::size_t(volume.shape.width) * std::size_t(volume.shape.height) * std::size_t(sectors));
+    for (std::size_t n = 0; n < values.size(); ++n) values[n] = n % 4 == 0 ? 0.0f : tangent(rng);
+    return HorizonMap(volume.shape.width, volume.shape.height, sectors, 0.0349, volume.wrap, std::move(values));
+}
+
+TEST_P(RoundTrip, TheHorizonMapIsExactEvenWithHalfAndIsNotAGrid) {
+    const RoundTripCase& c = GetParam();
+    for (const int sectors : {0, kMinHorizonSectors}) {
+        Volume volume = make_volume(c.width, c.height, c.slices);
+        volume.horizon = make_horizon_map(volume, sectors);
+        for (const bool half : {false, true}) {
+            SCOPED_TRACE(std::to_string(volume.horizon->sectors()) + (half ? " sectors, half" : " sectors, float"));
+            const fs::path path = dir_ / ("horizon" + c.extension);
+            write_volume(volume, path, {.half = half});
+            const Volume read = read_volume(path);
+            ASSERT_TRUE(read.horizon.has_value());
+            EXPECT_EQ(read.horizon->sectors(), volume.horizon->sectors());
+            EXPECT_NEAR(read.horizon->min_elevation(), volume.horizon->min_elevation(), 1e-15);
+            EXPECT_EQ(read.horizon->wrap(), volume.wrap);
+            EXPECT_EQ(read.horizon->values(), volume.horizon->values());
+            EXPECT_EQ(read.grids.size(), volume.grids.size());
+        }
+    }
+    const Volume plain = make_volume(c.width, c.height, c.slices);
+    const fs::path path = dir_ / ("plain" + c.extension);
+    write_volume(plain, path);
+    EXPECT_FALSE(read_volume(path).horizon.has_value());
+}
+
 TEST_P(RoundTrip, GridOrderIsKept) {
     const RoundTripCase& c = GetParam();
     // Neither sorted nor reverse sorted, so neither EXR's channel order nor OpenVDB's name order passes.
@@ -393,6 +429,54 @@ TEST_F(VolumeIo, ExrLayoutMatchesTheSpecification) {
                     << "slice " << k << " texel " << i << "," << j;
     for (int y = 6; y < 9; ++y)
         for (int x = 5; x < 15; ++x) EXPECT_EQ(pixels[std::size_t(y * 15 + x)], 0.0f) << "unused tile pixel " << x << "," << y;
+}
+
+TEST_F(VolumeIo, TheHorizonMapsLayoutMatchesTheSpecificationInBothFormats) {
+    Volume volume = make_volume(5, 3, 7);  // a 3 x 3 atlas: 9 tiles per channel
+    volume.horizon = make_horizon_map(volume, 12);  // two channels, the second with 3 azimuths
+    const HorizonMap& horizon = *volume.horizon;
+    const fs::path vdb = dir_ / "h.vdb", exr = dir_ / "h.exr";
+    write_volume(volume, vdb, {.half = true});
+    write_volume(volume, exr, {.half = true});
+
+    openvdb::initialize();
+    openvdb::io::File file(vdb.string());
+    file.open(false);
+    const auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("horizon"));
+    ASSERT_TRUE(grid);
+    EXPECT_FALSE(grid->saveFloatAsHalf());
+    EXPECT_EQ(grid->metaValue<std::int64_t>("param:sectors"), 12);
+    EXPECT_NEAR(grid->metaValue<double>("param:min_elevation_deg"), 0.0349 * 180 / std::numbers::pi, 1e-12);
+    EXPECT_EQ(grid->metaValue<std::int64_t>("slices"), 7);  // the volume's, like every grid's
+    for (int s = 0; s < 12; ++s)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 5; ++i)
+                ASSERT_EQ(grid->tree().getValue(openvdb::Coord(i, j, s)), horizon.tan_horizon(i, j, s)) << i << "," << j << "," << s;
+
+    Imf::InputFile input(exr.c_str());
+    const Imf::Header& header = input.header();
+    EXPECT_EQ(header.typedAttribute<Imf::IntAttribute>("reliefdf:horizon:sectors").value(), 12);
+    for (const char* name : {"horizon.0", "horizon.1"}) {
+        ASSERT_NE(header.channels().findChannel(name), nullptr) << name;
+        EXPECT_EQ(header.channels().findChannel(name)->type, Imf::FLOAT);
+    }
+    EXPECT_EQ(header.channels().findChannel("horizon.2"), nullptr);
+    std::vector<std::vector<float>> pixels(2, std::vector<float>(15 * 9, -1.0f));
+    Imf::FrameBuffer frame;
+    for (int c = 0; c < 2; ++c)
+        frame.insert("horizon." + std::to_string(c), Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels[c].data()),
+                                                              sizeof(float), 15 * sizeof(float)));
+    input.setFrameBuffer(frame);
+    input.readPixels(0, 8);
+    for (int s = 0; s < 12; ++s) {
+        const int c = s / 9, tile = s % 9;
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 5; ++i)
+                ASSERT_EQ(pixels[c][std::size_t((tile / 3 * 3 + j) * 15 + tile % 3 * 5 + i)], horizon.tan_horizon(i, j, s))
+                    << "azimuth " << s << " texel " << i << "," << j;
+    }
+    for (int y = 3; y < 9; ++y)  // channel 1 uses tiles 0-2 (the first row) only
+        for (int x = 0; x < 15; ++x) EXPECT_EQ(pixels[1][std::size_t(y * 15 + x)], 0.0f) << "unused tile pixel " << x << "," << y;
 }
 
 TEST_F(VolumeIo, ExrHalfChannelsAreHalf) {
@@ -977,6 +1061,85 @@ TEST_F(VolumeIo, SurfaceProblemsAreRejected) {
             if (grid->getName() == "surface") openvdb::gridPtrCast<openvdb::FloatGrid>(grid)->tree().setValue(openvdb::Coord(1, 1, 1), 2.0f);
     });
     expect_read_error(bad, "beyond its single slice");
+}
+
+TEST_F(VolumeIo, HorizonMapProblemsAreNamed) {
+    Volume volume = make_volume(5, 3, 7);
+    volume.horizon = make_horizon_map(volume, 6);
+    const fs::path good = dir_ / "good.vdb";
+    write_volume(volume, good);
+    const auto horizon_grid = [](openvdb::GridPtrVec& grids) -> openvdb::FloatGrid& {
+        for (auto& grid : grids)
+            if (grid->getName() == "horizon") return *openvdb::gridPtrCast<openvdb::FloatGrid>(grid);
+        throw std::logic_error("no horizon grid");
+    };
+    struct Case {
+        const char* what;
+        std::function<void(openvdb::GridPtrVec&)> edit;
+        const char* fragment;
+    };
+    const std::vector<Case> cases = {
+        {"too few sectors", [&](auto& g) { horizon_grid(g).insertMeta("param:sectors", openvdb::Int64Metadata(3)); },
+         "metadata 'param:sectors' of grid 'horizon' is 3, outside 4..256"},
+        {"too many sectors", [&](auto& g) { horizon_grid(g).insertMeta("param:sectors", openvdb::Int64Metadata(1 << 20)); },
+         "outside 4..256"},
+        {"no min elevation", [&](auto& g) { horizon_grid(g).removeMeta("param:min_elevation_deg"); },
+         "grid 'horizon' has no metadata 'param:min_elevation_deg'"},
+        {"min elevation", [&](auto& g) { horizon_grid(g).insertMeta("param:min_elevation_deg", openvdb::DoubleMetadata(90)); },
+         "is 90, outside (0, 90) degrees"},
+        {"beyond its azimuths", [&](auto& g) { horizon_grid(g).tree().setValue(openvdb::Coord(0, 0, 6), 1.0f); },
+         "grid 'horizon' has active voxels outside the volume"},
+        {"negative tangent", [&](auto& g) { horizon_grid(g).tree().setValue(openvdb::Coord(1, 1, 1), -1.0f); },
+         "negative or not finite"},
+        {"nan tangent", [&](auto& g) {
+             horizon_grid(g).tree().setValue(openvdb::Coord(1, 1, 1), std::numeric_limits<float>::quiet_NaN());
+         }, "negative or not finite"},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.what);
+        const fs::path path = dir_ / "bad.vdb";
+        rewrite_vdb(good, path, c.edit);
+        expect_read_error(path, c.fragment);
+    }
+
+    // In the EXR: a sector count without its channels, and a half channel.
+    const std::vector<std::pair<std::function<void(Imf::Header&)>, const char*>> exr_cases = {
+        {[](Imf::Header& h) {
+             h.insert("reliefdf:horizon:sectors", Imf::IntAttribute(8));
+             h.insert("reliefdf:horizon:min_elevation_deg", Imf::DoubleAttribute(2));
+         }, "the horizon map has no channel 'horizon.0'"},
+        {[](Imf::Header& h) {
+             h.insert("reliefdf:horizon:sectors", Imf::IntAttribute(4));
+             h.insert("reliefdf:horizon:min_elevation_deg", Imf::DoubleAttribute(2));
+             h.channels().insert("horizon.0", Imf::Channel(Imf::HALF));
+         }, "channel 'horizon.0' is not FLOAT"},
+        {[](Imf::Header& h) {
+             h.insert("reliefdf:horizon:sectors", Imf::IntAttribute(4));
+             h.channels().insert("horizon.0", Imf::Channel(Imf::FLOAT));
+         }, "attribute 'reliefdf:horizon:min_elevation_deg' is missing"},
+        {[](Imf::Header& h) {
+             h.channels().insert("horizon.0", Imf::Channel(Imf::FLOAT));
+             h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,horizon.0"));
+         }, "reserved name 'horizon.0'"},
+    };
+    for (const auto& [edit, fragment] : exr_cases) {
+        SCOPED_TRACE(fragment);
+        const fs::path path = dir_ / "bad.exr";
+        write_plain_exr(path, "", edit);
+        expect_read_error(path, fragment);
+    }
+
+    // Writers refuse a horizon map of another size and grids under its names.
+    Volume other = make_volume(4, 3, 7);
+    other.horizon = volume.horizon;
+    EXPECT_NE(write_error(other, dir_ / "size.vdb").find("the horizon map has 5 x 3 samples, expected 4 x 3"), std::string::npos);
+    for (const char* name : {"horizon", "horizon.1"}) {
+        Volume named = make_volume(2, 2, 2, {"donnelly", name});
+        EXPECT_NE(write_error(named, dir_ / "named.exr").find("not be 'bake', 'surface', 'horizon' or 'horizon.*'"),
+                  std::string::npos) << name;
+    }
+    EXPECT_EQ(make_volume(2, 2, 2, {"donnelly", "horizons"}).grids.size(), 2u);
+    EXPECT_NO_THROW(write_volume(make_volume(2, 2, 2, {"donnelly", "horizons"}), dir_ / "fine.exr"));
 }
 
 TEST_F(VolumeIo, VdbInactiveVoxelsReadAsBackground) {

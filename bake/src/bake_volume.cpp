@@ -32,6 +32,10 @@ void check_options(const HeightField& field, const BakeOptions& o) {
         throw std::invalid_argument("bake_volume: max_angle_deg must be in (0, 90)");
     if (o.variant != BakeVariant::Donnelly && o.directions < 1)
         throw std::invalid_argument("bake_volume: directions must be at least 1");
+    if (o.horizon && (o.horizon->sectors < kMinHorizonSectors || o.horizon->sectors > kMaxHorizonSectors ||
+                      !(o.horizon->min_elevation_deg > 0 && o.horizon->min_elevation_deg < 90)))
+        throw std::invalid_argument("bake_volume: the horizon map needs " + std::to_string(kMinHorizonSectors) + " to " +
+                                    std::to_string(kMaxHorizonSectors) + " sectors and a min elevation in (0, 90)");
 }
 
 /// A progress callback for one stage, or none.
@@ -120,7 +124,14 @@ std::string_view to_string(BakeVariant variant) {
     return "?";
 }
 
-std::string_view to_string(BakeStage stage) { return stage == BakeStage::Donnelly ? "donnelly" : "refined"; }
+std::string_view to_string(BakeStage stage) {
+    switch (stage) {
+        case BakeStage::Donnelly: return "donnelly";
+        case BakeStage::Refined: return "refined";
+        case BakeStage::Horizon: return "horizon";
+    }
+    return "?";
+}
 
 int grid_count(const BakeOptions& options) {
     const int donnelly = options.variant == BakeVariant::Refined ? 0 : 1;
@@ -135,7 +146,8 @@ std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options)
     const double per_grid = 2.5;
     const double working = options.variant == BakeVariant::Donnelly ? 1.5 : 4.5;
     const double voxels = double(width) * double(height) * double(std::max(options.slices, 1));
-    const double bytes = voxels * (per_grid * grid_count(options) + working) * double(sizeof(float));
+    const double horizon = options.horizon ? double(width) * double(height) * double(options.horizon->sectors) : 0;
+    const double bytes = (voxels * (per_grid * grid_count(options) + working) + horizon * per_grid) * double(sizeof(float));
     return bytes >= 1.8e19 ? std::numeric_limits<std::uint64_t>::max() : static_cast<std::uint64_t>(bytes);
 }
 
@@ -151,6 +163,11 @@ Volume bake_volume(const HeightField& field, const BakeOptions& options) {
         throw std::invalid_argument("bake_volume: the source parameters may not set " + kBakeReliefdfVersion);
     volume.bake[kBakeReliefdfVersion] = std::string(RELIEFDF_VERSION);
 
+    if (options.horizon) {
+        HorizonOptions horizon = *options.horizon;
+        horizon.progress = stage_progress(options, BakeStage::Horizon);
+        volume.horizon = bake_horizon_map(field, horizon);
+    }
     Grid donnelly = bake_donnelly_grid(field, volume.shape, options);
     if (options.variant == BakeVariant::Donnelly) {
         volume.grids.push_back(std::move(donnelly));

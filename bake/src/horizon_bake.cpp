@@ -3,6 +3,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include <atomic>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -44,12 +46,15 @@ double horizon_tangent(const HeightField& field, long i, long j, double phi, dou
 }
 
 HorizonMap bake_horizon_map(const HeightField& field, const HorizonOptions& options) {
-    if (options.sectors < 4) throw std::invalid_argument("horizon map: at least 4 sectors");
+    if (options.sectors < kMinHorizonSectors || options.sectors > kMaxHorizonSectors)
+        throw std::invalid_argument("horizon map: " + std::to_string(options.sectors) + " sectors, expected " +
+                                    std::to_string(kMinHorizonSectors) + " to " + std::to_string(kMaxHorizonSectors));
     if (!(options.min_elevation_deg > 0 && options.min_elevation_deg < 90))
         throw std::invalid_argument("horizon map: min elevation must be in (0, 90) degrees");
     const int w = field.width(), h = field.height(), s = options.sectors;
     const double min_tan = std::tan(radians(options.min_elevation_deg));
     std::vector<float> values(std::size_t(w) * std::size_t(h) * std::size_t(s));
+    std::atomic<int> rows_done{0};
     tbb::parallel_for(0, h, [&](int j) {
         for (int i = 0; i < w; ++i)
             for (int k = 0; k < s; ++k)
@@ -60,6 +65,7 @@ HorizonMap bake_horizon_map(const HeightField& field, const HorizonOptions& opti
                 if (double(stored) < exact) stored = std::nextafter(stored, std::numeric_limits<float>::infinity());
                 values[(std::size_t(k) * std::size_t(h) + std::size_t(j)) * std::size_t(w) + std::size_t(i)] = stored;
             }
+        if (options.progress) options.progress(++rows_done, h);
     });
     return HorizonMap(w, h, s, radians(options.min_elevation_deg), field.wrap(), std::move(values));
 }

@@ -62,17 +62,37 @@ struct Atlas {
         constexpr Imf::PixelType type = std::is_same_v<T, Imath::half> ? Imf::HALF : Imf::FLOAT;
         return Imf::Slice::Make(type, band.data(), Imath::V2i(0, row * shape.height), width, shape.height);
     }
+    int tiles() const { return layout.cols * layout.rows; }
     // Calls f(k, j, band offset of texel (0, j) of slice k) for every slice of band `row`.
     template <class F>
     void for_each_slice_row(int row, F&& f) const {
+        for_each_tile_row(row, shape.slices, f);
+    }
+    // The same for the first `count` tiles (slices or horizon azimuths).
+    template <class F>
+    void for_each_tile_row(int row, int count, F&& f) const {
         for (int col = 0; col < layout.cols; ++col) {
             const int k = row * layout.cols + col;
-            if (k >= shape.slices) break;
+            if (k >= count) break;
             const std::size_t tile_x = std::size_t(col) * std::size_t(shape.width);
             for (int j = 0; j < shape.height; ++j) f(k, j, std::size_t(j) * std::size_t(width) + tile_x);
         }
     }
 };
+
+// The horizon map's channels: channel c holds azimuths c·T ... c·T + T - 1 in the T tiles of the atlas.
+std::string horizon_channel(int c) { return kHorizonName + "." + std::to_string(c); }
+int horizon_channels(const Atlas& atlas, int sectors) { return (sectors - 1) / atlas.tiles() + 1; }
+// Calls f(s, j, band offset) for the texel rows of band `row` of horizon channel c.
+template <class F>
+void for_each_horizon_row(const Atlas& atlas, int sectors, int c, int row, F&& f) {
+    const int first = c * atlas.tiles();
+    atlas.for_each_tile_row(row, std::min(atlas.tiles(), sectors - first),
+                            [&](int tile, int j, std::size_t offset) { f(first + tile, j, offset); });
+}
+std::size_t horizon_offset(const VolumeShape& shape, int s, int j) {
+    return (std::size_t(s) * std::size_t(shape.height) + std::size_t(j)) * std::size_t(shape.width);
+}
 
 // --- writing ---
 
@@ -110,6 +130,9 @@ void write_pixels(Imf::OutputFile& file, const Volume& volume, const Atlas& atla
     for (int j = 0; j < shape.height && !surface.empty(); ++j)
         std::copy_n(volume.surface_depth.begin() + std::ptrdiff_t(std::size_t(j) * std::size_t(shape.width)), shape.width,
                     surface.begin() + std::ptrdiff_t(std::size_t(j) * std::size_t(atlas.width)));
+    std::vector<std::vector<float>> horizon_bands(
+        volume.horizon ? std::size_t(horizon_channels(atlas, volume.horizon->sectors())) : 0,
+        std::vector<float>(atlas.band_size()));
     for (int row = 0; row < atlas.layout.rows; ++row) {
         Imf::FrameBuffer frame;
         if (!surface.empty()) {
@@ -126,6 +149,17 @@ void write_pixels(Imf::OutputFile& file, const Volume& volume, const Atlas& atla
                                [](float v) { return static_cast<T>(v); });
             });
             frame.insert(grid.name, atlas.band_slice(bands[g], row));
+        }
+        if (volume.horizon) {
+            const HorizonMap& horizon = *volume.horizon;
+            for (std::size_t c = 0; c < horizon_bands.size(); ++c) {
+                std::ranges::fill(horizon_bands[c], 0.0f);  // unused tiles are 0
+                for_each_horizon_row(atlas, horizon.sectors(), int(c), row, [&](int s, int j, std::size_t offset) {
+                    std::copy_n(horizon.values().begin() + std::ptrdiff_t(horizon_offset(shape, s, j)), shape.width,
+                                horizon_bands[c].begin() + std::ptrdiff_t(offset));
+                });
+                frame.insert(horizon_channel(int(c)), atlas.band_slice(horizon_bands[c], row));
+            }
         }
         file.setFrameBuffer(frame);
         file.writePixels(shape.height);
@@ -232,8 +266,22 @@ Volume read_exr_file(const fs::path& path) {
     } else if (header.find(kAttrSurface) != header.end()) {
         throw_invalid(path, "attribute '" + kAttrSurface + "' is not an int");
     }
+    // The horizon map: present when its sector count is.
+    std::optional<HorizonHeader> horizon;
+    if (header.find(variant_prefix(kHorizonName) + kParamHorizonSectors) != header.end()) {
+        horizon = read.horizon(variant_prefix(kHorizonName));
+        if (auto problem = horizon_size_problem(shape, horizon->sectors)) throw_invalid(path, *problem);
+        for (int c = 0; c < horizon_channels(atlas, horizon->sectors); ++c) {
+            const std::string name = horizon_channel(c);
+            const Imf::Channel* channel = header.channels().findChannel(name);
+            if (channel == nullptr) throw_invalid(path, "the horizon map has no channel '" + name + "'");
+            if (channel->type != Imf::FLOAT) throw_invalid(path, "channel '" + name + "' is not FLOAT");
+            if (channel->xSampling != 1 || channel->ySampling != 1) throw_invalid(path, "channel '" + name + "' is subsampled");
+        }
+    }
     for (const std::string& name : split_names(read.text(kAttrVariants))) {
-        if (name == kSurfaceName) throw_invalid(path, "attribute '" + kAttrVariants + "' lists the reserved name 'surface'");
+        if (is_reserved_name(name))
+            throw_invalid(path, "attribute '" + kAttrVariants + "' lists the reserved name '" + name + "'");
         if (volume.find(name) != nullptr)
             throw_invalid(path, "attribute '" + kAttrVariants + "' lists '" + name + "' twice");
         const Imf::Channel* channel = header.channels().findChannel(name);
@@ -246,6 +294,11 @@ Volume read_exr_file(const fs::path& path) {
     }
     volume.bake = read.parameters(kAttrBakePrefix);
     for (Grid& grid : volume.grids) grid.parameters = read.parameters(variant_prefix(grid.name));
+    std::vector<std::vector<float>> horizon_bands(horizon ? std::size_t(horizon_channels(atlas, horizon->sectors)) : 0,
+                                                  std::vector<float>(atlas.band_size()));
+    std::vector<float> horizon_values(horizon ? std::size_t(shape.width) * std::size_t(shape.height) *
+                                                    std::size_t(horizon->sectors)
+                                              : 0);
 
     // The library converts HALF channels into these FLOAT slices.
     std::vector<std::vector<float>> bands(volume.grids.size(), std::vector<float>(atlas.band_size()));
@@ -256,6 +309,8 @@ Volume read_exr_file(const fs::path& path) {
         for (std::size_t g = 0; g < bands.size(); ++g)
             frame.insert(volume.grids[g].name, atlas.band_slice(bands[g], row));
         if (has_surface && row == 0) frame.insert(std::string(kSurfaceName), atlas.band_slice(surface, 0));
+        for (std::size_t c = 0; c < horizon_bands.size(); ++c)
+            frame.insert(horizon_channel(int(c)), atlas.band_slice(horizon_bands[c], row));
         file.setFrameBuffer(frame);
         file.readPixels(row * shape.height, (row + 1) * shape.height - 1);
         if (has_surface && row == 0) {
@@ -270,7 +325,15 @@ Volume read_exr_file(const fs::path& path) {
                             volume.grids[g].values.begin() + std::ptrdiff_t(shape.index(0, j, k)));
             });
         }
+        for (std::size_t c = 0; c < horizon_bands.size(); ++c)
+            for_each_horizon_row(atlas, horizon->sectors, int(c), row, [&](int s, int j, std::size_t offset) {
+                std::copy_n(horizon_bands[c].begin() + std::ptrdiff_t(offset), shape.width,
+                            horizon_values.begin() + std::ptrdiff_t(horizon_offset(shape, s, j)));
+            });
     }
+    if (horizon)
+        volume.horizon = make_horizon(shape, volume.wrap, horizon->sectors, horizon->min_elevation_deg,
+                                      std::move(horizon_values), path);
     return volume;  // values are checked for finiteness by the caller
 }
 
@@ -308,6 +371,12 @@ void write_exr(const Volume& volume, std::ofstream& out, const std::string& file
     header.insert(kAttrWrap, Imf::StringAttribute(std::string(to_string(volume.wrap))));
     header.insert(kAttrSource, Imf::StringAttribute(volume.source));
     header.insert(kAttrVariants, Imf::StringAttribute(join_names(volume.grids)));
+    if (volume.horizon) {
+        for (int c = 0; c < horizon_channels(atlas, volume.horizon->sectors()); ++c)
+            header.channels().insert(horizon_channel(c), Imf::Channel(Imf::FLOAT));
+        for (const auto& [key, value] : horizon_parameters(*volume.horizon))
+            insert_parameter(header, variant_prefix(kHorizonName) + key, value);
+    }
     for (const auto& [key, value] : volume.bake) insert_parameter(header, kAttrBakePrefix + key, value);
     for (const Grid& grid : volume.grids)
         for (const auto& [key, value] : grid.parameters)

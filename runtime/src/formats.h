@@ -35,6 +35,16 @@ std::optional<std::string> shape_problem(const VolumeShape& shape);
 /// rejects values that overflow a 16-bit float (they would come back as infinities).
 std::optional<std::string> volume_problem(const Volume& volume, bool half);
 
+/// The parameters a horizon map is stored with (kParamHorizonSectors, kParamMinElevationDeg).
+Parameters horizon_parameters(const HorizonMap& horizon);
+/// Why a horizon map of `sectors` azimuths over `shape`'s samples cannot be read (more values than
+/// kMaxReadableVoxels), or nullopt. Readers check it before allocating.
+std::optional<std::string> horizon_size_problem(const VolumeShape& shape, int sectors);
+/// The volume's horizon map from the values a file holds (width x height x sectors, layer by layer);
+/// throw_invalid() if HorizonMap rejects them.
+HorizonMap make_horizon(const VolumeShape& shape, WrapMode wrap, int sectors, double min_elevation_deg,
+                        std::vector<float> values, const std::filesystem::path& path);
+
 /// Throws Error("'<path>' is not a valid reliefdf volume: <reason>"): the file parsed, but its contents
 /// break the format's rules.
 [[noreturn]] void throw_invalid(const std::filesystem::path& path, const std::string& reason);

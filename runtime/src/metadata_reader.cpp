@@ -1,6 +1,7 @@
 #include "metadata_reader.h"
 
 #include <climits>
+#include <cmath>
 
 #include "formats.h"
 
@@ -59,6 +60,20 @@ Parameters MetadataReader::parameters(std::string_view prefix) const {
         out[key.substr(prefix.size())] = *entry->value;
     }
     return out;
+}
+
+HorizonHeader MetadataReader::horizon(std::string_view prefix) const {
+    const std::string sectors_key = std::string(prefix) + kParamHorizonSectors;
+    const std::string elevation_key = std::string(prefix) + kParamMinElevationDeg;
+    const std::int64_t sectors = integer(sectors_key);
+    if (sectors < kMinHorizonSectors || sectors > kMaxHorizonSectors)
+        throw_invalid(path_, source_.field(sectors_key) + " is " + std::to_string(sectors) + ", outside " +
+                                 std::to_string(kMinHorizonSectors) + ".." + std::to_string(kMaxHorizonSectors));
+    const double elevation = real(elevation_key);
+    if (!(elevation > 0 && elevation < 90))
+        throw_invalid(path_, source_.field(elevation_key) + " is " + to_string(ParameterValue(elevation)) +
+                                 ", outside (0, 90) degrees");
+    return {static_cast<int>(sectors), elevation};
 }
 
 }  // namespace reliefdf::detail

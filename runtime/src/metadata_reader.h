@@ -16,6 +16,12 @@
 
 namespace reliefdf::detail {
 
+/// What a file says about its horizon map before its values are read.
+struct HorizonHeader {
+    int sectors = 0;               ///< in [kMinHorizonSectors, kMaxHorizonSectors]
+    double min_elevation_deg = 0;  ///< in (0, 90)
+};
+
 class MetadataSource {
 public:
     /// One entry: its value when it has one of the three parameter types, and the library's name of
@@ -55,6 +61,9 @@ public:
     /// Every entry whose key starts with `prefix`, keyed by the rest; each must be an int, double or
     /// string.
     Parameters parameters(std::string_view prefix) const;
+    /// The horizon map's kParamHorizonSectors and kParamMinElevationDeg, stored under `prefix`,
+    /// each checked to be in range.
+    HorizonHeader horizon(std::string_view prefix) const;
 
 private:
     template <class T>

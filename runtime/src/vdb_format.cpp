@@ -35,6 +35,11 @@ openvdb::CoordBBox index_bbox(const VolumeShape& shape) {
     return {openvdb::Coord(0, 0, 0), openvdb::Coord(shape.width - 1, shape.height - 1, shape.slices - 1)};
 }
 
+// The horizon map's voxels: (i, j, s) for sample (i, j) and azimuth s.
+openvdb::CoordBBox horizon_bbox(const VolumeShape& shape, int sectors) {
+    return {openvdb::Coord(0, 0, 0), openvdb::Coord(shape.width - 1, shape.height - 1, sectors - 1)};
+}
+
 // Index (i, j, k) -> texel space (i + 0.5, j + 0.5, (k + 0.5) R/D): the geometry convention of volume.h,
 // so that world space in any VDB tool is texel space.
 openvdb::math::Transform::Ptr texel_transform(const VolumeShape& shape) {
@@ -228,7 +233,8 @@ void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOption
     const openvdb::CoordBBox bbox = index_bbox(volume.shape);
     const openvdb::math::Transform::Ptr transform = texel_transform(volume.shape);
     openvdb::GridCPtrVec grids;
-    const std::size_t grids_written = volume.grids.size() + (volume.surface_depth.empty() ? 0 : 1);
+    const std::size_t grids_written =
+        volume.grids.size() + (volume.surface_depth.empty() ? 0 : 1) + (volume.horizon ? 1 : 0);
     for (const Grid& grid : volume.grids) {
         openvdb::FloatGrid::Ptr vdb = openvdb::FloatGrid::create(/*background=*/0.0f);
         vdb->setName(grid.name);
@@ -253,6 +259,17 @@ void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOption
         const Grid meta{str(kSurfaceName), {}, {}};
         insert_volume_metadata(*vdb, volume, meta);
         grids.push_back(vdb);  // always float: it is what exact hits are computed against
+    }
+    if (volume.horizon) {
+        // The horizon map: one voxel slice per azimuth, always float (its tangents are rounded up).
+        const HorizonMap& horizon = *volume.horizon;
+        openvdb::FloatGrid::Ptr vdb = openvdb::FloatGrid::create(0.0f);
+        vdb->setName(kHorizonName);
+        vdb->setTransform(transform->copy());
+        const DenseXyz dense(horizon_bbox(volume.shape, horizon.sectors()), const_cast<float*>(horizon.values().data()));
+        openvdb::tools::copyFromDense(dense, *vdb, /*tolerance=*/0.0f);
+        insert_volume_metadata(*vdb, volume, Grid{kHorizonName, horizon_parameters(horizon), {}});
+        grids.push_back(vdb);
     }
     openvdb::MetaMap file_meta;
     file_meta.insertMeta(str(kMetaCreator), openvdb::StringMetadata("reliefdf"));
@@ -309,7 +326,14 @@ Volume read_vdb(const fs::path& path, const VolumeReadOptions& options) {
         }
         check_transform(*grid, volume.shape, path);
 
-        const openvdb::CoordBBox bbox = index_bbox(volume.shape);
+        std::optional<HorizonHeader> horizon;
+        if (grid->getName() == kHorizonName) {
+            const GridMetadata meta(*grid);
+            horizon = MetadataReader(meta, path).horizon(kMetaParamPrefix);
+            if (auto problem = horizon_size_problem(volume.shape, horizon->sectors)) throw_invalid(path, *problem);
+        }
+        const openvdb::CoordBBox bbox =
+            horizon ? horizon_bbox(volume.shape, horizon->sectors) : index_bbox(volume.shape);
         const openvdb::CoordBBox active = grid->evalActiveVoxelBoundingBox();
         if (!active.empty() && !bbox.isInside(active))
             throw_invalid(path, grid_label(*grid) + " has active voxels outside the volume (" +
@@ -329,6 +353,15 @@ Volume read_vdb(const fs::path& path, const VolumeReadOptions& options) {
             DenseXyz dense(plane, volume.surface_depth.data());
             openvdb::tools::copyToDense(*grid, dense);
             (*grids)[g]->clear();  // its tree is no longer needed beside the dense copy
+            continue;
+        }
+        if (horizon) {
+            std::vector<float> values(std::size_t(bbox.volume()));
+            DenseXyz dense(bbox, values.data());
+            openvdb::tools::copyToDense(*grid, dense);
+            (*grids)[g]->clear();
+            volume.horizon = make_horizon(volume.shape, volume.wrap, horizon->sectors, horizon->min_elevation_deg,
+                                          std::move(values), path);
             continue;
         }
         Grid& out = volume.grids.emplace_back();

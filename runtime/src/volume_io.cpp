@@ -9,9 +9,11 @@
 #include <cstdint>
 #include <fstream>
 #include <new>
+#include <stdexcept>
 #include <string>
 #include <system_error>
 
+#include "reliefdf/angles.h"
 #include "reliefdf/atomic_file.h"
 #include "formats.h"
 #include "reliefdf/error.h"
@@ -88,9 +90,9 @@ std::optional<std::string> volume_problem(const Volume& volume, bool half) {
     const std::size_t count = volume.shape.voxel_count();
     for (auto grid = volume.grids.begin(); grid != volume.grids.end(); ++grid) {
         const std::string label = "grid '" + grid->name + "'";
-        if (!is_valid_grid_name(grid->name) || grid->name == kSurfaceName)
+        if (!is_valid_grid_name(grid->name) || is_reserved_name(grid->name))
             return label + ": grid names must be non-empty, use only letters, digits, '_', '-' and '.', "
-                           "and not be 'bake' or 'surface'";
+                           "and not be 'bake', 'surface', 'horizon' or 'horizon.*'";
         if (std::any_of(volume.grids.begin(), grid, [&](const Grid& other) { return other.name == grid->name; }))
             return "two grids are named '" + grid->name + "'";
         if (auto problem = parameters_problem(grid->parameters, label)) return problem;
@@ -121,7 +123,36 @@ std::optional<std::string> volume_problem(const Volume& volume, bool half) {
                        ", outside 0.." + number(volume.shape.depth_texels);
         }
     }
+    if (volume.horizon) {
+        const HorizonMap& horizon = *volume.horizon;
+        if (horizon.width() != volume.shape.width || horizon.height() != volume.shape.height)
+            return "the horizon map has " + std::to_string(horizon.width()) + " x " + std::to_string(horizon.height()) +
+                   " samples, expected " + std::to_string(volume.shape.width) + " x " + std::to_string(volume.shape.height);
+        // Stored as float even under --half, like the surface: its tangents are rounded up to floats.
+        if (horizon.wrap() != volume.wrap) return "the horizon map's wrap mode differs from the volume's";
+    }
     return std::nullopt;
+}
+
+std::optional<std::string> horizon_size_problem(const VolumeShape& shape, int sectors) {
+    const std::uint64_t plane = std::uint64_t(shape.width) * std::uint64_t(shape.height);
+    if (sectors > 0 && plane <= kMaxReadableVoxels / std::uint64_t(sectors)) return std::nullopt;
+    return "a horizon map of " + std::to_string(shape.width) + " x " + std::to_string(shape.height) + " x " +
+           std::to_string(sectors) + " values exceeds the limit of " + std::to_string(kMaxReadableVoxels);
+}
+
+Parameters horizon_parameters(const HorizonMap& horizon) {
+    return {{kParamHorizonSectors, std::int64_t(horizon.sectors())},
+            {kParamMinElevationDeg, degrees(horizon.min_elevation())}};
+}
+
+HorizonMap make_horizon(const VolumeShape& shape, WrapMode wrap, int sectors, double min_elevation_deg,
+                        std::vector<float> values, const fs::path& path) {
+    try {
+        return HorizonMap(shape.width, shape.height, sectors, radians(min_elevation_deg), wrap, std::move(values));
+    } catch (const std::invalid_argument& e) {
+        throw_invalid(path, e.what());
+    }
 }
 
 void throw_invalid(const fs::path& path, const std::string& reason) {

@@ -4,6 +4,11 @@
 
 namespace reliefdf {
 
+bool is_reserved_name(std::string_view name) {
+    return name == kSurfaceName || name == kHorizonName ||
+           (name.starts_with(kHorizonName) && name.size() > kHorizonName.size() && name[kHorizonName.size()] == '.');
+}
+
 std::string cone_grid_name(int bin) { return std::string(kConeGridPrefix) + std::to_string(bin); }
 
 std::optional<int> parse_cone_grid_name(std::string_view name) {

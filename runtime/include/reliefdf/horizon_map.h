@@ -23,6 +23,12 @@
 
 namespace reliefdf {
 
+/// The fewest and the most azimuths a horizon map stores: 4 already interpolates across 90°, and past
+/// 256 (1.4° apart) the interpolation error is far below the disagreement the stored tangents' own
+/// float rounding gives.
+inline constexpr int kMinHorizonSectors = 4;
+inline constexpr int kMaxHorizonSectors = 256;
+
 /// A query direction, prepared once for many samples (every texel of one pixel's ellipse).
 struct HorizonQuery {
     int sector0 = 0, sector1 = 0;  ///< the stored azimuths around the direction
@@ -35,12 +41,15 @@ class HorizonMap {
 public:
     /// `tan_horizon` holds width x height x sectors values, one width x height layer per azimuth (sample
     /// (i, j), azimuth s at (s * height + j) * width + i: the layout of a W x H x S 3D texture), each >= 0. Throws std::invalid_argument on a
-    /// mismatch, an empty shape, fewer than 4 sectors or a value that is negative or not finite.
+    /// mismatch, an empty shape, a sector count outside [kMinHorizonSectors, kMaxHorizonSectors], a
+    /// min elevation outside (0, 90) degrees or a value that is negative or not finite.
     HorizonMap(int width, int height, int sectors, double min_elevation, WrapMode wrap, std::vector<float> tan_horizon)
         : width_(width), height_(height), sectors_(sectors), min_elevation_(min_elevation),
           tan_min_elevation_(std::tan(min_elevation)), wrap_(wrap), values_(std::move(tan_horizon)) {
-        if (width <= 0 || height <= 0 || sectors < 4)
-            throw std::invalid_argument("horizon map: empty shape or fewer than 4 sectors");
+        if (width <= 0 || height <= 0) throw std::invalid_argument("horizon map: empty shape");
+        if (sectors < kMinHorizonSectors || sectors > kMaxHorizonSectors)
+            throw std::invalid_argument("horizon map: " + std::to_string(sectors) + " sectors, expected " +
+                                        std::to_string(kMinHorizonSectors) + " to " + std::to_string(kMaxHorizonSectors));
         if (values_.size() != std::size_t(width) * std::size_t(height) * std::size_t(sectors))
             throw std::invalid_argument("horizon map: " + std::to_string(values_.size()) + " values for " +
                                         std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(sectors));
@@ -54,6 +63,7 @@ public:
     int height() const { return height_; }
     int sectors() const { return sectors_; }
     double min_elevation() const { return min_elevation_; }  ///< radians
+    WrapMode wrap() const { return wrap_; }
     const std::vector<float>& values() const { return values_; }
 
     /// The stored tangent at sample (i, j) (any integers, wrapped) for azimuth index s.

@@ -17,6 +17,7 @@
 #include <variant>
 #include <vector>
 
+#include "reliefdf/horizon_map.h"
 #include "reliefdf/wrap.h"
 
 namespace reliefdf {
@@ -80,6 +81,9 @@ struct Volume {
     /// Depth (texels) of the height samples the grids were baked from, width x height, row-major
     /// (HeightField's depths): what an exact final approach intersects. Empty in format 1 files.
     std::vector<float> surface_depth;
+    /// The horizon map baked from the same samples (`bake --horizon S`), with the volume's width,
+    /// height and wrap; absent unless asked for.
+    std::optional<HorizonMap> horizon;
 
     const Grid* find(std::string_view name) const;
     Grid* find(std::string_view name);

@@ -52,6 +52,15 @@ inline const std::string kDonnellyGrid = "donnelly";
 inline const std::string kRefinedGrid = "refined";
 /// The reserved name of the surface depth samples in both formats (no grid may use it).
 inline const std::string kSurfaceName = "surface";
+/// The reserved name of the optional horizon map (horizon_map.h, `bake --horizon S`), with its
+/// parameters kParamHorizonSectors and kParamMinElevationDeg. In a .vdb: a float grid of width x
+/// height x S voxels, voxel (i, j, s) = sample (i, j), azimuth s, in the same index-to-texel transform
+/// as the distance grids. In an .exr: FLOAT channels kHorizonName + "." + c (the layer "horizon"),
+/// channel c holding azimuths c·T … c·T + T − 1 in the atlas's T tiles, in slice order.
+inline const std::string kHorizonName = "horizon";
+/// Whether `name` is kept for the surface or the horizon map: kSurfaceName, kHorizonName, and every
+/// name in the kHorizonName + "." layer.
+bool is_reserved_name(std::string_view name);
 
 /// The directional cone map of bin `bin` of the refined grid's ConeBinning: kConeGridPrefix + bin
 /// in decimal ("cone3").
@@ -99,6 +108,10 @@ inline const std::string kParamConeBands = "cone_bands";
 inline const std::string kParamConeSectors = "cone_sectors";
 /// The kParamMethod of the Donnelly map the refined map was bounded from (string).
 inline const std::string kParamDonnellyMethod = "donnelly_method";
+
+// The horizon map (kHorizonName) only.
+inline const std::string kParamHorizonSectors = "sectors";           ///< int64, stored azimuths
+inline const std::string kParamMinElevationDeg = "min_elevation_deg";  ///< double, degrees
 
 // Cone grids only: which bin, and its direction patch.
 inline const std::string kParamConeBin = "cone_bin";        ///< int64, = band * sectors + sector

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "reliefdf/bake/donnelly_distance.h"
+#include "reliefdf/bake/horizon_bake.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/angles.h"
 #include "reliefdf/height_field.h"
@@ -29,8 +30,8 @@ enum class DonnellyMethod {
 };
 
 /// The stage a progress report belongs to.
-enum class BakeStage { Donnelly, Refined };
-std::string_view to_string(BakeStage stage);  ///< "donnelly", "refined"
+enum class BakeStage { Donnelly, Refined, Horizon };
+std::string_view to_string(BakeStage stage);  ///< "donnelly", "refined", "horizon"
 
 struct BakeOptions {
     int slices = 16;                ///< D
@@ -47,6 +48,9 @@ struct BakeOptions {
     /// with the refined map, and cone_sectors must divide cone_bins.
     int cone_bins = 0;
     int cone_sectors = 4;
+    /// The horizon map (horizon_bake.h) of the same samples, stored beside the grids; none if unset.
+    /// Its own progress callback is ignored: `progress` reports it as BakeStage::Horizon.
+    std::optional<HorizonOptions> horizon;
     /// Where the heights came from: Volume::source (a file name) and the source's bake metadata
     /// (height_map_loader.h: source_parameters), both stored as given.
     std::string source;
@@ -63,13 +67,14 @@ int grid_count(const BakeOptions& options);
 /// included: the grids bake_volume returns and the writer's copies of them (an OpenVDB tree and the
 /// serialised stream), and the working set of the passes (the refined bake keeps several more floats
 /// per voxel: the Donnelly map, interior and cross-section distances, accumulators).
+/// A horizon map counts as its width × height × sectors values, and the writer's copies of them.
 /// bench/run_memory_bench.py compares it with the measured peak.
 std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options);
 
 /// Bakes `field` into a volume of field.width() × field.height() × options.slices voxels spanning
 /// options.depth_texels, with field.wrap(). Grids, in order:
 /// donnelly (unless variant is Refined), refined and cone0 … cone<K-1> (unless it is Donnelly).
-/// The result carries the surface samples, options.source and the bake metadata: the source's
+/// The result carries the surface samples, the horizon map if options.horizon asks for one, options.source and the bake metadata: the source's
 /// parameters and kBakeReliefdfVersion. Deterministic for any thread count. Throws
 /// std::invalid_argument on inconsistent options, before any work.
 Volume bake_volume(const HeightField& field, const BakeOptions& options);

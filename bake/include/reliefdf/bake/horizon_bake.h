@@ -2,6 +2,8 @@
 /// @file horizon_bake.h
 /// @brief Bakes a horizon map (reliefdf/horizon_map.h) from a height field: for every sample and
 /// stored azimuth, the exact horizon of the triangulated surface along that azimuth.
+#include <functional>
+
 #include "reliefdf/angles.h"
 #include "reliefdf/height_field.h"
 #include "reliefdf/horizon_map.h"
@@ -9,8 +11,9 @@
 namespace reliefdf {
 
 struct HorizonOptions {
-    int sectors = 16;                  ///< stored azimuths, >= 4
+    int sectors = 16;                  ///< stored azimuths, kMinHorizonSectors to kMaxHorizonSectors
     double min_elevation_deg = 2;      ///< queries below this elevation are left to the tracer
+    std::function<void(int, int)> progress = {};  ///< (rows done, rows), from any thread; optional
 };
 
 /// @brief The tangent of the horizon's elevation seen from sample (i, j) along azimuth `phi`
@@ -22,7 +25,7 @@ struct HorizonOptions {
 double horizon_tangent(const HeightField& field, long i, long j, double phi, double min_tan);
 
 /// The horizon map of `field`, every sample and azimuth (TBB over rows). Throws std::invalid_argument
-/// for fewer than 4 sectors or a min elevation outside (0, 90) degrees.
+/// for a sector count outside [kMinHorizonSectors, kMaxHorizonSectors] or a min elevation outside (0, 90) degrees.
 HorizonMap bake_horizon_map(const HeightField& field, const HorizonOptions& options = {});
 
 }  // namespace reliefdf
