@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Makes docs/figures/render_filters.png: `reliefdf render`'s texture filters at a grazing view.
 
-Bakes data/bricks.png (`--variant both --slices 16`) into a temporary directory and renders, at
+Bakes data/bricks.png (`--variant both --slices 16 --horizon 16`) into a temporary directory and renders, at
 elevation 15° (azimuth 30°, field of view 60°, the CLI's other defaults), one row per colour texture
 (bricks, text): nearest | trilinear | ewa | ewa-visibility | reference (`--spp 256`) | the fetch heat
 map of the view rays (`--steps-out` of the ewa render; the same for every filter). Each tile is a
@@ -58,7 +58,7 @@ def main():
         tmp = Path(tmp)
         volume = tmp / "bricks.vdb"
         run([args.binary, "bake", str(ROOT / "data" / "bricks.png"), "-o", str(volume), "--variant", "both",
-             "--slices", "16", "-q"])
+             "--slices", "16", "--horizon", "16", "-q"])
         tiles = []
         for texture in TEXTURES:
             common = ["--color", str(ROOT / "data" / f"{texture}_color.png"), "--size", SIZE, "--camera", CAMERA, "-q"]

@@ -46,7 +46,7 @@ def main() -> None:
     parser.add_argument("--binary", default=str(ROOT / "build" / "cli" / "reliefdf"))
     args = parser.parse_args()
     cli = args.binary
-    print(f"Command: `bench/run_horizon_render_time.py {shlex.join(sys.argv[1:])}`".replace("`` ", "`").rstrip())
+    print("Command: `" + shlex.join(["bench/run_horizon_render_time.py"] + sys.argv[1:]) + "`")
     print()
     print(f"Machine: {cpu_model()}, {usable_cores()} usable cores; reliefdf {git_revision()}; "
           f"load average {load_average()} at the start; every render `--threads 1`.")

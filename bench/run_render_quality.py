@@ -2,7 +2,7 @@
 """Measures `reliefdf render`'s texture filters against its supersampled reference.
 
 For every sample map x camera elevation x colour texture it bakes the map once (into a temporary
-directory, `reliefdf bake data/<map>.png --variant both --slices 16`), renders the reference
+directory, `reliefdf bake data/<map>.png --variant both --slices 16 --horizon 16`), renders the reference
 (`--spp N`) and each filter (nearest, bilinear, trilinear, ewa, ewa-visibility) as linear EXR with the
 same camera, and compares each filter with the reference: PSNR (dB, linear RGB clamped to [0, 1],
 every pixel of the frame) and SSIM (luminance, Gaussian window sigma 1.5). Each render's time is the
@@ -155,7 +155,7 @@ def report(args, results: list[dict], info: dict) -> str:
     defaults = ", ".join(f"`--{k} {v}`" for k, v in info["cli_defaults"].items())
     columns = ", ".join(f"{f} (`{shlex.join(filter_flags(f))}`)" for f in args.filters)
     p(f"Views: {args.size}, `--camera ELEV,{AZIMUTH},{FOV}`, no shadows, the CLI's defaults for the rest ({defaults}); "
-      f"columns: {columns}; maps baked with `reliefdf bake data/<map>.png --variant both --slices 16`; "
+      f"columns: {columns}; maps baked with `reliefdf bake data/<map>.png --variant both --slices 16 --horizon 16`; "
       f"colour textures `data/<texture>_color.png`. Reference: `--spp {args.spp}` "
       f"(seed 0). PSNR: linear RGB clamped to [0, 1], peak 1, over every pixel of the frame (the background "
       f"above the horizon included, identical in all renders). SSIM: Rec. 709 luminance of the clamped linear "
@@ -259,7 +259,7 @@ def main():
         for m in maps:
             volumes[m] = Path(tmp) / f"{m}.vdb"
             subprocess.run([args.binary, "bake", str(ROOT / "data" / f"{m}.png"), "-o", str(volumes[m]),
-                            "--variant", "both", "--slices", "16", "-q"], check=True)
+                            "--variant", "both", "--slices", "16", "--horizon", "16", "-q"], check=True)
         views = [(m, e, t) for e in elevations for m in maps for t in textures]
         results = [None] * len(views)
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
