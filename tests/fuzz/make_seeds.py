@@ -15,7 +15,7 @@ IMAGE_EXTENSIONS = [".png", ".tga", ".exr", ".tif", ".jpg", ".pgm", ".bmp", ".hd
 
 BAKES = [  # (sample map, flags): small, so the fuzzer mutates a few kilobytes
     ("bricks", ["--variant", "donnelly"]),
-    ("dunes", ["--variant", "both", "--wrap", "clamp"]),
+    ("dunes", ["--variant", "both", "--wrap", "clamp", "--horizon", "5"]),  # a horizon map in 2 EXR channels
     ("rocks", ["--variant", "refined", "--cones", "2", "--cone-sectors", "2"]),
     ("studs", ["--variant", "donnelly", "--half"]),
 ]
@@ -25,6 +25,8 @@ COMMAND_LINES = [
     ["bake", "in.png", "-o", "out.exr", "--slices", "32", "--depth", "4.5", "--variant", "both", "--cones", "8"],
     ["bake", "in.png", "-o", "out.vdb", "--resize", "64x64", "--max-angle", "60", "--wrap", "clamp", "--half"],
     ["bake", "in.png", "-o", "out.vdb", "--channel", "1", "--invert", "--max-voxels", "1e6", "--threads", "2"],
+    ["bake", "in.png", "-o", "out.vdb", "--horizon", "16", "--horizon-min-elevation", "3.5"],
+    ["render", "out.vdb", "-o", "r.png", "--filter", "ewa-visibility", "--visibility", "auto", "--horizon-sectors", "8"],
     ["info", "--json", "out.vdb"],
     ["info", "--unverified", "old.vdb"],
     ["compare", "out.vdb", "--rays", "1000", "--seed", "7", "--epsilon", "0.01", "--pom-samples", "8,50"],
