@@ -51,8 +51,16 @@ struct CompareArgs {
     std::string heatmap;
     std::string plot;
     std::vector<int> pom_samples = {8, 50};  ///< min, max (the DirectX SDK sample's)
+    /// converge: every method to its own end (ours: stepping to epsilon, then the exact finish);
+    /// fixed: exactly `steps` steps and no finish (Donnelly's shader ran 16).
+    std::string mode = "converge";
+    int steps = TraceOptions{}.fixed_steps;
     VolumeReadOptions read;
 };
+
+/// How far past the true hit a fixed-step point must be to count as past it, texels: above the
+/// rounding of the exact hit's distance, below anything a renderer could show.
+constexpr double kPastHitTolerance = 1e-6;
 
 /// A random ray of the comparison, and where it truly first meets the surface.
 struct SampleRay {
@@ -103,6 +111,8 @@ struct Scene {
 using Trace = std::function<TraceHit(double x, double y, const Direction& d)>;
 /// The same ray stopped after k steps, for k = 1..t_after.size(): t_after[k - 1] = its t.
 using TraceSteps = std::function<void(double x, double y, const Direction& d, std::span<double> t_after)>;
+/// The same ray after exactly k steps (ours: no exact finish; the baselines: k steps, then their search).
+using TraceFixed = std::function<TraceHit(double x, double y, const Direction& d, int k)>;
 
 /// One method compared, one entry of the method table: everything else (the table, JSON, heat
 /// maps, plot) is the same code for all of them.
@@ -110,6 +120,7 @@ struct Method {
     std::string name;
     Trace trace;             ///< the table's columns and the heat map
     TraceSteps trace_steps;  ///< the error-after-k curves
+    TraceFixed trace_fixed;  ///< --mode fixed
     /// false for the baselines: they have no exact finish, so where the stepping stops is their
     /// answer (stop_t = t) and tunnelling is measured there.
     bool exact_finish = true;
@@ -126,6 +137,12 @@ struct SphereTrace {
     /// One recorded trajectory per ray gives all k at the cost of one trace.
     void operator()(double x, double y, const Direction& d, std::span<double> t_after) const {
         tracer.trajectory(x, y, d, converge.variant, t_after);
+    }
+    TraceHit operator()(double x, double y, const Direction& d, int k) const {
+        TraceOptions fixed = converge;
+        fixed.mode = TraceMode::FixedSteps;
+        fixed.fixed_steps = k;
+        return tracer.trace(x, y, d, fixed);
     }
 };
 
@@ -173,12 +190,13 @@ std::vector<Method> method_table(const Scene& scene, const TraceOptions& converg
         TraceOptions options = converge;
         options.variant = v.variant;
         const SphereTrace sphere{scene.tracer, options};
-        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .exact_finish = true});
+        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .trace_fixed = sphere, .exact_finish = true});
     }
     const Pom pom{scene.field, scene.volume.shape.depth_texels, pom_options};
-    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .exact_finish = false});
+    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .trace_fixed = pom, .exact_finish = false});
     const RelaxedCones cones{scene.relaxed};
-    methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .exact_finish = false});
+    methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .trace_fixed = cones,
+                       .exact_finish = false});
     return methods;
 }
 
@@ -378,16 +396,82 @@ Stats measure(const Method& method, const std::vector<SampleRay>& rays, double e
     return s;
 }
 
-/// Prints the results: JSON with --json, else a table of the same numbers. `stats` by value, as
-/// summarize sorts the step counts.
-void report(const CompareArgs& args, const std::vector<Method>& methods, std::vector<Stats> stats) {
+/// What one method does with the rays in --mode fixed.
+struct FixedStats {
+    std::vector<double> errors;  ///< |t - exact| per ray, after exactly N steps
+    std::vector<int> fetches;
+    long past_hit = 0;  ///< rays whose point lies more than kPastHitTolerance beyond the true hit
+};
+
+FixedStats measure_fixed(const Method& method, const std::vector<SampleRay>& rays, int steps) {
+    std::vector<TraceHit> hits(rays.size());
+    tbb::parallel_for(std::size_t(0), rays.size(),
+                      [&](std::size_t i) { hits[i] = method.trace_fixed(rays[i].x, rays[i].y, rays[i].d, steps); });
+    FixedStats s;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        s.errors.push_back(std::abs(hits[i].t - rays[i].exact));
+        s.fetches.push_back(hits[i].fetches);
+        s.past_hit += hits[i].t > rays[i].exact + kPastHitTolerance;
+    }
+    return s;
+}
+
+nlohmann::ordered_json summarize_fixed(FixedStats s) {
+    std::sort(s.errors.begin(), s.errors.end());
+    const auto pct = [&](double q) { return s.errors[std::min(s.errors.size() - 1, std::size_t(q * double(s.errors.size())))]; };
+    double error = 0, fetches = 0;
+    for (double e : s.errors) error += e;
+    for (int f : s.fetches) fetches += f;
+    const double rays = double(s.errors.size());
+    nlohmann::ordered_json j;
+    j["mean_error"] = error / rays;
+    j["p50_error"] = pct(0.5);
+    j["p99_error"] = pct(0.99);
+    j["max_error"] = s.errors.back();
+    j["past_hit"] = s.past_hit;
+    j["past_hit_share"] = double(s.past_hit) / rays;
+    j["mean_fetches"] = fetches / rays;
+    return j;
+}
+
+/// The header both modes' JSON and tables start with.
+nlohmann::ordered_json run_header(const CompareArgs& args) {
     nlohmann::ordered_json j;
     j["rays"] = args.rays;
+    j["mode"] = args.mode;
+    if (args.mode == "fixed") j["steps"] = args.steps;
     j["epsilon"] = args.epsilon;
     j["seed"] = args.seed;
     j[kParamMaxAngleDeg] = args.max_angle;  // the rays' cone, in the unit and name a refined grid records its own
     j["map"] = args.map;
     j["pom_samples"] = args.pom_samples;
+    return j;
+}
+
+/// --mode fixed: the error after exactly N steps, and how many rays are already past the surface.
+void report_fixed(const CompareArgs& args, const std::vector<Method>& methods, std::vector<FixedStats> stats) {
+    nlohmann::ordered_json j = run_header(args);
+    j["variants"] = nlohmann::ordered_json::object();
+    for (std::size_t m = 0; m < methods.size(); ++m) j["variants"][methods[m].name] = summarize_fixed(std::move(stats[m]));
+    if (args.json) {
+        std::cout << j.dump(2) << "\n";
+        return;
+    }
+    std::printf("%d rays, exactly %d steps and no exact finish (POM: %d linear samples, relaxed cones: %d cone steps, "
+                "each then its own search), cone %g degrees, seed %u\n",
+                args.rays, args.steps, args.steps, args.steps, args.max_angle, args.seed);
+    std::printf("%-12s %12s %11s %10s %10s %10s %9s\n", "variant", "mean fetches", "mean error", "p50 error", "p99 error",
+                "max error", "past hit");
+    for (const auto& [name, v] : j["variants"].items())
+        std::printf("%-12s %12.2f %11.2e %10.2e %10.2e %10.2e %8.2f%%\n", name.c_str(), v["mean_fetches"].get<double>(),
+                    v["mean_error"].get<double>(), v["p50_error"].get<double>(), v["p99_error"].get<double>(),
+                    v["max_error"].get<double>(), 100 * v["past_hit_share"].get<double>());
+}
+
+/// Prints the results: JSON with --json, else a table of the same numbers. `stats` by value, as
+/// summarize sorts the step counts.
+void report(const CompareArgs& args, const std::vector<Method>& methods, std::vector<Stats> stats) {
+    nlohmann::ordered_json j = run_header(args);
     j["variants"] = nlohmann::ordered_json::object();
     for (std::size_t m = 0; m < methods.size(); ++m)
         j["variants"][methods[m].name] = summarize(stats[m], std::size_t(args.rays));
@@ -415,6 +499,12 @@ int run_compare(const CompareArgs& args) {
     const std::vector<Method> methods = method_table(scene, converge, pom);
     const std::vector<SampleRay> rays = draw_rays(scene, args);
 
+    if (args.mode == "fixed") {
+        std::vector<FixedStats> fixed;
+        for (const Method& method : methods) fixed.push_back(measure_fixed(method, rays, args.steps));
+        report_fixed(args, methods, std::move(fixed));
+        return 0;
+    }
     std::vector<Stats> stats;
     for (const Method& method : methods) {
         stats.push_back(measure(method, rays, args.epsilon));
@@ -444,6 +534,12 @@ std::function<int()> add_compare_command(CLI::App& app) {
         ->capture_default_str();
     add_number(cmd, "--epsilon", args->epsilon, 1e-6, 100.0, "Stop distance of the stepping, and the tunnelling tolerance, texels")
         ->capture_default_str();
+    cmd->add_option("--mode", args->mode,
+                    "converge: each method to its end (ours: stepping to --epsilon, then the exact finish); fixed: "
+                    "exactly --steps steps and no exact finish, reporting the error and the rays already past the hit")
+        ->check(CLI::IsMember({"converge", "fixed"}))
+        ->capture_default_str();
+    add_number(cmd, "--steps", args->steps, 1, 4096, "--mode fixed: steps per ray (Donnelly's shader: 16)")->capture_default_str();
     cmd->add_flag("--json", args->json, "Print JSON instead of a table");
     cmd->add_option("--heatmap", args->heatmap, "Write PREFIX-<variant>.png step-count heat maps of a perspective view");
     cmd->add_option("--plot", args->plot, "Write a PNG of error-after-k-steps curves and step histograms");
@@ -452,9 +548,12 @@ std::function<int()> add_compare_command(CLI::App& app) {
         ->expected(2)
         ->check(number_in(1, 4096))
         ->capture_default_str();
-    return [args] {
+    return [args, cmd] {
         if (!args->plot.empty() && fs::path(args->plot).extension() != ".png") throw UsageError("--plot must name a .png file");
         if (args->pom_samples[0] > args->pom_samples[1]) throw UsageError("--pom-samples: MIN must not exceed MAX");
+        if (args->mode == "fixed" && (!args->plot.empty() || !args->heatmap.empty()))
+            throw UsageError("--plot and --heatmap show converge mode; drop --mode fixed for them");
+        if (args->mode != "fixed" && cmd->count("--steps") > 0) throw UsageError("--steps needs --mode fixed");
         return run_compare(*args);
     };
 }

@@ -854,6 +854,14 @@ std::vector<FailureCase> compare_failures() {
          .exit_code = kExitUsage,
          .mentions = {"--pom-samples"}},
         // Not numbers in the flag's range: NaN and infinities pass CLI11's own range checks.
+        {.name = "RejectsAnUnknownMode", .args = {"compare", "x.vdb", "--mode", "exact"}, .exit_code = kExitUsage,
+         .mentions = {"--mode"}},
+        {.name = "RejectsStepsWithoutFixedMode", .args = {"compare", "x.vdb", "--steps", "16"}, .exit_code = kExitUsage,
+         .mentions = {"--steps needs --mode fixed"}},
+        {.name = "RejectsZeroFixedSteps", .args = {"compare", "x.vdb", "--mode", "fixed", "--steps", "0"},
+         .exit_code = kExitUsage, .mentions = {"--steps"}},
+        {.name = "RejectsAPlotInFixedMode", .args = {"compare", "x.vdb", "--mode", "fixed", "--plot", "p.png"},
+         .exit_code = kExitUsage, .mentions = {"--mode fixed"}, .never_written = {"p.png"}},
         {.name = "RejectsANanEpsilon", .args = {"compare", "x.vdb", "--epsilon", "nan"}, .exit_code = kExitUsage, .mentions = {"--epsilon"}},
         {.name = "RejectsAnInfiniteMaxAngle", .args = {"compare", "x.vdb", "--max-angle", "inf"}, .exit_code = kExitUsage, .mentions = {"--max-angle"}},
         {.name = "RejectsARayCountInExponentForm", .args = {"compare", "x.vdb", "--rays", "1e99"}, .exit_code = kExitUsage, .mentions = {"--rays"}},
@@ -1355,6 +1363,45 @@ TEST_F(CliRoundTrip, CompareReportsEveryVariantDeterministically) {
     }
     const RunResult second = run(command);
     EXPECT_EQ(second.out, first.out) << "not deterministic for a seed";
+}
+
+TEST_F(CliRoundTrip, CompareInFixedModeGivesTheErrorAfterExactlyNStepsAndNoSafeMapPassesTheSurface) {
+    write_default_png();
+    expect_bake({"in.png", "--slices", "4", "--depth", "3", "--variant", "both", "--cones", "4", "--directions", "32"},
+                "both.vdb");
+    const json converge = json::parse(run({"compare", "both.vdb", "--rays", "2000", "--seed", "3", "--json"}).out);
+    EXPECT_EQ(converge["mode"], "converge");
+    std::map<int, json> fixed;
+    for (const int steps : {1, 8, 16, 32}) {
+        const RunResult r = run({"compare", "both.vdb", "--rays", "2000", "--seed", "3", "--json", "--mode", "fixed",
+                                 "--steps", std::to_string(steps)});
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        fixed[steps] = json::parse(r.out);
+        EXPECT_EQ(fixed[steps]["mode"], "fixed");
+        EXPECT_EQ(fixed[steps]["steps"], steps);
+    }
+    for (const char* variant : {"donnelly", "refined", "cones"}) {
+        SCOPED_TRACE(variant);
+        for (const auto& [steps, j] : fixed) {
+            const json& v = j["variants"][variant];
+            // Safe maps never step past the true (CGAL) hit, and every step is one fetch.
+            EXPECT_EQ(v["past_hit"].get<int>(), 0) << steps;
+            EXPECT_LE(v["mean_fetches"].get<double>(), steps);
+            EXPECT_LE(v["p50_error"].get<double>(), v["p99_error"].get<double>());
+            EXPECT_LE(v["p99_error"].get<double>(), v["max_error"].get<double>());
+            // The fixed trace and the converge mode's recorded trajectory agree on the error after k steps.
+            EXPECT_NEAR(v["mean_error"].get<double>(),
+                        converge["variants"][variant]["error_after_steps"][std::size_t(steps - 1)].get<double>(), 1e-9);
+        }
+        // More steps only ever approach the hit.
+        EXPECT_LE(fixed[32]["variants"][variant]["mean_error"].get<double>(), fixed[8]["variants"][variant]["mean_error"].get<double>());
+        EXPECT_LT(fixed[8]["variants"][variant]["mean_error"].get<double>(), fixed[1]["variants"][variant]["mean_error"].get<double>());
+    }
+    for (const char* baseline : {"pom", "relaxed_cone"}) EXPECT_TRUE(fixed[16]["variants"].contains(baseline)) << baseline;
+    const RunResult table = run({"compare", "both.vdb", "--rays", "100", "--mode", "fixed"});
+    ASSERT_EQ(table.exit_code, 0) << table.err;
+    EXPECT_NE(table.out.find("exactly 16 steps and no exact finish"), std::string::npos) << table.out;
+    EXPECT_NE(table.out.find("past hit"), std::string::npos) << table.out;
 }
 
 TEST_F(CliRoundTrip, CompareWritesHeatMapsAndPlot) {
