@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "compare_plot.h"
 #include "image_output.h"
 #include "number_flag.h"
 #include "volume_input.h"
@@ -49,6 +50,7 @@ struct CompareArgs {
     double epsilon = 0.05;
     bool json = false;
     std::string heatmap;
+    std::string heatmap_scale = "shared";  ///< shared: one ramp for every method; own: each its own 99th percentile
     std::string plot;
     std::vector<int> pom_samples = {8, 50};  ///< min, max (the DirectX SDK sample's)
     /// converge: every method to its own end (ours: stepping to epsilon, then the exact finish);
@@ -121,6 +123,8 @@ struct Method {
     Trace trace;             ///< the table's columns and the heat map
     TraceSteps trace_steps;  ///< the error-after-k curves
     TraceFixed trace_fixed;  ///< --mode fixed
+    /// The plot's fetch/error curves: k steps, then the method's own finish (ours: the exact walk).
+    TraceFixed trace_budget;
     /// false for the baselines: they have no exact finish, so where the stepping stops is their
     /// answer (stop_t = t) and tunnelling is measured there.
     bool exact_finish = true;
@@ -143,6 +147,17 @@ struct SphereTrace {
         fixed.mode = TraceMode::FixedSteps;
         fixed.fixed_steps = k;
         return tracer.trace(x, y, d, fixed);
+    }
+};
+
+/// Sphere tracing of at most k steps (fewer where it converges), then the exact finish.
+struct SphereTraceBudget {
+    const ReliefTracer& tracer;
+    TraceOptions converge;
+    TraceHit operator()(double x, double y, const Direction& d, int k) const {
+        TraceOptions budget = converge;
+        budget.max_steps = k;
+        return tracer.trace(x, y, d, budget);
     }
 };
 
@@ -190,13 +205,15 @@ std::vector<Method> method_table(const Scene& scene, const TraceOptions& converg
         TraceOptions options = converge;
         options.variant = v.variant;
         const SphereTrace sphere{scene.tracer, options};
-        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .trace_fixed = sphere, .exact_finish = true});
+        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .trace_fixed = sphere,
+                           .trace_budget = SphereTraceBudget{scene.tracer, options}, .exact_finish = true});
     }
     const Pom pom{scene.field, scene.volume.shape.depth_texels, pom_options};
-    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .trace_fixed = pom, .exact_finish = false});
+    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .trace_fixed = pom, .trace_budget = pom,
+                       .exact_finish = false});
     const RelaxedCones cones{scene.relaxed};
     methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .trace_fixed = cones,
-                       .exact_finish = false});
+                       .trace_budget = cones, .exact_finish = false});
     return methods;
 }
 
@@ -228,11 +245,13 @@ nlohmann::json summarize(Stats& s, std::size_t rays) {
     return j;
 }
 
+constexpr int kHeatmapSize = 256;
+
 /// Fetch counts (steps plus the exact finish's cells; the baselines' reads) of a perspective view of
 /// the tile (TileCamera: 45 degrees up, 30 around, looking at its centre); every pixel's ray is
 /// traced from where it enters the top plane, by the method's converge-mode trace.
-void write_heatmap(const Trace& trace, const VolumeShape& shape, const std::string& path) {
-    constexpr int kSize = 256;
+std::vector<int> heatmap_fetches(const Trace& trace, const VolumeShape& shape) {
+    constexpr int kSize = kHeatmapSize;
     const TileCamera camera(shape.width, shape.height);
     std::vector<int> steps(std::size_t(kSize) * kSize, -1);
     tbb::parallel_for(0, kSize, [&](int py) {
@@ -242,101 +261,29 @@ void write_heatmap(const Trace& trace, const VolumeShape& shape, const std::stri
             steps[std::size_t(py) * kSize + px] = trace(r->x, r->y, r->d).fetches;
         }
     });
-    write_fetch_heatmap(steps, kSize, kSize, path);
+    return steps;
 }
 
-/// A TrueType font for the plot's labels: DejaVu Sans (Debian's fonts-dejavu-core, which the
-/// install script pulls in), else whatever OIIO finds by that name. Empty when there is none.
-std::string label_font() {
-    for (const char* path : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/local/share/fonts/DejaVuSans.ttf"})
-        if (fs::exists(path)) return path;
-    return "DejaVuSans";
-}
-
-/// Error after k steps per method (left, log scale) and step histograms (right), one colour per
-/// method, with titles, axis ticks and a legend. Without a usable font the labels are left out
-/// (render_text fails softly) and the curves are still drawn.
-void write_plot(const std::vector<Method>& methods, const std::vector<Stats>& stats, int max_steps, const std::string& path) {
-    constexpr int W = 1000, H = 480, left_pad = 70, gap = 80, top = 40, bottom = H - 110;
-    const int panel = (W - left_pad - gap - 30) / 2;
-    OIIO::ImageBuf image(OIIO::ImageSpec(W, H, 3, OIIO::TypeDesc::UINT8));
-    const float white[3] = {1, 1, 1}, grey[3] = {0.6f, 0.6f, 0.6f}, black[3] = {0.1f, 0.1f, 0.1f};
-    OIIO::ImageBufAlgo::fill(image, white);
-    const std::string font = label_font();
-    auto text = [&](int x, int y, const std::string& s, int size, OIIO::ImageBufAlgo::TextAlignX ax) {
-        OIIO::ImageBufAlgo::render_text(image, x, y, s, size, font, black, ax, OIIO::ImageBufAlgo::TextAlignY::Center);
-    };
-    using AX = OIIO::ImageBufAlgo::TextAlignX;
-    const int left0 = left_pad, left1 = left_pad + panel + gap;
-    for (int left : {left0, left1}) {
-        OIIO::ImageBufAlgo::render_line(image, left, bottom, left + panel, bottom, grey);
-        OIIO::ImageBufAlgo::render_line(image, left, top, left, bottom, grey);
+/// --heatmap PREFIX: PREFIX-<method>.png for every method, each with a colour bar and its name, and
+/// PREFIX-sheet.png with all of them side by side. On the shared scale (the largest of the views'
+/// 99th percentiles) equal colours mean equal fetch counts across the methods.
+void write_heatmaps(const std::vector<Method>& methods, const VolumeShape& shape, const CompareArgs& args) {
+    std::vector<std::vector<int>> fetches;
+    int shared = 1;
+    for (const Method& method : methods) {
+        fetches.push_back(heatmap_fetches(method.trace, shape));
+        shared = std::max(shared, heatmap_scale(fetches.back()));
     }
-    text(left0 + panel / 2, top - 20, "mean |t - t_exact| after k fixed steps (texels, log)", 15, AX::Center);
-    text(left1 + panel / 2, top - 20, "share of rays by step count (converge mode)", 15, AX::Center);
-    text(left0 + panel / 2, bottom + 38, "k (steps; POM: linear samples, relaxed cones: cone steps)", 14, AX::Center);
-    text(left1 + panel / 2, bottom + 38, "steps to converge", 14, AX::Center);
-
-    // Left: decades from 1e-3 texel up to the largest error after one step.
-    double max_error = 1e-2;
-    for (const Stats& s : stats) max_error = std::max(max_error, s.error_after.front());
-    const int lo_decade = -3, hi_decade = int(std::ceil(std::log10(max_error)));
-    auto ey = [&](double e) {
-        const double f = (std::log10(std::max(e, 1e-3)) - lo_decade) / double(hi_decade - lo_decade);
-        return int(bottom - f * (bottom - top));
-    };
-    auto kx = [&](int k) { return left0 + (k - 1) * panel / (kErrorCurveSteps - 1); };
-    for (int d = lo_decade; d <= hi_decade; ++d) {
-        const int y = ey(std::pow(10.0, d));
-        OIIO::ImageBufAlgo::render_line(image, left0 - 5, y, left0, y, grey);
-        text(left0 - 8, y, "1e" + std::to_string(d), 13, AX::Right);
-    }
-    for (int k : {1, 8, 16, 24, 32}) {
-        OIIO::ImageBufAlgo::render_line(image, kx(k), bottom, kx(k), bottom + 5, grey);
-        text(kx(k), bottom + 16, std::to_string(k), 13, AX::Center);
-    }
-    // Right: steps 0..max_steps, shares up to the highest bar of any method.
-    std::vector<std::vector<double>> hists;
-    double peak = 1e-9;
-    for (const Stats& st : stats) {
-        std::vector<double> hist(std::size_t(max_steps) + 1, 0);
-        for (int s : st.steps) hist[std::size_t(std::clamp(s, 0, max_steps))] += 1;
-        for (double& h : hist) h /= std::max<std::size_t>(1, st.steps.size());
-        peak = std::max(peak, *std::max_element(hist.begin(), hist.end()));
-        hists.push_back(std::move(hist));
-    }
-    auto sx = [&](int s) { return left1 + s * panel / max_steps; };
-    auto hy = [&](double share) { return int(bottom - share / peak * (bottom - top)); };
-    for (int s : {0, max_steps / 4, max_steps / 2, 3 * max_steps / 4, max_steps}) {
-        OIIO::ImageBufAlgo::render_line(image, sx(s), bottom, sx(s), bottom + 5, grey);
-        text(sx(s), bottom + 16, std::to_string(s), 13, AX::Center);
-    }
-    for (double share : {0.0, peak / 2, peak}) {
-        OIIO::ImageBufAlgo::render_line(image, left1 - 5, hy(share), left1, hy(share), grey);
-        text(left1 - 8, hy(share), std::to_string(int(std::lround(100 * share))) + "%", 13, AX::Right);
-    }
-
-    // Okabe & Ito's colour-blind-safe palette. Methods often coincide (refined = donnelly on most
-    // maps), so earlier ones are drawn wider and later ones on top: every curve stays visible.
-    static const float palette[][3] = {{0.00f, 0.45f, 0.70f}, {0.90f, 0.62f, 0.00f}, {0.00f, 0.62f, 0.45f},
-                                       {0.84f, 0.37f, 0.00f}, {0.80f, 0.47f, 0.65f}, {0.34f, 0.71f, 0.91f},
-                                       {0.94f, 0.89f, 0.26f}, {0.0f, 0.0f, 0.0f}};
-    constexpr std::size_t kColours = std::size(palette);
+    std::vector<OIIO::ImageBuf> images;
     for (std::size_t m = 0; m < methods.size(); ++m) {
-        const OIIO::cspan<float> rgb(palette[m % kColours], 3);
-        const int width = int(std::min<std::size_t>(methods.size() - 1 - m, 3));
-        auto line = [&](int x0, int y0, int x1, int y1) {
-            for (int o = -width; o <= width; ++o) OIIO::ImageBufAlgo::render_line(image, x0, y0 + o, x1, y1 + o, rgb);
-        };
-        for (int k = 1; k < kErrorCurveSteps; ++k)
-            line(kx(k), ey(stats[m].error_after[std::size_t(k - 1)]), kx(k + 1), ey(stats[m].error_after[std::size_t(k)]));
-        for (int s = 0; s < max_steps; ++s) line(sx(s), hy(hists[m][std::size_t(s)]), sx(s + 1), hy(hists[m][std::size_t(s + 1)]));
-        // Legend along the bottom: a swatch and the method's name.
-        const int lx = left0 + int(m) * 150, ly = H - 30;
-        OIIO::ImageBufAlgo::fill(image, rgb, OIIO::ROI(lx, lx + 24, ly - 6, ly + 6));
-        text(lx + 30, ly, methods[m].name, 14, AX::Left);
+        const bool own = args.heatmap_scale == "own";
+        const int scale = own ? heatmap_scale(fetches[m]) : shared;
+        images.push_back(fetch_heatmap(fetches[m], kHeatmapSize, kHeatmapSize, scale,
+                                       methods[m].name + ": fetches per pixel" + (own ? " (own scale)" : "")));
+        write_png(images.back(), args.heatmap + "-" + methods[m].name + ".png");
     }
-    write_png(image, path);
+    OIIO::ImageBuf sheet = side_by_side(images);
+    write_png(sheet, args.heatmap + "-sheet.png");
 }
 
 /// `args.rays` random rays from `args.seed` (entry uniform on the tile, direction uniform over the
@@ -468,6 +415,35 @@ void report_fixed(const CompareArgs& args, const std::vector<Method>& methods, s
                     v["max_error"].get<double>(), 100 * v["past_hit_share"].get<double>());
 }
 
+/// The budgets of the plot's fetch/error curves.
+constexpr std::array<int, 12> kBudgets = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64};
+
+/// The method's mean fetches and mean and p99 error at each budget of kBudgets, with its own finish.
+std::vector<BudgetPoint> budget_curve(const Method& method, const std::vector<SampleRay>& rays) {
+    std::vector<BudgetPoint> curve;
+    std::vector<double> errors(rays.size());
+    std::vector<int> fetches(rays.size());
+    for (const int k : kBudgets) {
+        tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) {
+            const TraceHit h = method.trace_budget(rays[i].x, rays[i].y, rays[i].d, k);
+            errors[i] = std::abs(h.t - rays[i].exact);
+            fetches[i] = h.fetches;
+        });
+        BudgetPoint p{.k = k};
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            p.mean_fetches += fetches[i];
+            p.mean_error += errors[i];
+        }
+        p.mean_fetches /= double(rays.size());
+        p.mean_error /= double(rays.size());
+        const auto p99 = errors.begin() + std::ptrdiff_t(std::min(errors.size() - 1, errors.size() * 99 / 100));
+        std::nth_element(errors.begin(), p99, errors.end());
+        p.p99_error = *p99;
+        curve.push_back(p);
+    }
+    return curve;
+}
+
 /// Prints the results: JSON with --json, else a table of the same numbers. `stats` by value, as
 /// summarize sorts the step counts.
 void report(const CompareArgs& args, const std::vector<Method>& methods, std::vector<Stats> stats) {
@@ -508,10 +484,14 @@ int run_compare(const CompareArgs& args) {
     std::vector<Stats> stats;
     for (const Method& method : methods) {
         stats.push_back(measure(method, rays, args.epsilon));
-        if (!args.heatmap.empty())
-            write_heatmap(method.trace, scene.volume.shape, args.heatmap + "-" + method.name + ".png");
     }
-    if (!args.plot.empty()) write_plot(methods, stats, converge.max_steps, args.plot);
+    if (!args.heatmap.empty()) write_heatmaps(methods, scene.volume.shape, args);
+    if (!args.plot.empty()) {
+        std::vector<PlotSeries> series;
+        for (std::size_t m = 0; m < methods.size(); ++m)
+            series.push_back({methods[m].name, stats[m].error_after, stats[m].steps, budget_curve(methods[m], rays)});
+        write_compare_plot(series, converge.max_steps, args.plot);
+    }
     report(args, methods, std::move(stats));
     return 0;
 }
@@ -541,8 +521,15 @@ std::function<int()> add_compare_command(CLI::App& app) {
         ->capture_default_str();
     add_number(cmd, "--steps", args->steps, 1, 4096, "--mode fixed: steps per ray (Donnelly's shader: 16)")->capture_default_str();
     cmd->add_flag("--json", args->json, "Print JSON instead of a table");
-    cmd->add_option("--heatmap", args->heatmap, "Write PREFIX-<variant>.png step-count heat maps of a perspective view");
-    cmd->add_option("--plot", args->plot, "Write a PNG of error-after-k-steps curves and step histograms");
+    cmd->add_option("--heatmap", args->heatmap,
+                    "Write PREFIX-<variant>.png fetch-count heat maps of a perspective view, and PREFIX-sheet.png with all of them");
+    cmd->add_option("--heatmap-scale", args->heatmap_scale,
+                    "shared: one colour scale for every variant (the largest 99th percentile); own: each its own")
+        ->check(CLI::IsMember({"shared", "own"}))
+        ->capture_default_str();
+    cmd->add_option("--plot", args->plot,
+                    "Write a PNG: error after k fixed steps, step histograms, and mean and p99 error against fetches "
+                    "with each method's own finish");
     cmd->add_option("--pom-samples", args->pom_samples, "POM baseline: MIN,MAX linear samples (by view angle)")
         ->delimiter(',')
         ->expected(2)

@@ -1,8 +1,10 @@
 #include "image_output.h"
 
 #include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebufalgo.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <vector>
@@ -33,21 +35,84 @@ void write_image(OIIO::ImageBuf& image, const std::string& path, const std::stri
     });
 }
 
-void write_fetch_heatmap(const std::vector<int>& fetches, int width, int height, const std::string& path) {
+int heatmap_scale(const std::vector<int>& fetches) {
     std::vector<int> seen;
     for (int s : fetches)
         if (s >= 0) seen.push_back(s);
-    std::sort(seen.begin(), seen.end());
-    const double scale = seen.empty() ? 1.0 : std::max(1, seen[seen.size() * 99 / 100]);
-    OIIO::ImageBuf image(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8));
+    if (seen.empty()) return 1;
+    const auto p99 = seen.begin() + std::ptrdiff_t(seen.size() * 99 / 100);
+    std::nth_element(seen.begin(), p99, seen.end());
+    return std::max(1, *p99);
+}
+
+std::string label_font() {
+    for (const char* path : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/local/share/fonts/DejaVuSans.ttf"})
+        if (std::filesystem::exists(path)) return path;
+    return "DejaVuSans";
+}
+
+namespace {
+
+constexpr int kBarHeight = 64;  // the colour bar, its numbers and the label under a heat map
+
+void draw_colour_bar(OIIO::ImageBuf& image, int top, int width, int scale, const std::string& label) {
+    const float white[3] = {1, 1, 1}, black[3] = {0.1f, 0.1f, 0.1f};
+    OIIO::ImageBufAlgo::fill(image, white, OIIO::ROI(0, width, top, top + kBarHeight));
+    const int x0 = 16, x1 = width - 16, y0 = top + 8, y1 = top + 20;
+    for (int x = x0; x < x1; ++x) {
+        float rgb[3];
+        ramp(double(x - x0) / double(x1 - 1 - x0), rgb);
+        OIIO::ImageBufAlgo::fill(image, rgb, OIIO::ROI(x, x + 1, y0, y1));
+    }
+    const std::string font = label_font();
+    using AX = OIIO::ImageBufAlgo::TextAlignX;
+    using AY = OIIO::ImageBufAlgo::TextAlignY;
+    const auto text = [&](int x, int y, const std::string& s, AX align) {
+        OIIO::ImageBufAlgo::render_text(image, x, y, s, 13, font, black, align, AY::Center);
+    };
+    text(x0, y1 + 10, "0", AX::Left);
+    if (scale >= 2) text((x0 + x1) / 2, y1 + 10, std::to_string(scale / 2), AX::Center);
+    text(x1, y1 + 10, ">= " + std::to_string(scale), AX::Right);
+    text(width / 2, y1 + 30, label, AX::Center);
+}
+
+}  // namespace
+
+OIIO::ImageBuf fetch_heatmap(const std::vector<int>& fetches, int width, int height, int scale, const std::string& label) {
+    const int bar = label.empty() ? 0 : kBarHeight;
+    OIIO::ImageBuf image(OIIO::ImageSpec(width, height + bar, 3, OIIO::TypeDesc::UINT8));
     for (int py = 0; py < height; ++py)
         for (int px = 0; px < width; ++px) {
             const int s = fetches[std::size_t(py) * std::size_t(width) + std::size_t(px)];
             float rgb[3] = {0.1f, 0.1f, 0.1f};
-            if (s >= 0) ramp(double(s) / scale, rgb);
+            if (s >= 0) ramp(double(s) / double(std::max(scale, 1)), rgb);
             image.setpixel(px, py, rgb);
         }
+    if (bar > 0) draw_colour_bar(image, height, width, scale, label);
+    return image;
+}
+
+void write_fetch_heatmap(const std::vector<int>& fetches, int width, int height, const std::string& path) {
+    OIIO::ImageBuf image = fetch_heatmap(fetches, width, height, heatmap_scale(fetches));
     write_png(image, path);
+}
+
+OIIO::ImageBuf side_by_side(const std::vector<OIIO::ImageBuf>& images) {
+    constexpr int kGap = 8;
+    int width = kGap, height = 0;
+    for (const OIIO::ImageBuf& image : images) {
+        width += image.spec().width + kGap;
+        height = std::max(height, image.spec().height);
+    }
+    OIIO::ImageBuf sheet(OIIO::ImageSpec(width, height + 2 * kGap, 3, OIIO::TypeDesc::UINT8));
+    const float white[3] = {1, 1, 1};
+    OIIO::ImageBufAlgo::fill(sheet, white);
+    int x = kGap;
+    for (const OIIO::ImageBuf& image : images) {
+        OIIO::ImageBufAlgo::paste(sheet, x, kGap, 0, 0, image);
+        x += image.spec().width + kGap;
+    }
+    return sheet;
 }
 
 }  // namespace reliefdf::cli

@@ -16,10 +16,26 @@ void ramp(double t, float rgb[3]);
 /// do not depend on where they go.
 void write_image(OIIO::ImageBuf& image, const std::string& path, const std::string& format_name);
 
-/// Writes per-pixel fetch counts (row-major, -1 for pixels without a ray) as a PNG heat map: the ramp
-/// from 0 to the 99th percentile of the view (the rest saturate), so that maps with few steps still
-/// show structure; pixels without a ray are dark grey.
+/// The top of a heat map's ramp for per-pixel fetch counts (row-major, -1 for pixels without a ray):
+/// their 99th percentile, at least 1, so that maps with few steps still show structure.
+int heatmap_scale(const std::vector<int>& fetches);
+
+/// The heat map of per-pixel fetch counts: the ramp from 0 to `scale` (larger counts saturate),
+/// pixels without a ray dark grey. With a `label`, a colour bar under the image carries the scale's
+/// numbers and the label.
+OIIO::ImageBuf fetch_heatmap(const std::vector<int>& fetches, int width, int height, int scale, const std::string& label = "");
+
+/// fetch_heatmap on the view's own heatmap_scale and without a bar, written as a PNG (the same size
+/// as the render it belongs to).
 void write_fetch_heatmap(const std::vector<int>& fetches, int width, int height, const std::string& path);
+
+/// Images side by side on a white sheet, in order, top-aligned, 8 pixels apart.
+OIIO::ImageBuf side_by_side(const std::vector<OIIO::ImageBuf>& images);
+
+/// A TrueType font for labels: DejaVu Sans (Debian's fonts-dejavu-core, which the install script
+/// pulls in), else whatever OIIO finds by that name. Without a usable font OIIO's render_text fails
+/// softly and the labels are left out.
+std::string label_font();
 
 inline void write_png(OIIO::ImageBuf& image, const std::string& path) { write_image(image, path, "png"); }
 

@@ -1365,6 +1365,25 @@ TEST_F(CliRoundTrip, CompareReportsEveryVariantDeterministically) {
     EXPECT_EQ(second.out, first.out) << "not deterministic for a seed";
 }
 
+/// The image `name` in the test directory: its shape and float pixels (PNG bytes as OIIO reads them).
+struct ReadImage {
+    int width = 0, height = 0, channels = 0;
+    std::vector<float> pixels;
+};
+ReadImage read_image(const fs::path& file) {
+    ReadImage image;
+    auto in = OIIO::ImageInput::open(file.string());
+    if (!in) {
+        ADD_FAILURE() << "cannot read " << file << ": " << OIIO::geterror();
+        return image;
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    image.width = spec.width, image.height = spec.height, image.channels = spec.nchannels;
+    image.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
+    EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) << in->geterror();
+    return image;
+}
+
 TEST_F(CliRoundTrip, CompareInFixedModeGivesTheErrorAfterExactlyNStepsAndNoSafeMapPassesTheSurface) {
     write_default_png();
     expect_bake({"in.png", "--slices", "4", "--depth", "3", "--variant", "both", "--cones", "4", "--directions", "32"},
@@ -1404,17 +1423,50 @@ TEST_F(CliRoundTrip, CompareInFixedModeGivesTheErrorAfterExactlyNStepsAndNoSafeM
     EXPECT_NE(table.out.find("past hit"), std::string::npos) << table.out;
 }
 
-TEST_F(CliRoundTrip, CompareWritesHeatMapsAndPlot) {
+TEST_F(CliRoundTrip, CompareWritesHeatMapsOnOneScaleASheetAndThePlot) {
     write_default_png();
     expect_bake({"in.png", "--slices", "4", "--variant", "both", "--directions", "16"}, "v.exr");
     const RunResult r = run({"compare", "v.exr", "--rays", "200", "--heatmap", "heat", "--plot", "plot.png"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const char* file : {"heat-donnelly.png", "heat-refined.png", "plot.png"}) {
-        SCOPED_TRACE(file);
-        const auto input = OIIO::ImageInput::open(path(file).string());
-        ASSERT_TRUE(input) << OIIO::geterror();
-        EXPECT_GT(input->spec().width, 100);
+    const RunResult own = run({"compare", "v.exr", "--rays", "200", "--heatmap", "own", "--heatmap-scale", "own"});
+    ASSERT_EQ(own.exit_code, 0) << own.err;
+    const std::vector<std::string> methods = {"donnelly", "refined", "pom", "relaxed_cone"};
+    // Pixels at the top of the ramp (its last colour), in the 256 x 256 view above the colour bar.
+    const auto saturated = [](const ReadImage& image) {
+        int n = 0;
+        for (int y = 0; y < 256; ++y)
+            for (int x = 0; x < image.width; ++x) {
+                const float* p = &image.pixels[(std::size_t(y) * std::size_t(image.width) + std::size_t(x)) * 3];
+                n += p[0] > 0.95f && p[1] > 0.85f && p[2] < 0.2f;
+            }
+        return n;
+    };
+    int sheet_width = 8;
+    std::map<std::string, int> shared_saturated, own_saturated;
+    for (const std::string& m : methods) {
+        SCOPED_TRACE(m);
+        const ReadImage shared = read_image(path("heat-" + m + ".png"));
+        const ReadImage alone = read_image(path("own-" + m + ".png"));
+        EXPECT_EQ(shared.width, 256);
+        EXPECT_EQ(shared.height, 256 + 64);  // the view and its colour bar
+        sheet_width += shared.width + 8;
+        shared_saturated[m] = saturated(shared);
+        own_saturated[m] = saturated(alone);
+        // Each method's own 99th percentile saturates at least ~1 % of its pixels; the shared scale
+        // (the largest of them) never saturates more.
+        EXPECT_GT(own_saturated[m], 0);
+        EXPECT_LE(shared_saturated[m], own_saturated[m]);
     }
+    // The relaxed cones take the most fetches here, so the shared scale is theirs and the cheap
+    // distance maps barely reach it.
+    EXPECT_EQ(shared_saturated["relaxed_cone"], own_saturated["relaxed_cone"]);
+    EXPECT_LT(shared_saturated["donnelly"], own_saturated["donnelly"]);
+    const ReadImage sheet = read_image(path("heat-sheet.png"));
+    EXPECT_EQ(sheet.width, sheet_width);
+    EXPECT_EQ(sheet.height, 256 + 64 + 16);
+    const ReadImage plot = read_image(path("plot.png"));
+    EXPECT_EQ(plot.width, 1000);
+    EXPECT_GT(plot.height, 800);
 }
 
 TEST_F(CliRoundTrip, InfoReadsAFormatOneFileWithoutSurfaceSamples) {
@@ -1446,25 +1498,6 @@ TEST_F(CliRoundTrip, OiiotoolReadsBakedExr) {
 
 // ===================================================================================================
 // render: every filter and the reference, both formats, threads
-
-/// The image `name` in the test directory: its shape and float pixels (PNG bytes as OIIO reads them).
-struct ReadImage {
-    int width = 0, height = 0, channels = 0;
-    std::vector<float> pixels;
-};
-ReadImage read_image(const fs::path& file) {
-    ReadImage image;
-    auto in = OIIO::ImageInput::open(file.string());
-    if (!in) {
-        ADD_FAILURE() << "cannot read " << file << ": " << OIIO::geterror();
-        return image;
-    }
-    const OIIO::ImageSpec& spec = in->spec();
-    image.width = spec.width, image.height = spec.height, image.channels = spec.nchannels;
-    image.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
-    EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) << in->geterror();
-    return image;
-}
 
 TEST_F(CliTest, RenderWritesEveryFilterAndTheReferenceAsPngOrExr) {
     default_map()(*this);
