@@ -48,6 +48,7 @@ struct CompareArgs {
     unsigned seed = 1;
     double max_angle = 80;
     double epsilon = 0.05;
+    double handoff = TraceOptions{}.handoff_cells;
     bool json = false;
     std::string heatmap;
     std::string heatmap_scale = "shared";  ///< shared: one ramp for every method; own: each its own 99th percentile
@@ -388,6 +389,7 @@ nlohmann::ordered_json run_header(const CompareArgs& args) {
     j["mode"] = args.mode;
     if (args.mode == "fixed") j["steps"] = args.steps;
     j["epsilon"] = args.epsilon;
+    j["handoff_cells"] = args.handoff;
     j["seed"] = args.seed;
     j[kParamMaxAngleDeg] = args.max_angle;  // the rays' cone, in the unit and name a refined grid records its own
     j["map"] = args.map;
@@ -469,6 +471,7 @@ int run_compare(const CompareArgs& args) {
     const Scene scene(args.map, args.read);
     TraceOptions converge;
     converge.epsilon = args.epsilon;
+    converge.handoff_cells = args.handoff;
     PomOptions pom;
     pom.min_samples = args.pom_samples[0];
     pom.max_samples = args.pom_samples[1];
@@ -513,6 +516,9 @@ std::function<int()> add_compare_command(CLI::App& app) {
     add_number(cmd, "--max-angle", args->max_angle, 0.0, 85.0, "Cone of the random rays, degrees from the downward normal")
         ->capture_default_str();
     add_number(cmd, "--epsilon", args->epsilon, 1e-6, 100.0, "Stop distance of the stepping, and the tunnelling tolerance, texels")
+        ->capture_default_str();
+    add_number(cmd, "--handoff", args->handoff, 0.0, 1e6,
+               "Hand off to the exact cell walk once a sphere step advances less than this many walk cells (0: at --epsilon)")
         ->capture_default_str();
     cmd->add_option("--mode", args->mode,
                     "converge: each method to its end (ours: stepping to --epsilon, then the exact finish); fixed: "

@@ -2,6 +2,7 @@
 // baked Donnelly, refined and cone maps (exact hits, never past the surface), plus visibility.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -67,12 +68,15 @@ TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
             const double x = u(rng) * map.width, y = u(rng) * map.height;
             const double exact = s.caster->first_hit(Ray{x, y, 0, d});
             ASSERT_TRUE(std::isfinite(exact));
-            for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones}) {
+            for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
+            for (const double handoff : {0.0, TraceOptions{}.handoff_cells, 4.0}) {
                 TraceOptions o;
                 o.variant = v;
+                o.handoff_cells = handoff;
                 const TraceHit h = tracer.trace(x, y, d, o);
-                ASSERT_TRUE(h.converged) << to_string(v);
-                EXPECT_NEAR(h.t, exact, 1e-6 * (1 + exact)) << to_string(v);
+                ASSERT_TRUE(h.converged) << to_string(v) << " handoff " << handoff;
+                EXPECT_NEAR(h.t, exact, 1e-6 * (1 + exact)) << to_string(v) << " handoff " << handoff;
+                EXPECT_LE(h.stop_t, exact + tol) << to_string(v) << " handoff " << handoff << " stopped past the surface";
                 EXPECT_LE(h.steps, o.max_steps);
                 // The stepping alone (many fixed steps, no exact finish) must stay in front of the hit.
                 o.mode = TraceMode::FixedSteps;
@@ -110,12 +114,14 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
         }
         auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
         for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
-            for (int mode = 0; mode < 4; ++mode) {
+            for (int mode = 0; mode < 6; ++mode) {
                 TraceOptions o;
                 o.variant = v;
                 if (mode == 1) o.mode = TraceMode::FixedSteps;
                 if (mode == 2) o.mode = TraceMode::FixedSteps, o.fixed_steps = 0;
                 if (mode == 3) o.max_steps = 3, o.epsilon = 0.2;
+                if (mode == 4) o.handoff_cells = 0;  // epsilon alone
+                if (mode == 5) o.handoff_cells = 3.5;
                 std::vector<TraceHit> batch(n);
                 tracer.trace_batch(entries, dirs, o, batch);
                 for (std::size_t i = 0; i < n; ++i) {
@@ -143,6 +149,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             // Lanes on different grids; the kernels' precondition is the tracer's: finite rays going down.
             if (i % 50 < 1 || i % 50 > 6) r.grid = i % 3 == 0 ? &other : &grid;
             r.offset = i % 3 == 0 ? 0.0 : 0.7;
+            r.stop = std::array{0.05, 0.3, 2.0, 1e7}[i % 4];  // each lane its own hand-off value
         }
         detail::LaneOptions lo;
         lo.depth_texels = s.volume.shape.depth_texels;

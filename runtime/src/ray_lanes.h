@@ -19,15 +19,15 @@ struct LaneRay {
     Direction d;
     const VolumeSampler* grid = nullptr;
     double offset = 0;  ///< subtracted from every sample (m for the Donnelly map)
+    double stop = 0.05;  ///< converge mode: the stepping ends once the sampled value is at most this
     double t = 0;       ///< distance travelled
     int steps = 0;
 };
 
 struct LaneOptions {
     double depth_texels = 1;
-    double epsilon = 0.05;
     int limit = 64;         ///< steps at most
-    bool converge = true;   ///< stop once the sampled value is <= epsilon
+    bool converge = true;   ///< stop once the sampled value is <= the ray's `stop`
 };
 
 /// One step: false once the ray is done (step cap, floor, or converged). The reference semantics.
@@ -37,7 +37,7 @@ inline bool step_ray(LaneRay& r, const LaneOptions& o) {
     if (z >= o.depth_texels) return false;
     const double value = double((*r.grid)(r.x + r.t * r.d.x, r.y + r.t * r.d.y, z)) - r.offset;
     ++r.steps;
-    if (o.converge && value <= o.epsilon) return false;
+    if (o.converge && value <= r.stop) return false;
     if (value > 0) r.t += value;
     return true;
 }

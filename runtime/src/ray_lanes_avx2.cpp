@@ -75,8 +75,8 @@ RELIEFDF_AVX2 void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOp
 
     // Slot state, structure of arrays. An idle slot keeps its last ray's (finite) state, so its
     // gathers stay in bounds; its results are ignored.
-    alignas(32) double x0[kSlots], y0[kSlots], dx[kSlots], dy[kSlots], dz[kSlots], t[kSlots], off[kSlots], steps[kSlots],
-        live[kSlots];
+    alignas(32) double x0[kSlots], y0[kSlots], dx[kSlots], dy[kSlots], dz[kSlots], t[kSlots], off[kSlots], stop_at[kSlots],
+        steps[kSlots], live[kSlots];
     alignas(32) std::int64_t grid[kSlots];
     std::array<std::size_t, kSlots> ray{};
     std::size_t next = 0;
@@ -91,7 +91,7 @@ RELIEFDF_AVX2 void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOp
         const LaneRay& r = rays[next];
         ray[std::size_t(s)] = next++;
         x0[s] = r.x, y0[s] = r.y, dx[s] = r.d.x, dy[s] = r.d.y, dz[s] = r.d.z;
-        t[s] = r.t, off[s] = r.offset, steps[s] = r.steps;
+        t[s] = r.t, off[s] = r.offset, stop_at[s] = r.stop, steps[s] = r.steps;
         grid[s] = std::int64_t((std::uintptr_t(r.grid->values()) - std::uintptr_t(base)) / sizeof(float));
         if (live[s] == 0) ++busy;
         live[s] = 1;
@@ -100,12 +100,12 @@ RELIEFDF_AVX2 void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOp
     // instantiated here would be AVX2 code the linker could share with other files.)
     const std::int64_t first_grid = std::int64_t((std::uintptr_t(any->values()) - std::uintptr_t(base)) / sizeof(float));
     for (int s = 0; s < kSlots; ++s) {
-        live[s] = 0, x0[s] = y0[s] = 0.5, dx[s] = dy[s] = 0, dz[s] = 1, t[s] = off[s] = steps[s] = 0;
+        live[s] = 0, x0[s] = y0[s] = 0.5, dx[s] = dy[s] = 0, dz[s] = 1, t[s] = off[s] = stop_at[s] = steps[s] = 0;
         grid[s] = first_grid;
     }
     for (int s = 0; s < kSlots; ++s) load(s);
 
-    const __m256d R = _mm256_set1_pd(options.depth_texels), eps = _mm256_set1_pd(options.epsilon);
+    const __m256d R = _mm256_set1_pd(options.depth_texels);
     const __m256d limit = _mm256_set1_pd(options.limit), half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd();
     const __m256d one = _mm256_set1_pd(1.0), vinv_dz = _mm256_set1_pd(inv_dz);
     const __m256d converge = options.converge ? _mm256_castsi256_pd(_mm256_set1_epi64x(-1)) : zero;
@@ -137,7 +137,8 @@ RELIEFDF_AVX2 void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOp
             // The sampler returns float: round there as it does.
             const __m256d sample = _mm256_cvtps_pd(_mm256_cvtpd_ps(lerp(near, far, fz)));
             const __m256d value = _mm256_sub_pd(sample, _mm256_load_pd(off + s0));
-            const __m256d stop = _mm256_and_pd(go, _mm256_and_pd(converge, _mm256_cmp_pd(value, eps, _CMP_LE_OQ)));
+            const __m256d stop =
+                _mm256_and_pd(go, _mm256_and_pd(converge, _mm256_cmp_pd(value, _mm256_load_pd(stop_at + s0), _CMP_LE_OQ)));
             const __m256d advance = _mm256_andnot_pd(stop, _mm256_and_pd(go, _mm256_cmp_pd(value, zero, _CMP_GT_OQ)));
             _mm256_store_pd(t + s0, _mm256_add_pd(tv, _mm256_and_pd(advance, value)));
             _mm256_store_pd(steps + s0, _mm256_add_pd(st, _mm256_and_pd(go, one)));

@@ -129,12 +129,20 @@ bool traceable(double x, double y, const Direction& d) {
 }
 }  // namespace
 
+double handoff_value(const Direction& d, const TraceOptions& options) {
+    const double cells_per_texel = std::abs(d.x) + std::abs(d.y);
+    if (!(options.handoff_cells > 0)) return options.epsilon;
+    // Far beyond any grid value (they are within 1e6): a near-vertical ray is walked from the top.
+    return cells_per_texel * 1e7 <= options.handoff_cells ? 1e7 : std::max(options.epsilon, options.handoff_cells / cells_per_texel);
+}
+
 detail::LaneRay ReliefTracer::start(double x, double y, const Direction& d, const TraceOptions& options) const {
     detail::LaneRay r;
     r.x = x;
     r.y = y;
     r.d = d;
     if (traceable(x, y, d)) r.grid = grid_for(d, options.variant, r.offset);
+    r.stop = handoff_value(d, options);
     return r;
 }
 
@@ -171,7 +179,6 @@ TraceHit ReliefTracer::finish(const detail::LaneRay& r, const TraceOptions& opti
 detail::LaneOptions ReliefTracer::lane_options(const TraceOptions& o) const {
     detail::LaneOptions l;
     l.depth_texels = volume_.shape.depth_texels;
-    l.epsilon = o.epsilon;
     l.limit = o.mode == TraceMode::FixedSteps ? o.fixed_steps : o.max_steps;
     l.converge = o.mode == TraceMode::Converge;
     return l;

@@ -36,9 +36,19 @@ struct TraceOptions {
     TraceVariant variant = TraceVariant::Refined;
     TraceMode mode = TraceMode::Converge;
     double epsilon = 0.05;  ///< stop distance of the sphere tracing, texels
+    /// Converge mode: hand off to the exact cell walk as soon as a sphere step would advance less
+    /// than `handoff_cells` walk cells do, i.e. once the sampled value is at most
+    /// handoff_cells / (|d.x| + |d.y|) (a ray crosses |d.x| + |d.y| lattice cells per texel it
+    /// travels; a step and a cell cost one fetch each), or at most epsilon. 0: epsilon alone.
+    /// Stopping earlier never lets a ray tunnel, since the walk is exact from wherever it starts.
+    /// 1, the break-even, takes the fewest fetches on the sample maps (docs/algorithms.md).
+    double handoff_cells = 1;
     int max_steps = 64;
     int fixed_steps = 16;
 };
+
+/// The sampled value at or below which a converge-mode trace along `d` hands off to the exact walk.
+double handoff_value(const Direction& d, const TraceOptions& options);
 
 struct TraceHit {
     double x = 0, y = 0, z = 0;  ///< texel space (x, y as the volume's; z = depth)
