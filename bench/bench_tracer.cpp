@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
     double max_angle_deg = 80;
     std::vector<std::string> variants{"donnelly", "refined", "cones"};
     bool coherent = false;
+    double handoff = reliefdf::TraceOptions{}.handoff_cells;
     CLI::App app{"Times reliefdf::ReliefTracer::trace", "reliefdf_bench_tracer"};
     app.add_option("--map", map)->capture_default_str();
     app.add_option("--size", size)->capture_default_str()->check(CLI::Range(1, 16384));
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
     app.add_flag("--coherent", coherent,
                  "Rays of a perspective view of the tile in pixel order (camera 45 degrees up, 60-degree field of "
                  "view), in the order a renderer traces them, instead of random ones");
+    app.add_option("--handoff", handoff, "TraceOptions::handoff_cells (0: step to epsilon)")->capture_default_str()->check(CLI::Range(0.0, 1e6));
     CLI11_PARSE(app, argc, argv);
 
     using namespace reliefdf;
@@ -87,6 +89,7 @@ int main(int argc, char** argv) {
             tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
             TraceOptions options;
             options.variant = v;
+            options.handoff_cells = handoff;
             std::vector<TraceHit> single(static_cast<std::size_t>(rays)), batch(static_cast<std::size_t>(rays));
             auto timed = [](auto&& body) {
                 const auto t0 = std::chrono::steady_clock::now();

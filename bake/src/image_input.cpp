@@ -9,6 +9,7 @@
 
 #include "png_file_check.h"
 #include "reliefdf/error.h"
+#include "reliefdf/compression_limit.h"
 #include "reliefdf/exr_file_check.h"
 
 namespace reliefdf {
@@ -86,14 +87,12 @@ void check_claimed_size(const std::filesystem::path& path, const OIIO::ImageSpec
     if (std::size_t(spec.width) * std::size_t(spec.height) > max_pixels)
         throw Error("image " + quoted(path) + " has " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                     " pixels, more than the memory guard allows");
-    // No format stores more than kMaxSamplesPerFileByte samples in one byte of the file (deflate
-    // expands a byte to at most about 1032, 8 samples each at 1 bit per sample): a header that claims
-    // more is damaged or hostile, and is refused before its pixels are allocated.
-    constexpr std::uintmax_t kMaxSamplesPerFileByte = 16384;
+    // A header that claims more samples than the file could decode to (compression_limit.h) is
+    // refused before its pixels are allocated.
     std::error_code size_error;
     const std::uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
     const std::uintmax_t samples = std::uintmax_t(spec.width) * std::uintmax_t(spec.height) * std::uintmax_t(spec.nchannels);
-    if (!size_error && samples / kMaxSamplesPerFileByte > file_bytes)
+    if (!size_error && samples / kMaxDecodedPerFileByte > file_bytes)
         throw Error("image " + quoted(path) + " claims " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                     " pixels of " + std::to_string(spec.nchannels) + " channel(s) in " + std::to_string(file_bytes) +
                     " bytes, more than any format compresses: the file is damaged");

@@ -11,6 +11,8 @@
 #include <memory>
 #include <system_error>
 
+#include "reliefdf/compression_limit.h"
+
 #include "file_bytes.h"
 
 namespace reliefdf {
@@ -83,7 +85,7 @@ std::optional<std::string> part_problem(exr_const_context_t context, int part, s
         chunk_pixels = width * double(lines);
     }
     const double chunk_bytes = chunk_pixels * double(bytes_per_pixel(*channels));
-    if (chunk_bytes > kMaxDecodedBytesPerFileByte * double(file_bytes))
+    if (chunk_bytes > double(kMaxDecodedPerFileByte) * double(file_bytes))
         return label + "claims chunks of " + std::to_string(std::uint64_t(chunk_bytes)) + " decoded bytes in a file of " +
                std::to_string(file_bytes) + " bytes: more than any codec compresses";
     return std::nullopt;

@@ -24,11 +24,8 @@ bool has_exr_magic(const std::filesystem::path& path);
 /// size disagrees with what the C++ reader consumes or runs past the file, OpenEXRCore's header parse
 /// fails (all sizes are checked against the file, and its allocations are capped), or a part
 /// has more chunks than its offset table could hold in the file, or one chunk would decode to more
-/// than kMaxDecodedBytesPerFileByte times the file's size (no codec compresses more), or it is deep
+/// than kMaxDecodedPerFileByte (compression_limit.h) times the file's size, or it is deep
 /// data (`allow_deep` false). One line, without the path.
 std::optional<std::string> exr_file_problem(const std::filesystem::path& path, bool allow_deep = false);
-
-/// Deflate, the most compressive of OpenEXR's codecs, expands a byte to at most about 1032 bytes.
-inline constexpr double kMaxDecodedBytesPerFileByte = 16384;
 
 }  // namespace reliefdf
