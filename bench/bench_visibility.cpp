@@ -52,8 +52,8 @@ int main(int argc, char** argv) {
     for (int a = 0; a < argc; ++a) command += (a ? " " : "") + std::string(argv[a]);
     std::printf("# %s\n# %s, one thread for the queries; %dx%d maps, depth size/16, %d slices, %d sectors\n\n", command.c_str(),
                 bench::cpu_model().c_str(), size, size, slices, sectors);
-    std::printf("| map | elevation | queries | hidden (trace) | disagree | horizon says visible, trace hidden | trace ns/query | horizon ns/query | speed-up | unanswerable |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| map | elevation | queries | hidden (trace) | disagree | horizon says visible, trace hidden | trace, cell walk ns/query | trace ns/query | horizon ns/query | speed-up | unanswerable |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::vector<std::string> bake_rows;
     for (const std::string& map : maps) {
         const double depth = size / 16.0;
@@ -83,9 +83,15 @@ int main(int argc, char** argv) {
                     for (long di = -4; di < 4; ++di) b.samples.emplace_back(long(std::floor(hit.x)) + di, long(std::floor(hit.y)) + dj);
                 batches.push_back(std::move(b));
             }
-            std::vector<char> traced, looked_up;
+            std::vector<char> traced, walked, looked_up;
             long unanswerable = 0;
+            // The exact trace with the plain cell walk (no pyramid), for the pyramid's speed-up; the same answers.
             Clock::time_point start = Clock::now();
+            for (const Batch& b : batches)
+                for (const auto& [i, j] : b.samples)
+                    walked.push_back(tracer.visible(i + 0.5, j + 0.5, field.sample(i, j), b.toward_viewer, ExactWalk::Cells));
+            const double cells_seconds = seconds_since(start);
+            start = Clock::now();
             for (const Batch& b : batches)
                 for (const auto& [i, j] : b.samples)
                     traced.push_back(tracer.visible(i + 0.5, j + 0.5, field.sample(i, j), b.toward_viewer));
@@ -106,10 +112,14 @@ int main(int argc, char** argv) {
                 disagree += traced[k] != looked_up[k];
                 leaks += looked_up[k] && !traced[k];
             }
+            if (walked != traced) {
+                std::fprintf(stderr, "the cell walk and the pyramid walk disagree on %s at %g degrees\n", map.c_str(), elevation);
+                return 1;
+            }
             const double n = double(traced.size());
-            std::printf("| %s | %g° | %.0f | %.1f%% | %.2f%% | %.2f%% | %.0f | %.0f | %.1f | %.2f%% |\n", map.c_str(), elevation, n,
-                        100 * hidden / n, 100 * disagree / n, 100 * leaks / n, 1e9 * trace_seconds / n, 1e9 * horizon_seconds / n,
-                        trace_seconds / horizon_seconds, 100 * unanswerable / n);
+            std::printf("| %s | %g° | %.0f | %.1f%% | %.2f%% | %.2f%% | %.0f | %.0f | %.0f | %.1f | %.2f%% |\n", map.c_str(), elevation,
+                        n, 100 * hidden / n, 100 * disagree / n, 100 * leaks / n, 1e9 * cells_seconds / n, 1e9 * trace_seconds / n,
+                        1e9 * horizon_seconds / n, trace_seconds / horizon_seconds, 100 * unanswerable / n);
         }
     }
     std::printf("\nHorizon-map bake (TBB, all cores):\n\n| map | sectors | seconds |\n|---|---|---|\n");

@@ -49,6 +49,7 @@ struct CompareArgs {
     double max_angle = 80;
     double epsilon = 0.05;
     double handoff = TraceOptions{}.handoff_cells;
+    ExactWalk walk = TraceOptions{}.walk;
     bool json = false;
     std::string heatmap;
     std::string heatmap_scale = "shared";  ///< shared: one ramp for every method; own: each its own 99th percentile
@@ -390,6 +391,7 @@ nlohmann::ordered_json run_header(const CompareArgs& args) {
     if (args.mode == "fixed") j["steps"] = args.steps;
     j["epsilon"] = args.epsilon;
     j["handoff_cells"] = args.handoff;
+    j["walk"] = std::string(to_string(args.walk));
     j["seed"] = args.seed;
     j[kParamMaxAngleDeg] = args.max_angle;  // the rays' cone, in the unit and name a refined grid records its own
     j["map"] = args.map;
@@ -472,6 +474,7 @@ int run_compare(const CompareArgs& args) {
     TraceOptions converge;
     converge.epsilon = args.epsilon;
     converge.handoff_cells = args.handoff;
+    converge.walk = args.walk;
     PomOptions pom;
     pom.min_samples = args.pom_samples[0];
     pom.max_samples = args.pom_samples[1];
@@ -520,6 +523,12 @@ std::function<int()> add_compare_command(CLI::App& app) {
     add_number(cmd, "--handoff", args->handoff, 0.0, 1e6,
                "Hand off to the exact cell walk once a sphere step advances less than this many walk cells (0: at --epsilon)")
         ->capture_default_str();
+    cmd->add_option_function<std::string>(
+           "--walk", [args](const std::string& text) { args->walk = *parse_exact_walk(text); },
+           "The exact finish: visit every cell the ray crosses, or skip blocks of cells by a min-depth pyramid")
+        ->check(CLI::Validator([](const std::string& text) { return parse_exact_walk(text) ? std::string() : "expected cells or pyramid"; },
+                               "{cells,pyramid}"))
+        ->default_str(std::string(to_string(args->walk)));
     cmd->add_option("--mode", args->mode,
                     "converge: each method to its end (ours: stepping to --epsilon, then the exact finish); fixed: "
                     "exactly --steps steps and no exact finish, reporting the error and the rays already past the hit")

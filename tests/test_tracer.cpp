@@ -11,6 +11,7 @@
 #include "reliefdf/bake/exact_ray.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/relief_tracer.h"
+#include "reliefdf/height_pyramid.h"
 #include "reliefdf/surface_hit.h"
 #include "reliefdf/tile_camera.h"
 #include "../runtime/src/ray_lanes.h"
@@ -36,6 +37,7 @@ TEST(SurfaceHit, AgreesWithTheCgalRayCaster) {
     for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name);
         const Scene s(map, wrap, 4);  // no volume: the field and the caster only
+        const HeightPyramid pyramid(*s.field);
         const double R = s.depth;
         for (int n = 0; n < 400; ++n) {
             const double x = texel_to_lattice(u(rng) * map.width), y = texel_to_lattice(u(rng) * map.height);
@@ -44,13 +46,81 @@ TEST(SurfaceHit, AgreesWithTheCgalRayCaster) {
             if (n % 4 == 0) d.z = -d.z;  // upward, as visibility queries go
             const double exact = s.caster->first_hit_lattice(x, y, z, d);
             const double ours = first_surface_hit_lattice(*s.field, R, x, y, z, d, 1e9);
+            const double skipping = first_surface_hit_lattice(*s.field, R, x, y, z, d, 1e9, nullptr, &pyramid);
             if (std::isinf(exact)) {
                 EXPECT_TRUE(std::isinf(ours)) << "ours " << ours;
+                EXPECT_TRUE(std::isinf(skipping)) << "with the pyramid " << skipping;
             } else {
                 EXPECT_NEAR(ours, exact, 1e-6 * (1 + exact)) << "from (" << x << ", " << y << ", " << z << ")";
+                EXPECT_NEAR(skipping, exact, 1e-6 * (1 + exact)) << "with the pyramid, from (" << x << ", " << y << ", " << z << ")";
             }
         }
     }
+}
+
+// The least depth of every block equals the least of the samples its cells touch, found by brute
+// force, on fields whose sizes are no powers of two, thin ones, and both wraps.
+TEST(HeightPyramid, EveryBlockHoldsTheHighestSampleItsCellsTouch) {
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<float> depth(0.0f, 5.0f);
+    for (const auto& [w, h] : std::vector<std::pair<int, int>>{{13, 7}, {1, 9}, {16, 16}, {5, 1}, {2, 2}, {33, 3}})
+        for (const WrapMode wrap : {WrapMode::Repeat, WrapMode::Clamp}) {
+            SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " " + std::string(to_string(wrap)));
+            std::vector<float> samples(std::size_t(w) * std::size_t(h));
+            for (float& v : samples) v = depth(rng);
+            const HeightField field(w, h, samples, wrap);
+            const HeightPyramid pyramid(field);
+            const int cx = wrap == WrapMode::Repeat ? w : w - 1, cy = wrap == WrapMode::Repeat ? h : h - 1;
+            if (cx < 1 || cy < 1) {
+                EXPECT_EQ(pyramid.levels(), 0);
+                continue;
+            }
+            ASSERT_EQ(pyramid.cells_x(), cx);
+            ASSERT_EQ(pyramid.cells_y(), cy);
+            ASSERT_GE(pyramid.levels(), 1);
+            EXPECT_EQ(pyramid.blocks_x(pyramid.levels() - 1), 1);
+            EXPECT_EQ(pyramid.blocks_y(pyramid.levels() - 1), 1);
+            for (int l = 0; l < pyramid.levels(); ++l)
+                for (int bj = 0; bj < pyramid.blocks_y(l); ++bj)
+                    for (int bi = 0; bi < pyramid.blocks_x(l); ++bi) {
+                        float least = std::numeric_limits<float>::infinity();
+                        for (int j = bj << l; j < std::min((bj + 1) << l, cy); ++j)
+                            for (int i = bi << l; i < std::min((bi + 1) << l, cx); ++i)
+                                for (int c = 0; c < 4; ++c) least = std::min(least, field.sample(i + c % 2, j + c / 2));
+                        ASSERT_EQ(pyramid.min_depth(l, bi, bj), least) << "level " << l << " block " << bi << "," << bj;
+                    }
+        }
+}
+
+// Long walks (level and grazing rays over several tiles, upward rays to the top plane) find the same
+// first hit with and without the pyramid.
+TEST(SurfaceHit, ThePyramidWalkFindsTheCellWalksHitOnLongWalks) {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> u(0, 1);
+    int shortened = 0;  // walks the pyramid took in fewer fetches: blocks were skipped
+    for (const auto& [map, wrap] : test::tracer_maps()) {
+        SCOPED_TRACE(map.name);
+        const Scene s(map, wrap, 4);
+        const HeightPyramid pyramid(*s.field);
+        for (int n = 0; n < 2000; ++n) {
+            const double x = (6 * u(rng) - 3) * map.width, y = (6 * u(rng) - 3) * map.height;
+            // Downward rays start above the highest sample now and then: those cross whole blocks.
+            const double top = n % 4 == 1 ? double(s.field->min_depth()) : s.field->depth_at_lattice(x, y);
+            const double z = u(rng) * top;
+            Direction d = sample_cone_direction(radians(n % 3 == 0 ? 89.5 : 88), rng);
+            if (n % 2 == 0) d.z = -d.z;
+            int cells = 0, fetches = 0;
+            const double flat = first_surface_hit_lattice(*s.field, s.depth, x, y, z, d, 1e9, &cells);
+            const double skipping = first_surface_hit_lattice(*s.field, s.depth, x, y, z, d, 1e9, &fetches, &pyramid);
+            if (std::isinf(flat)) {
+                ASSERT_TRUE(std::isinf(skipping)) << "ray " << n;
+            } else {
+                ASSERT_NEAR(skipping, flat, 1e-9 * (1 + flat)) << "ray " << n;
+            }
+            shortened += fetches < cells;
+        }
+    }
+    EXPECT_GT(shortened, 100) << "the pyramid hardly ever skipped a block";
 }
 
 TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
@@ -73,6 +143,7 @@ TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
                 TraceOptions o;
                 o.variant = v;
                 o.handoff_cells = handoff;
+                o.walk = handoff > 1 ? ExactWalk::Pyramid : ExactWalk::Cells;
                 const TraceHit h = tracer.trace(x, y, d, o);
                 ASSERT_TRUE(h.converged) << to_string(v) << " handoff " << handoff;
                 EXPECT_NEAR(h.t, exact, 1e-6 * (1 + exact)) << to_string(v) << " handoff " << handoff;

@@ -48,6 +48,14 @@ ConeBinning binning_of(const Grid& refined) {
 
 }  // namespace
 
+std::optional<ExactWalk> parse_exact_walk(std::string_view text) {
+    if (text == "cells") return ExactWalk::Cells;
+    if (text == "pyramid") return ExactWalk::Pyramid;
+    return std::nullopt;
+}
+
+std::string_view to_string(ExactWalk walk) { return walk == ExactWalk::Cells ? "cells" : "pyramid"; }
+
 std::optional<TraceVariant> parse_trace_variant(std::string_view text) {
     if (text == "donnelly") return TraceVariant::Donnelly;
     if (text == "refined") return TraceVariant::Refined;
@@ -64,7 +72,8 @@ std::string_view to_string(TraceVariant variant) {
     return "?";
 }
 
-ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface) : volume_(volume), surface_(surface) {
+ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface)
+    : volume_(volume), surface_(surface), pyramid_(surface) {
     const VolumeShape& s = volume.shape;
     if (surface.width() != s.width || surface.height() != s.height || surface.wrap() != volume.wrap)
         throw std::invalid_argument("ReliefTracer: the height field does not match the volume");
@@ -161,7 +170,8 @@ TraceHit ReliefTracer::finish(const detail::LaneRay& r, const TraceOptions& opti
     if (options.mode == TraceMode::Converge) {
         // Exact from where the stepping stopped; the safe maps guarantee it is not past the hit.
         int cells = 0;
-        const double rest = first_surface_hit(surface_, R, Ray::entering(r.x, r.y, d).advanced(r.t), &cells);
+        const double rest = first_surface_hit(surface_, R, Ray::entering(r.x, r.y, d).advanced(r.t), &cells,
+                                              options.walk == ExactWalk::Pyramid ? &pyramid_ : nullptr);
         h.fetches += cells;
         if (std::isfinite(rest)) {
             h.t += rest;
@@ -225,11 +235,12 @@ void ReliefTracer::trace_batch(std::span<const std::pair<double, double>> entrie
     }
 }
 
-bool ReliefTracer::visible(double x, double y, double z, const Direction& toward_viewer) const {
+bool ReliefTracer::visible(double x, double y, double z, const Direction& toward_viewer, ExactWalk walk) const {
     if (!(toward_viewer.z < 0)) return true;  // level or downward: no way up to be blocked on
     // Start a hair above the surface so the point does not hide itself.
     const double lift = 1e-7 * volume_.shape.depth_texels;
-    const double hit = first_surface_hit(surface_, volume_.shape.depth_texels, Ray{x, y, z - lift, toward_viewer});
+    const double hit = first_surface_hit(surface_, volume_.shape.depth_texels, Ray{x, y, z - lift, toward_viewer}, nullptr,
+                                         walk == ExactWalk::Pyramid ? &pyramid_ : nullptr);
     return !std::isfinite(hit);
 }
 

@@ -12,6 +12,7 @@
 
 #include "reliefdf/direction_bins.h"
 #include "reliefdf/height_field.h"
+#include "reliefdf/height_pyramid.h"
 #include "reliefdf/volume.h"
 #include "reliefdf/volume_sampler.h"
 
@@ -32,6 +33,11 @@ enum class TraceMode {
     FixedSteps,  ///< exactly `fixed_steps` steps and no final intersection (Donnelly's shader: 16)
 };
 
+/// How the exact finish walks the height samples.
+enum class ExactWalk { Cells, Pyramid };
+std::optional<ExactWalk> parse_exact_walk(std::string_view text);  ///< "cells", "pyramid"
+std::string_view to_string(ExactWalk walk);
+
 struct TraceOptions {
     TraceVariant variant = TraceVariant::Refined;
     TraceMode mode = TraceMode::Converge;
@@ -43,6 +49,12 @@ struct TraceOptions {
     /// Stopping earlier never lets a ray tunnel, since the walk is exact from wherever it starts.
     /// 1, the break-even, takes the fewest fetches on the sample maps (docs/algorithms.md).
     double handoff_cells = 1;
+    /// Converge mode: the exact finish walks every cell the ray crosses (Cells), or skips the blocks
+    /// of cells it crosses above their highest sample (Pyramid, height_pyramid.h); the same hits.
+    /// After the hand-off a view ray is close to the surface and walks a few cells, where block tests
+    /// only add fetches (docs/algorithms.md), so Cells is the default; visible() always uses the
+    /// pyramid, since its walks up to the top plane are long.
+    ExactWalk walk = ExactWalk::Cells;
     int max_steps = 64;
     int fixed_steps = 16;
 };
@@ -88,7 +100,9 @@ public:
 
     /// Whether the surface point (texel x, y; depth z) sees the top plane along the upward unit
     /// direction `toward_viewer` (z component < 0) without the relief in between.
-    bool visible(double x, double y, double z, const Direction& toward_viewer) const;
+    /// The walk up to the top plane is long, so it skips blocks by the pyramid unless asked not to
+    /// (the result is the same).
+    bool visible(double x, double y, double z, const Direction& toward_viewer, ExactWalk walk = ExactWalk::Pyramid) const;
 
     const ConeBinning* binning() const { return cones_.empty() ? nullptr : &binning_; }
 
@@ -100,6 +114,7 @@ private:
 
     const Volume& volume_;
     const HeightField& surface_;
+    HeightPyramid pyramid_;  ///< of surface_, for ExactWalk::Pyramid and visible()
     std::optional<VolumeSampler> donnelly_, refined_;
     std::vector<VolumeSampler> cones_;
     ConeBinning binning_;

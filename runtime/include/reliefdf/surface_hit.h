@@ -7,6 +7,7 @@
 /// ray caster), cheap when it starts close to the surface.
 #include "reliefdf/direction_bins.h"
 #include "reliefdf/height_field.h"
+#include "reliefdf/height_pyramid.h"
 #include "reliefdf/ray.h"
 
 namespace reliefdf {
@@ -14,15 +15,20 @@ namespace reliefdf {
 /// Distance along the unit direction d from the origin (lattice space u, v; depth z) to the first
 /// point of the solid (the surface, or the floor at depth_texels): 0 when the origin is in it; +inf
 /// when the ray leaves the relief through the top plane (z < 0) or travels more than t_max without
-/// a hit. `cells` (optional) receives the number of cells visited: each reads the cell's 4 samples
-/// (one gather on a GPU).
+/// a hit. `cells` (optional) receives the fetches of the walk: each cell visited reads its 4 samples
+/// (one gather on a GPU), each block tested one texel of the pyramid.
+/// @param pyramid optional, of the same field: the walk then skips every block of cells the ray
+/// crosses above the block's highest sample (Tevs et al. 2008), with the same result; without it, it
+/// visits every cell.
 double first_surface_hit_lattice(const HeightField& field, double depth_texels, double u, double v, double z,
-                                 const Direction& d, double t_max, int* cells = nullptr);
+                                 const Direction& d, double t_max, int* cells = nullptr,
+                                 const HeightPyramid* pyramid = nullptr);
 
 /// The same for a texel-space ray, up to ray.t_max.
-inline double first_surface_hit(const HeightField& field, double depth_texels, const Ray& ray, int* cells = nullptr) {
+inline double first_surface_hit(const HeightField& field, double depth_texels, const Ray& ray, int* cells = nullptr,
+                                const HeightPyramid* pyramid = nullptr) {
     return first_surface_hit_lattice(field, depth_texels, texel_to_lattice(ray.x), texel_to_lattice(ray.y), ray.z, ray.d,
-                                     ray.t_max, cells);
+                                     ray.t_max, cells, pyramid);
 }
 
 }  // namespace reliefdf
