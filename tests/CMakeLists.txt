@@ -87,6 +87,15 @@ if(NOT RELIEFDF_SANITIZE)
   set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600)
 endif()
 
+# The committed sample data is reproducible from its generator.
+find_program(RELIEFDF_DATA_OIIOTOOL oiiotool)
+if(RELIEFDF_DATA_OIIOTOOL)
+  add_test(NAME data.generated
+    COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:reliefdf_make_samples> -DOIIOTOOL=${RELIEFDF_DATA_OIIOTOOL}
+            -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/generated-data
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_sample_data.cmake)
+endif()
+
 # Bit-flip sweep of a sample .vdb (tests/bitflip_sweep.py; docs/reliability.md has the full sweep):
 # every flipped file is refused with one line or reads identically, with no sanitizer report and
 # bounded memory. The suite flips every 16th header and metadata byte, every trailer byte and 200
