@@ -1,0 +1,423 @@
+// reliefdf_trace.glsl: sphere tracing of a reliefdf distance volume, and the exact finish against the
+// height samples, for fragment and compute shaders. The same semantics as ReliefTracer
+// (runtime/include/reliefdf/relief_tracer.h), in 32-bit floats.
+//
+// Written in the subset GLSL 4.30 and GLSL ES 3.00 share. It has no #version and no #include of its
+// own: declare the #version (and, optionally, RELIEFDF_TRILINEAR) and paste or include this text.
+// Under GL_ES it sets highp as the default precision of float, int, sampler2D and sampler3D.
+//
+// ---------------------------------------------------------------------------------------------------
+// Coordinates (README "Geometry"): texel space, x, y in texels, texel (i, j) covering [i, i+1] x
+// [j, j+1]; z = depth below the top plane in texels, 0 at the top and R (depth_texels) at the floor.
+// View directions are unit vectors with z > 0 pointing down into the relief.
+//
+// Textures
+//  - Volume, `sampler3D`, R32F (R16F works, at half precision), width x height x (G * slices): the
+//    grids the shader may step through, stacked along z. Grid g occupies texture slices
+//    [g * slices, (g + 1) * slices), each slice k exactly as Grid::values stores it (x fastest, then
+//    y, then k), so a reliefdf Volume uploads with one glTexImage3D per grid. Which grid is where is
+//    ReliefMap's donnelly_layer / refined_layer / cone_layer (first slice of the grid, -1 if absent);
+//    the cone grids cone0 ... cone{K-1} follow each other from cone_layer. Filtering: GL_NEAREST for
+//    the manual modes (only texelFetch is used), GL_LINEAR for RELIEFDF_TRILINEAR_HARDWARE; wrap S and
+//    T GL_REPEAT for repeat tiles and GL_CLAMP_TO_EDGE for clamp tiles, R always GL_CLAMP_TO_EDGE
+//    (depth clamps, as VolumeSampler does; the shader also clamps z inside each grid's slices, so
+//    stacked grids never blend).
+//  - Atlas, `sampler2D`, R32F, the .exr flipbook layout (README "File formats"): slice s of the
+//    stacked volume above is the width x height tile at column s % cols, row s / cols, with cols =
+//    textureSize / width. A single-grid .exr channel is this with the grid at layer 0. Read with
+//    texelFetch only (the manual trilinear filter): hardware filtering would blend neighbouring tiles
+//    at every tile border, where a repeat tile needs its own opposite edge.
+//  - Surface, `sampler2D`, R32F, width x height: Volume::surface_depth, the depth (texels) of height
+//    sample (i, j) at texel (i, j). Read with texelFetch; filtering and wrap modes do not matter.
+//
+// Uniforms: one ReliefMap (below), filled from the Volume: its shape, wrap, m =
+// VolumeShape::half_voxel_diagonal(), and the refined grid's ConeBinning (max_angle, its cosine,
+// bands, sectors). In GLSL 4.30 and Vulkan it fits a std140 block (scalars only, 4 bytes each).
+//
+// Entry points
+//  - ReliefHit relief_trace(volume, surface, map, x, y, d, options): the view ray entering the top
+//    plane at texel (x, y) along d. As ReliefTracer::trace: options.variant picks the grid (cones by
+//    the ray's bin; rays outside the baked cone fall back to donnelly, stepped with -m);
+//    RELIEF_MODE_CONVERGE steps until the value is <= epsilon (at most max_steps), then intersects the
+//    height samples exactly; RELIEF_MODE_FIXED_STEPS takes fixed_steps steps and no finish.
+//    `volume` is a sampler3D or the atlas sampler2D (overloads).
+//  - bool relief_visible(surface, map, x, y, z, toward_viewer): whether the surface point sees the
+//    top plane along the upward unit direction (z component < 0).
+//
+// Trilinear filtering, a compile-time switch (define RELIEFDF_TRILINEAR before this text):
+//  - RELIEFDF_TRILINEAR_MANUAL (default): 8 texelFetches blended with float weights, VolumeSampler's
+//    lookup. The steps equal the C++ tracer's.
+//  - RELIEFDF_TRILINEAR_HARDWARE: one texture() lookup, minus the margin relief_filter_margin().
+//    Texture units interpolate with reduced-precision weights, commonly 8 fractional bits
+//    (RELIEFDF_FILTER_WEIGHT_BITS). The margin, derived (docs/gpu.md):
+//      A unit that quantises each axis fraction f to f' with |f' - f| <= 2^-b (b fractional bits;
+//      truncation or rounding) and blends the corners of the same cell returns the exact trilinear
+//      blend at Q' = Q + delta, |delta_x|, |delta_y| <= 2^-b texel, |delta_z| <= 2^-b dz (dz = R /
+//      slices). Every stored grid is safe in the form g(v) <= r(Q) + |v - Q| - m for the points Q of
+//      the cells around voxel v (docs/algorithms.md; Donnelly - m satisfies it by the 1-Lipschitz
+//      bound). With the quantised weights w'_i, which are the exact weights at Q',
+//        sum w'_i g(v_i) <= r(Q) - m + sum w'_i |v_i - Q| <= r(Q) - m + sum w'_i |v_i - Q'| + |delta|
+//                        <= r(Q) + |delta|,
+//      by Jensen at Q' (sum w'_i |v_i - Q'| <= m). So subtracting
+//        mu = |delta|max = 2^-b sqrt(2 + dz^2) = 2^(1-b) m     (8 bits: m / 128)
+//      keeps every lookup a lower bound of the free length, hence no tunnelling.
+//  - RELIEFDF_TRILINEAR_EMULATED_8BIT: manual trilinear with each fraction rounded down to the
+//    2^-b grid, minus the same margin: the 8-bit case made testable where the hardware interpolates
+//    in full float (Mesa's llvmpipe does).
+//
+// Precision: positions are 32-bit floats, so entries farther than 2^24 texels from the origin are
+// not traced (hit = false; ReliefTracer accepts 2^40 in doubles); with repeat tiles reduce the entry
+// modulo the tile first. Hits agree with the double-precision tracer to float rounding (docs/gpu.md).
+// ---------------------------------------------------------------------------------------------------
+
+#ifdef GL_ES
+precision highp float;
+precision highp int;
+precision highp sampler2D;
+precision highp sampler3D;
+#endif
+
+#define RELIEFDF_TRILINEAR_MANUAL 0
+#define RELIEFDF_TRILINEAR_HARDWARE 1
+#define RELIEFDF_TRILINEAR_EMULATED_8BIT 2
+#ifndef RELIEFDF_TRILINEAR
+#define RELIEFDF_TRILINEAR RELIEFDF_TRILINEAR_MANUAL
+#endif
+#ifndef RELIEFDF_FILTER_WEIGHT_BITS
+#define RELIEFDF_FILTER_WEIGHT_BITS 8
+#endif
+
+// TraceVariant, TraceMode and WrapMode, in their C++ order.
+#define RELIEF_VARIANT_DONNELLY 0
+#define RELIEF_VARIANT_REFINED 1
+#define RELIEF_VARIANT_CONES 2
+#define RELIEF_MODE_CONVERGE 0
+#define RELIEF_MODE_FIXED_STEPS 1
+#define RELIEF_WRAP_REPEAT 0
+#define RELIEF_WRAP_CLAMP 1
+
+// Beyond every distance a ray travels (stands in for +inf, which GLSL ES has no literal for).
+#define RELIEF_FAR 1e30
+
+struct ReliefMap {
+    int width;                  // texels (= height samples across)
+    int height;
+    int slices;                 // D, per grid
+    int wrap;                   // RELIEF_WRAP_*
+    float depth_texels;         // R
+    float half_voxel_diagonal;  // m = VolumeShape::half_voxel_diagonal()
+    float max_angle;            // the refined grid's cone, radians from the downward normal
+    float cos_max_angle;        // its cosine: rays with d.z below it are outside the cone
+    int cone_bands;             // ConeBinning of the cone grids (1 x 1 without them)
+    int cone_sectors;
+    int donnelly_layer;         // first texture slice of each grid, -1 when the volume lacks it
+    int refined_layer;
+    int cone_layer;             // of cone0; -1 without cone grids
+};
+
+struct ReliefTraceOptions {
+    int variant;      // RELIEF_VARIANT_*
+    int mode;         // RELIEF_MODE_*
+    float epsilon;    // stop distance, texels (TraceOptions: 0.05)
+    int max_steps;    // converge mode (64)
+    int fixed_steps;  // fixed-steps mode (16)
+};
+
+struct ReliefHit {
+    vec3 p;          // texel space (x, y as the volume's; z = depth)
+    float t;         // distance from the entry point along the ray
+    float stop_t;    // where the stepping stopped, before the exact finish
+    int steps;       // stepping steps, one volume lookup each
+    int fetches;     // steps + cells of the exact finish (one 4-sample gather each)
+    bool converged;  // p is the exact first hit
+    bool hit;        // false: the ray left the relief, or is no view ray
+};
+
+// --- wrap.h ------------------------------------------------------------------------------------
+
+// i mod n in [0, n) (GLSL leaves % of negative operands undefined: only non-negative ones here).
+int relief_wrap_periodic(int i, int n) {
+    if (i >= n) return i < 2 * n ? i - n : i - n * (i / n);
+    if (i < 0) {
+        if (i >= -n) return i + n;
+        int r = -i - n * (-i / n);
+        return r == 0 ? 0 : n - r;
+    }
+    return i;
+}
+
+int relief_wrap_index(int i, int n, int wrap) {
+    return wrap == RELIEF_WRAP_REPEAT ? relief_wrap_periodic(i, n) : clamp(i, 0, n - 1);
+}
+
+// Float to int without overflow: positions are within 2^24 texels (relief_traceable), so the clamp
+// only guards the conversion.
+int relief_floor_int(float f) { return int(clamp(floor(f), -1073741824.0, 1073741824.0)); }
+
+// --- the height field (height_field.h, surface_hit.h) -------------------------------------------
+
+float relief_sample_depth(sampler2D surface, ReliefMap map, int i, int j) {
+    return texelFetch(surface, ivec2(relief_wrap_index(i, map.width, map.wrap), relief_wrap_index(j, map.height, map.wrap)), 0).r;
+}
+
+// Depth on the triangle pair of one cell split on the diagonal from (0,0) to (1,1) (cell_depth).
+float relief_cell_depth(float d00, float d10, float d01, float d11, float fx, float fy) {
+    return fx >= fy ? d00 + fx * (d10 - d00) + fy * (d11 - d10) : d00 + fy * (d01 - d00) + fx * (d11 - d01);
+}
+
+// HeightField::depth_at_lattice.
+float relief_depth_at_lattice(sampler2D surface, ReliefMap map, float u, float v) {
+    if (map.wrap == RELIEF_WRAP_CLAMP) {
+        u = clamp(u, 0.0, float(map.width - 1));
+        v = clamp(v, 0.0, float(map.height - 1));
+    }
+    float fu = floor(u), fv = floor(v);
+    int i = relief_floor_int(u), j = relief_floor_int(v);
+    return relief_cell_depth(relief_sample_depth(surface, map, i, j), relief_sample_depth(surface, map, i + 1, j),
+                             relief_sample_depth(surface, map, i, j + 1), relief_sample_depth(surface, map, i + 1, j + 1),
+                             u - fu, v - fv);
+}
+
+// first_surface_hit_lattice (J. Amanatides & A. Woo, "A Fast Voxel Traversal Algorithm for Ray
+// Tracing", Eurographics 1987): the distance along d from lattice-space (u, v) at depth z to the first
+// point of the solid, 0 inside it, RELIEF_FAR when the ray leaves through the top plane. The cells
+// of the walk, one 4-sample gather each, go to `cells`.
+float relief_first_surface_hit_lattice(sampler2D surface, ReliefMap map, float u, float v, float z, vec3 d, out int cells) {
+    cells = 0;
+    float R = map.depth_texels;
+    if (z >= R || z >= relief_depth_at_lattice(surface, map, u, v)) return 0.0;
+    float t_floor = d.z > 0.0 ? (R - z) / d.z : RELIEF_FAR;
+    float t_top = d.z < 0.0 ? z / -d.z : RELIEF_FAR;
+    float t_level = d.z == 0.0 ? 4.0 * float(map.width + map.height) : RELIEF_FAR;
+    float t_end = min(t_floor, min(t_top, t_level));
+    // The walk along each axis: cell, step, parameter of the next boundary, parameter between them.
+    int cx = relief_floor_int(u), cy = relief_floor_int(v);
+    int sx = d.x > 0.0 ? 1 : (d.x < 0.0 ? -1 : 0), sy = d.y > 0.0 ? 1 : (d.y < 0.0 ? -1 : 0);
+    float nx = d.x > 0.0 ? (float(cx) + 1.0 - u) / d.x : (d.x < 0.0 ? (u - float(cx)) / -d.x : RELIEF_FAR);
+    float ny = d.y > 0.0 ? (float(cy) + 1.0 - v) / d.y : (d.y < 0.0 ? (v - float(cy)) / -d.y : RELIEF_FAR);
+    float dx = d.x != 0.0 ? 1.0 / abs(d.x) : RELIEF_FAR, dy = d.y != 0.0 ? 1.0 / abs(d.y) : RELIEF_FAR;
+    float t0 = 0.0;
+    while (t0 <= t_end) {
+        float t1 = min(nx, min(ny, t_end));
+        ++cells;
+        float d00 = relief_sample_depth(surface, map, cx, cy), d10 = relief_sample_depth(surface, map, cx + 1, cy);
+        float d01 = relief_sample_depth(surface, map, cx, cy + 1), d11 = relief_sample_depth(surface, map, cx + 1, cy + 1);
+        float fx0 = u - float(cx), fy0 = v - float(cy);
+        // fx - fy changes sign at most once along the segment: split it there, one triangle a piece.
+        float pieces[3];
+        pieces[0] = t0;
+        pieces[1] = t1;
+        pieces[2] = t1;
+        int n = 2;
+        float slope = d.x - d.y;
+        if (slope != 0.0) {
+            float t_diag = -(fx0 - fy0) / slope;
+            if (t_diag > t0 && t_diag < t1) {
+                pieces[1] = t_diag;
+                n = 3;
+            }
+        }
+        for (int p = 0; p + 1 < n; ++p) {
+            float ta = pieces[p], tb = pieces[p + 1];
+            // Ray depth minus surface depth, linear on the piece: the first root by interpolation.
+            float ga = z + ta * d.z - relief_cell_depth(d00, d10, d01, d11, fx0 + ta * d.x, fy0 + ta * d.y);
+            float gb = z + tb * d.z - relief_cell_depth(d00, d10, d01, d11, fx0 + tb * d.x, fy0 + tb * d.y);
+            if (ga >= 0.0) return ta;
+            if (gb >= 0.0) return min(tb, ta + (tb - ta) * (-ga) / (gb - ga));
+        }
+        if (t1 >= t_end) break;
+        if (nx <= ny) {
+            cx += sx;
+            nx += dx;
+        } else {
+            cy += sy;
+            ny += dy;
+        }
+        t0 = t1;
+    }
+    return t_end == t_floor ? t_floor : RELIEF_FAR;
+}
+
+// --- volume lookups (volume_sampler.h) ----------------------------------------------------------
+
+// Cell corners and weight along one axis, u in voxel-centre units (VolumeSampler::axis).
+void relief_axis(float u, int n, bool periodic, out int lo, out int hi, out float f) {
+    float fl = floor(u);
+    f = u - fl;
+    lo = relief_floor_int(u);
+    hi = lo + 1;
+    if (periodic) {
+        lo = relief_wrap_periodic(lo, n);
+        hi = lo + 1 == n ? 0 : lo + 1;
+    } else if (lo < 0) {
+        lo = 0;
+        hi = 0;
+    } else if (hi >= n) {
+        lo = n - 1;
+        hi = n - 1;
+    }
+}
+
+// The 2^-b grid the emulated texture unit rounds its weights to (down: the worst case the margin
+// covers).
+float relief_quantise_weight(float f) {
+#if RELIEFDF_TRILINEAR == RELIEFDF_TRILINEAR_EMULATED_8BIT
+    float steps = float(1 << RELIEFDF_FILTER_WEIGHT_BITS);
+    return floor(f * steps) / steps;
+#else
+    return f;
+#endif
+}
+
+// What the lookups of RELIEFDF_TRILINEAR_HARDWARE and _EMULATED_8BIT subtract: mu = 2^(1-b) m (the
+// derivation is in the header comment and docs/gpu.md); 0 for the exact manual lookup.
+float relief_filter_margin(ReliefMap map) {
+#if RELIEFDF_TRILINEAR == RELIEFDF_TRILINEAR_MANUAL
+    return 0.0;
+#else
+    return map.half_voxel_diagonal * (2.0 / float(1 << RELIEFDF_FILTER_WEIGHT_BITS));
+#endif
+}
+
+float relief_lerp(float a, float b, float t) { return a + t * (b - a); }
+
+// Texel (i, j) of slice s of the stacked volume, from the 3D texture or the flipbook atlas.
+float relief_voxel(sampler3D volume, ReliefMap map, int i, int j, int s) { return texelFetch(volume, ivec3(i, j, s), 0).r; }
+float relief_voxel(sampler2D atlas, ReliefMap map, int i, int j, int s) {
+    int cols = textureSize(atlas, 0).x / map.width;
+    return texelFetch(atlas, ivec2((s - (s / cols) * cols) * map.width + i, (s / cols) * map.height + j), 0).r;
+}
+
+// The manual trilinear blend of the grid starting at slice `layer`, at texel-space (x, y, z), in
+// VolumeSampler's order of operations.
+#define RELIEF_MANUAL_TRILINEAR(VOLUME)                                                                  \
+    int i0, i1, j0, j1, k0, k1;                                                                         \
+    float fx, fy, fz;                                                                                   \
+    bool periodic = map.wrap == RELIEF_WRAP_REPEAT;                                                     \
+    relief_axis(x - 0.5, map.width, periodic, i0, i1, fx);                                              \
+    relief_axis(y - 0.5, map.height, periodic, j0, j1, fy);                                             \
+    relief_axis(z * (float(map.slices) / map.depth_texels) - 0.5, map.slices, false, k0, k1, fz);       \
+    fx = relief_quantise_weight(fx);                                                                    \
+    fy = relief_quantise_weight(fy);                                                                    \
+    fz = relief_quantise_weight(fz);                                                                    \
+    float c0 = relief_lerp(relief_lerp(relief_voxel(VOLUME, map, i0, j0, layer + k0), relief_voxel(VOLUME, map, i1, j0, layer + k0), fx), \
+                           relief_lerp(relief_voxel(VOLUME, map, i0, j1, layer + k0), relief_voxel(VOLUME, map, i1, j1, layer + k0), fx), fy); \
+    float c1 = relief_lerp(relief_lerp(relief_voxel(VOLUME, map, i0, j0, layer + k1), relief_voxel(VOLUME, map, i1, j0, layer + k1), fx), \
+                           relief_lerp(relief_voxel(VOLUME, map, i0, j1, layer + k1), relief_voxel(VOLUME, map, i1, j1, layer + k1), fx), fy); \
+    return relief_lerp(c0, c1, fz) - relief_filter_margin(map);
+
+float relief_grid_value(sampler3D volume, ReliefMap map, int layer, float x, float y, float z) {
+#if RELIEFDF_TRILINEAR == RELIEFDF_TRILINEAR_HARDWARE
+    // Normalised coordinates: voxel centres at (i + 0.5) / W, and in depth at the slice centres,
+    // clamped to this grid's first and last so that the stacked grids never blend.
+    float k = clamp(z * (float(map.slices) / map.depth_texels), 0.5, float(map.slices) - 0.5);
+    vec3 uvw = vec3(x / float(map.width), y / float(map.height), (float(layer) + k) / float(textureSize(volume, 0).z));
+    return texture(volume, uvw).r - relief_filter_margin(map);
+#else
+    RELIEF_MANUAL_TRILINEAR(volume)
+#endif
+}
+
+float relief_grid_value(sampler2D atlas, ReliefMap map, int layer, float x, float y, float z) {
+    RELIEF_MANUAL_TRILINEAR(atlas)
+}
+
+// --- the tracer (relief_tracer.cpp, direction_bins.cpp) -----------------------------------------
+
+// ConeBinning::bin_of: band by the polar angle, sector by the azimuth in [0, 2 pi); -1 outside the cone.
+int relief_cone_bin(ReliefMap map, vec3 d) {
+    float theta = atan(length(d.xy), d.z);
+    if (!(theta <= map.max_angle)) return -1;
+    // atan(0, 0) is undefined in GLSL; atan2 gives 0 there.
+    float phi = d.x == 0.0 && d.y == 0.0 ? 0.0 : atan(d.y, d.x);
+    if (phi < 0.0) phi += 6.283185307179586;
+    int band = min(map.cone_bands - 1, int(theta / map.max_angle * float(map.cone_bands)));
+    int sector = min(map.cone_sectors - 1, int(phi / 6.283185307179586 * float(map.cone_sectors)));
+    return band * map.cone_sectors + sector;
+}
+
+// ReliefTracer::grid_for: the first slice of the grid the ray steps through (-1: none), and the
+// offset subtracted from its values (m for the Donnelly map).
+int relief_grid_for(ReliefMap map, vec3 d, int variant, out float offset) {
+    offset = 0.0;
+    if (variant == RELIEF_VARIANT_CONES && map.cone_layer >= 0) {
+        int bin = relief_cone_bin(map, d);
+        if (bin >= 0) return map.cone_layer + bin * map.slices;
+    } else if (variant != RELIEF_VARIANT_DONNELLY && map.refined_layer >= 0 && d.z >= map.cos_max_angle) {
+        return map.refined_layer;
+    }
+    if (map.donnelly_layer >= 0) {
+        offset = map.half_voxel_diagonal;
+        return map.donnelly_layer;
+    }
+    return -1;
+}
+
+// A view ray the shader steps: finite, going down, unit components, entering within 2^24 texels.
+bool relief_traceable(float x, float y, vec3 d) {
+    return abs(x) <= 16777216.0 && abs(y) <= 16777216.0 && abs(d.x) <= 1.0 && abs(d.y) <= 1.0 && d.z > 0.0 && d.z <= 1.0;
+}
+
+// ReliefTracer::finish, after the stepping stopped at t.
+ReliefHit relief_finish(sampler2D surface, ReliefMap map, float x, float y, vec3 d, ReliefTraceOptions options, float t,
+                        int steps) {
+    ReliefHit h;
+    h.t = t;
+    h.stop_t = t;
+    h.steps = steps;
+    h.fetches = steps;
+    h.converged = false;
+    h.hit = true;
+    if (options.mode == RELIEF_MODE_CONVERGE) {
+        // Exact from where the stepping stopped; the safe maps guarantee it is not past the hit.
+        int cells;
+        float rest = relief_first_surface_hit_lattice(surface, map, x + t * d.x - 0.5, y + t * d.y - 0.5, t * d.z, d, cells);
+        h.fetches += cells;
+        if (rest < RELIEF_FAR) {
+            h.t += rest;
+            h.converged = true;
+        } else {
+            h.hit = false;
+        }
+    }
+    h.p = vec3(x + h.t * d.x, y + h.t * d.y, h.t * d.z);
+    return h;
+}
+
+ReliefHit relief_no_view_ray(float x, float y) {
+    return ReliefHit(vec3(x, y, 0.0), 0.0, 0.0, 0, 0, false, false);
+}
+
+// The stepping loop (step_ray), once per volume sampler type.
+#define RELIEF_DEFINE_TRACE(SAMPLER)                                                                     \
+    ReliefHit relief_trace(SAMPLER volume, sampler2D surface, ReliefMap map, float x, float y, vec3 d,  \
+                           ReliefTraceOptions options) {                                                \
+        if (!relief_traceable(x, y, d)) return relief_no_view_ray(x, y);                                \
+        float offset;                                                                                   \
+        int layer = relief_grid_for(map, d, options.variant, offset);                                   \
+        bool converge = options.mode == RELIEF_MODE_CONVERGE;                                           \
+        int limit = converge ? options.max_steps : options.fixed_steps;                                 \
+        float t = 0.0;                                                                                  \
+        int steps = 0;                                                                                  \
+        while (layer >= 0 && steps < limit) {                                                           \
+            float z = t * d.z;                                                                          \
+            if (z >= map.depth_texels) break;                                                           \
+            float value = relief_grid_value(volume, map, layer, x + t * d.x, y + t * d.y, z) - offset;  \
+            ++steps;                                                                                    \
+            if (converge && value <= options.epsilon) break;                                            \
+            if (value > 0.0) t += value;                                                                \
+        }                                                                                               \
+        return relief_finish(surface, map, x, y, d, options, t, steps);                                 \
+    }
+
+RELIEF_DEFINE_TRACE(sampler3D)
+RELIEF_DEFINE_TRACE(sampler2D)
+
+// ReliefTracer::visible. The start is lifted 1e-5 R above the point so that it does not hide itself:
+// the C++ tracer's 1e-7 R is below a float's rounding of the surface depth.
+bool relief_visible(sampler2D surface, ReliefMap map, float x, float y, float z, vec3 toward_viewer) {
+    if (!(toward_viewer.z < 0.0)) return true;
+    int cells;
+    float lift = 1e-5 * map.depth_texels;
+    return relief_first_surface_hit_lattice(surface, map, x - 0.5, y - 0.5, z - lift, toward_viewer, cells) >= RELIEF_FAR;
+}
