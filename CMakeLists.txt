@@ -49,8 +49,10 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ReliefdfDependencies)
 
 add_subdirectory(runtime)
+add_subdirectory(runtime/shaders)
 if(NOT RELIEFDF_RUNTIME_ONLY)
   add_subdirectory(bake)
+  add_subdirectory(runtime/gl)  # optional: only where EGL and libepoxy are found
   add_subdirectory(cli)
   add_subdirectory(data)
   add_subdirectory(bench)

@@ -109,3 +109,11 @@ if(RELIEFDF_GNU_TIME)
             --memory-factor ${sweep_memory_factor})
   set_tests_properties(reliability.bitflip_sweep PROPERTIES FIXTURES_REQUIRED sweep_sample TIMEOUT 900)
 endif()
+
+# The GLSL tracer against ReliefTracer under EGL (llvmpipe without a GPU); only where reliefdf_gl is built.
+if(TARGET reliefdf_gl)
+  add_executable(test_gpu_tracer test_gpu_tracer.cpp)
+  target_link_libraries(test_gpu_tracer PRIVATE reliefdf_gl reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps
+    reliefdf_test_support GTest::gtest_main TBB::tbb)
+  gtest_discover_tests(test_gpu_tracer DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()

@@ -81,6 +81,10 @@ public:
     bool visible(double x, double y, double z, const Direction& toward_viewer) const;
 
     const ConeBinning* binning() const { return cones_.empty() ? nullptr : &binning_; }
+    /// The refined grid's cone of admissible view rays and its bins (1 x 1 without cone grids);
+    /// nullopt without a refined grid. A port of the tracer (the GLSL one) picks grids from it as
+    /// trace() does.
+    std::optional<ConeBinning> refined_binning() const { return refined_ ? std::optional<ConeBinning>(binning_) : std::nullopt; }
 
 private:
     detail::LaneRay start(double x, double y, const Direction& d, const TraceOptions& options) const;

@@ -1,0 +1,321 @@
+#include "reliefdf/gl/gpu_tracer.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "egl_context.h"
+#include "reliefdf/error.h"
+#include "reliefdf/height_field.h"
+#include "reliefdf/volume_io.h"
+#include "reliefdf/volume_schema.h"
+
+namespace reliefdf::gl {
+namespace shaders {
+extern const char* const kTraceLibrary;  // runtime/shaders/reliefdf_trace.glsl
+extern const char* const kTraceBatch;    // runtime/shaders/reliefdf_trace_batch.comp.glsl
+}  // namespace shaders
+
+namespace {
+
+// The uniform block ReliefBatch of reliefdf_trace_batch.comp.glsl in std140: scalars 4 bytes each,
+// each struct aligned to 16. The constructor checks these offsets against the compiled program.
+struct alignas(16) MapBlock {
+    std::int32_t width, height, slices, wrap;
+    float depth_texels, half_voxel_diagonal, max_angle, cos_max_angle;
+    std::int32_t cone_bands, cone_sectors, donnelly_layer, refined_layer, cone_layer;
+};
+struct alignas(16) OptionsBlock {
+    std::int32_t variant, mode;
+    float epsilon;
+    std::int32_t max_steps, fixed_steps;
+};
+struct BatchBlock {
+    MapBlock map;
+    OptionsBlock options;
+    std::int32_t count, query, use_atlas, pad;
+};
+static_assert(offsetof(BatchBlock, options) == 64 && offsetof(BatchBlock, count) == 96 && sizeof(BatchBlock) == 112);
+
+/// One element of the results buffer (ReliefBatchHit, std430).
+struct BatchHit {
+    float x, y, z, t, stop_t;
+    std::int32_t steps, fetches, flags;
+};
+static_assert(sizeof(BatchHit) == 32);
+constexpr std::int32_t kFlagHit = 1, kFlagConverged = 2, kFlagVisible = 4;
+
+// Bindings of reliefdf_trace_batch.comp.glsl.
+constexpr GLuint kBlockBinding = 0, kRaysBinding = 1, kResultsBinding = 2;
+constexpr GLuint kVolumeUnit = 3, kSurfaceUnit = 4, kAtlasUnit = 5;
+constexpr GLuint kLocalSize = 64;
+
+int shader_switch(TrilinearFilter filter) {
+    switch (filter) {
+        case TrilinearFilter::Manual: return 0;  // RELIEFDF_TRILINEAR_MANUAL
+        case TrilinearFilter::Hardware: return 1;
+        case TrilinearFilter::Emulated8Bit: return 2;
+    }
+    return 0;
+}
+
+GLuint compile_program(TrilinearFilter filter) {
+    const std::string header = "#version 430\n#define RELIEFDF_TRILINEAR " + std::to_string(shader_switch(filter)) + "\n";
+    const char* parts[] = {header.c_str(), shaders::kTraceLibrary, shaders::kTraceBatch};
+    const GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
+    glShaderSource(shader, 3, parts, nullptr);
+    glCompileShader(shader);
+    GLint ok = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[4096] = {};
+        glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+        glDeleteShader(shader);
+        throw Error("the GLSL tracer does not compile: " + one_line(log));
+    }
+    const GLuint program = glCreateProgram();
+    glAttachShader(program, shader);
+    glLinkProgram(program);
+    glDeleteShader(shader);
+    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[4096] = {};
+        glGetProgramInfoLog(program, sizeof log, nullptr, log);
+        glDeleteProgram(program);
+        throw Error("the GLSL tracer does not link: " + one_line(log));
+    }
+    return program;
+}
+
+/// The byte offset of a member of the uniform block, as the GL laid it out.
+GLint uniform_offset(GLuint program, const char* name) {
+    const GLuint index = glGetProgramResourceIndex(program, GL_UNIFORM, name);
+    if (index == GL_INVALID_INDEX) return -1;
+    const GLenum property = GL_OFFSET;
+    GLint offset = -1;
+    glGetProgramResourceiv(program, GL_UNIFORM, index, 1, &property, 1, nullptr, &offset);
+    return offset;
+}
+
+GLuint make_texture(GLenum target, GLint filter, GLint wrap_st) {
+    GLuint texture = 0;
+    glGenTextures(1, &texture);
+    glBindTexture(target, texture);
+    glTexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
+    glTexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
+    glTexParameteri(target, GL_TEXTURE_WRAP_S, wrap_st);
+    glTexParameteri(target, GL_TEXTURE_WRAP_T, wrap_st);
+    glTexParameteri(target, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    glTexParameteri(target, GL_TEXTURE_MAX_LEVEL, 0);
+    return texture;
+}
+
+}  // namespace
+
+std::string_view to_string(TrilinearFilter filter) {
+    switch (filter) {
+        case TrilinearFilter::Manual: return "manual";
+        case TrilinearFilter::Hardware: return "hardware";
+        case TrilinearFilter::Emulated8Bit: return "emulated-8bit";
+    }
+    return "?";
+}
+
+struct GpuTracer::Impl {
+    EglContext context;
+    std::string renderer;
+    GpuTracerOptions options;
+    MapBlock map{};
+    GLuint program = 0, volume = 0, surface = 0, atlas = 0, block = 0, rays = 0, results = 0;
+
+    ~Impl() {
+        context.make_current();
+        const GLuint textures[] = {volume, surface, atlas};
+        glDeleteTextures(3, textures);
+        const GLuint buffers[] = {block, rays, results};
+        glDeleteBuffers(3, buffers);
+        glDeleteProgram(program);
+    }
+
+    /// Runs the batch shader on n rays (2 vec4 each in `ray_data`) into `out`.
+    void dispatch(const std::vector<float>& ray_data, std::size_t n, const OptionsBlock& trace_options, std::int32_t query,
+                  std::vector<BatchHit>& out) {
+        context.make_current();
+        out.resize(n);
+        if (n == 0) return;
+        if (n > std::size_t(1) << 30) throw std::invalid_argument("GpuTracer: more than 2^30 rays in one batch");
+        glUseProgram(program);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, rays);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(ray_data.size() * sizeof(float)), ray_data.data(), GL_STREAM_DRAW);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, results);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(n * sizeof(BatchHit)), nullptr, GL_STREAM_READ);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kRaysBinding, rays);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kResultsBinding, results);
+        glActiveTexture(GL_TEXTURE0 + kVolumeUnit);
+        glBindTexture(GL_TEXTURE_3D, volume);
+        glActiveTexture(GL_TEXTURE0 + kSurfaceUnit);
+        glBindTexture(GL_TEXTURE_2D, surface);
+        glActiveTexture(GL_TEXTURE0 + kAtlasUnit);
+        glBindTexture(GL_TEXTURE_2D, atlas);
+        BatchBlock b{};
+        b.map = map;
+        b.options = trace_options;
+        b.count = std::int32_t(n);
+        b.query = query;
+        b.use_atlas = options.texture == VolumeTexture::Atlas ? 1 : 0;
+        glBindBuffer(GL_UNIFORM_BUFFER, block);
+        glBufferData(GL_UNIFORM_BUFFER, sizeof b, &b, GL_STREAM_DRAW);
+        glBindBufferBase(GL_UNIFORM_BUFFER, kBlockBinding, block);
+        GLint max_groups = 0;
+        glGetIntegeri_v(GL_MAX_COMPUTE_WORK_GROUP_COUNT, 0, &max_groups);
+        const std::size_t groups = (n + kLocalSize - 1) / kLocalSize;
+        if (groups > std::size_t(max_groups))
+            throw std::invalid_argument("GpuTracer: " + std::to_string(n) + " rays exceed one dispatch of this GL (" +
+                                        std::to_string(max_groups) + " work groups of 64)");
+        glDispatchCompute(GLuint(groups), 1, 1);
+        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, results);
+        glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(n * sizeof(BatchHit)), out.data());
+        if (const GLenum error = glGetError(); error != GL_NO_ERROR)
+            throw Error("the GLSL tracer's dispatch failed (GL error " + std::to_string(error) + ")");
+    }
+};
+
+GpuTracer::GpuTracer(const Volume& volume, const GpuTracerOptions& options) {
+    const VolumeShape& s = volume.shape;
+    if (volume.surface_depth.size() != std::size_t(s.width) * std::size_t(s.height) || s.width < 1 || s.height < 1)
+        throw std::invalid_argument("GpuTracer: the volume has no surface samples (a format 1 file?)");
+    // The C++ tracer's checks, and the grids and cone it would step.
+    const HeightField field(s.width, s.height, volume.surface_depth, volume.wrap);
+    const ReliefTracer reference(volume, field);
+    const std::optional<ConeBinning> binning = reference.refined_binning();
+
+    impl_ = std::make_unique<Impl>();
+    Impl& g = *impl_;
+    g.options = options;
+    g.renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+
+    // The grids the shader may step, stacked along z in the tracer's order.
+    std::vector<const Grid*> stack;
+    MapBlock& m = g.map;
+    m.donnelly_layer = m.refined_layer = m.cone_layer = -1;
+    if (const Grid* d = volume.find(kDonnellyGrid)) m.donnelly_layer = int(stack.size()) * s.slices, stack.push_back(d);
+    if (const Grid* r = volume.find(kRefinedGrid)) m.refined_layer = int(stack.size()) * s.slices, stack.push_back(r);
+    m.cone_bands = m.cone_sectors = 1;
+    if (binning) {
+        m.max_angle = float(binning->max_angle);
+        m.cos_max_angle = float(std::cos(binning->max_angle));
+        m.cone_bands = binning->bands;
+        m.cone_sectors = binning->sectors;
+        if (reference.binning() != nullptr) {
+            m.cone_layer = int(stack.size()) * s.slices;
+            for (int b = 0; b < binning->count(); ++b) stack.push_back(volume.find(cone_grid_name(b)));
+        }
+    }
+    m.width = s.width;
+    m.height = s.height;
+    m.slices = s.slices;
+    m.wrap = volume.wrap == WrapMode::Repeat ? 0 : 1;  // RELIEF_WRAP_*
+    m.depth_texels = float(s.depth_texels);
+    m.half_voxel_diagonal = float(s.half_voxel_diagonal());
+
+    const std::int64_t layers = std::int64_t(stack.size()) * s.slices;
+    GLint max_3d = 0, max_2d = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_3d);
+    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_2d);
+    const AtlasLayout atlas_shape = atlas_layout(int(std::min<std::int64_t>(layers, 1 << 30)));
+    const std::int64_t atlas_w = std::int64_t(s.width) * atlas_shape.cols, atlas_h = std::int64_t(s.height) * atlas_shape.rows;
+    if (options.texture == VolumeTexture::Texture3D ? (s.width > max_3d || s.height > max_3d || layers > max_3d)
+                                                    : (atlas_w > max_2d || atlas_h > max_2d))
+        throw Error("the volume (" + std::to_string(s.width) + " x " + std::to_string(s.height) + " x " + std::to_string(layers) +
+                    " stacked slices) exceeds this GL's texture size limits (3D " + std::to_string(max_3d) + ", 2D " +
+                    std::to_string(max_2d) + ")");
+
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    const GLint wrap = volume.wrap == WrapMode::Repeat ? GL_REPEAT : GL_CLAMP_TO_EDGE;
+    const GLint filter = options.filter == TrilinearFilter::Hardware ? GL_LINEAR : GL_NEAREST;
+    g.volume = make_texture(GL_TEXTURE_3D, filter, wrap);
+    g.atlas = make_texture(GL_TEXTURE_2D, GL_NEAREST, GL_CLAMP_TO_EDGE);
+    if (options.texture == VolumeTexture::Texture3D) {
+        glBindTexture(GL_TEXTURE_3D, g.volume);
+        glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, s.width, s.height, GLsizei(layers), 0, GL_RED, GL_FLOAT, nullptr);
+        for (std::size_t i = 0; i < stack.size(); ++i)
+            glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, GLint(i) * s.slices, s.width, s.height, s.slices, GL_RED, GL_FLOAT,
+                            stack[i]->values.data());
+    } else {
+        // Slice l of the stack at tile (l % cols, l / cols), as the .exr atlas places slice k.
+        glBindTexture(GL_TEXTURE_2D, g.atlas);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, GLsizei(atlas_w), GLsizei(atlas_h), 0, GL_RED, GL_FLOAT, nullptr);
+        const std::size_t slice = std::size_t(s.width) * std::size_t(s.height);
+        for (std::int64_t l = 0; l < layers; ++l)
+            glTexSubImage2D(GL_TEXTURE_2D, 0, GLint(l % atlas_shape.cols) * s.width, GLint(l / atlas_shape.cols) * s.height,
+                            s.width, s.height, GL_RED, GL_FLOAT,
+                            stack[std::size_t(l / s.slices)]->values.data() + std::size_t(l % s.slices) * slice);
+    }
+    g.surface = make_texture(GL_TEXTURE_2D, GL_NEAREST, GL_CLAMP_TO_EDGE);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, s.width, s.height, 0, GL_RED, GL_FLOAT, volume.surface_depth.data());
+
+    GLuint buffers[3];
+    glGenBuffers(3, buffers);
+    g.block = buffers[0], g.rays = buffers[1], g.results = buffers[2];
+    g.program = compile_program(options.filter);
+    if (uniform_offset(g.program, "u_options.variant") != GLint(offsetof(BatchBlock, options)) ||
+        uniform_offset(g.program, "u_count") != GLint(offsetof(BatchBlock, count)))
+        throw std::logic_error("GpuTracer: the GL lays out the uniform block ReliefBatch differently from BatchBlock");
+    if (const GLenum error = glGetError(); error != GL_NO_ERROR)
+        throw Error("uploading the volume to the GL failed (GL error " + std::to_string(error) + ")");
+}
+
+GpuTracer::~GpuTracer() = default;
+
+const std::string& GpuTracer::renderer() const { return impl_->renderer; }
+
+void GpuTracer::trace_batch(std::span<const std::pair<double, double>> entries, std::span<const Direction> directions,
+                            const TraceOptions& options, std::span<TraceHit> results) {
+    if (entries.size() != directions.size() || results.size() != entries.size())
+        throw std::invalid_argument("GpuTracer::trace_batch: sizes differ");
+    std::vector<float> data(entries.size() * 8, 0.0f);
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+        float* r = &data[i * 8];
+        r[0] = float(entries[i].first), r[1] = float(entries[i].second);
+        r[4] = float(directions[i].x), r[5] = float(directions[i].y), r[6] = float(directions[i].z);
+    }
+    OptionsBlock o{};
+    o.variant = int(options.variant);  // RELIEF_VARIANT_* follow TraceVariant
+    o.mode = options.mode == TraceMode::Converge ? 0 : 1;
+    o.epsilon = float(options.epsilon);
+    o.max_steps = options.max_steps;
+    o.fixed_steps = options.fixed_steps;
+    std::vector<BatchHit> out;
+    impl_->dispatch(data, entries.size(), o, 0, out);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const BatchHit& b = out[i];
+        TraceHit& h = results[i];
+        h.x = b.x, h.y = b.y, h.z = b.z, h.t = b.t, h.stop_t = b.stop_t;
+        h.steps = b.steps, h.fetches = b.fetches;
+        h.hit = (b.flags & kFlagHit) != 0;
+        h.converged = (b.flags & kFlagConverged) != 0;
+    }
+}
+
+void GpuTracer::visible_batch(std::span<const std::array<double, 3>> points, std::span<const Direction> toward_viewer,
+                              std::span<std::uint8_t> out) {
+    if (points.size() != toward_viewer.size() || out.size() != points.size())
+        throw std::invalid_argument("GpuTracer::visible_batch: sizes differ");
+    std::vector<float> data(points.size() * 8, 0.0f);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        float* r = &data[i * 8];
+        r[0] = float(points[i][0]), r[1] = float(points[i][1]), r[2] = float(points[i][2]);
+        r[4] = float(toward_viewer[i].x), r[5] = float(toward_viewer[i].y), r[6] = float(toward_viewer[i].z);
+    }
+    std::vector<BatchHit> hits;
+    impl_->dispatch(data, points.size(), OptionsBlock{}, 1, hits);
+    for (std::size_t i = 0; i < hits.size(); ++i) out[i] = (hits[i].flags & kFlagVisible) ? 1 : 0;
+}
+
+}  // namespace reliefdf::gl
