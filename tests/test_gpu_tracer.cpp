@@ -4,14 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <random>
 #include <vector>
 
+#include "reliefdf/error.h"
 #include "reliefdf/gl/gpu_tracer.h"
 #include "reliefdf/relief_tracer.h"
+#include "reliefdf/surface_hit.h"
 #include "sample_maps.h"
 #include "test_support.h"
 
@@ -142,6 +145,113 @@ TEST(GpuTracer, HardwareTrilinearWithTheWeightMarginNeverTunnelsAndFindsTheSameH
 
 TEST(GpuTracer, EmulatedEightBitWeightsWithTheMarginNeverTunnelAndFindTheSameHits) {
     check_converge(TrilinearFilter::Emulated8Bit, false);
+}
+
+TEST(GpuTracer, FixedStepsStopWhereTheCppTracerStops) {
+    for (const GpuScene& g : scenes()) {
+        SCOPED_TRACE(g.scene->name);
+        GpuTracer gpu(g.scene->volume);
+        for (TraceVariant v : kVariants) {
+            SCOPED_TRACE(to_string(v));
+            TraceOptions o;
+            o.variant = v;
+            o.mode = TraceMode::FixedSteps;
+            o.fixed_steps = 16;  // Donnelly's shader
+            std::vector<TraceHit> cpu(kRays), ours(kRays);
+            g.cpu->trace_batch(g.entries, g.dirs, o, cpu);
+            gpu.trace_batch(g.entries, g.dirs, o, ours);
+            std::size_t same_steps = 0, far = 0, past = 0;
+            for (std::size_t i = 0; i < kRays; ++i) {
+                ASSERT_FALSE(ours[i].converged);
+                same_steps += ours[i].steps == cpu[i].steps;
+                far += distance(ours[i], cpu[i]) > kHitTolerance;
+                past += ours[i].t > g.exact[i] + kStopTolerance;
+            }
+            EXPECT_GE(double(same_steps), 0.99 * kRays);
+            EXPECT_EQ(far, 0u);
+            EXPECT_EQ(past, 0u);
+        }
+    }
+}
+
+// The atlas entry reads the same texels through texelFetch and blends them in the same order: the
+// results equal the 3D texture's bit for bit.
+TEST(GpuTracer, TheFlipbookAtlasGivesTheSameTracesAsTheThreeDimensionalTexture) {
+    for (const GpuScene& g : scenes()) {
+        SCOPED_TRACE(g.scene->name);
+        GpuTracer volume(g.scene->volume), atlas(g.scene->volume, gl::GpuTracerOptions{.texture = gl::VolumeTexture::Atlas});
+        for (TraceVariant v : kVariants) {
+            TraceOptions o;
+            o.variant = v;
+            std::vector<TraceHit> a(kRays), b(kRays);
+            volume.trace_batch(g.entries, g.dirs, o, a);
+            atlas.trace_batch(g.entries, g.dirs, o, b);
+            for (std::size_t i = 0; i < kRays; ++i) {
+                ASSERT_EQ(a[i].t, b[i].t) << to_string(v) << " ray " << i;
+                ASSERT_EQ(a[i].stop_t, b[i].stop_t);
+                ASSERT_EQ(a[i].steps, b[i].steps);
+                ASSERT_EQ(a[i].fetches, b[i].fetches);
+            }
+        }
+    }
+}
+
+// From the surface points the rays hit, toward viewers anywhere in the 80-degree cone: the shader's
+// visible() answers as ReliefTracer::visible. The shader lifts the start by 1e-5 R, the C++ tracer
+// by 1e-7 R (below a float's rounding of the surface); rays whose answer that difference decides
+// (the double-precision walk from the shader's start answers as the shader) are set aside, and must
+// be rare; of the rest, at most 1 in 10^4 may differ (a float walk grazing an edge: 1 of 500 000
+// rays here).
+TEST(GpuTracer, VisibilityAgreesWithTheCppTracer) {
+    std::size_t hidden = 0, seen = 0;
+    for (const GpuScene& g : scenes()) {
+        SCOPED_TRACE(g.scene->name);
+        GpuTracer gpu(g.scene->volume);
+        std::vector<TraceHit> hits(kRays);
+        g.cpu->trace_batch(g.entries, g.dirs, {}, hits);
+        std::mt19937 rng(17);
+        std::vector<std::array<double, 3>> points(kRays);
+        std::vector<Direction> up(kRays);
+        for (std::size_t i = 0; i < kRays; ++i) {
+            points[i] = {double(float(hits[i].x)), double(float(hits[i].y)), double(float(hits[i].z))};
+            Direction d = sample_cone_direction(radians(80), rng);
+            up[i] = {double(float(d.x)), double(float(d.y)), -double(float(d.z))};
+        }
+        std::vector<std::uint8_t> ours(kRays);
+        gpu.visible_batch(points, up, ours);
+        const double R = g.scene->volume.shape.depth_texels;
+        std::size_t differ = 0, lift_decided = 0;
+        for (std::size_t i = 0; i < kRays; ++i) {
+            const auto [x, y, z] = points[i];
+            const bool cpu = g.cpu->visible(x, y, z, up[i]);
+            if (bool(ours[i]) == cpu) {
+                (cpu ? seen : hidden) += 1;
+            } else if (bool(ours[i]) == std::isinf(first_surface_hit(*g.scene->field, R, Ray{x, y, z - 1e-5 * R, up[i]}))) {
+                ++lift_decided;
+            } else {
+                ++differ;
+            }
+        }
+        EXPECT_LE(differ, kRays / 10000);
+        EXPECT_LE(lift_decided, kRays / 1000);
+        std::printf("%s: visibility decided by the lift on %zu rays, differs on %zu\n", g.scene->name.c_str(), lift_decided, differ);
+    }
+    std::printf("hidden %zu, seen %zu\n", hidden, seen);
+    EXPECT_GT(hidden, kRays / 10);  // the maps do hide points: the check is not vacuous
+    EXPECT_GT(seen, kRays / 10);
+}
+
+// Run by ctest with no EGL vendor (gpu.no_context): the constructor fails with one clear line.
+TEST(GpuTracerWithoutGl, DISABLED_FailsWithOneLineWhenNoContextCanBeMade) {
+    const GpuScene& g = scenes().front();
+    try {
+        GpuTracer gpu(g.scene->volume);
+        FAIL() << "a GL context was made: " << gpu.renderer();
+    } catch (const Error& e) {
+        const std::string message = e.what();
+        EXPECT_EQ(message.find('\n'), std::string::npos);
+        EXPECT_EQ(message.rfind("no OpenGL 4.3 context: ", 0), 0u) << message;
+    }
 }
 
 }  // namespace
