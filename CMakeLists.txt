@@ -70,7 +70,11 @@ include(CMakePackageConfigHelpers)
 set(RELIEFDF_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/reliefdf)
 install(EXPORT reliefdfTargets NAMESPACE reliefdf:: DESTINATION ${RELIEFDF_CMAKE_DIR})
 configure_package_config_file(cmake/reliefdfConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/reliefdfConfig.cmake
-  INSTALL_DESTINATION ${RELIEFDF_CMAKE_DIR})
+  INSTALL_DESTINATION ${RELIEFDF_CMAKE_DIR} PATH_VARS RELIEFDF_SHADER_INSTALL_DIR)
+# From source, the shader directory is the GLSL in the tree (the HLSL/MSL are in the build tree).
+if(NOT PROJECT_IS_TOP_LEVEL)
+  set(RELIEFDF_SHADER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/runtime/shaders PARENT_SCOPE)
+endif()
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/reliefdfConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/reliefdfConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/reliefdfConfigVersion.cmake
   DESTINATION ${RELIEFDF_CMAKE_DIR})

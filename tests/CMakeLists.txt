@@ -120,3 +120,13 @@ if(TARGET reliefdf_gl)
   add_test(NAME gpu.no_context COMMAND test_gpu_tracer --gtest_also_run_disabled_tests --gtest_filter=GpuTracerWithoutGl.*)
   set_tests_properties(gpu.no_context PROPERTIES ENVIRONMENT "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json")
 endif()
+
+# The shaders through glslang (Vulkan and OpenGL SPIR-V, GLSL ES 3.00 and 4.30), spirv-val and the
+# HLSL/MSL that spirv-cross generated at build time (tests/check_shaders.cmake).
+find_program(RELIEFDF_SPIRV_VAL spirv-val)
+if(TARGET reliefdf_shaders AND RELIEFDF_SPIRV_VAL)
+  add_test(NAME shaders.toolchain
+    COMMAND ${CMAKE_COMMAND} -DSHADERS=${PROJECT_SOURCE_DIR}/runtime/shaders -DGENERATED=${CMAKE_BINARY_DIR}/runtime/shaders
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shaders-toolchain -DGLSLANG=${RELIEFDF_GLSLANG} -DSPIRV_VAL=${RELIEFDF_SPIRV_VAL}
+            -DSPIRV_CROSS=${RELIEFDF_SPIRV_CROSS} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_shaders.cmake)
+endif()

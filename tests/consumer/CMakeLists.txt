@@ -11,5 +11,13 @@ else()
   find_package(reliefdf 0.1 REQUIRED CONFIG)
 endif()
 
+# Both ways name the shader directory.
+if(NOT EXISTS "${RELIEFDF_SHADER_DIR}/reliefdf_trace.glsl")
+  message(FATAL_ERROR "RELIEFDF_SHADER_DIR (${RELIEFDF_SHADER_DIR}) has no reliefdf_trace.glsl")
+endif()
+if(NOT RELIEFDF_SOURCE_DIR AND RELIEFDF_EXPECT_HLSL AND NOT EXISTS "${RELIEFDF_SHADER_DIR}/reliefdf_trace_batch.manual.hlsl")
+  message(FATAL_ERROR "the installed RELIEFDF_SHADER_DIR (${RELIEFDF_SHADER_DIR}) has no HLSL")
+endif()
+
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE reliefdf::volume_io reliefdf::runtime)
