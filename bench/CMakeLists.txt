@@ -30,3 +30,10 @@ target_link_libraries(reliefdf_bench_visibility PRIVATE reliefdf_bake reliefdf_b
 # same texture and derivatives, PSNR/SSIM against a supersampled reference (bench/README.md "Texture filters").
 add_executable(reliefdf_bench_texture bench_texture.cpp)
 target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb OpenImageIO::OpenImageIO)
+
+# The GLSL tracer under EGL against trace_batch: rays/s, steps and fetches of manual and hardware
+# trilinear (docs/gpu.md); only where reliefdf_gl is built.
+if(TARGET reliefdf_gl)
+  add_executable(reliefdf_bench_gpu bench_gpu.cpp)
+  target_link_libraries(reliefdf_bench_gpu PRIVATE reliefdf_gl reliefdf_bake_exact reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
+endif()
