@@ -9,3 +9,8 @@ target_compile_definitions(reliefdf_cli PRIVATE RELIEFDF_VERSION="${PROJECT_VERS
 add_executable(reliefdf main.cpp)
 target_link_libraries(reliefdf PRIVATE reliefdf_cli)
 install(TARGETS reliefdf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# compare --gpu: the GLSL tracer, where reliefdf_gl is built (runtime/gl).
+if(TARGET reliefdf_gl)
+  target_link_libraries(reliefdf_cli PUBLIC reliefdf_gl)
+  target_compile_definitions(reliefdf_cli PRIVATE RELIEFDF_HAVE_GL=1)
+endif()

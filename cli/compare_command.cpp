@@ -34,6 +34,9 @@
 #include "reliefdf/tile_camera.h"
 #include "reliefdf/volume_io.h"
 #include "reliefdf/volume_schema.h"
+#if RELIEFDF_HAVE_GL
+#include "reliefdf/gl/gpu_tracer.h"
+#endif
 
 namespace reliefdf::cli {
 namespace {
@@ -51,6 +54,7 @@ struct CompareArgs {
     std::string heatmap;
     std::string plot;
     std::vector<int> pom_samples = {8, 50};  ///< min, max (the DirectX SDK sample's)
+    bool gpu = false;                        ///< also the GLSL tracer under EGL (reliefdf_gl)
     VolumeReadOptions read;
 };
 
@@ -59,6 +63,12 @@ struct SampleRay {
     double x, y;  ///< entry, texel space
     Direction d;
     double exact;  ///< true first hit distance
+};
+
+/// What one method does with one ray.
+struct RayResult {
+    TraceHit hit;                                          ///< converge mode
+    std::array<double, kErrorCurveSteps> error_after_k{};  ///< |t - exact| after k = 1..32 steps
 };
 
 /// A ReliefTracer variant the file has: its name in the output, and the grid it steps.
@@ -113,6 +123,9 @@ struct Method {
     /// false for the baselines: they have no exact finish, so where the stepping stops is their
     /// answer (stop_t = t) and tunnelling is measured there.
     bool exact_finish = true;
+    /// Set for the methods traced in batches (the GLSL tracer): fills one RayResult per ray, instead
+    /// of `trace` and `trace_steps` ray by ray. No heat map.
+    std::function<void(std::span<const SampleRay> rays, std::span<RayResult> results)> trace_all;
 };
 
 // The kernels of the entries. Each is called with (x, y, d) for its converge-mode trace; the
@@ -166,6 +179,50 @@ TraceSteps each_k(Kernel kernel) {
     };
 }
 
+#if RELIEFDF_HAVE_GL
+/// The GLSL tracer under EGL for one variant and trilinear switch, on all rays at once: the
+/// converge-mode traces, then one fixed-step batch per k for the error curves.
+struct GpuTrace {
+    std::shared_ptr<gl::GpuTracer> gpu;
+    TraceOptions converge;
+    void operator()(std::span<const SampleRay> rays, std::span<RayResult> results) const {
+        std::vector<std::pair<double, double>> entries(rays.size());
+        std::vector<Direction> dirs(rays.size());
+        for (std::size_t i = 0; i < rays.size(); ++i) entries[i] = {rays[i].x, rays[i].y}, dirs[i] = rays[i].d;
+        std::vector<TraceHit> hits(rays.size());
+        gpu->trace_batch(entries, dirs, converge, hits);
+        for (std::size_t i = 0; i < rays.size(); ++i) results[i].hit = hits[i];
+        TraceOptions fixed = converge;
+        fixed.mode = TraceMode::FixedSteps;
+        for (int k = 1; k <= kErrorCurveSteps; ++k) {
+            fixed.fixed_steps = k;
+            gpu->trace_batch(entries, dirs, fixed, hits);
+            for (std::size_t i = 0; i < rays.size(); ++i)
+                results[i].error_after_k[std::size_t(k - 1)] = std::abs(hits[i].t - rays[i].exact);
+        }
+    }
+};
+
+/// The file's variants once more through the GLSL tracer: "gpu_<variant>" with the manual
+/// trilinear lookups, "gpu_hw_<variant>" with the texture unit's (minus the 8-bit weight margin).
+void add_gpu_methods(const Scene& scene, const TraceOptions& converge, std::vector<Method>& methods, std::string& renderer) {
+    for (const gl::TrilinearFilter filter : {gl::TrilinearFilter::Manual, gl::TrilinearFilter::Hardware}) {
+        auto gpu = std::make_shared<gl::GpuTracer>(scene.volume, gl::GpuTracerOptions{.filter = filter});
+        renderer = gpu->renderer();
+        for (const TracerVariant& v : scene.variants) {
+            TraceOptions options = converge;
+            options.variant = v.variant;
+            methods.push_back({.name = (filter == gl::TrilinearFilter::Manual ? "gpu_" : "gpu_hw_") + v.name,
+                               .trace = {}, .trace_steps = {}, .exact_finish = true, .trace_all = GpuTrace{gpu, options}});
+        }
+    }
+}
+#else
+void add_gpu_methods(const Scene&, const TraceOptions&, std::vector<Method>&, std::string&) {
+    throw Error("--gpu: this reliefdf was built without reliefdf_gl (EGL and libepoxy were not found)");
+}
+#endif
+
 /// The method table: the file's tracer variants, then the baselines on the same surface.
 std::vector<Method> method_table(const Scene& scene, const TraceOptions& converge, const PomOptions& pom_options) {
     std::vector<Method> methods;
@@ -173,12 +230,12 @@ std::vector<Method> method_table(const Scene& scene, const TraceOptions& converg
         TraceOptions options = converge;
         options.variant = v.variant;
         const SphereTrace sphere{scene.tracer, options};
-        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .exact_finish = true});
+        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .exact_finish = true, .trace_all = {}});
     }
     const Pom pom{scene.field, scene.volume.shape.depth_texels, pom_options};
-    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .exact_finish = false});
+    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .exact_finish = false, .trace_all = {}});
     const RelaxedCones cones{scene.relaxed};
-    methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .exact_finish = false});
+    methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .exact_finish = false, .trace_all = {}});
     return methods;
 }
 
@@ -341,12 +398,6 @@ std::vector<SampleRay> draw_rays(const Scene& scene, const CompareArgs& args) {
     return rays;
 }
 
-/// What one method does with one ray.
-struct RayResult {
-    TraceHit hit;                                          ///< converge mode
-    std::array<double, kErrorCurveSteps> error_after_k{};  ///< |t - exact| after k = 1..32 steps
-};
-
 RayResult trace_ray(const Method& method, const SampleRay& r) {
     RayResult result;
     result.hit = method.trace(r.x, r.y, r.d);
@@ -361,7 +412,10 @@ RayResult trace_ray(const Method& method, const SampleRay& r) {
 /// on the threads.
 Stats measure(const Method& method, const std::vector<SampleRay>& rays, double epsilon) {
     std::vector<RayResult> results(rays.size());
-    tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) { results[i] = trace_ray(method, rays[i]); });
+    if (method.trace_all)
+        method.trace_all(rays, results);
+    else
+        tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) { results[i] = trace_ray(method, rays[i]); });
     Stats s;
     s.error_after.assign(kErrorCurveSteps, 0.0);
     for (std::size_t i = 0; i < rays.size(); ++i) {
@@ -380,7 +434,7 @@ Stats measure(const Method& method, const std::vector<SampleRay>& rays, double e
 
 /// Prints the results: JSON with --json, else a table of the same numbers. `stats` by value, as
 /// summarize sorts the step counts.
-void report(const CompareArgs& args, const std::vector<Method>& methods, std::vector<Stats> stats) {
+void report(const CompareArgs& args, const std::vector<Method>& methods, std::vector<Stats> stats, const std::string& renderer) {
     nlohmann::ordered_json j;
     j["rays"] = args.rays;
     j["epsilon"] = args.epsilon;
@@ -388,6 +442,7 @@ void report(const CompareArgs& args, const std::vector<Method>& methods, std::ve
     j[kParamMaxAngleDeg] = args.max_angle;  // the rays' cone, in the unit and name a refined grid records its own
     j["map"] = args.map;
     j["pom_samples"] = args.pom_samples;
+    if (args.gpu) j["gpu_renderer"] = renderer;
     j["variants"] = nlohmann::ordered_json::object();
     for (std::size_t m = 0; m < methods.size(); ++m)
         j["variants"][methods[m].name] = summarize(stats[m], std::size_t(args.rays));
@@ -396,10 +451,14 @@ void report(const CompareArgs& args, const std::vector<Method>& methods, std::ve
         return;
     }
     std::printf("%d rays, epsilon %g texel, cone %g degrees, seed %u\n", args.rays, args.epsilon, args.max_angle, args.seed);
-    std::printf("%-10s %10s %5s %5s %5s %5s %12s %9s %11s %10s\n", "variant", "mean steps", "p50", "p90", "p99", "max",
+    if (args.gpu) std::printf("gpu rows: the GLSL tracer on %s (gpu_hw: hardware trilinear)\n", renderer.c_str());
+    // The name column as wide as the longest name (the gpu rows'), at least 10.
+    int width = 10;
+    for (const Method& m : methods) width = std::max(width, int(m.name.size()));
+    std::printf("%-*s %10s %5s %5s %5s %5s %12s %9s %11s %10s\n", width, "variant", "mean steps", "p50", "p90", "p99", "max",
                 "mean fetches", "tunneled", "mean error", "max error");
     for (const auto& [name, v] : j["variants"].items())
-        std::printf("%-10s %10.2f %5d %5d %5d %5d %12.2f %9ld %11.2e %10.2e\n", name.c_str(), v["mean_steps"].get<double>(),
+        std::printf("%-*s %10.2f %5d %5d %5d %5d %12.2f %9ld %11.2e %10.2e\n", width, name.c_str(), v["mean_steps"].get<double>(),
                     v["p50_steps"].get<int>(), v["p90_steps"].get<int>(), v["p99_steps"].get<int>(), v["max_steps"].get<int>(),
                     v["mean_fetches"].get<double>(), v["tunneled"].get<long>(), v["mean_error"].get<double>(),
                     v["max_error"].get<double>());
@@ -412,17 +471,19 @@ int run_compare(const CompareArgs& args) {
     PomOptions pom;
     pom.min_samples = args.pom_samples[0];
     pom.max_samples = args.pom_samples[1];
-    const std::vector<Method> methods = method_table(scene, converge, pom);
+    std::vector<Method> methods = method_table(scene, converge, pom);
+    std::string renderer;
+    if (args.gpu) add_gpu_methods(scene, converge, methods, renderer);  // before the rays: no context, no work
     const std::vector<SampleRay> rays = draw_rays(scene, args);
 
     std::vector<Stats> stats;
     for (const Method& method : methods) {
         stats.push_back(measure(method, rays, args.epsilon));
-        if (!args.heatmap.empty())
+        if (!args.heatmap.empty() && !method.trace_all)
             write_heatmap(method.trace, scene.volume.shape, args.heatmap + "-" + method.name + ".png");
     }
     if (!args.plot.empty()) write_plot(methods, stats, converge.max_steps, args.plot);
-    report(args, methods, std::move(stats));
+    report(args, methods, std::move(stats), renderer);
     return 0;
 }
 
@@ -445,6 +506,9 @@ std::function<int()> add_compare_command(CLI::App& app) {
     add_number(cmd, "--epsilon", args->epsilon, 1e-6, 100.0, "Stop distance of the stepping, and the tunnelling tolerance, texels")
         ->capture_default_str();
     cmd->add_flag("--json", args->json, "Print JSON instead of a table");
+    cmd->add_flag("--gpu", args->gpu,
+                  "Also trace every variant with the GLSL tracer in a headless OpenGL 4.3 context (rows gpu_<variant> with "
+                  "manual trilinear lookups, gpu_hw_<variant> with hardware ones); no heat maps of those");
     cmd->add_option("--heatmap", args->heatmap, "Write PREFIX-<variant>.png step-count heat maps of a perspective view");
     cmd->add_option("--plot", args->plot, "Write a PNG of error-after-k-steps curves and step histograms");
     cmd->add_option("--pom-samples", args->pom_samples, "POM baseline: MIN,MAX linear samples (by view angle)")
