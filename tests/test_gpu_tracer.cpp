@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <random>
 #include <vector>
@@ -147,6 +148,19 @@ TEST(GpuTracer, EmulatedEightBitWeightsWithTheMarginNeverTunnelAndFindTheSameHit
     check_converge(TrilinearFilter::Emulated8Bit, false);
 }
 
+// The emulation is not the exact lookup: rounded weights and the margin change the steps of some
+// rays (otherwise the test above would check nothing beyond the manual mode).
+TEST(GpuTracer, EmulatedEightBitWeightsChangeTheStepsOfSomeRays) {
+    const GpuScene& g = scenes()[1];  // rocks
+    GpuTracer manual(g.scene->volume), emulated(g.scene->volume, gl::GpuTracerOptions{.filter = TrilinearFilter::Emulated8Bit});
+    std::vector<TraceHit> a(kRays), b(kRays);
+    manual.trace_batch(g.entries, g.dirs, {}, a);
+    emulated.trace_batch(g.entries, g.dirs, {}, b);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < kRays; ++i) differ += a[i].stop_t != b[i].stop_t;
+    EXPECT_GT(differ, kRays / 100);
+}
+
 TEST(GpuTracer, FixedStepsStopWhereTheCppTracerStops) {
     for (const GpuScene& g : scenes()) {
         SCOPED_TRACE(g.scene->name);
@@ -239,6 +253,64 @@ TEST(GpuTracer, VisibilityAgreesWithTheCppTracer) {
     std::printf("hidden %zu, seen %zu\n", hidden, seen);
     EXPECT_GT(hidden, kRays / 10);  // the maps do hide points: the check is not vacuous
     EXPECT_GT(seen, kRays / 10);
+}
+
+// The adversarial test maps (spikes, one-texel walls, slots, seams, constants, 1 x N, checkers) and
+// random ones (one clamped), as test_tracer bakes them: the manual lookups agree with the C++
+// tracer there too. Rays enter up to three tiles away (the wrap and clamp index paths), and some
+// are no view rays (upward, level, NaN, beyond 2^24 texels, not unit): no hit on either side.
+TEST(GpuTracer, ManualTrilinearAgreesOnTheAdversarialMapsAndRefusesWhatIsNoViewRay) {
+    RefinedOptions refined;
+    refined.binning.bands = 2;
+    refined.binning.sectors = 4;
+    refined.directions = 48;
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (const auto& [map, wrap] : test::tracer_maps()) {
+        SCOPED_TRACE(map.name);
+        test::Scene s(map, wrap, 5, {.slices = 6, .refined = refined, .max_ray_angle = radians(88)});
+        s.volume.surface_depth = s.field->depths();
+        const ReliefTracer cpu(s.volume, *s.field);
+        GpuTracer gpu(s.volume);
+        const std::size_t n = 20000;
+        std::vector<std::pair<double, double>> entries(n);
+        std::vector<Direction> dirs(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const Direction d = sample_cone_direction(radians(i % 10 == 0 ? 88 : 80), rng);
+            dirs[i] = {double(float(d.x)), double(float(d.y)), double(float(d.z))};
+            entries[i] = {double(float((7 * u(rng) - 3) * map.width)), double(float((7 * u(rng) - 3) * map.height))};
+            if (i % 100 == 1) dirs[i].z = -dirs[i].z;  // upward
+            if (i % 100 == 2) dirs[i] = {0.6, 0.8, 0.0};  // level
+            if (i % 100 == 3) entries[i].first = std::numeric_limits<double>::quiet_NaN();
+            if (i % 100 == 4) entries[i].second = 1e30;
+            if (i % 100 == 5) dirs[i].y = 1e20;  // finite, not a unit direction
+        }
+        auto no_view_ray = [](std::size_t i) { return i % 100 >= 1 && i % 100 <= 5; };
+        for (TraceVariant v : kVariants) {
+            SCOPED_TRACE(to_string(v));
+            TraceOptions o;
+            o.variant = v;
+            std::vector<TraceHit> a(n), b(n);
+            cpu.trace_batch(entries, dirs, o, a);
+            gpu.trace_batch(entries, dirs, o, b);
+            std::size_t same_steps = 0, far = 0, past = 0, rays = 0;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (no_view_ray(i)) {
+                    ASSERT_FALSE(a[i].hit);
+                    ASSERT_FALSE(b[i].hit) << "ray " << i;
+                    continue;
+                }
+                ++rays;
+                ASSERT_TRUE(b[i].converged) << "ray " << i;
+                same_steps += a[i].steps == b[i].steps;
+                far += distance(a[i], b[i]) > kHitTolerance;
+                past += b[i].stop_t > s.exact(entries[i].first, entries[i].second, dirs[i]) + kStopTolerance;
+            }
+            EXPECT_GE(double(same_steps), 0.99 * double(rays));
+            EXPECT_EQ(far, 0u);
+            EXPECT_EQ(past, 0u);
+        }
+    }
 }
 
 // Run by ctest with no EGL vendor (gpu.no_context): the constructor fails with one clear line.

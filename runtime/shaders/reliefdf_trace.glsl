@@ -354,7 +354,9 @@ int relief_grid_for(ReliefMap map, vec3 d, int variant, out float offset) {
 }
 
 // A view ray the shader steps: finite, going down, unit components, entering within 2^24 texels.
+// NaN is tested by name: GLSL does not promise that comparisons with NaN are false.
 bool relief_traceable(float x, float y, vec3 d) {
+    if (isnan(x) || isnan(y) || any(isnan(d))) return false;
     return abs(x) <= 16777216.0 && abs(y) <= 16777216.0 && abs(d.x) <= 1.0 && abs(d.y) <= 1.0 && d.z > 0.0 && d.z <= 1.0;
 }
 
