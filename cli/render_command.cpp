@@ -23,8 +23,12 @@
 #include "progress_bar.h"
 #include "reliefdf/bake/color_image_loader.h"
 #include "reliefdf/bake/horizon_bake.h"
+#include "reliefdf/error.h"
 #include "reliefdf/relief_renderer.h"
 #include "volume_input.h"
+#if RELIEFDF_HAVE_GL
+#include "reliefdf/gl/gpu_tracer.h"
+#endif
 
 namespace reliefdf::cli {
 namespace {
@@ -38,6 +42,7 @@ struct RenderArgs {
     double distance = 1.2;
     int threads = 0;
     bool quiet = false;
+    bool gpu = false;  ///< the view rays through the GLSL tracer (reliefdf_gl)
     std::string visibility = "trace";
     HorizonOptions horizon;
     RenderOptions render;
@@ -58,6 +63,20 @@ std::string image_format(const fs::path& out) {
     if (ext == ".exr") return "openexr";
     throw UsageError("unknown output extension '" + ext + "' for '" + out.string() + "' (use .png or .exr)");
 }
+
+/// Pass 1 of `render --gpu`: every view ray through the GLSL tracer (manual trilinear lookups) in
+/// a headless GL context; shadows and visibility-aware filtering still ask the C++ tracer.
+#if RELIEFDF_HAVE_GL
+void trace_on_gpu(ReliefRenderer& renderer, const Volume& volume) {
+    gl::GpuTracer gpu(volume);
+    renderer.trace_all([&gpu](std::span<const std::pair<double, double>> entries, std::span<const Direction> dirs,
+                              const TraceOptions& options, std::span<TraceHit> hits) { gpu.trace_batch(entries, dirs, options, hits); });
+}
+#else
+void trace_on_gpu(ReliefRenderer&, const Volume&) {
+    throw Error("--gpu: this reliefdf was built without reliefdf_gl (EGL and libepoxy were not found)");
+}
+#endif
 
 void write_render(const ReliefRenderer& renderer, const std::string& path, const std::string& format) {
     const int w = renderer.width(), h = renderer.height();
@@ -95,6 +114,7 @@ int run_render(RenderArgs& args) {
     args.render.light_azimuth_deg = args.light[1];
     if (!(args.render.elevation_deg > 0)) throw UsageError("--camera: the elevation must be above 0 degrees");
     if (!(args.render.fov_deg > 0 && args.render.fov_deg < 180)) throw UsageError("--camera: the field of view must be in (0, 180)");
+    if (args.gpu && args.render.spp > 0) throw UsageError("--gpu traces a frame's view rays, not the reference's (--spp)");
     if (double(args.render.width) * args.render.height > double(1 << 26))
         throw UsageError("--size " + args.size + " has more than 2^26 pixels");
 
@@ -119,6 +139,11 @@ int run_render(RenderArgs& args) {
         // Pass 1 traces every row before pass 2 filters: the neighbour footprint reads the next row's hits.
         for (int pass = 0; pass < passes; ++pass) {
             const bool shading = pass + 1 == passes;
+            if (!shading && args.gpu) {
+                trace_on_gpu(renderer, volume);
+                bar.update("rendering", rows_done += h, h * passes);
+                continue;
+            }
             tbb::parallel_for(tbb::blocked_range<int>(0, h, 1), [&](const tbb::blocked_range<int>& rows) {
                 if (shading)
                     renderer.shade_rows(rows.begin(), rows.end());
@@ -185,6 +210,9 @@ std::function<int()> add_render_command(CLI::App& app) {
         ->capture_default_str();
     add_number(cmd, "--horizon-sectors", args->horizon.sectors, 4, 256, "Azimuths of the horizon map")->capture_default_str();
     cmd->add_flag("--shadows", args->render.shadows, "Self-shadowing: trace toward the light from every shaded point");
+    cmd->add_flag("--gpu", args->gpu,
+                  "Trace the view rays with the GLSL tracer in a headless OpenGL 4.3 context (shading, shadows and filtering stay "
+                  "on the CPU); not with --spp");
     add_number(cmd, "--spp", args->render.spp, 1, 65536,
                "Render the reference: N stratified sub-pixel rays per pixel, each intersected exactly and textured bilinearly");
     cmd->add_option("--steps-out", args->steps_out, "Also write the per-pixel fetch heat map as a PNG");

@@ -119,9 +119,13 @@ if(TARGET reliefdf_gl)
   # Without an EGL vendor (libglvnd finds none at that path) the tracer refuses with one line.
   add_test(NAME gpu.no_context COMMAND test_gpu_tracer --gtest_also_run_disabled_tests --gtest_filter=GpuTracerWithoutGl.*)
   set_tests_properties(gpu.no_context PROPERTIES ENVIRONMENT "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json")
-  add_test(NAME cli.compare_gpu
-    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DDATA=${PROJECT_SOURCE_DIR}/data
-            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/compare-gpu -P ${CMAKE_CURRENT_SOURCE_DIR}/check_compare_gpu.cmake)
+  # compare --gpu and render --gpu (oiiotool --diff measures the render's PSNR).
+  find_program(RELIEFDF_OIIOTOOL_DIFF oiiotool)
+  if(RELIEFDF_OIIOTOOL_DIFF)
+    add_test(NAME cli.gpu
+      COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DDATA=${PROJECT_SOURCE_DIR}/data -DOIIOTOOL=${RELIEFDF_OIIOTOOL_DIFF}
+              -DWORK=${CMAKE_CURRENT_BINARY_DIR}/gpu-cli -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gpu_cli.cmake)
+  endif()
 endif()
 
 # The shaders through glslang (Vulkan and OpenGL SPIR-V, GLSL ES 3.00 and 4.30), spirv-val and the

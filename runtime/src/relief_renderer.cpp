@@ -220,6 +220,35 @@ void ReliefRenderer::trace_rows(int first, int last) {
         }
 }
 
+void ReliefRenderer::trace_all(const BatchTrace& trace) {
+    if (options_.spp > 0) return;
+    if (!options_.parallax) {
+        trace_rows(0, options_.height);  // nothing to trace: the entries are the hits
+        return;
+    }
+    std::vector<std::size_t> pixels;
+    std::vector<std::pair<double, double>> entries;
+    std::vector<Direction> dirs;
+    for (int py = 0; py < options_.height; ++py)
+        for (int px = 0; px < options_.width; ++px)
+            if (const std::optional<ViewRay> ray = view_ray(px + 0.5, py + 0.5)) {
+                pixels.push_back(std::size_t(py) * std::size_t(options_.width) + std::size_t(px));
+                entries.emplace_back(ray->x, ray->y);
+                dirs.push_back(ray->d);
+            }
+    std::vector<TraceHit> hits(pixels.size());
+    trace(entries, dirs, options_.trace, hits);
+    // As hit_of: the fetches of every traced pixel, a hit where the ray met the relief. A converged
+    // hit lies on the surface; a float tracer's depth is off by its rounding (~1e-6 texel), more than
+    // the 1e-7 R that visible() lifts its start by, so shadows would darken points below the surface.
+    // The depth is taken from the surface at the hit instead.
+    for (std::size_t k = 0; k < pixels.size(); ++k) {
+        fetches_[pixels[k]] = hits[k].fetches;
+        const TraceHit& h = hits[k];
+        if (h.hit) hits_[pixels[k]] = PixelHit{true, h.x, h.y, h.converged ? surface_.depth_at_texel(h.x, h.y) : h.z, dirs[k]};
+    }
+}
+
 void ReliefRenderer::shade_rows(int first, int last) {
     for (int py = first; py < last; ++py)
         for (int px = 0; px < options_.width; ++px) {

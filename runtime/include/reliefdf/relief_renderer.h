@@ -22,6 +22,10 @@
 
 #include "reliefdf/height_field.h"
 #include "reliefdf/horizon_map.h"
+#include <functional>
+#include <span>
+#include <utility>
+
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/texture/rational_linear_map.h"
 #include "reliefdf/texture/texture_filter.h"
@@ -74,6 +78,12 @@ public:
 
     /// Pass 1: traces the view rays of rows [first, last) (nothing in reference mode).
     void trace_rows(int first, int last);
+    /// Traces the view rays of one batch: entries, directions and options, into one hit each.
+    using BatchTrace = std::function<void(std::span<const std::pair<double, double>> entries, std::span<const Direction> directions,
+                                          const TraceOptions& options, std::span<TraceHit> hits)>;
+    /// Pass 1 by another tracer (the GLSL one, `render --gpu`): every pixel's view ray in one batch,
+    /// in place of trace_rows over all rows. Shading and filtering stay the renderer's own.
+    void trace_all(const BatchTrace& trace);
     /// Pass 2, after every row is traced: the colours of rows [first, last).
     void shade_rows(int first, int last);
 
