@@ -108,6 +108,32 @@ TEST(ReliefRenderer, FramesDoNotDependOnHowRowsAreSplit) {
     EXPECT_TRUE(split.colours() == scene.render(reference));
 }
 
+// trace_all (pass 1 by a batch tracer, as `render --gpu` runs the GLSL one) with the C++ tracer's own
+// batch gives trace_rows' frame: the same fetches, and colours within rounding (its hits take their
+// depth from the surface), shadows and hidden texels included.
+TEST(ReliefRenderer, ABatchTracerGivesTheFrameOfTheRowByRowTrace) {
+    const WallScene scene;
+    RenderOptions options = scene.view(RenderFilter::EWAVisibility);
+    options.shadows = true;
+    ReliefRenderer rows(*scene.tracer, scene.field, &scene.pyramid, options), batch(*scene.tracer, scene.field, &scene.pyramid, options);
+    rows.trace_rows(0, rows.height());
+    rows.shade_rows(0, rows.height());
+    int batches = 0;
+    batch.trace_all([&](std::span<const std::pair<double, double>> entries, std::span<const Direction> dirs, const TraceOptions& o,
+                        std::span<TraceHit> hits) {
+        ++batches;
+        scene.tracer->trace_batch(entries, dirs, o, hits);
+    });
+    batch.shade_rows(0, batch.height());
+    EXPECT_EQ(batches, 1);
+    EXPECT_TRUE(batch.fetches() == rows.fetches());
+    float worst = 0;
+    for (std::size_t i = 0; i < rows.colours().size(); ++i)
+        worst = std::max({worst, std::abs(rows.colours()[i].r - batch.colours()[i].r), std::abs(rows.colours()[i].g - batch.colours()[i].g),
+                          std::abs(rows.colours()[i].b - batch.colours()[i].b)});
+    EXPECT_LE(worst, 1e-6f);
+}
+
 TEST(ReliefRenderer, WithoutParallaxEveryPixelIsTexturedWhereItsCameraRayEntersTheTopPlane) {
     // A texture whose colour encodes the texel: nearest lookups return the texel the entry lies in.
     const WallScene scene;
