@@ -214,8 +214,7 @@ TEST(GpuTracer, TheFlipbookAtlasGivesTheSameTracesAsTheThreeDimensionalTexture) 
 // visible() answers as ReliefTracer::visible. The shader lifts the start by 1e-5 R, the C++ tracer
 // by 1e-7 R (below a float's rounding of the surface); rays whose answer that difference decides
 // (the double-precision walk from the shader's start answers as the shader) are set aside, and must
-// be rare; of the rest, at most 1 in 10^4 may differ (a float walk grazing an edge: 1 of 500 000
-// rays here).
+// be rare; of the rest, at most 1 in 10^4 may differ (a float walk grazing an edge; none here).
 TEST(GpuTracer, VisibilityAgreesWithTheCppTracer) {
     std::size_t hidden = 0, seen = 0;
     for (const GpuScene& g : scenes()) {
@@ -226,13 +225,18 @@ TEST(GpuTracer, VisibilityAgreesWithTheCppTracer) {
         std::mt19937 rng(17);
         std::vector<std::array<double, 3>> points(kRays);
         std::vector<Direction> up(kRays);
+        // The C++ tracer asks at the point of the surface at the float-rounded x, y (in double, on the
+        // surface: its 1e-7 R lift needs that); the shader gets that depth rounded to float.
+        std::vector<std::array<double, 3>> gpu_points(kRays);
         for (std::size_t i = 0; i < kRays; ++i) {
-            points[i] = {double(float(hits[i].x)), double(float(hits[i].y)), double(float(hits[i].z))};
+            const double x = double(float(hits[i].x)), y = double(float(hits[i].y));
+            points[i] = {x, y, g.scene->field->depth_at_texel(x, y)};
+            gpu_points[i] = {x, y, double(float(points[i][2]))};
             Direction d = sample_cone_direction(radians(80), rng);
             up[i] = {double(float(d.x)), double(float(d.y)), -double(float(d.z))};
         }
         std::vector<std::uint8_t> ours(kRays);
-        gpu.visible_batch(points, up, ours);
+        gpu.visible_batch(gpu_points, up, ours);
         const double R = g.scene->volume.shape.depth_texels;
         std::size_t differ = 0, lift_decided = 0;
         for (std::size_t i = 0; i < kRays; ++i) {
