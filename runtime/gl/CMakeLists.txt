@@ -18,7 +18,7 @@ add_custom_command(OUTPUT ${embedded}
   DEPENDS ${shader_dir}/reliefdf_trace.glsl ${shader_dir}/reliefdf_trace_batch.comp.glsl ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
   COMMENT "Embedding the GLSL tracer")
 
-add_library(reliefdf_gl src/egl_context.cpp src/gpu_tracer.cpp ${embedded})
+add_library(reliefdf_gl src/egl_context.cpp src/volume_textures.cpp src/gpu_tracer.cpp ${embedded})
 add_library(reliefdf::gl ALIAS reliefdf_gl)
 target_include_directories(reliefdf_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(reliefdf_gl PUBLIC reliefdf_runtime PRIVATE reliefdf_volume_io PkgConfig::RELIEFDF_EGL)

@@ -3,17 +3,14 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "egl_context.h"
+#include "volume_textures.h"
 #include "reliefdf/error.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/volume_io.h"
-#include "reliefdf/volume_schema.h"
 
 namespace reliefdf::gl {
 namespace shaders {
@@ -23,13 +20,8 @@ extern const char* const kTraceBatch;    // runtime/shaders/reliefdf_trace_batch
 
 namespace {
 
-// The uniform block ReliefBatch of reliefdf_trace_batch.comp.glsl in std140: scalars 4 bytes each,
-// each struct aligned to 16. The constructor checks these offsets against the compiled program.
-struct alignas(16) MapBlock {
-    std::int32_t width, height, slices, wrap;
-    float depth_texels, half_voxel_diagonal, max_angle, cos_max_angle;
-    std::int32_t cone_bands, cone_sectors, donnelly_layer, refined_layer, cone_layer;
-};
+// The uniform block ReliefBatch of reliefdf_trace_batch.comp.glsl in std140 (MapBlock is its
+// ReliefMap). The constructor checks these offsets against the compiled program.
 struct alignas(16) OptionsBlock {
     std::int32_t variant, mode;
     float epsilon;
@@ -102,19 +94,6 @@ GLint uniform_offset(GLuint program, const char* name) {
     return offset;
 }
 
-GLuint make_texture(GLenum target, GLint filter, GLint wrap_st) {
-    GLuint texture = 0;
-    glGenTextures(1, &texture);
-    glBindTexture(target, texture);
-    glTexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
-    glTexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
-    glTexParameteri(target, GL_TEXTURE_WRAP_S, wrap_st);
-    glTexParameteri(target, GL_TEXTURE_WRAP_T, wrap_st);
-    glTexParameteri(target, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
-    glTexParameteri(target, GL_TEXTURE_MAX_LEVEL, 0);
-    return texture;
-}
-
 }  // namespace
 
 std::string_view to_string(TrilinearFilter filter) {
@@ -127,16 +106,16 @@ std::string_view to_string(TrilinearFilter filter) {
 }
 
 struct GpuTracer::Impl {
-    EglContext context;
+    EglContext context;  // first: made current before the textures, released after them
+    VolumeTextures textures;
     std::string renderer;
     GpuTracerOptions options;
-    MapBlock map{};
-    GLuint program = 0, volume = 0, surface = 0, atlas = 0, block = 0, rays = 0, results = 0;
+    GLuint program = 0, block = 0, rays = 0, results = 0;
+
+    Impl(const Volume& volume, const GpuTracerOptions& o) : textures(volume, o), options(o) {}
 
     ~Impl() {
         context.make_current();
-        const GLuint textures[] = {volume, surface, atlas};
-        glDeleteTextures(3, textures);
         const GLuint buffers[] = {block, rays, results};
         glDeleteBuffers(3, buffers);
         glDeleteProgram(program);
@@ -157,13 +136,13 @@ struct GpuTracer::Impl {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kRaysBinding, rays);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kResultsBinding, results);
         glActiveTexture(GL_TEXTURE0 + kVolumeUnit);
-        glBindTexture(GL_TEXTURE_3D, volume);
+        glBindTexture(GL_TEXTURE_3D, textures.volume());
         glActiveTexture(GL_TEXTURE0 + kSurfaceUnit);
-        glBindTexture(GL_TEXTURE_2D, surface);
+        glBindTexture(GL_TEXTURE_2D, textures.surface());
         glActiveTexture(GL_TEXTURE0 + kAtlasUnit);
-        glBindTexture(GL_TEXTURE_2D, atlas);
+        glBindTexture(GL_TEXTURE_2D, textures.atlas());
         BatchBlock b{};
-        b.map = map;
+        b.map = textures.map();
         b.options = trace_options;
         b.count = std::int32_t(n);
         b.query = query;
@@ -187,79 +166,9 @@ struct GpuTracer::Impl {
 };
 
 GpuTracer::GpuTracer(const Volume& volume, const GpuTracerOptions& options) {
-    const VolumeShape& s = volume.shape;
-    if (volume.surface_depth.size() != std::size_t(s.width) * std::size_t(s.height) || s.width < 1 || s.height < 1)
-        throw std::invalid_argument("GpuTracer: the volume has no surface samples (a format 1 file?)");
-    // The C++ tracer's checks, and the grids and cone it would step.
-    const HeightField field(s.width, s.height, volume.surface_depth, volume.wrap);
-    const ReliefTracer reference(volume, field);
-    const std::optional<ConeBinning> binning = reference.refined_binning();
-
-    impl_ = std::make_unique<Impl>();
+    impl_ = std::make_unique<Impl>(volume, options);
     Impl& g = *impl_;
-    g.options = options;
     g.renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-
-    // The grids the shader may step, stacked along z in the tracer's order.
-    std::vector<const Grid*> stack;
-    MapBlock& m = g.map;
-    m.donnelly_layer = m.refined_layer = m.cone_layer = -1;
-    if (const Grid* d = volume.find(kDonnellyGrid)) m.donnelly_layer = int(stack.size()) * s.slices, stack.push_back(d);
-    if (const Grid* r = volume.find(kRefinedGrid)) m.refined_layer = int(stack.size()) * s.slices, stack.push_back(r);
-    m.cone_bands = m.cone_sectors = 1;
-    if (binning) {
-        m.max_angle = float(binning->max_angle);
-        m.cos_max_angle = float(std::cos(binning->max_angle));
-        m.cone_bands = binning->bands;
-        m.cone_sectors = binning->sectors;
-        if (reference.binning() != nullptr) {
-            m.cone_layer = int(stack.size()) * s.slices;
-            for (int b = 0; b < binning->count(); ++b) stack.push_back(volume.find(cone_grid_name(b)));
-        }
-    }
-    m.width = s.width;
-    m.height = s.height;
-    m.slices = s.slices;
-    m.wrap = volume.wrap == WrapMode::Repeat ? 0 : 1;  // RELIEF_WRAP_*
-    m.depth_texels = float(s.depth_texels);
-    m.half_voxel_diagonal = float(s.half_voxel_diagonal());
-
-    const std::int64_t layers = std::int64_t(stack.size()) * s.slices;
-    GLint max_3d = 0, max_2d = 0;
-    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_3d);
-    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_2d);
-    const AtlasLayout atlas_shape = atlas_layout(int(std::min<std::int64_t>(layers, 1 << 30)));
-    const std::int64_t atlas_w = std::int64_t(s.width) * atlas_shape.cols, atlas_h = std::int64_t(s.height) * atlas_shape.rows;
-    if (options.texture == VolumeTexture::Texture3D ? (s.width > max_3d || s.height > max_3d || layers > max_3d)
-                                                    : (atlas_w > max_2d || atlas_h > max_2d))
-        throw Error("the volume (" + std::to_string(s.width) + " x " + std::to_string(s.height) + " x " + std::to_string(layers) +
-                    " stacked slices) exceeds this GL's texture size limits (3D " + std::to_string(max_3d) + ", 2D " +
-                    std::to_string(max_2d) + ")");
-
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    const GLint wrap = volume.wrap == WrapMode::Repeat ? GL_REPEAT : GL_CLAMP_TO_EDGE;
-    const GLint filter = options.filter == TrilinearFilter::Hardware ? GL_LINEAR : GL_NEAREST;
-    g.volume = make_texture(GL_TEXTURE_3D, filter, wrap);
-    g.atlas = make_texture(GL_TEXTURE_2D, GL_NEAREST, GL_CLAMP_TO_EDGE);
-    if (options.texture == VolumeTexture::Texture3D) {
-        glBindTexture(GL_TEXTURE_3D, g.volume);
-        glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, s.width, s.height, GLsizei(layers), 0, GL_RED, GL_FLOAT, nullptr);
-        for (std::size_t i = 0; i < stack.size(); ++i)
-            glTexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, GLint(i) * s.slices, s.width, s.height, s.slices, GL_RED, GL_FLOAT,
-                            stack[i]->values.data());
-    } else {
-        // Slice l of the stack at tile (l % cols, l / cols), as the .exr atlas places slice k.
-        glBindTexture(GL_TEXTURE_2D, g.atlas);
-        glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, GLsizei(atlas_w), GLsizei(atlas_h), 0, GL_RED, GL_FLOAT, nullptr);
-        const std::size_t slice = std::size_t(s.width) * std::size_t(s.height);
-        for (std::int64_t l = 0; l < layers; ++l)
-            glTexSubImage2D(GL_TEXTURE_2D, 0, GLint(l % atlas_shape.cols) * s.width, GLint(l / atlas_shape.cols) * s.height,
-                            s.width, s.height, GL_RED, GL_FLOAT,
-                            stack[std::size_t(l / s.slices)]->values.data() + std::size_t(l % s.slices) * slice);
-    }
-    g.surface = make_texture(GL_TEXTURE_2D, GL_NEAREST, GL_CLAMP_TO_EDGE);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, s.width, s.height, 0, GL_RED, GL_FLOAT, volume.surface_depth.data());
-
     GLuint buffers[3];
     glGenBuffers(3, buffers);
     g.block = buffers[0], g.rays = buffers[1], g.results = buffers[2];

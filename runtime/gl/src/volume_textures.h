@@ -1,0 +1,43 @@
+#pragma once
+/// @file volume_textures.h
+/// @brief (internal) A Volume as the textures and ReliefMap uniforms that reliefdf_trace.glsl
+/// documents: the grids stacked along z in ReliefTracer's order (donnelly, refined, cone0 ...), as a
+/// 3D texture or as the flipbook atlas, and the surface samples; the GL context must be current.
+#include <epoxy/gl.h>
+
+#include <cstdint>
+
+#include "reliefdf/gl/gpu_tracer.h"
+#include "reliefdf/volume.h"
+
+namespace reliefdf::gl {
+
+/// The ReliefMap struct of reliefdf_trace.glsl, in its member order (scalars of 4 bytes; aligned to
+/// 16 as a std140 block member).
+struct alignas(16) MapBlock {
+    std::int32_t width, height, slices, wrap;
+    float depth_texels, half_voxel_diagonal, max_angle, cos_max_angle;
+    std::int32_t cone_bands, cone_sectors, donnelly_layer, refined_layer, cone_layer;
+};
+
+class VolumeTextures {
+public:
+    /// Checks the volume as ReliefTracer does (std::invalid_argument), and that it has surface
+    /// samples; uploads the texture `options.texture` names (filtered as `options.filter` needs) and
+    /// the surface. Throws reliefdf::Error when the volume exceeds the GL's texture limits.
+    VolumeTextures(const Volume& volume, const GpuTracerOptions& options);
+    ~VolumeTextures();
+    VolumeTextures(const VolumeTextures&) = delete;
+    VolumeTextures& operator=(const VolumeTextures&) = delete;
+
+    const MapBlock& map() const { return map_; }
+    GLuint volume() const { return volume_; }    ///< GL_TEXTURE_3D (empty with the atlas)
+    GLuint atlas() const { return atlas_; }      ///< GL_TEXTURE_2D (empty with the 3D texture)
+    GLuint surface() const { return surface_; }  ///< GL_TEXTURE_2D
+
+private:
+    MapBlock map_{};
+    GLuint volume_ = 0, atlas_ = 0, surface_ = 0;
+};
+
+}  // namespace reliefdf::gl
