@@ -116,6 +116,11 @@ if(TARGET reliefdf_gl)
   target_link_libraries(test_gpu_tracer PRIVATE reliefdf_gl reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps
     reliefdf_test_support GTest::gtest_main TBB::tbb)
   gtest_discover_tests(test_gpu_tracer DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # The documented fragment-shader example, drawn with GL (it includes reliefdf_gl's internal headers).
+  add_executable(test_gpu_fragment_example test_gpu_fragment_example.cpp)
+  target_link_libraries(test_gpu_fragment_example PRIVATE reliefdf_gl PkgConfig::RELIEFDF_EGL reliefdf_bake reliefdf_bake_exact
+    reliefdf_sample_maps reliefdf_test_support GTest::gtest_main TBB::tbb)
+  gtest_discover_tests(test_gpu_fragment_example DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   # Without an EGL vendor (libglvnd finds none at that path) the tracer refuses with one line.
   add_test(NAME gpu.no_context COMMAND test_gpu_tracer --gtest_also_run_disabled_tests --gtest_filter=GpuTracerWithoutGl.*)
   set_tests_properties(gpu.no_context PROPERTIES ENVIRONMENT "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json")

@@ -2,7 +2,8 @@
 # benchmarks). Optional: built when pkg-config finds EGL and libepoxy.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
-  pkg_check_modules(RELIEFDF_EGL QUIET IMPORTED_TARGET egl epoxy)
+  # GLOBAL: the test of the fragment-shader example draws with GL itself.
+  pkg_check_modules(RELIEFDF_EGL QUIET IMPORTED_TARGET GLOBAL egl epoxy)
 endif()
 if(NOT RELIEFDF_EGL_FOUND)
   message(STATUS "reliefdf: EGL or libepoxy not found (libegl-dev, libepoxy-dev): no reliefdf_gl, GPU tests skipped")
@@ -13,9 +14,10 @@ set(shader_dir ${PROJECT_SOURCE_DIR}/runtime/shaders)
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 add_custom_command(OUTPUT ${embedded}
   COMMAND ${CMAKE_COMMAND} -DOUT=${embedded}
-          "-DINPUTS=kTraceLibrary=${shader_dir}/reliefdf_trace.glsl\;kTraceBatch=${shader_dir}/reliefdf_trace_batch.comp.glsl"
+          "-DINPUTS=kTraceLibrary=${shader_dir}/reliefdf_trace.glsl\;kTraceBatch=${shader_dir}/reliefdf_trace_batch.comp.glsl\;kParallaxExample=${shader_dir}/examples/relief_parallax.frag.glsl"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
-  DEPENDS ${shader_dir}/reliefdf_trace.glsl ${shader_dir}/reliefdf_trace_batch.comp.glsl ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
+  DEPENDS ${shader_dir}/reliefdf_trace.glsl ${shader_dir}/reliefdf_trace_batch.comp.glsl ${shader_dir}/examples/relief_parallax.frag.glsl
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
   COMMENT "Embedding the GLSL tracer")
 
 add_library(reliefdf_gl src/egl_context.cpp src/volume_textures.cpp src/gpu_tracer.cpp ${embedded})

@@ -9,15 +9,11 @@
 #include <vector>
 
 #include "egl_context.h"
+#include "embedded_shaders.h"
 #include "volume_textures.h"
 #include "reliefdf/error.h"
 
 namespace reliefdf::gl {
-namespace shaders {
-extern const char* const kTraceLibrary;  // runtime/shaders/reliefdf_trace.glsl
-extern const char* const kTraceBatch;    // runtime/shaders/reliefdf_trace_batch.comp.glsl
-}  // namespace shaders
-
 namespace {
 
 // The uniform block ReliefBatch of reliefdf_trace_batch.comp.glsl in std140 (MapBlock is its
