@@ -1,5 +1,9 @@
 # reliefdf_gl: the GLSL tracer run headless in a surfaceless EGL context (tests, `compare --gpu`,
 # benchmarks). Optional: built when pkg-config finds EGL and libepoxy.
+option(RELIEFDF_GL "Build reliefdf_gl (and compare/render --gpu, the GPU tests) where EGL and libepoxy are found" ON)
+if(NOT RELIEFDF_GL)
+  return()
+endif()
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   # GLOBAL: the test of the fragment-shader example draws with GL itself.
