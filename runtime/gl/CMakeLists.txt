@@ -28,3 +28,5 @@ add_library(reliefdf_gl src/egl_context.cpp src/volume_textures.cpp src/gpu_trac
 add_library(reliefdf::gl ALIAS reliefdf_gl)
 target_include_directories(reliefdf_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(reliefdf_gl PUBLIC reliefdf_runtime PRIVATE reliefdf_volume_io PkgConfig::RELIEFDF_EGL)
+# Installed for the CLI that links it (compare/render --gpu); not exported to find_package(reliefdf).
+install(TARGETS reliefdf_gl LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
