@@ -1,6 +1,7 @@
 // The fragment-shader example of docs/gpu.md (runtime/shaders/examples/relief_parallax.frag.glsl),
-// compiled unchanged after "#version 430" and reliefdf_trace.glsl and drawn as a user's GL program
-// would draw it, one point per pixel: its hits and shadows are the C++ tracer's.
+// compiled unchanged after "#version 430" (OpenGL 4.3) or "#version 300 es" (OpenGL ES 3.0, what
+// WebGL 2 offers) and reliefdf_trace.glsl, and drawn as a user's program would draw it, one point per
+// pixel: its hits and shadows are the C++ tracer's.
 #include <gtest/gtest.h>
 #include <epoxy/gl.h>
 
@@ -24,7 +25,7 @@ constexpr int kSide = 256;  // the frame, one ray per pixel
 
 // Each pixel's view ray as point attributes: the entry and direction the example's v_entry and
 // v_view interpolate (a point's fragments all take its vertex's values).
-constexpr const char* kVertexShader = R"(#version 430
+constexpr const char* kVertexShader = R"(precision highp float;
 layout(location = 0) in vec2 a_entry;
 layout(location = 1) in vec3 a_view;
 layout(location = 2) in vec2 a_pixel;
@@ -50,7 +51,8 @@ GLuint compile(GLenum stage, const std::vector<const char*>& parts) {
     return shader;
 }
 
-TEST(GlslFragmentExample, DrawsTheHitsAndShadowsOfTheCppTracer) {
+/// `version`: the #version line both shaders start with.
+void draw_example(gl::GlApi api, const char* version) {
     // rocks, as the GPU tests bake it: 32^2 x 8, R = 4, refined map.
     const std::vector<std::uint16_t> pixels = samples::render_u16(samples::rocks, 32);
     test::TestMap map{"rocks", 32, 32, std::vector<float>(pixels.size())};
@@ -61,7 +63,9 @@ TEST(GlslFragmentExample, DrawsTheHitsAndShadowsOfTheCppTracer) {
     scene.volume.surface_depth = scene.field->depths();
     const ReliefTracer cpu(scene.volume, *scene.field);
 
-    const gl::EglContext context;
+    const gl::EglContext context(api);
+    const std::string gl_version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+    EXPECT_EQ(gl_version.rfind("OpenGL ES", 0) == 0, api == gl::GlApi::OpenGLES30) << gl_version;
     const gl::VolumeTextures textures(scene.volume, {});
     // The colour texture: a ramp whose bilinear lookup returns (s, t, 1) between the texel centres,
     // so that the drawn colour is (s, t, 1) times the shade.
@@ -86,8 +90,8 @@ TEST(GlslFragmentExample, DrawsTheHitsAndShadowsOfTheCppTracer) {
     ASSERT_EQ(glCheckFramebufferStatus(GL_FRAMEBUFFER), GLenum(GL_FRAMEBUFFER_COMPLETE));
 
     const GLuint program = glCreateProgram();
-    glAttachShader(program, compile(GL_VERTEX_SHADER, {kVertexShader}));
-    glAttachShader(program, compile(GL_FRAGMENT_SHADER, {"#version 430\n", gl::shaders::kTraceLibrary, gl::shaders::kParallaxExample}));
+    glAttachShader(program, compile(GL_VERTEX_SHADER, {version, kVertexShader}));
+    glAttachShader(program, compile(GL_FRAGMENT_SHADER, {version, gl::shaders::kTraceLibrary, gl::shaders::kParallaxExample}));
     glLinkProgram(program);
     GLint linked = 0;
     glGetProgramiv(program, GL_LINK_STATUS, &linked);
@@ -176,9 +180,15 @@ TEST(GlslFragmentExample, DrawsTheHitsAndShadowsOfTheCppTracer) {
     EXPECT_GT(compared, n / 2);
     EXPECT_EQ(far, 0u);
     EXPECT_LE(shade_differs, compared / 1000);  // a start lift of 1e-5 R against 1e-7 R decides a few
-    RecordProperty("shade_differs", std::to_string(shade_differs));
-    std::printf("compared %zu pixels, %zu hits off, %zu shades differ\n", compared, far, shade_differs);
+    ::testing::Test::RecordProperty("shade_differs", std::to_string(shade_differs));
+    std::printf("%s: compared %zu pixels, %zu hits off, %zu shades differ\n", gl_version.c_str(), compared, far, shade_differs);
 }
+
+TEST(GlslFragmentExample, DrawsTheHitsAndShadowsOfTheCppTracerInOpenGl43) { draw_example(gl::GlApi::OpenGL43Core, "#version 430\n"); }
+
+// GLSL ES 3.00: the library's precision defaults, no implicit conversions; the float colour buffer
+// and the ramp's linear filtering take EXT_color_buffer_float and OES_texture_float_linear.
+TEST(GlslFragmentExample, DrawsTheHitsAndShadowsOfTheCppTracerInOpenGlEs30) { draw_example(gl::GlApi::OpenGLES30, "#version 300 es\n"); }
 
 }  // namespace
 }  // namespace reliefdf
