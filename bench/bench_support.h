@@ -30,15 +30,7 @@ inline std::vector<float> load_heights(const std::string& map, int size) {
             for (int i = 0; i < size; ++i) heights[std::size_t(j) * size + i] = float(wells((i + 0.5) / size, (j + 0.5) / size));
         return heights;
     }
-    if (const auto height = reliefdf::samples::find_sample_map(map)) {
-        const std::vector<std::uint16_t> pixels = reliefdf::samples::render_u16(height, size);
-        // OIIO turns uint16 into float by multiplying with the reciprocal (not dividing); doing the
-        // same makes these heights bit-identical to loading that PNG, not just within an ulp.
-        constexpr float kScale = 1.0f / 65535.0f;
-        std::vector<float> heights(pixels.size());
-        std::transform(pixels.begin(), pixels.end(), heights.begin(), [](std::uint16_t p) { return float(p) * kScale; });
-        return heights;
-    }
+    if (const auto height = reliefdf::samples::find_sample_map(map)) return reliefdf::samples::render_heights(height, size);
     reliefdf::HeightMapOptions options;
     options.resize = std::pair{size, size};
     return reliefdf::load_height_map(map, options).heights;

@@ -124,6 +124,17 @@ inline std::vector<std::uint16_t> render_u16(HeightFunction height, int size) {
     return pixels;
 }
 
+/// The same map as heights in [0, 1], exactly as loading the 16-bit PNG of that size gives them:
+/// OpenImageIO turns uint16 into float by multiplying with the reciprocal (not dividing), and so does
+/// this, so that the heights are bit-identical to the file's, not just within an ulp.
+inline std::vector<float> render_heights(HeightFunction height, int size) {
+    const std::vector<std::uint16_t> pixels = render_u16(height, size);
+    constexpr float kScale = 1.0f / 65535.0f;
+    std::vector<float> heights(pixels.size());
+    std::transform(pixels.begin(), pixels.end(), heights.begin(), [](std::uint16_t p) { return float(p) * kScale; });
+    return heights;
+}
+
 /// An sRGB-encoded colour in [0, 1]^3.
 struct SampleColor {
     double r = 0, g = 0, b = 0;

@@ -54,9 +54,7 @@ GLuint compile(GLenum stage, const std::vector<const char*>& parts) {
 /// `version`: the #version line both shaders start with.
 void draw_example(gl::GlApi api, const char* version) {
     // rocks, as the GPU tests bake it: 32^2 x 8, R = 4, refined map.
-    const std::vector<std::uint16_t> pixels = samples::render_u16(samples::rocks, 32);
-    test::TestMap map{"rocks", 32, 32, std::vector<float>(pixels.size())};
-    for (std::size_t i = 0; i < pixels.size(); ++i) map.heights[i] = float(pixels[i]) * (1.0f / 65535);
+    const test::TestMap map{"rocks", 32, 32, samples::render_heights(samples::rocks, 32)};
     RefinedOptions refined;
     refined.directions = 48;
     test::Scene scene(map, WrapMode::Repeat, 4.0, {.slices = 8, .refined = refined});

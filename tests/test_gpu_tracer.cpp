@@ -50,10 +50,7 @@ struct GpuScene {
 };
 
 test::TestMap sample_map(const samples::SampleMap& map) {
-    const std::vector<std::uint16_t> pixels = samples::render_u16(map.height, kMapSize);
-    test::TestMap m{std::string(map.name), kMapSize, kMapSize, std::vector<float>(pixels.size())};
-    for (std::size_t i = 0; i < pixels.size(); ++i) m.heights[i] = float(pixels[i]) * (1.0f / 65535);
-    return m;
+    return {std::string(map.name), kMapSize, kMapSize, samples::render_heights(map.height, kMapSize)};
 }
 
 /// Every sample map (repeat), and bricks once more with clamp: baked once for all tests.
