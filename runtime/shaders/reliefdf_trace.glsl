@@ -12,7 +12,8 @@
 // View directions are unit vectors with z > 0 pointing down into the relief.
 //
 // Textures
-//  - Volume, `sampler3D`, R32F (R16F works, at half precision), width x height x (G * slices): the
+//  - Volume, `sampler3D`, R32F, width x height x (G * slices) (R16F rounds the values to nearest,
+//    some of them up: the lookups are then no longer lower bounds by up to 2^-11 of a value): the
 //    grids the shader may step through, stacked along z. Grid g occupies texture slices
 //    [g * slices, (g + 1) * slices), each slice k exactly as Grid::values stores it (x fastest, then
 //    y, then k), so a reliefdf Volume uploads with one glTexImage3D per grid. Which grid is where is
