@@ -33,7 +33,7 @@ function(assemble out header trilinear)
 endfunction()
 
 set(library ${SHADERS}/reliefdf_trace.glsl)
-foreach(trilinear 0 1 2)
+foreach(trilinear RELIEFDF_TRILINEAR_MANUAL RELIEFDF_TRILINEAR_HARDWARE RELIEFDF_TRILINEAR_EMULATED_8BIT)
   set(comp ${WORK}/batch${trilinear}.comp)
   assemble(${comp} "#version 450" ${trilinear} ${library} ${SHADERS}/reliefdf_trace_batch.comp.glsl)
   run(${GLSLANG} -s -V ${comp} -o ${WORK}/batch${trilinear}.vk.spv)

@@ -1,4 +1,4 @@
-# cmake -DOUT=file -DHEADER="#version 450" -DTRILINEAR=0 -DINPUTS="a.glsl;b.glsl" -P assemble_shader.cmake:
+# cmake -DOUT=file -DHEADER="#version 450" -DTRILINEAR=RELIEFDF_TRILINEAR_MANUAL -DINPUTS="a.glsl;b.glsl" -P assemble_shader.cmake:
 # one shader source, as a user assembles it: the #version line, the RELIEFDF_TRILINEAR switch, then
 # the inputs in order (reliefdf_trace.glsl first).
 set(text "${HEADER}\n#define RELIEFDF_TRILINEAR ${TRILINEAR}\n")

@@ -43,17 +43,19 @@ constexpr GLuint kBlockBinding = 0, kRaysBinding = 1, kResultsBinding = 2;
 constexpr GLuint kVolumeUnit = 3, kSurfaceUnit = 4, kAtlasUnit = 5;
 constexpr GLuint kLocalSize = 64;
 
-int shader_switch(TrilinearFilter filter) {
+/// The shader's name of the switch's value (the library defines the names; the preprocessor
+/// resolves them where RELIEFDF_TRILINEAR is tested, after their definitions).
+const char* shader_switch(TrilinearFilter filter) {
     switch (filter) {
-        case TrilinearFilter::Manual: return 0;  // RELIEFDF_TRILINEAR_MANUAL
-        case TrilinearFilter::Hardware: return 1;
-        case TrilinearFilter::Emulated8Bit: return 2;
+        case TrilinearFilter::Manual: return "RELIEFDF_TRILINEAR_MANUAL";
+        case TrilinearFilter::Hardware: return "RELIEFDF_TRILINEAR_HARDWARE";
+        case TrilinearFilter::Emulated8Bit: return "RELIEFDF_TRILINEAR_EMULATED_8BIT";
     }
-    return 0;
+    return "RELIEFDF_TRILINEAR_MANUAL";
 }
 
 GLuint compile_program(TrilinearFilter filter) {
-    const std::string header = "#version 430\n#define RELIEFDF_TRILINEAR " + std::to_string(shader_switch(filter)) + "\n";
+    const std::string header = std::string("#version 430\n#define RELIEFDF_TRILINEAR ") + shader_switch(filter) + "\n";
     const char* parts[] = {header.c_str(), shaders::kTraceLibrary, shaders::kTraceBatch};
     const GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
     glShaderSource(shader, 3, parts, nullptr);
