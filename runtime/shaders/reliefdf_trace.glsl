@@ -45,7 +45,9 @@
 //  - bool relief_visible(surface, map, x, y, z, toward_viewer): whether the surface point sees the
 //    top plane along the upward unit direction (z component < 0).
 //
-// Trilinear filtering, a compile-time switch (define RELIEFDF_TRILINEAR before this text):
+// Trilinear filtering, a compile-time switch (before this text, e.g.
+// "#define RELIEFDF_TRILINEAR RELIEFDF_TRILINEAR_HARDWARE": the names are defined below, and the
+// preprocessor resolves them where the switch is tested):
 //  - RELIEFDF_TRILINEAR_MANUAL (default): 8 texelFetches blended with float weights, VolumeSampler's
 //    lookup. The steps equal the C++ tracer's.
 //  - RELIEFDF_TRILINEAR_HARDWARE: one texture() lookup, minus the margin relief_filter_margin().
