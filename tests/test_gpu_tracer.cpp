@@ -145,6 +145,42 @@ TEST(GpuTracer, EmulatedEightBitWeightsWithTheMarginNeverTunnelAndFindTheSameHit
     check_converge(TrilinearFilter::Emulated8Bit, false);
 }
 
+// The inequality the 8-bit margin rests on (docs/gpu.md): with each axis fraction rounded down to
+// 1/256, as RELIEFDF_TRILINEAR_EMULATED_8BIT does, the weighted distance of the 8 corners from the
+// lookup point stays within m + mu, mu = m / 128; and rounding alone does exceed m (near a cell's
+// centre the rounded weights are those of a point beside it), so the margin is needed.
+TEST(EightBitWeights, TheMarginCoversTheCornerDistancesOfRoundedWeights) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (const double dz : {0.25, 0.5, 1.0, 2.0}) {
+        const VolumeShape shape{1, 1, 1, dz};  // one slice dz texels thick: its voxel is 1 x 1 x dz
+        const double m = shape.half_voxel_diagonal(), mu = m / 128;
+        double worst = -1;
+        for (int n = 0; n < 200000; ++n) {
+            // Near the centre half the time, where the exact weights' sum is tight (= m).
+            const double spread = n % 2 ? 1.0 : 0.02, base = n % 2 ? 0.0 : 0.49;
+            const double f[3] = {base + spread * u(rng), base + spread * u(rng), base + spread * u(rng)};
+            double q[3], sum = 0;
+            for (int a = 0; a < 3; ++a) q[a] = std::floor(f[a] * 256) / 256;
+            for (int corner = 0; corner < 8; ++corner) {
+                double w = 1, d2 = 0;
+                for (int a = 0; a < 3; ++a) {
+                    const int bit = corner >> a & 1;
+                    w *= bit ? q[a] : 1 - q[a];
+                    const double scale = a == 2 ? dz : 1.0;
+                    d2 += (bit - f[a]) * (bit - f[a]) * scale * scale;
+                }
+                sum += w * std::sqrt(d2);
+            }
+            worst = std::max(worst, sum - m);
+            ASSERT_LE(sum, m + mu + 1e-12) << "dz " << dz << " at (" << f[0] << ", " << f[1] << ", " << f[2] << ")";
+        }
+        std::printf("dz %g: largest excess over m %.3g texel, margin %.3g\n", dz, worst, mu);
+        EXPECT_GT(worst, 0) << "dz " << dz;
+        EXPECT_LE(worst, mu);
+    }
+}
+
 // The emulation is not the exact lookup: rounded weights and the margin change the steps of some
 // rays (otherwise the test above would check nothing beyond the manual mode).
 TEST(GpuTracer, EmulatedEightBitWeightsChangeTheStepsOfSomeRays) {
