@@ -18,6 +18,7 @@ packages=(
   time                                    # tests/bitflip_sweep.py measures peak memory with GNU time
   fonts-dejavu-core                       # the labels of `reliefdf compare --plot`
   libegl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri  # reliefdf_gl: headless GL (llvmpipe without a GPU)
+  libgles2                                # the GLSL ES test of the shader example (an OpenGL ES context)
   glslang-tools spirv-cross spirv-tools    # the shaders: SPIR-V, HLSL and MSL, and their validation
 )
 
