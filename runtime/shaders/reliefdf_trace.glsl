@@ -49,7 +49,7 @@
 // "#define RELIEFDF_TRILINEAR RELIEFDF_TRILINEAR_HARDWARE": the names are defined below, and the
 // preprocessor resolves them where the switch is tested):
 //  - RELIEFDF_TRILINEAR_MANUAL (default): 8 texelFetches blended with float weights, VolumeSampler's
-//    lookup. The steps equal the C++ tracer's.
+//    lookup. The steps equal the C++ tracer's but on a few rays in 10^5 (float rounding).
 //  - RELIEFDF_TRILINEAR_HARDWARE: one texture() lookup, minus the margin relief_filter_margin().
 //    Texture units interpolate with reduced-precision weights, commonly 8 fractional bits
 //    (RELIEFDF_FILTER_WEIGHT_BITS). The margin, derived (docs/gpu.md):
