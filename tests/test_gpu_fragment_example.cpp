@@ -102,7 +102,7 @@ void draw_example(gl::GlApi api, const char* version) {
     integer("u_map.width", m.width), integer("u_map.height", m.height), integer("u_map.slices", m.slices);
     integer("u_map.wrap", m.wrap), real("u_map.depth_texels", m.depth_texels);
     real("u_map.half_voxel_diagonal", m.half_voxel_diagonal), real("u_map.max_angle", m.max_angle);
-    real("u_map.cos_max_angle", m.cos_max_angle), integer("u_map.cone_bands", m.cone_bands);
+    integer("u_map.cone_bands", m.cone_bands);
     integer("u_map.cone_sectors", m.cone_sectors), integer("u_map.donnelly_layer", m.donnelly_layer);
     integer("u_map.refined_layer", m.refined_layer), integer("u_map.cone_layer", m.cone_layer);
     integer("u_volume", 0), integer("u_surface", 1), integer("u_color", 2);

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "reliefdf/gl/gpu_tracer.h"
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/surface_hit.h"
+#include "reliefdf/volume_schema.h"
 #include "sample_maps.h"
 #include "test_support.h"
 
@@ -179,6 +181,70 @@ TEST(EightBitWeights, TheMarginCoversTheCornerDistancesOfRoundedWeights) {
         EXPECT_GT(worst, 0) << "dz " << dz;
         EXPECT_LE(worst, mu);
     }
+}
+
+// Rays on the borders of the cone bins and of the cone itself, where the shader's float angles could
+// fall on either side (RELIEF_ANGLE_GUARD): next to a border between bins the cones variant steps the
+// refined map, next to the cone's border every variant steps the Donnelly map; away from the borders
+// the grids are ReliefTracer's. A volume whose grids hold different constants tells from one step
+// which grid a ray took.
+TEST(GpuTracer, RaysOnTheBordersOfTheConeBinsStepAMapSafeOnBothSides) {
+    Volume volume;
+    volume.shape = {4, 4, 2, 4.0};
+    const std::size_t voxels = volume.shape.voxel_count();
+    const double m = volume.shape.half_voxel_diagonal();
+    const ConeBinning binning{.max_angle = radians(80), .bands = 2, .sectors = 4};
+    volume.grids.push_back({kDonnellyGrid, {}, std::vector<float>(voxels, 10.0f)});
+    volume.grids.push_back({kRefinedGrid,
+                            {{kParamMaxAngleDeg, 80.0}, {kParamConeBands, std::int64_t(2)}, {kParamConeSectors, std::int64_t(4)}},
+                            std::vector<float>(voxels, 2.0f)});
+    for (int bin = 0; bin < binning.count(); ++bin)
+        volume.grids.push_back({cone_grid_name(bin), {}, std::vector<float>(voxels, 3.0f + 0.25f * float(bin))});
+    volume.surface_depth.assign(16, 4.0f);  // flat, at the floor
+    const HeightField field(4, 4, volume.surface_depth, WrapMode::Repeat);
+    const ReliefTracer cpu(volume, field);
+    GpuTracer gpu(volume);
+    // One fixed step: t is the chosen grid's constant (minus m for the Donnelly map).
+    TraceOptions o;
+    o.mode = TraceMode::FixedSteps;
+    o.fixed_steps = 1;
+    auto trace_one = [&](auto& tracer, const std::vector<Direction>& dirs, TraceVariant v) {
+        o.variant = v;
+        const std::vector<std::pair<double, double>> entries(dirs.size(), {1.5, 2.5});
+        std::vector<TraceHit> hits(dirs.size());
+        tracer.trace_batch(entries, dirs, o, hits);
+        return hits;
+    };
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0, 1);
+    auto as_float = [](const Direction& d) { return Direction{double(float(d.x)), double(float(d.y)), double(float(d.z))}; };
+    std::vector<Direction> bin_borders, cone_border, inner;
+    for (int n = 0; n < 4000; ++n) {
+        const double jitter = (u(rng) - 0.5) * 2e-7;  // float rounding's size, either side
+        const double theta = 0.05 + u(rng) * (binning.max_angle - 0.1), phi = u(rng) * 2 * std::numbers::pi;
+        bin_borders.push_back(as_float(direction_from_angles(binning.max_angle / 2 + jitter, phi)));  // between the bands
+        bin_borders.push_back(as_float(direction_from_angles(theta, int(u(rng) * 4) * std::numbers::pi / 2 + jitter)));  // sectors
+        cone_border.push_back(as_float(direction_from_angles(binning.max_angle + jitter, phi)));
+        // Well inside a bin: at least 1e-3 rad from its borders.
+        const int band = n % 2, sector = (n / 2) % 4;
+        inner.push_back(as_float(direction_from_angles(binning.max_angle * (band + 0.01 + 0.98 * u(rng)) / 2,
+                                                       std::numbers::pi / 2 * (sector + 0.01 + 0.98 * u(rng)))));
+    }
+    std::size_t cpu_took_a_cone_map = 0;
+    const std::vector<TraceHit> gpu_bins = trace_one(gpu, bin_borders, TraceVariant::Cones),
+                                cpu_bins = trace_one(cpu, bin_borders, TraceVariant::Cones);
+    for (std::size_t i = 0; i < gpu_bins.size(); ++i) {
+        ASSERT_FLOAT_EQ(gpu_bins[i].t, 2.0) << "ray " << i << " next to a border between bins steps the refined map";
+        cpu_took_a_cone_map += cpu_bins[i].t >= 3;
+    }
+    EXPECT_GT(cpu_took_a_cone_map, bin_borders.size() / 2);  // the C++ tracer, in doubles, picks a bin
+    for (TraceVariant v : {TraceVariant::Refined, TraceVariant::Cones}) {
+        const std::vector<TraceHit> hits = trace_one(gpu, cone_border, v);
+        for (std::size_t i = 0; i < hits.size(); ++i)
+            ASSERT_FLOAT_EQ(hits[i].t, 10.0 - m) << to_string(v) << " ray " << i << " next to the cone's border";
+    }
+    const std::vector<TraceHit> gpu_inner = trace_one(gpu, inner, TraceVariant::Cones), cpu_inner = trace_one(cpu, inner, TraceVariant::Cones);
+    for (std::size_t i = 0; i < inner.size(); ++i) ASSERT_FLOAT_EQ(gpu_inner[i].t, cpu_inner[i].t) << "ray " << i << " inside a bin";
 }
 
 // The emulation is not the exact lookup: rounded weights and the margin change the steps of some

@@ -32,13 +32,14 @@
 //    sample (i, j) at texel (i, j). Read with texelFetch; filtering and wrap modes do not matter.
 //
 // Uniforms: one ReliefMap (below), filled from the Volume: its shape, wrap, m =
-// VolumeShape::half_voxel_diagonal(), and the refined grid's ConeBinning (max_angle, its cosine,
-// bands, sectors). In GLSL 4.30 and Vulkan it fits a std140 block (scalars only, 4 bytes each).
+// VolumeShape::half_voxel_diagonal(), and the refined grid's ConeBinning (max_angle, bands,
+// sectors). In GLSL 4.30 and Vulkan it fits a std140 block (scalars only, 4 bytes each).
 //
 // Entry points
 //  - ReliefHit relief_trace(volume, surface, map, x, y, d, options): the view ray entering the top
 //    plane at texel (x, y) along d. As ReliefTracer::trace: options.variant picks the grid (cones by
-//    the ray's bin; rays outside the baked cone fall back to donnelly, stepped with -m);
+//    the ray's bin; rays outside the baked cone fall back to donnelly, stepped with -m; rays within
+//    1e-5 rad of a border take a grid safe on both sides, see RELIEF_ANGLE_GUARD);
 //    RELIEF_MODE_CONVERGE steps until the value is <= epsilon (at most max_steps), then intersects the
 //    height samples exactly; RELIEF_MODE_FIXED_STEPS takes fixed_steps steps and no finish.
 //    `volume` is a sampler3D or the atlas sampler2D (overloads).
@@ -110,7 +111,6 @@ struct ReliefMap {
     float depth_texels;         // R
     float half_voxel_diagonal;  // m = VolumeShape::half_voxel_diagonal()
     float max_angle;            // the refined grid's cone, radians from the downward normal
-    float cos_max_angle;        // its cosine: rays with d.z below it are outside the cone
     int cone_bands;             // ConeBinning of the cone grids (1 x 1 without them)
     int cone_sectors;
     int donnelly_layer;         // first texture slice of each grid, -1 when the volume lacks it
@@ -327,26 +327,50 @@ float relief_grid_value(sampler2D atlas, ReliefMap map, int layer, float x, floa
 
 // --- the tracer (relief_tracer.cpp, direction_bins.cpp) -----------------------------------------
 
-// ConeBinning::bin_of: band by the polar angle, sector by the azimuth in [0, 2 pi); -1 outside the cone.
-int relief_cone_bin(ReliefMap map, vec3 d) {
-    float theta = atan(length(d.xy), d.z);
-    if (!(theta <= map.max_angle)) return -1;
+#define RELIEF_TWO_PI 6.283185307179586
+
+// Rays this close to the border of the baked cone or of a cone bin (radians between directions)
+// take a grid that is safe on both sides of it. The shader's angles carry float rounding (~1e-7 rad)
+// while the bake covers the cone and each bin with only 1e-9 rad to spare (make_patch), so a ray
+// that rounding moves across a border must not step a map not baked for it. The C++ tracer decides
+// in doubles; here the guard changes the grid of about 1 ray in 10^4: the refined map (the minimum
+// of the bins' maps) instead of a cone map next to a border between bins, the Donnelly map instead
+// of the refined or a cone map next to the cone's border.
+#define RELIEF_ANGLE_GUARD 1e-5
+
+// polar_angle: radians from the downward normal.
+float relief_polar_angle(vec3 d) { return atan(length(d.xy), d.z); }
+
+// ConeBinning::bin_of for a direction inside the cone at polar angle theta: band by theta, sector by
+// the azimuth in [0, 2 pi); -1 within RELIEF_ANGLE_GUARD of a border between bins.
+int relief_cone_bin(ReliefMap map, vec3 d, float theta) {
     // atan(0, 0) is undefined in GLSL; atan2 gives 0 there.
     float phi = d.x == 0.0 && d.y == 0.0 ? 0.0 : atan(d.y, d.x);
-    if (phi < 0.0) phi += 6.283185307179586;
+    if (phi < 0.0) phi += RELIEF_TWO_PI;
     int band = min(map.cone_bands - 1, int(theta / map.max_angle * float(map.cone_bands)));
-    int sector = min(map.cone_sectors - 1, int(phi / 6.283185307179586 * float(map.cone_sectors)));
-    return band * map.cone_sectors + sector;
+    int sector = min(map.cone_sectors - 1, int(phi / RELIEF_TWO_PI * float(map.cone_sectors)));
+    // The angle to the nearest border between bins: in theta to the band's inner borders, and (sin
+    // theta times the azimuth) to the sector's, when there are several sectors.
+    float band_width = map.max_angle / float(map.cone_bands), sector_width = RELIEF_TWO_PI / float(map.cone_sectors);
+    float to_band = min(band > 0 ? theta - float(band) * band_width : RELIEF_FAR,
+                        band < map.cone_bands - 1 ? float(band + 1) * band_width - theta : RELIEF_FAR);
+    float to_sector = map.cone_sectors > 1
+                          ? sin(theta) * min(phi - float(sector) * sector_width, float(sector + 1) * sector_width - phi)
+                          : RELIEF_FAR;
+    return min(to_band, to_sector) < RELIEF_ANGLE_GUARD ? -1 : band * map.cone_sectors + sector;
 }
 
 // ReliefTracer::grid_for: the first slice of the grid the ray steps through (-1: none), and the
-// offset subtracted from its values (m for the Donnelly map).
+// offset subtracted from its values (m for the Donnelly map); borders guarded (RELIEF_ANGLE_GUARD).
 int relief_grid_for(ReliefMap map, vec3 d, int variant, out float offset) {
     offset = 0.0;
+    float theta = relief_polar_angle(d);
+    bool inside = theta <= map.max_angle - RELIEF_ANGLE_GUARD;
     if (variant == RELIEF_VARIANT_CONES && map.cone_layer >= 0) {
-        int bin = relief_cone_bin(map, d);
+        int bin = inside ? relief_cone_bin(map, d, theta) : -1;
         if (bin >= 0) return map.cone_layer + bin * map.slices;
-    } else if (variant != RELIEF_VARIANT_DONNELLY && map.refined_layer >= 0 && d.z >= map.cos_max_angle) {
+        if (inside) return map.refined_layer;  // next to a border between bins
+    } else if (variant != RELIEF_VARIANT_DONNELLY && map.refined_layer >= 0 && inside) {
         return map.refined_layer;
     }
     if (map.donnelly_layer >= 0) {

@@ -28,7 +28,7 @@ struct BatchBlock {
     OptionsBlock options;
     std::int32_t count, query, use_atlas, pad;
 };
-static_assert(offsetof(BatchBlock, options) == 64 && offsetof(BatchBlock, count) == 96 && sizeof(BatchBlock) == 112);
+static_assert(offsetof(BatchBlock, options) == 48 && offsetof(BatchBlock, count) == 80 && sizeof(BatchBlock) == 96);
 
 /// One element of the results buffer (ReliefBatchHit, std430).
 struct BatchHit {

@@ -1,7 +1,6 @@
 #include "volume_textures.h"
 
 #include <algorithm>
-#include <cmath>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -49,7 +48,6 @@ VolumeTextures::VolumeTextures(const Volume& volume, const GpuTracerOptions& opt
     m.cone_bands = m.cone_sectors = 1;
     if (binning) {
         m.max_angle = float(binning->max_angle);
-        m.cos_max_angle = float(std::cos(binning->max_angle));
         m.cone_bands = binning->bands;
         m.cone_sectors = binning->sectors;
         if (reference.binning() != nullptr) {

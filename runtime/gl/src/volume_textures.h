@@ -16,7 +16,7 @@ namespace reliefdf::gl {
 /// 16 as a std140 block member).
 struct alignas(16) MapBlock {
     std::int32_t width, height, slices, wrap;
-    float depth_texels, half_voxel_diagonal, max_angle, cos_max_angle;
+    float depth_texels, half_voxel_diagonal, max_angle;
     std::int32_t cone_bands, cone_sectors, donnelly_layer, refined_layer, cone_layer;
 };
 
