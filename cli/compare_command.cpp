@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "compare_plot.h"
 #include "image_output.h"
 #include "number_flag.h"
 #include "volume_input.h"
@@ -50,13 +51,23 @@ struct CompareArgs {
     unsigned seed = 1;
     double max_angle = 80;
     double epsilon = 0.05;
+    double handoff = TraceOptions{}.handoff_cells;
     bool json = false;
     std::string heatmap;
+    std::string heatmap_scale = "shared";  ///< shared: one ramp for every method; own: each its own 99th percentile
     std::string plot;
     std::vector<int> pom_samples = {8, 50};  ///< min, max (the DirectX SDK sample's)
-    bool gpu = false;                        ///< also the GLSL tracer under EGL (reliefdf_gl)
+    /// converge: every method to its own end (ours: stepping to epsilon, then the exact finish);
+    /// fixed: exactly `steps` steps and no finish (Donnelly's shader ran 16).
+    std::string mode = "converge";
+    int steps = TraceOptions{}.fixed_steps;
+    bool gpu = false;  ///< also the GLSL tracer under EGL (reliefdf_gl), converge mode
     VolumeReadOptions read;
 };
+
+/// How far past the true hit a fixed-step point must be to count as past it, texels: above the
+/// rounding of the exact hit's distance, below anything a renderer could show.
+constexpr double kPastHitTolerance = 1e-6;
 
 /// A random ray of the comparison, and where it truly first meets the surface.
 struct SampleRay {
@@ -113,6 +124,8 @@ struct Scene {
 using Trace = std::function<TraceHit(double x, double y, const Direction& d)>;
 /// The same ray stopped after k steps, for k = 1..t_after.size(): t_after[k - 1] = its t.
 using TraceSteps = std::function<void(double x, double y, const Direction& d, std::span<double> t_after)>;
+/// The same ray after exactly k steps (ours: no exact finish; the baselines: k steps, then their search).
+using TraceFixed = std::function<TraceHit(double x, double y, const Direction& d, int k)>;
 
 /// One method compared, one entry of the method table: everything else (the table, JSON, heat
 /// maps, plot) is the same code for all of them.
@@ -120,6 +133,9 @@ struct Method {
     std::string name;
     Trace trace;             ///< the table's columns and the heat map
     TraceSteps trace_steps;  ///< the error-after-k curves
+    TraceFixed trace_fixed;  ///< --mode fixed
+    /// The plot's fetch/error curves: k steps, then the method's own finish (ours: the exact walk).
+    TraceFixed trace_budget;
     /// false for the baselines: they have no exact finish, so where the stepping stops is their
     /// answer (stop_t = t) and tunnelling is measured there.
     bool exact_finish = true;
@@ -139,6 +155,23 @@ struct SphereTrace {
     /// One recorded trajectory per ray gives all k at the cost of one trace.
     void operator()(double x, double y, const Direction& d, std::span<double> t_after) const {
         tracer.trajectory(x, y, d, converge.variant, t_after);
+    }
+    TraceHit operator()(double x, double y, const Direction& d, int k) const {
+        TraceOptions fixed = converge;
+        fixed.mode = TraceMode::FixedSteps;
+        fixed.fixed_steps = k;
+        return tracer.trace(x, y, d, fixed);
+    }
+};
+
+/// Sphere tracing of at most k steps (fewer where it converges), then the exact finish.
+struct SphereTraceBudget {
+    const ReliefTracer& tracer;
+    TraceOptions converge;
+    TraceHit operator()(double x, double y, const Direction& d, int k) const {
+        TraceOptions budget = converge;
+        budget.max_steps = k;
+        return tracer.trace(x, y, d, budget);
     }
 };
 
@@ -213,7 +246,8 @@ void add_gpu_methods(const Scene& scene, const TraceOptions& converge, std::vect
             TraceOptions options = converge;
             options.variant = v.variant;
             methods.push_back({.name = (filter == gl::TrilinearFilter::Manual ? "gpu_" : "gpu_hw_") + v.name,
-                               .trace = {}, .trace_steps = {}, .exact_finish = true, .trace_all = GpuTrace{gpu, options}});
+                               .trace = {}, .trace_steps = {}, .trace_fixed = {}, .trace_budget = {}, .exact_finish = true,
+                               .trace_all = GpuTrace{gpu, options}});
         }
     }
 }
@@ -230,12 +264,15 @@ std::vector<Method> method_table(const Scene& scene, const TraceOptions& converg
         TraceOptions options = converge;
         options.variant = v.variant;
         const SphereTrace sphere{scene.tracer, options};
-        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .exact_finish = true, .trace_all = {}});
+        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .trace_fixed = sphere,
+                           .trace_budget = SphereTraceBudget{scene.tracer, options}, .exact_finish = true, .trace_all = {}});
     }
     const Pom pom{scene.field, scene.volume.shape.depth_texels, pom_options};
-    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .exact_finish = false, .trace_all = {}});
+    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .trace_fixed = pom, .trace_budget = pom,
+                       .exact_finish = false, .trace_all = {}});
     const RelaxedCones cones{scene.relaxed};
-    methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .exact_finish = false, .trace_all = {}});
+    methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .trace_fixed = cones,
+                       .trace_budget = cones, .exact_finish = false, .trace_all = {}});
     return methods;
 }
 
@@ -267,11 +304,13 @@ nlohmann::json summarize(Stats& s, std::size_t rays) {
     return j;
 }
 
+constexpr int kHeatmapSize = 256;
+
 /// Fetch counts (steps plus the exact finish's cells; the baselines' reads) of a perspective view of
 /// the tile (TileCamera: 45 degrees up, 30 around, looking at its centre); every pixel's ray is
 /// traced from where it enters the top plane, by the method's converge-mode trace.
-void write_heatmap(const Trace& trace, const VolumeShape& shape, const std::string& path) {
-    constexpr int kSize = 256;
+std::vector<int> heatmap_fetches(const Trace& trace, const VolumeShape& shape) {
+    constexpr int kSize = kHeatmapSize;
     const TileCamera camera(shape.width, shape.height);
     std::vector<int> steps(std::size_t(kSize) * kSize, -1);
     tbb::parallel_for(0, kSize, [&](int py) {
@@ -281,101 +320,29 @@ void write_heatmap(const Trace& trace, const VolumeShape& shape, const std::stri
             steps[std::size_t(py) * kSize + px] = trace(r->x, r->y, r->d).fetches;
         }
     });
-    write_fetch_heatmap(steps, kSize, kSize, path);
+    return steps;
 }
 
-/// A TrueType font for the plot's labels: DejaVu Sans (Debian's fonts-dejavu-core, which the
-/// install script pulls in), else whatever OIIO finds by that name. Empty when there is none.
-std::string label_font() {
-    for (const char* path : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/local/share/fonts/DejaVuSans.ttf"})
-        if (fs::exists(path)) return path;
-    return "DejaVuSans";
-}
-
-/// Error after k steps per method (left, log scale) and step histograms (right), one colour per
-/// method, with titles, axis ticks and a legend. Without a usable font the labels are left out
-/// (render_text fails softly) and the curves are still drawn.
-void write_plot(const std::vector<Method>& methods, const std::vector<Stats>& stats, int max_steps, const std::string& path) {
-    constexpr int W = 1000, H = 480, left_pad = 70, gap = 80, top = 40, bottom = H - 110;
-    const int panel = (W - left_pad - gap - 30) / 2;
-    OIIO::ImageBuf image(OIIO::ImageSpec(W, H, 3, OIIO::TypeDesc::UINT8));
-    const float white[3] = {1, 1, 1}, grey[3] = {0.6f, 0.6f, 0.6f}, black[3] = {0.1f, 0.1f, 0.1f};
-    OIIO::ImageBufAlgo::fill(image, white);
-    const std::string font = label_font();
-    auto text = [&](int x, int y, const std::string& s, int size, OIIO::ImageBufAlgo::TextAlignX ax) {
-        OIIO::ImageBufAlgo::render_text(image, x, y, s, size, font, black, ax, OIIO::ImageBufAlgo::TextAlignY::Center);
-    };
-    using AX = OIIO::ImageBufAlgo::TextAlignX;
-    const int left0 = left_pad, left1 = left_pad + panel + gap;
-    for (int left : {left0, left1}) {
-        OIIO::ImageBufAlgo::render_line(image, left, bottom, left + panel, bottom, grey);
-        OIIO::ImageBufAlgo::render_line(image, left, top, left, bottom, grey);
+/// --heatmap PREFIX: PREFIX-<method>.png for every method, each with a colour bar and its name, and
+/// PREFIX-sheet.png with all of them side by side. On the shared scale (the largest of the views'
+/// 99th percentiles) equal colours mean equal fetch counts across the methods.
+void write_heatmaps(const std::vector<Method>& methods, const VolumeShape& shape, const CompareArgs& args) {
+    std::vector<std::vector<int>> fetches;
+    int shared = 1;
+    for (const Method& method : methods) {
+        fetches.push_back(heatmap_fetches(method.trace, shape));
+        shared = std::max(shared, heatmap_scale(fetches.back()));
     }
-    text(left0 + panel / 2, top - 20, "mean |t - t_exact| after k fixed steps (texels, log)", 15, AX::Center);
-    text(left1 + panel / 2, top - 20, "share of rays by step count (converge mode)", 15, AX::Center);
-    text(left0 + panel / 2, bottom + 38, "k (steps; POM: linear samples, relaxed cones: cone steps)", 14, AX::Center);
-    text(left1 + panel / 2, bottom + 38, "steps to converge", 14, AX::Center);
-
-    // Left: decades from 1e-3 texel up to the largest error after one step.
-    double max_error = 1e-2;
-    for (const Stats& s : stats) max_error = std::max(max_error, s.error_after.front());
-    const int lo_decade = -3, hi_decade = int(std::ceil(std::log10(max_error)));
-    auto ey = [&](double e) {
-        const double f = (std::log10(std::max(e, 1e-3)) - lo_decade) / double(hi_decade - lo_decade);
-        return int(bottom - f * (bottom - top));
-    };
-    auto kx = [&](int k) { return left0 + (k - 1) * panel / (kErrorCurveSteps - 1); };
-    for (int d = lo_decade; d <= hi_decade; ++d) {
-        const int y = ey(std::pow(10.0, d));
-        OIIO::ImageBufAlgo::render_line(image, left0 - 5, y, left0, y, grey);
-        text(left0 - 8, y, "1e" + std::to_string(d), 13, AX::Right);
-    }
-    for (int k : {1, 8, 16, 24, 32}) {
-        OIIO::ImageBufAlgo::render_line(image, kx(k), bottom, kx(k), bottom + 5, grey);
-        text(kx(k), bottom + 16, std::to_string(k), 13, AX::Center);
-    }
-    // Right: steps 0..max_steps, shares up to the highest bar of any method.
-    std::vector<std::vector<double>> hists;
-    double peak = 1e-9;
-    for (const Stats& st : stats) {
-        std::vector<double> hist(std::size_t(max_steps) + 1, 0);
-        for (int s : st.steps) hist[std::size_t(std::clamp(s, 0, max_steps))] += 1;
-        for (double& h : hist) h /= std::max<std::size_t>(1, st.steps.size());
-        peak = std::max(peak, *std::max_element(hist.begin(), hist.end()));
-        hists.push_back(std::move(hist));
-    }
-    auto sx = [&](int s) { return left1 + s * panel / max_steps; };
-    auto hy = [&](double share) { return int(bottom - share / peak * (bottom - top)); };
-    for (int s : {0, max_steps / 4, max_steps / 2, 3 * max_steps / 4, max_steps}) {
-        OIIO::ImageBufAlgo::render_line(image, sx(s), bottom, sx(s), bottom + 5, grey);
-        text(sx(s), bottom + 16, std::to_string(s), 13, AX::Center);
-    }
-    for (double share : {0.0, peak / 2, peak}) {
-        OIIO::ImageBufAlgo::render_line(image, left1 - 5, hy(share), left1, hy(share), grey);
-        text(left1 - 8, hy(share), std::to_string(int(std::lround(100 * share))) + "%", 13, AX::Right);
-    }
-
-    // Okabe & Ito's colour-blind-safe palette. Methods often coincide (refined = donnelly on most
-    // maps), so earlier ones are drawn wider and later ones on top: every curve stays visible.
-    static const float palette[][3] = {{0.00f, 0.45f, 0.70f}, {0.90f, 0.62f, 0.00f}, {0.00f, 0.62f, 0.45f},
-                                       {0.84f, 0.37f, 0.00f}, {0.80f, 0.47f, 0.65f}, {0.34f, 0.71f, 0.91f},
-                                       {0.94f, 0.89f, 0.26f}, {0.0f, 0.0f, 0.0f}};
-    constexpr std::size_t kColours = std::size(palette);
+    std::vector<OIIO::ImageBuf> images;
     for (std::size_t m = 0; m < methods.size(); ++m) {
-        const OIIO::cspan<float> rgb(palette[m % kColours], 3);
-        const int width = int(std::min<std::size_t>(methods.size() - 1 - m, 3));
-        auto line = [&](int x0, int y0, int x1, int y1) {
-            for (int o = -width; o <= width; ++o) OIIO::ImageBufAlgo::render_line(image, x0, y0 + o, x1, y1 + o, rgb);
-        };
-        for (int k = 1; k < kErrorCurveSteps; ++k)
-            line(kx(k), ey(stats[m].error_after[std::size_t(k - 1)]), kx(k + 1), ey(stats[m].error_after[std::size_t(k)]));
-        for (int s = 0; s < max_steps; ++s) line(sx(s), hy(hists[m][std::size_t(s)]), sx(s + 1), hy(hists[m][std::size_t(s + 1)]));
-        // Legend along the bottom: a swatch and the method's name.
-        const int lx = left0 + int(m) * 150, ly = H - 30;
-        OIIO::ImageBufAlgo::fill(image, rgb, OIIO::ROI(lx, lx + 24, ly - 6, ly + 6));
-        text(lx + 30, ly, methods[m].name, 14, AX::Left);
+        const bool own = args.heatmap_scale == "own";
+        const int scale = own ? heatmap_scale(fetches[m]) : shared;
+        images.push_back(fetch_heatmap(fetches[m], kHeatmapSize, kHeatmapSize, scale,
+                                       methods[m].name + ": fetches per pixel" + (own ? " (own scale)" : "")));
+        write_png(images.back(), args.heatmap + "-" + methods[m].name + ".png");
     }
-    write_png(image, path);
+    OIIO::ImageBuf sheet = side_by_side(images);
+    write_png(sheet, args.heatmap + "-sheet.png");
 }
 
 /// `args.rays` random rays from `args.seed` (entry uniform on the tile, direction uniform over the
@@ -432,16 +399,112 @@ Stats measure(const Method& method, const std::vector<SampleRay>& rays, double e
     return s;
 }
 
-/// Prints the results: JSON with --json, else a table of the same numbers. `stats` by value, as
-/// summarize sorts the step counts.
-void report(const CompareArgs& args, const std::vector<Method>& methods, std::vector<Stats> stats, const std::string& renderer) {
+/// What one method does with the rays in --mode fixed.
+struct FixedStats {
+    std::vector<double> errors;  ///< |t - exact| per ray, after exactly N steps
+    std::vector<int> fetches;
+    long past_hit = 0;  ///< rays whose point lies more than kPastHitTolerance beyond the true hit
+};
+
+FixedStats measure_fixed(const Method& method, const std::vector<SampleRay>& rays, int steps) {
+    std::vector<TraceHit> hits(rays.size());
+    tbb::parallel_for(std::size_t(0), rays.size(),
+                      [&](std::size_t i) { hits[i] = method.trace_fixed(rays[i].x, rays[i].y, rays[i].d, steps); });
+    FixedStats s;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        s.errors.push_back(std::abs(hits[i].t - rays[i].exact));
+        s.fetches.push_back(hits[i].fetches);
+        s.past_hit += hits[i].t > rays[i].exact + kPastHitTolerance;
+    }
+    return s;
+}
+
+nlohmann::ordered_json summarize_fixed(FixedStats s) {
+    std::sort(s.errors.begin(), s.errors.end());
+    const auto pct = [&](double q) { return s.errors[std::min(s.errors.size() - 1, std::size_t(q * double(s.errors.size())))]; };
+    double error = 0, fetches = 0;
+    for (double e : s.errors) error += e;
+    for (int f : s.fetches) fetches += f;
+    const double rays = double(s.errors.size());
+    nlohmann::ordered_json j;
+    j["mean_error"] = error / rays;
+    j["p50_error"] = pct(0.5);
+    j["p99_error"] = pct(0.99);
+    j["max_error"] = s.errors.back();
+    j["past_hit"] = s.past_hit;
+    j["past_hit_share"] = double(s.past_hit) / rays;
+    j["mean_fetches"] = fetches / rays;
+    return j;
+}
+
+/// The header both modes' JSON and tables start with.
+nlohmann::ordered_json run_header(const CompareArgs& args) {
     nlohmann::ordered_json j;
     j["rays"] = args.rays;
+    j["mode"] = args.mode;
+    if (args.mode == "fixed") j["steps"] = args.steps;
     j["epsilon"] = args.epsilon;
+    j["handoff_cells"] = args.handoff;
     j["seed"] = args.seed;
     j[kParamMaxAngleDeg] = args.max_angle;  // the rays' cone, in the unit and name a refined grid records its own
     j["map"] = args.map;
     j["pom_samples"] = args.pom_samples;
+    return j;
+}
+
+/// --mode fixed: the error after exactly N steps, and how many rays are already past the surface.
+void report_fixed(const CompareArgs& args, const std::vector<Method>& methods, std::vector<FixedStats> stats) {
+    nlohmann::ordered_json j = run_header(args);
+    j["variants"] = nlohmann::ordered_json::object();
+    for (std::size_t m = 0; m < methods.size(); ++m) j["variants"][methods[m].name] = summarize_fixed(std::move(stats[m]));
+    if (args.json) {
+        std::cout << j.dump(2) << "\n";
+        return;
+    }
+    std::printf("%d rays, exactly %d steps and no exact finish (POM: %d linear samples, relaxed cones: %d cone steps, "
+                "each then its own search), cone %g degrees, seed %u\n",
+                args.rays, args.steps, args.steps, args.steps, args.max_angle, args.seed);
+    std::printf("%-12s %12s %11s %10s %10s %10s %9s\n", "variant", "mean fetches", "mean error", "p50 error", "p99 error",
+                "max error", "past hit");
+    for (const auto& [name, v] : j["variants"].items())
+        std::printf("%-12s %12.2f %11.2e %10.2e %10.2e %10.2e %8.2f%%\n", name.c_str(), v["mean_fetches"].get<double>(),
+                    v["mean_error"].get<double>(), v["p50_error"].get<double>(), v["p99_error"].get<double>(),
+                    v["max_error"].get<double>(), 100 * v["past_hit_share"].get<double>());
+}
+
+/// The budgets of the plot's fetch/error curves.
+constexpr std::array<int, 12> kBudgets = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64};
+
+/// The method's mean fetches and mean and p99 error at each budget of kBudgets, with its own finish.
+std::vector<BudgetPoint> budget_curve(const Method& method, const std::vector<SampleRay>& rays) {
+    std::vector<BudgetPoint> curve;
+    std::vector<double> errors(rays.size());
+    std::vector<int> fetches(rays.size());
+    for (const int k : kBudgets) {
+        tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) {
+            const TraceHit h = method.trace_budget(rays[i].x, rays[i].y, rays[i].d, k);
+            errors[i] = std::abs(h.t - rays[i].exact);
+            fetches[i] = h.fetches;
+        });
+        BudgetPoint p{.k = k};
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            p.mean_fetches += fetches[i];
+            p.mean_error += errors[i];
+        }
+        p.mean_fetches /= double(rays.size());
+        p.mean_error /= double(rays.size());
+        const auto p99 = errors.begin() + std::ptrdiff_t(std::min(errors.size() - 1, errors.size() * 99 / 100));
+        std::nth_element(errors.begin(), p99, errors.end());
+        p.p99_error = *p99;
+        curve.push_back(p);
+    }
+    return curve;
+}
+
+/// Prints the results: JSON with --json, else a table of the same numbers. `stats` by value, as
+/// summarize sorts the step counts.
+void report(const CompareArgs& args, const std::vector<Method>& methods, std::vector<Stats> stats, const std::string& renderer) {
+    nlohmann::ordered_json j = run_header(args);
     if (args.gpu) j["gpu_renderer"] = renderer;
     j["variants"] = nlohmann::ordered_json::object();
     for (std::size_t m = 0; m < methods.size(); ++m)
@@ -468,6 +531,7 @@ int run_compare(const CompareArgs& args) {
     const Scene scene(args.map, args.read);
     TraceOptions converge;
     converge.epsilon = args.epsilon;
+    converge.handoff_cells = args.handoff;
     PomOptions pom;
     pom.min_samples = args.pom_samples[0];
     pom.max_samples = args.pom_samples[1];
@@ -476,13 +540,28 @@ int run_compare(const CompareArgs& args) {
     if (args.gpu) add_gpu_methods(scene, converge, methods, renderer);  // before the rays: no context, no work
     const std::vector<SampleRay> rays = draw_rays(scene, args);
 
+    if (args.mode == "fixed") {
+        std::vector<FixedStats> fixed;
+        for (const Method& method : methods) fixed.push_back(measure_fixed(method, rays, args.steps));
+        report_fixed(args, methods, std::move(fixed));
+        return 0;
+    }
     std::vector<Stats> stats;
     for (const Method& method : methods) {
         stats.push_back(measure(method, rays, args.epsilon));
-        if (!args.heatmap.empty() && !method.trace_all)
-            write_heatmap(method.trace, scene.volume.shape, args.heatmap + "-" + method.name + ".png");
     }
-    if (!args.plot.empty()) write_plot(methods, stats, converge.max_steps, args.plot);
+    // Heat maps and the plot's curves trace ray by ray: the CPU's methods only.
+    std::vector<Method> per_ray;
+    for (const Method& method : methods)
+        if (!method.trace_all) per_ray.push_back(method);
+    if (!args.heatmap.empty()) write_heatmaps(per_ray, scene.volume.shape, args);
+    if (!args.plot.empty()) {
+        std::vector<PlotSeries> series;
+        for (std::size_t m = 0; m < methods.size(); ++m)
+            if (!methods[m].trace_all)
+                series.push_back({methods[m].name, stats[m].error_after, stats[m].steps, budget_curve(methods[m], rays)});
+        write_compare_plot(series, converge.max_steps, args.plot);
+    }
     report(args, methods, std::move(stats), renderer);
     return 0;
 }
@@ -505,20 +584,40 @@ std::function<int()> add_compare_command(CLI::App& app) {
         ->capture_default_str();
     add_number(cmd, "--epsilon", args->epsilon, 1e-6, 100.0, "Stop distance of the stepping, and the tunnelling tolerance, texels")
         ->capture_default_str();
+    add_number(cmd, "--handoff", args->handoff, 0.0, 1e6,
+               "Hand off to the exact cell walk once a sphere step advances less than this many walk cells (0: at --epsilon)")
+        ->capture_default_str();
+    cmd->add_option("--mode", args->mode,
+                    "converge: each method to its end (ours: stepping to --epsilon, then the exact finish); fixed: "
+                    "exactly --steps steps and no exact finish, reporting the error and the rays already past the hit")
+        ->check(CLI::IsMember({"converge", "fixed"}))
+        ->capture_default_str();
+    add_number(cmd, "--steps", args->steps, 1, 4096, "--mode fixed: steps per ray (Donnelly's shader: 16)")->capture_default_str();
     cmd->add_flag("--json", args->json, "Print JSON instead of a table");
+    cmd->add_option("--heatmap", args->heatmap,
+                    "Write PREFIX-<variant>.png fetch-count heat maps of a perspective view, and PREFIX-sheet.png with all of them");
+    cmd->add_option("--heatmap-scale", args->heatmap_scale,
+                    "shared: one colour scale for every variant (the largest 99th percentile); own: each its own")
+        ->check(CLI::IsMember({"shared", "own"}))
+        ->capture_default_str();
+    cmd->add_option("--plot", args->plot,
+                    "Write a PNG: error after k fixed steps, step histograms, and mean and p99 error against fetches "
+                    "with each method's own finish");
     cmd->add_flag("--gpu", args->gpu,
                   "Also trace every variant with the GLSL tracer in a headless OpenGL 4.3 context (rows gpu_<variant> with "
-                  "manual trilinear lookups, gpu_hw_<variant> with hardware ones); no heat maps of those");
-    cmd->add_option("--heatmap", args->heatmap, "Write PREFIX-<variant>.png step-count heat maps of a perspective view");
-    cmd->add_option("--plot", args->plot, "Write a PNG of error-after-k-steps curves and step histograms");
+                  "manual trilinear lookups, gpu_hw_<variant> with hardware ones); converge mode, no heat maps or plot curves of those");
     cmd->add_option("--pom-samples", args->pom_samples, "POM baseline: MIN,MAX linear samples (by view angle)")
         ->delimiter(',')
         ->expected(2)
         ->check(number_in(1, 4096))
         ->capture_default_str();
-    return [args] {
+    return [args, cmd] {
         if (!args->plot.empty() && fs::path(args->plot).extension() != ".png") throw UsageError("--plot must name a .png file");
         if (args->pom_samples[0] > args->pom_samples[1]) throw UsageError("--pom-samples: MIN must not exceed MAX");
+        if (args->mode == "fixed" && (!args->plot.empty() || !args->heatmap.empty()))
+            throw UsageError("--plot and --heatmap show converge mode; drop --mode fixed for them");
+        if (args->mode != "fixed" && cmd->count("--steps") > 0) throw UsageError("--steps needs --mode fixed");
+        if (args->mode == "fixed" && args->gpu) throw UsageError("--gpu reports converge mode; drop --mode fixed for it");
         return run_compare(*args);
     };
 }

@@ -649,6 +649,20 @@ std::vector<FailureCase> bake_failures() {
          .setup = default_png(),
          .args = {"bake", "in.png", "--resize", "4x4", "--slices", "1", "--max-voxels", "100", "-o", "out.vdb"},
          .mentions = {"--max-voxels", "in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // 16 x 16 x 4 = 1024 voxels and a 16 x 16 x 64 horizon map: 17408.
+        {.name = "RefusesAHorizonMapThatTakesTheVolumeOverMaxVoxels",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--slices", "4", "--horizon", "64", "--max-voxels", "17407", "-o", "out.vdb"},
+         .mentions = {"--max-voxels", "16x16x4 with a 64-sector horizon map has 17408 voxels"},
+         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAHorizonMapOfThreeAzimuths",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--horizon", "3", "-o", "out.vdb"}, .exit_code = kExitUsage,
+         .mentions = {"--horizon"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAHorizonElevationWithoutAHorizonMap",
+         .setup = default_png(),
+         .args = {"bake", "in.png", "--horizon-min-elevation", "5", "-o", "out.vdb"}, .exit_code = kExitUsage,
+         .mentions = {"--horizon-min-elevation needs --horizon"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // A 20-byte file claiming 70000 x 70000 pixels: refused from the header, before any allocation.
         {.name = "RefusesHugeHeaderDimensionsUnderTheDefaultGuard",
          .setup = bytes("huge.pgm", "P5\n70000 70000\n255\n"),
@@ -840,6 +854,14 @@ std::vector<FailureCase> compare_failures() {
          .exit_code = kExitUsage,
          .mentions = {"--pom-samples"}},
         // Not numbers in the flag's range: NaN and infinities pass CLI11's own range checks.
+        {.name = "RejectsAnUnknownMode", .args = {"compare", "x.vdb", "--mode", "exact"}, .exit_code = kExitUsage,
+         .mentions = {"--mode"}},
+        {.name = "RejectsStepsWithoutFixedMode", .args = {"compare", "x.vdb", "--steps", "16"}, .exit_code = kExitUsage,
+         .mentions = {"--steps needs --mode fixed"}},
+        {.name = "RejectsZeroFixedSteps", .args = {"compare", "x.vdb", "--mode", "fixed", "--steps", "0"},
+         .exit_code = kExitUsage, .mentions = {"--steps"}},
+        {.name = "RejectsAPlotInFixedMode", .args = {"compare", "x.vdb", "--mode", "fixed", "--plot", "p.png"},
+         .exit_code = kExitUsage, .mentions = {"--mode fixed"}, .never_written = {"p.png"}},
         {.name = "RejectsANanEpsilon", .args = {"compare", "x.vdb", "--epsilon", "nan"}, .exit_code = kExitUsage, .mentions = {"--epsilon"}},
         {.name = "RejectsAnInfiniteMaxAngle", .args = {"compare", "x.vdb", "--max-angle", "inf"}, .exit_code = kExitUsage, .mentions = {"--max-angle"}},
         {.name = "RejectsARayCountInExponentForm", .args = {"compare", "x.vdb", "--rays", "1e99"}, .exit_code = kExitUsage, .mentions = {"--rays"}},
@@ -1343,17 +1365,108 @@ TEST_F(CliRoundTrip, CompareReportsEveryVariantDeterministically) {
     EXPECT_EQ(second.out, first.out) << "not deterministic for a seed";
 }
 
-TEST_F(CliRoundTrip, CompareWritesHeatMapsAndPlot) {
+/// The image `name` in the test directory: its shape and float pixels (PNG bytes as OIIO reads them).
+struct ReadImage {
+    int width = 0, height = 0, channels = 0;
+    std::vector<float> pixels;
+};
+ReadImage read_image(const fs::path& file) {
+    ReadImage image;
+    auto in = OIIO::ImageInput::open(file.string());
+    if (!in) {
+        ADD_FAILURE() << "cannot read " << file << ": " << OIIO::geterror();
+        return image;
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    image.width = spec.width, image.height = spec.height, image.channels = spec.nchannels;
+    image.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
+    EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) << in->geterror();
+    return image;
+}
+
+TEST_F(CliRoundTrip, CompareInFixedModeGivesTheErrorAfterExactlyNStepsAndNoSafeMapPassesTheSurface) {
+    write_default_png();
+    expect_bake({"in.png", "--slices", "4", "--depth", "3", "--variant", "both", "--cones", "4", "--directions", "32"},
+                "both.vdb");
+    const json converge = json::parse(run({"compare", "both.vdb", "--rays", "2000", "--seed", "3", "--json"}).out);
+    EXPECT_EQ(converge["mode"], "converge");
+    std::map<int, json> fixed;
+    for (const int steps : {1, 8, 16, 32}) {
+        const RunResult r = run({"compare", "both.vdb", "--rays", "2000", "--seed", "3", "--json", "--mode", "fixed",
+                                 "--steps", std::to_string(steps)});
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        fixed[steps] = json::parse(r.out);
+        EXPECT_EQ(fixed[steps]["mode"], "fixed");
+        EXPECT_EQ(fixed[steps]["steps"], steps);
+    }
+    for (const char* variant : {"donnelly", "refined", "cones"}) {
+        SCOPED_TRACE(variant);
+        for (const auto& [steps, j] : fixed) {
+            const json& v = j["variants"][variant];
+            // Safe maps never step past the true (CGAL) hit, and every step is one fetch.
+            EXPECT_EQ(v["past_hit"].get<int>(), 0) << steps;
+            EXPECT_LE(v["mean_fetches"].get<double>(), steps);
+            EXPECT_LE(v["p50_error"].get<double>(), v["p99_error"].get<double>());
+            EXPECT_LE(v["p99_error"].get<double>(), v["max_error"].get<double>());
+            // The fixed trace and the converge mode's recorded trajectory agree on the error after k steps.
+            EXPECT_NEAR(v["mean_error"].get<double>(),
+                        converge["variants"][variant]["error_after_steps"][std::size_t(steps - 1)].get<double>(), 1e-9);
+        }
+        // More steps only ever approach the hit.
+        EXPECT_LE(fixed[32]["variants"][variant]["mean_error"].get<double>(), fixed[8]["variants"][variant]["mean_error"].get<double>());
+        EXPECT_LT(fixed[8]["variants"][variant]["mean_error"].get<double>(), fixed[1]["variants"][variant]["mean_error"].get<double>());
+    }
+    for (const char* baseline : {"pom", "relaxed_cone"}) EXPECT_TRUE(fixed[16]["variants"].contains(baseline)) << baseline;
+    const RunResult table = run({"compare", "both.vdb", "--rays", "100", "--mode", "fixed"});
+    ASSERT_EQ(table.exit_code, 0) << table.err;
+    EXPECT_NE(table.out.find("exactly 16 steps and no exact finish"), std::string::npos) << table.out;
+    EXPECT_NE(table.out.find("past hit"), std::string::npos) << table.out;
+}
+
+TEST_F(CliRoundTrip, CompareWritesHeatMapsOnOneScaleASheetAndThePlot) {
     write_default_png();
     expect_bake({"in.png", "--slices", "4", "--variant", "both", "--directions", "16"}, "v.exr");
     const RunResult r = run({"compare", "v.exr", "--rays", "200", "--heatmap", "heat", "--plot", "plot.png"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    for (const char* file : {"heat-donnelly.png", "heat-refined.png", "plot.png"}) {
-        SCOPED_TRACE(file);
-        const auto input = OIIO::ImageInput::open(path(file).string());
-        ASSERT_TRUE(input) << OIIO::geterror();
-        EXPECT_GT(input->spec().width, 100);
+    const RunResult own = run({"compare", "v.exr", "--rays", "200", "--heatmap", "own", "--heatmap-scale", "own"});
+    ASSERT_EQ(own.exit_code, 0) << own.err;
+    const std::vector<std::string> methods = {"donnelly", "refined", "pom", "relaxed_cone"};
+    // Pixels at the top of the ramp (its last colour), in the 256 x 256 view above the colour bar.
+    const auto saturated = [](const ReadImage& image) {
+        int n = 0;
+        for (int y = 0; y < 256; ++y)
+            for (int x = 0; x < image.width; ++x) {
+                const float* p = &image.pixels[(std::size_t(y) * std::size_t(image.width) + std::size_t(x)) * 3];
+                n += p[0] > 0.95f && p[1] > 0.85f && p[2] < 0.2f;
+            }
+        return n;
+    };
+    int sheet_width = 8;
+    std::map<std::string, int> shared_saturated, own_saturated;
+    for (const std::string& m : methods) {
+        SCOPED_TRACE(m);
+        const ReadImage shared = read_image(path("heat-" + m + ".png"));
+        const ReadImage alone = read_image(path("own-" + m + ".png"));
+        EXPECT_EQ(shared.width, 256);
+        EXPECT_EQ(shared.height, 256 + 64);  // the view and its colour bar
+        sheet_width += shared.width + 8;
+        shared_saturated[m] = saturated(shared);
+        own_saturated[m] = saturated(alone);
+        // Each method's own 99th percentile saturates at least ~1 % of its pixels; the shared scale
+        // (the largest of them) never saturates more.
+        EXPECT_GT(own_saturated[m], 0);
+        EXPECT_LE(shared_saturated[m], own_saturated[m]);
     }
+    // The relaxed cones take the most fetches here, so the shared scale is theirs and the cheap
+    // distance maps barely reach it.
+    EXPECT_EQ(shared_saturated["relaxed_cone"], own_saturated["relaxed_cone"]);
+    EXPECT_LT(shared_saturated["donnelly"], own_saturated["donnelly"]);
+    const ReadImage sheet = read_image(path("heat-sheet.png"));
+    EXPECT_EQ(sheet.width, sheet_width);
+    EXPECT_EQ(sheet.height, 256 + 64 + 16);
+    const ReadImage plot = read_image(path("plot.png"));
+    EXPECT_EQ(plot.width, 1000);
+    EXPECT_GT(plot.height, 800);
 }
 
 TEST_F(CliRoundTrip, InfoReadsAFormatOneFileWithoutSurfaceSamples) {
@@ -1386,25 +1499,6 @@ TEST_F(CliRoundTrip, OiiotoolReadsBakedExr) {
 // ===================================================================================================
 // render: every filter and the reference, both formats, threads
 
-/// The image `name` in the test directory: its shape and float pixels (PNG bytes as OIIO reads them).
-struct ReadImage {
-    int width = 0, height = 0, channels = 0;
-    std::vector<float> pixels;
-};
-ReadImage read_image(const fs::path& file) {
-    ReadImage image;
-    auto in = OIIO::ImageInput::open(file.string());
-    if (!in) {
-        ADD_FAILURE() << "cannot read " << file << ": " << OIIO::geterror();
-        return image;
-    }
-    const OIIO::ImageSpec& spec = in->spec();
-    image.width = spec.width, image.height = spec.height, image.channels = spec.nchannels;
-    image.pixels.resize(std::size_t(spec.width) * std::size_t(spec.height) * std::size_t(spec.nchannels));
-    EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) << in->geterror();
-    return image;
-}
-
 TEST_F(CliTest, RenderWritesEveryFilterAndTheReferenceAsPngOrExr) {
     default_map()(*this);
     write_image("colour.png", 16, 16, 3, OIIO::TypeDesc::UINT8, noise(16 * 16 * 3));
@@ -1434,6 +1528,53 @@ TEST_F(CliTest, RenderWritesEveryFilterAndTheReferenceAsPngOrExr) {
     // The filters differ from one another (each flag reaches the renderer).
     for (std::size_t a = 0; a < images.size(); ++a)
         for (std::size_t b = a + 1; b < images.size(); ++b) EXPECT_NE(images[a], images[b]) << a << " vs " << b;
+}
+
+TEST_F(CliTest, BakeStoresAHorizonMapThatRenderUsesInsteadOfBakingOne) {
+    write_default_png();
+    expect_bake({"in.png", "--slices", "4"}, "plain.vdb");
+    for (const char* name : {"stored.vdb", "stored.exr"}) {
+        SCOPED_TRACE(name);
+        expect_bake({"in.png", "--slices", "4", "--horizon", "8"}, name);
+        const RunResult info = run({"info", name});
+        ASSERT_EQ(info.exit_code, 0) << info.err;
+        EXPECT_NE(info.out.find("horizon: 8 azimuths"), std::string::npos) << info.out;
+        const RunResult json = run({"info", "--json", name});
+        ASSERT_EQ(json.exit_code, 0) << json.err;
+        EXPECT_EQ(nlohmann::json::parse(json.out)["horizon"]["sectors"], 8);
+        EXPECT_EQ(nlohmann::json::parse(json.out)["grids"].size(), 1u);  // the horizon map is not a grid
+    }
+    EXPECT_EQ(nlohmann::json::parse(run({"info", "--json", "plain.vdb"}).out)["horizon"], nullptr);
+    // The stored map is the map render would bake: both renders are the same bytes.
+    const std::vector<std::string> common = {"--size", "40x24", "--filter", "ewa-visibility", "--visibility", "horizon"};
+    const auto render = [&](const std::string& map, const std::string& out, std::vector<std::string> extra) {
+        std::vector<std::string> args{"render", map, "-o", out};
+        args.insert(args.end(), common.begin(), common.end());
+        args.insert(args.end(), extra.begin(), extra.end());
+        return run(args);
+    };
+    const RunResult stored = render("stored.vdb", "stored.png", {});
+    ASSERT_EQ(stored.exit_code, 0) << stored.err;
+    EXPECT_NE(stored.err.find("the file's horizon map (8 azimuths)"), std::string::npos) << stored.err;
+    const RunResult baked = render("plain.vdb", "baked.png", {"--horizon-sectors", "8"});
+    ASSERT_EQ(baked.exit_code, 0) << baked.err;
+    EXPECT_NE(baked.err.find("a horizon map baked at start (8 azimuths)"), std::string::npos) << baked.err;
+    EXPECT_EQ(read_bytes(path("stored.png")), read_bytes(path("baked.png")));
+    const RunResult exr = render("stored.exr", "exr.png", {"-q"});
+    ASSERT_EQ(exr.exit_code, 0) << exr.err;
+    EXPECT_EQ(read_bytes(path("exr.png")), read_bytes(path("baked.png")));
+    // By default (--visibility auto) render uses a stored map, and traces every texel without one.
+    const RunResult automatic = run({"render", "stored.vdb", "-o", "auto.png", "--size", "40x24", "--filter", "ewa-visibility"});
+    ASSERT_EQ(automatic.exit_code, 0) << automatic.err;
+    EXPECT_NE(automatic.err.find("the file's horizon map (8 azimuths)"), std::string::npos) << automatic.err;
+    EXPECT_EQ(read_bytes(path("auto.png")), read_bytes(path("baked.png")));
+    const RunResult traced = run({"render", "plain.vdb", "-o", "traced.png", "--size", "40x24", "--filter", "ewa-visibility"});
+    ASSERT_EQ(traced.exit_code, 0) << traced.err;
+    EXPECT_EQ(traced.err.find("horizon"), std::string::npos) << traced.err;
+    // Another sector count is baked at start.
+    const RunResult other = render("stored.vdb", "other.png", {"--horizon-sectors", "12"});
+    ASSERT_EQ(other.exit_code, 0) << other.err;
+    EXPECT_NE(other.err.find("a horizon map baked at start (12 azimuths)"), std::string::npos) << other.err;
 }
 
 TEST_F(CliTest, RenderIsByteIdenticalForAnyThreadCountAndWritesTheFetchHeatMap) {

@@ -40,8 +40,9 @@
 //    plane at texel (x, y) along d. As ReliefTracer::trace: options.variant picks the grid (cones by
 //    the ray's bin; rays outside the baked cone fall back to donnelly, stepped with -m; rays within
 //    1e-5 rad of a border take a grid safe on both sides, see RELIEF_ANGLE_GUARD);
-//    RELIEF_MODE_CONVERGE steps until the value is <= epsilon (at most max_steps), then intersects the
-//    height samples exactly; RELIEF_MODE_FIXED_STEPS takes fixed_steps steps and no finish.
+//    RELIEF_MODE_CONVERGE steps until the value is <= epsilon, or small enough that a step advances
+//    less than handoff_cells walk cells (at most max_steps), then intersects the height samples
+//    exactly; RELIEF_MODE_FIXED_STEPS takes fixed_steps steps and no finish.
 //    `volume` is a sampler3D or the atlas sampler2D (overloads).
 //  - bool relief_visible(surface, map, x, y, z, toward_viewer): whether the surface point sees the
 //    top plane along the upward unit direction (z component < 0).
@@ -119,11 +120,12 @@ struct ReliefMap {
 };
 
 struct ReliefTraceOptions {
-    int variant;      // RELIEF_VARIANT_*
-    int mode;         // RELIEF_MODE_*
-    float epsilon;    // stop distance, texels (TraceOptions: 0.05)
-    int max_steps;    // converge mode (64)
-    int fixed_steps;  // fixed-steps mode (16)
+    int variant;          // RELIEF_VARIANT_*
+    int mode;             // RELIEF_MODE_*
+    float epsilon;        // stop distance, texels (TraceOptions: 0.05)
+    float handoff_cells;  // converge mode: hand off to the exact walk once a step advances less than this many walk cells (1; 0: at epsilon)
+    int max_steps;        // converge mode (64)
+    int fixed_steps;      // fixed-steps mode (16)
 };
 
 struct ReliefHit {
@@ -387,6 +389,16 @@ bool relief_traceable(float x, float y, vec3 d) {
     return abs(x) <= 16777216.0 && abs(y) <= 16777216.0 && abs(d.x) <= 1.0 && abs(d.y) <= 1.0 && d.z > 0.0 && d.z <= 1.0;
 }
 
+// handoff_value (relief_tracer.h): the sampled value at or below which a converge-mode trace hands
+// off to the exact walk. A ray crosses |d.x| + |d.y| lattice cells per texel it travels, so a step
+// of that value advances less than handoff_cells walk cells, each one fetch as a step is; never
+// below epsilon. A near-vertical ray is walked from the top.
+float relief_handoff_value(vec3 d, ReliefTraceOptions options) {
+    float cells_per_texel = abs(d.x) + abs(d.y);
+    if (!(options.handoff_cells > 0.0)) return options.epsilon;
+    return cells_per_texel * 1e7 <= options.handoff_cells ? 1e7 : max(options.epsilon, options.handoff_cells / cells_per_texel);
+}
+
 // ReliefTracer::finish, after the stepping stopped at t.
 ReliefHit relief_finish(sampler2D surface, ReliefMap map, float x, float y, vec3 d, ReliefTraceOptions options, float t,
                         int steps) {
@@ -426,6 +438,7 @@ ReliefHit relief_no_view_ray(float x, float y) {
         int layer = relief_grid_for(map, d, options.variant, offset);                                   \
         bool converge = options.mode == RELIEF_MODE_CONVERGE;                                           \
         int limit = converge ? options.max_steps : options.fixed_steps;                                 \
+        float stop = relief_handoff_value(d, options);                                                  \
         float t = 0.0;                                                                                  \
         int steps = 0;                                                                                  \
         while (layer >= 0 && steps < limit) {                                                           \
@@ -433,7 +446,7 @@ ReliefHit relief_no_view_ray(float x, float y) {
             if (z >= map.depth_texels) break;                                                           \
             float value = relief_grid_value(volume, map, layer, x + t * d.x, y + t * d.y, z) - offset;  \
             ++steps;                                                                                    \
-            if (converge && value <= options.epsilon) break;                                            \
+            if (converge && value <= stop) break;                                                       \
             if (value > 0.0) t += value;                                                                \
         }                                                                                               \
         return relief_finish(surface, map, x, y, d, options, t, steps);                                 \

@@ -20,7 +20,7 @@ namespace {
 // ReliefMap). The constructor checks these offsets against the compiled program.
 struct alignas(16) OptionsBlock {
     std::int32_t variant, mode;
-    float epsilon;
+    float epsilon, handoff_cells;
     std::int32_t max_steps, fixed_steps;
 };
 struct BatchBlock {
@@ -196,6 +196,7 @@ void GpuTracer::trace_batch(std::span<const std::pair<double, double>> entries, 
     o.variant = int(options.variant);  // RELIEF_VARIANT_* follow TraceVariant
     o.mode = options.mode == TraceMode::Converge ? 0 : 1;
     o.epsilon = float(options.epsilon);
+    o.handoff_cells = float(options.handoff_cells);
     o.max_steps = options.max_steps;
     o.fixed_steps = options.fixed_steps;
     std::vector<BatchHit> out;

@@ -13,7 +13,7 @@ in vec3 v_view;
 out vec4 o_color;
 
 void main() {
-    ReliefTraceOptions options = ReliefTraceOptions(RELIEF_VARIANT_REFINED, RELIEF_MODE_CONVERGE, 0.05, 64, 16);
+    ReliefTraceOptions options = ReliefTraceOptions(RELIEF_VARIANT_REFINED, RELIEF_MODE_CONVERGE, 0.05, 1.0, 64, 16);
     vec3 d = normalize(v_view);
     ReliefHit h = relief_trace(u_volume, u_surface, u_map, v_entry.x, v_entry.y, d, options);
     if (!h.hit) discard;
