@@ -36,7 +36,7 @@ constexpr int kMapSize = 32;
 /// same triangle; the shader's positions carry float rounding of ~2^-24 x (tile + travel), about
 /// 4e-6 texel per operation here, over up to 64 steps and the finish, whose interpolation divides by
 /// the gap's change along the ray (small for grazing rays, up to 88 degrees here). The largest
-/// deviation measured is 7e-5 texel; 1e-3 is far below anything a wrong step or a wrong triangle
+/// deviation measured is 8e-5 texel; 1e-3 is far below anything a wrong step or a wrong triangle
 /// gives, and below the 8-bit margin m/128 (6e-3 texel here) that a lookup above the free length
 /// would overshoot by.
 constexpr double kHitTolerance = 1e-3;
