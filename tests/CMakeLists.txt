@@ -118,3 +118,36 @@ if(RELIEFDF_GNU_TIME)
             --memory-factor ${sweep_memory_factor})
   set_tests_properties(reliability.bitflip_sweep PROPERTIES FIXTURES_REQUIRED sweep_sample TIMEOUT 900)
 endif()
+
+# The GLSL tracer against ReliefTracer under EGL (llvmpipe without a GPU); only where reliefdf_gl is built.
+if(TARGET reliefdf_gl)
+  add_executable(test_gpu_tracer test_gpu_tracer.cpp)
+  target_link_libraries(test_gpu_tracer PRIVATE reliefdf_gl reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps
+    reliefdf_test_support GTest::gtest_main TBB::tbb)
+  gtest_discover_tests(test_gpu_tracer DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # The documented fragment-shader example, drawn with GL (it includes reliefdf_gl's internal headers).
+  add_executable(test_gpu_fragment_example test_gpu_fragment_example.cpp)
+  target_link_libraries(test_gpu_fragment_example PRIVATE reliefdf_gl PkgConfig::RELIEFDF_EGL reliefdf_bake reliefdf_bake_exact
+    reliefdf_sample_maps reliefdf_test_support GTest::gtest_main TBB::tbb)
+  gtest_discover_tests(test_gpu_fragment_example DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # Without an EGL vendor (libglvnd finds none at that path) the tracer refuses with one line.
+  add_test(NAME gpu.no_context COMMAND test_gpu_tracer --gtest_also_run_disabled_tests --gtest_filter=GpuTracerWithoutGl.*)
+  set_tests_properties(gpu.no_context PROPERTIES ENVIRONMENT "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json")
+  # compare --gpu and render --gpu (oiiotool --diff measures the render's PSNR).
+  find_program(RELIEFDF_OIIOTOOL_DIFF oiiotool)
+  if(RELIEFDF_OIIOTOOL_DIFF)
+    add_test(NAME cli.gpu
+      COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DDATA=${PROJECT_SOURCE_DIR}/data -DOIIOTOOL=${RELIEFDF_OIIOTOOL_DIFF}
+              -DWORK=${CMAKE_CURRENT_BINARY_DIR}/gpu-cli -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gpu_cli.cmake)
+  endif()
+endif()
+
+# The shaders through glslang (Vulkan and OpenGL SPIR-V, GLSL ES 3.00 and 4.30), spirv-val and the
+# HLSL/MSL that spirv-cross generated at build time (tests/check_shaders.cmake).
+find_program(RELIEFDF_SPIRV_VAL spirv-val)
+if(TARGET reliefdf_shaders AND RELIEFDF_SPIRV_VAL)
+  add_test(NAME shaders.toolchain
+    COMMAND ${CMAKE_COMMAND} -DSHADERS=${PROJECT_SOURCE_DIR}/runtime/shaders -DGENERATED=${CMAKE_BINARY_DIR}/runtime/shaders
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shaders-toolchain -DGLSLANG=${RELIEFDF_GLSLANG} -DSPIRV_VAL=${RELIEFDF_SPIRV_VAL}
+            -DSPIRV_CROSS=${RELIEFDF_SPIRV_CROSS} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_shaders.cmake)
+endif()
