@@ -158,18 +158,38 @@ TEST_P(RoundTrip, FloatValuesAndMetadataAreExact) {
     EXPECT_EQ(directory_entries(), std::vector<std::string>{path.filename().string()});  // no temporary left
 }
 
-TEST_P(RoundTrip, HalfValuesAreRoundedAsImathHalf) {
+TEST_P(RoundTrip, HalfValuesAreTheLargestHalvesAtOrBelowThem) {
     const RoundTripCase& c = GetParam();
-    const Volume volume = make_volume(c.width, c.height, c.slices);
+    Volume volume = make_volume(c.width, c.height, c.slices);
+    volume.grids[0].values[0] = -0.3f;  // negative values (refined maps go down to -m) round down too
     const fs::path path = dir_ / ("volume" + c.extension);
     write_volume(volume, path, {.half = true});
     const Volume read = read_volume(path);
     expect_same_metadata(read, volume);
-    for (std::size_t g = 0; g < volume.grids.size(); ++g) {
-        std::vector<float> expected = volume.grids[g].values;
-        for (float& v : expected) v = static_cast<float>(Imath::half(v));
-        EXPECT_EQ(read.grids[g].values, expected) << "grid " << volume.grids[g].name;
-    }
+    for (std::size_t g = 0; g < volume.grids.size(); ++g)
+        for (std::size_t n = 0; n < volume.grids[g].values.size(); ++n) {
+            const float original = volume.grids[g].values[n], stored = read.grids[g].values[n];
+            // A half, at or below the original, and no half lies strictly between them.
+            ASSERT_EQ(static_cast<float>(Imath::half(stored)), stored) << "grid " << volume.grids[g].name << " voxel " << n;
+            ASSERT_LE(stored, original) << "grid " << volume.grids[g].name << " voxel " << n;
+            Imath::half next(stored);
+            next.setBits(stored >= 0 ? static_cast<unsigned short>(next.bits() + 1)
+                                     : static_cast<unsigned short>(next.bits() == 0x8000 ? 0x0001 : next.bits() - 1));
+            ASSERT_GT(static_cast<float>(next), original) << "grid " << volume.grids[g].name << " voxel " << n;
+        }
+}
+
+TEST(HalfAtMost, RoundsTowardMinusInfinityOntoHalves) {
+    EXPECT_EQ(half_at_most(1.0f), 1.0f);
+    EXPECT_EQ(half_at_most(0.0f), 0.0f);
+    // Halves next to 1 are 2^-10 apart; round to nearest would give 1 + 2^-10 for the last two.
+    EXPECT_EQ(half_at_most(1.0f + 1.0f / 4096), 1.0f);
+    EXPECT_EQ(half_at_most(1.0f + 3.0f / 4096), 1.0f);
+    EXPECT_EQ(half_at_most(1.0f + 1.0f / 1024 - 1e-6f), 1.0f);
+    EXPECT_EQ(half_at_most(1.0f + 1.0f / 1024), 1.0f + 1.0f / 1024);
+    EXPECT_EQ(half_at_most(-1.0f - 1.0f / 4096), -1.0f - 1.0f / 1024);
+    EXPECT_LT(half_at_most(-1e-9f), 0.0f);  // below a negative tiny value: the smallest negative subnormal
+    EXPECT_EQ(half_at_most(65504.0f), 65504.0f);
 }
 
 TEST_P(RoundTrip, SurfaceSamplesAreExactEvenWithHalf) {
@@ -392,8 +412,7 @@ TEST_F(VolumeIo, VdbLayoutMatchesTheSpecification) {
         const Grid* source = volume.find(grid->getName());
         ASSERT_NE(source, nullptr);
         // Index (i, j, k) is voxel (i, j, k).
-        EXPECT_EQ(grid->tree().getValue(openvdb::Coord(4, 2, 6)),
-                  static_cast<float>(Imath::half(volume.at(*source, 4, 2, 6))));
+        EXPECT_EQ(grid->tree().getValue(openvdb::Coord(4, 2, 6)), half_at_most(volume.at(*source, 4, 2, 6)));
     }
 }
 

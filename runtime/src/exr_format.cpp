@@ -119,7 +119,8 @@ std::string join_names(const std::vector<Grid>& grids) {
 }
 
 // T is the channels' pixel type: unlike InputFile, OutputFile does not convert between the frame buffer's
-// type and the file's, so HALF output is rounded here (Imath::half: round to nearest even).
+// type and the file's, so HALF output is converted here; write_volume has rounded every value down
+// to a half already (VolumeWriteOptions::half), so the conversion is exact.
 template <class T>
 void write_pixels(Imf::OutputFile& file, const Volume& volume, const Atlas& atlas) {
     const VolumeShape& shape = volume.shape;

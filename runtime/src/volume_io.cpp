@@ -207,15 +207,36 @@ AtlasLayout atlas_layout(int slices) {
     return {c, (slices - 1) / c + 1};  // ceil(D / cols) without overflowing D + cols - 1
 }
 
+float half_at_most(float value) {
+    Imath::half h(value);
+    if (static_cast<float>(h) <= value) return static_cast<float>(h);
+    // One half step toward -infinity: a smaller magnitude for positive halves, a larger one for
+    // negative ones, and the smallest negative subnormal below a zero.
+    unsigned short bits = h.bits();
+    if ((bits & 0x7fff) == 0) bits = 0x8001;
+    else if (bits & 0x8000) bits = static_cast<unsigned short>(bits + 1);
+    else bits = static_cast<unsigned short>(bits - 1);
+    h.setBits(bits);
+    return static_cast<float>(h);
+}
+
 void write_volume(const Volume& volume, const fs::path& path, const VolumeWriteOptions& options) {
     const VolumeFormat format = format_of(path);
     if (auto problem = detail::volume_problem(volume, options.half))
         throw Error("cannot write " + quoted(path) + ": " + *problem);
+    // Under --half the codecs get values a half holds exactly (rounded down here), so that neither
+    // OpenVDB's nor OpenEXR's round-to-nearest conversion can raise a bound.
+    std::optional<Volume> rounded;
+    if (options.half) {
+        rounded = volume;
+        for (Grid& grid : rounded->grids) std::ranges::transform(grid.values, grid.values.begin(), half_at_most);
+    }
+    const Volume& stored = rounded ? *rounded : volume;
     write_file_atomically(path, [&](std::ofstream& out) {
         if (format == VolumeFormat::Vdb)
-            detail::write_vdb(volume, out, options);
+            detail::write_vdb(stored, out, options);
         else
-            detail::write_exr(volume, out, path.string(), options);
+            detail::write_exr(stored, out, path.string(), options);
     });
 }
 

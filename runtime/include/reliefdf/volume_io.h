@@ -27,8 +27,16 @@ enum class VolumeFormat { Vdb, Exr };
 std::optional<VolumeFormat> volume_format_from_path(const std::filesystem::path& path);
 
 struct VolumeWriteOptions {
-    bool half = false;  ///< Store 16-bit floats (VDB: saveFloatAsHalf; EXR: HALF channels).
+    /// Store 16-bit floats (VDB: saveFloatAsHalf; EXR: HALF channels). Each grid value is stored as
+    /// the largest half at or below it, so that a lower bound of the free length stays one (round to
+    /// nearest would raise up to half the values by up to 2^-11 of themselves). The surface samples and
+    /// the horizon map stay 32-bit.
+    bool half = false;
 };
+
+/// The largest 16-bit float at or below `value` (which must lie within the half range): what
+/// VolumeWriteOptions::half stores for it.
+float half_at_most(float value);
 
 /// Writes `volume` in the format named by the extension of `path`. Throws reliefdf::Error.
 void write_volume(const Volume& volume, const std::filesystem::path& path, const VolumeWriteOptions& options = {});
