@@ -277,6 +277,12 @@ std::vector<Method> method_table(const Scene& scene, const TraceOptions& converg
     return methods;
 }
 
+/// The q-quantile of `sorted` (ascending): the element at floor(q n), the last one past the end.
+template <class T>
+T quantile(const std::vector<T>& sorted, double q) {
+    return sorted[std::min(sorted.size() - 1, std::size_t(q * double(sorted.size())))];
+}
+
 struct Stats {
     std::vector<int> steps;
     std::vector<int> fetches;
@@ -287,7 +293,7 @@ struct Stats {
 
 nlohmann::json summarize(Stats& s, std::size_t rays) {
     std::sort(s.steps.begin(), s.steps.end());
-    auto pct = [&](double q) { return s.steps[std::min(s.steps.size() - 1, std::size_t(q * double(s.steps.size())))]; };
+    const auto pct = [&](double q) { return quantile(s.steps, q); };
     double steps = 0, fetches = 0;
     for (int v : s.steps) steps += v;
     for (int v : s.fetches) fetches += v;
@@ -422,7 +428,7 @@ FixedStats measure_fixed(const Method& method, const std::vector<SampleRay>& ray
 
 nlohmann::ordered_json summarize_fixed(FixedStats s) {
     std::sort(s.errors.begin(), s.errors.end());
-    const auto pct = [&](double q) { return s.errors[std::min(s.errors.size() - 1, std::size_t(q * double(s.errors.size())))]; };
+    const auto pct = [&](double q) { return quantile(s.errors, q); };
     double error = 0, fetches = 0;
     for (double e : s.errors) error += e;
     for (int f : s.fetches) fetches += f;
@@ -495,9 +501,8 @@ std::vector<BudgetPoint> budget_curve(const Method& method, const std::vector<Sa
         }
         p.mean_fetches /= double(rays.size());
         p.mean_error /= double(rays.size());
-        const auto p99 = errors.begin() + std::ptrdiff_t(std::min(errors.size() - 1, errors.size() * 99 / 100));
-        std::nth_element(errors.begin(), p99, errors.end());
-        p.p99_error = *p99;
+        std::sort(errors.begin(), errors.end());
+        p.p99_error = quantile(errors, 0.99);
         curve.push_back(p);
     }
     return curve;

@@ -32,10 +32,9 @@ void check_options(const HeightField& field, const BakeOptions& o) {
         throw std::invalid_argument("bake_volume: max_angle_deg must be in (0, 90)");
     if (o.variant != BakeVariant::Donnelly && o.directions < 1)
         throw std::invalid_argument("bake_volume: directions must be at least 1");
-    if (o.horizon && (o.horizon->sectors < kMinHorizonSectors || o.horizon->sectors > kMaxHorizonSectors ||
-                      !(o.horizon->min_elevation_deg > 0 && o.horizon->min_elevation_deg < 90)))
-        throw std::invalid_argument("bake_volume: the horizon map needs " + std::to_string(kMinHorizonSectors) + " to " +
-                                    std::to_string(kMaxHorizonSectors) + " sectors and a min elevation in (0, 90)");
+    if (o.horizon)
+        if (auto problem = horizon_parameters_problem(o.horizon->sectors, radians(o.horizon->min_elevation_deg)))
+            throw std::invalid_argument("bake_volume: " + *problem);
 }
 
 /// A progress callback for one stage, or none.

@@ -46,11 +46,8 @@ double horizon_tangent(const HeightField& field, long i, long j, double phi, dou
 }
 
 HorizonMap bake_horizon_map(const HeightField& field, const HorizonOptions& options) {
-    if (options.sectors < kMinHorizonSectors || options.sectors > kMaxHorizonSectors)
-        throw std::invalid_argument("horizon map: " + std::to_string(options.sectors) + " sectors, expected " +
-                                    std::to_string(kMinHorizonSectors) + " to " + std::to_string(kMaxHorizonSectors));
-    if (!(options.min_elevation_deg > 0 && options.min_elevation_deg < 90))
-        throw std::invalid_argument("horizon map: min elevation must be in (0, 90) degrees");
+    if (auto problem = horizon_parameters_problem(options.sectors, radians(options.min_elevation_deg)))
+        throw std::invalid_argument(*problem);
     const int w = field.width(), h = field.height(), s = options.sectors;
     const double min_tan = std::tan(radians(options.min_elevation_deg));
     std::vector<float> values(std::size_t(w) * std::size_t(h) * std::size_t(s));

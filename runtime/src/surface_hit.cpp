@@ -32,12 +32,20 @@ struct AxisWalk {
     }
 };
 
+/// The four samples of lattice cell (ci, cj): one gather.
+struct CellCorners {
+    double d00, d10, d01, d11;
+    CellCorners(const HeightField& field, long ci, long cj)
+        : d00(field.sample(ci, cj)), d10(field.sample(ci + 1, cj)), d01(field.sample(ci, cj + 1)),
+          d11(field.sample(ci + 1, cj + 1)) {}
+    double least() const { return std::min({d00, d10, d01, d11}); }
+};
+
 /// The ray's first meeting with the two triangles of cell (ci, cj) over t in [t0, t1], or nullopt.
-std::optional<double> intersect_cell(const HeightField& field, long ci, long cj, double x, double y, double z,
+std::optional<double> intersect_cell(const CellCorners& c, long ci, long cj, double x, double y, double z,
                                      const Direction& d, double t0, double t1) {
     // The two triangles of the cell, split at the diagonal fx = fy.
-    const double d00 = field.sample(ci, cj), d10 = field.sample(ci + 1, cj);
-    const double d01 = field.sample(ci, cj + 1), d11 = field.sample(ci + 1, cj + 1);
+    const double d00 = c.d00, d10 = c.d10, d01 = c.d01, d11 = c.d11;
     const double fx0 = x - double(ci), fy0 = y - double(cj);
     auto gap = [&](double t) {  // ray depth minus surface depth: >= 0 at or below the surface
         return z + t * d.z - cell_depth(d00, d10, d01, d11, fx0 + t * d.x, fy0 + t * d.y);
@@ -136,13 +144,10 @@ double first_surface_hit_lattice(const HeightField& field, double depth_texels, 
         level = 0;
         const double t1 = std::min({wx.next, wy.next, t_end});
         ++visited;
-        if (const std::optional<double> hit = intersect_cell(field, ci, cj, x, y, z, d, t0, t1)) return *hit;
+        const CellCorners corners(field, ci, cj);
+        if (const std::optional<double> hit = intersect_cell(corners, ci, cj, x, y, z, d, t0, t1)) return *hit;
         if (t1 >= t_end) break;
-        if (top_level > 0) {
-            const double least = std::min({field.sample(ci, cj), field.sample(ci + 1, cj), field.sample(ci, cj + 1),
-                                           field.sample(ci + 1, cj + 1)});
-            may_ascend = stays_above(z, d.z, t0, t1, least);
-        }
+        if (top_level > 0) may_ascend = stays_above(z, d.z, t0, t1, corners.least());
         if (wx.next <= wy.next) {
             wx.cell += wx.step;
             wx.next += wx.delta;

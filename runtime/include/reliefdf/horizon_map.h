@@ -29,6 +29,18 @@ namespace reliefdf {
 inline constexpr int kMinHorizonSectors = 4;
 inline constexpr int kMaxHorizonSectors = 256;
 
+/// Why a horizon map of `sectors` azimuths that answers above `min_elevation` (radians) cannot be
+/// made, or nullopt: a sector count outside [kMinHorizonSectors, kMaxHorizonSectors] or a min
+/// elevation outside (0, 90) degrees. The one rule HorizonMap and the bakers hold a map to.
+inline std::optional<std::string> horizon_parameters_problem(int sectors, double min_elevation) {
+    if (sectors < kMinHorizonSectors || sectors > kMaxHorizonSectors)
+        return "horizon map: " + std::to_string(sectors) + " sectors, expected " + std::to_string(kMinHorizonSectors) +
+               " to " + std::to_string(kMaxHorizonSectors);
+    if (!(min_elevation > 0 && min_elevation < std::numbers::pi / 2))
+        return std::string("horizon map: min elevation must be in (0, 90) degrees");
+    return std::nullopt;
+}
+
 /// A query direction, prepared once for many samples (every texel of one pixel's ellipse).
 struct HorizonQuery {
     int sector0 = 0, sector1 = 0;  ///< the stored azimuths around the direction
@@ -47,16 +59,12 @@ public:
         : width_(width), height_(height), sectors_(sectors), min_elevation_(min_elevation),
           tan_min_elevation_(std::tan(min_elevation)), wrap_(wrap), values_(std::move(tan_horizon)) {
         if (width <= 0 || height <= 0) throw std::invalid_argument("horizon map: empty shape");
-        if (sectors < kMinHorizonSectors || sectors > kMaxHorizonSectors)
-            throw std::invalid_argument("horizon map: " + std::to_string(sectors) + " sectors, expected " +
-                                        std::to_string(kMinHorizonSectors) + " to " + std::to_string(kMaxHorizonSectors));
+        if (auto problem = horizon_parameters_problem(sectors, min_elevation)) throw std::invalid_argument(*problem);
         if (values_.size() != std::size_t(width) * std::size_t(height) * std::size_t(sectors))
             throw std::invalid_argument("horizon map: " + std::to_string(values_.size()) + " values for " +
                                         std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(sectors));
         for (const float v : values_)
             if (!(v >= 0 && std::isfinite(v))) throw std::invalid_argument("horizon map: a value is negative or not finite");
-        if (!(min_elevation > 0 && min_elevation < std::numbers::pi / 2))
-            throw std::invalid_argument("horizon map: min elevation must be in (0, 90) degrees");
     }
 
     int width() const { return width_; }
