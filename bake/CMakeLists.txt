@@ -7,6 +7,7 @@ add_library(reliefdf_bake
   src/horizon_bake.cpp
   src/donnelly_distance.cpp
   src/refined_distance.cpp
+  src/refined_exact.cpp
   src/relaxed_cone_map.cpp)
 target_include_directories(reliefdf_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # reliefdf_volume_io for exr_file_check.h: EXR height maps are checked before OpenImageIO opens them.

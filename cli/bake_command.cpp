@@ -85,7 +85,7 @@ void check_sizes(const BakeArgs& args, const HeightMapInfo& info, int width, int
     const std::uint64_t peak_mib = (image_bytes + bake_peak_bytes(width, height, args.bake)) >> 20;
     if (peak_mib > args.max_memory_mib)
         throw Error("baking " + std::to_string(width) + "x" + std::to_string(height) + "x" +
-                    std::to_string(args.bake.slices) + " (" + std::string(to_string(args.bake.variant)) +
+                    std::to_string(args.bake.slices) + " (" + to_string(BakeVariants{args.bake.variant, args.bake.unsafe}) +
                     (args.bake.cone_bins > 0 ? ", " + std::to_string(args.bake.cone_bins) + " cone maps" : "") +
                     ") needs about " + std::to_string(peak_mib) + " MiB, more than --max-memory " +
                     std::to_string(args.max_memory_mib) + " MiB");
@@ -145,7 +145,7 @@ int run_bake(const BakeArgs& args) {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const VolumeShape& shape = volume.shape;
         std::cerr << "wrote " << output.string() << ": " << shape.width << "x" << shape.height << "x" << shape.slices
-                  << " voxels, depth " << shape.depth_texels << " texels, variant " << to_string(args.bake.variant) << " ("
+                  << " voxels, depth " << shape.depth_texels << " texels, variant " << to_string(BakeVariants{args.bake.variant, args.bake.unsafe}) << " ("
                   << seconds << " s)\n";
     }
     return 0;
@@ -161,11 +161,21 @@ std::function<int()> add_bake_command(CLI::App& app) {
     cmd->add_option("-o,--output", args->output, "Output volume: .vdb (OpenVDB grids) or .exr (flipbook atlas)")
         ->required();
     cmd->add_option_function<std::string>(
-           "--variant", [args](const std::string& text) { args->bake.variant = *parse_bake_variant(text); },
-           "Map variant to bake")
+           "--variant",
+           [args](const std::string& text) {
+               const BakeVariants v = *parse_bake_variants(text);
+               args->bake.variant = v.safe;
+               args->bake.unsafe = v.unsafe;
+           },
+           "Map variants to bake, comma-separated: donnelly, refined or both, and the unsafe donnelly_exact and "
+           "refined_exact")
         ->check(CLI::Validator(
-            [](const std::string& text) { return parse_bake_variant(text) ? std::string() : "expected donnelly, refined or both"; },
-            "{donnelly,refined,both}"))
+            [](const std::string& text) {
+                return parse_bake_variants(text) ? std::string()
+                                                 : "expected donnelly, refined or both, and/or donnelly_exact, refined_exact, "
+                                                   "comma-separated, each once";
+            },
+            "LIST"))
         ->default_str(std::string(to_string(args->bake.variant)));
     add_number(cmd, "--slices", args->bake.slices, 1, 4096, "Number of depth slices D")->capture_default_str();
     add_number(cmd, "--depth", args->depth, 1e-6, kMaxDepthTexels, "Relief depth R in texels (default: max(width, height) / 16)");
@@ -208,13 +218,20 @@ std::function<int()> add_bake_command(CLI::App& app) {
         ->capture_default_str();
     add_number(cmd, "--cone-sectors", args->bake.cone_sectors, 1, 64, "Azimuth sectors of the cone bins; must divide --cones")
         ->capture_default_str();
+    cmd->add_option_function<std::string>(
+           "--cone-band-spacing", [args](const std::string& text) { args->bake.cone_band_spacing = *parse_band_spacing(text); },
+           "How the polar bands of the cone bins divide the cone: equal angles, or grazing (equal ratios of 1/cos theta)")
+        ->check(CLI::Validator([](const std::string& text) { return parse_band_spacing(text) ? std::string() : "expected equal or grazing"; },
+                               "{equal,grazing}"))
+        ->default_str("equal");
     add_number(cmd, "--horizon", args->horizon_sectors, kMinHorizonSectors, kMaxHorizonSectors,
                "Also store a horizon map of S azimuths (render --filter ewa-visibility --visibility horizon reads it)");
     add_number(cmd, "--horizon-min-elevation", args->horizon_min_elevation_deg, 0.1, 89.0,
                "Horizon map: below this elevation (degrees) it only answers 'hidden' (default: " +
                    to_string(ParameterValue(HorizonOptions{}.min_elevation_deg)) + ")");
     return [args] {
-        if (args->bake.cone_bins > 0 && args->bake.variant == BakeVariant::Donnelly) throw UsageError("--cones needs --variant refined or both");
+        if (args->bake.cone_bins > 0 && args->bake.variant != BakeVariant::Refined && args->bake.variant != BakeVariant::Both)
+            throw UsageError("--cones needs --variant refined or both");
         if (args->bake.cone_bins % args->bake.cone_sectors != 0)
             throw UsageError("--cones " + std::to_string(args->bake.cone_bins) + " is not a multiple of --cone-sectors " +
                              std::to_string(args->bake.cone_sectors));

@@ -96,7 +96,9 @@ std::vector<TracerVariant> tracer_variants(const Volume& volume, const ReliefTra
     if (volume.find(kDonnellyGrid)) add(TraceVariant::Donnelly);
     if (volume.find(kRefinedGrid)) add(TraceVariant::Refined);
     if (tracer.binning()) add(TraceVariant::Cones);
-    if (methods.empty()) throw Error("'" + map + "' has neither a donnelly nor a refined grid");
+    if (volume.find(kDonnellyExactGrid)) add(TraceVariant::DonnellyExact);
+    if (volume.find(kRefinedExactGrid)) add(TraceVariant::RefinedExact);
+    if (methods.empty()) throw Error("'" + map + "' has no donnelly, refined, donnelly_exact or refined_exact grid");
     return methods;
 }
 
@@ -144,6 +146,13 @@ struct Method {
     /// of `trace` and `trace_steps` ray by ray. No heat map.
     std::function<void(std::span<const SampleRay> rays, std::span<RayResult> results)> trace_all;
 };
+
+/// The name column of the printed tables: as wide as the longest name (the gpu rows'), at least 10.
+int name_column_width(const std::vector<Method>& methods) {
+    int width = 10;
+    for (const Method& m : methods) width = std::max(width, int(m.name.size()));
+    return width;
+}
 
 // The kernels of the entries. Each is called with (x, y, d) for its converge-mode trace; the
 // baselines with a step count k as well, for a k-step trace.
@@ -244,6 +253,7 @@ void add_gpu_methods(const Scene& scene, const TraceOptions& converge, std::vect
         auto gpu = std::make_shared<gl::GpuTracer>(scene.volume, gl::GpuTracerOptions{.filter = filter});
         renderer = gpu->renderer();
         for (const TracerVariant& v : scene.variants) {
+            if (v.variant == TraceVariant::DonnellyExact || v.variant == TraceVariant::RefinedExact) continue;  // CPU only
             TraceOptions options = converge;
             options.variant = v.variant;
             methods.push_back({.name = (filter == gl::TrilinearFilter::Manual ? "gpu_" : "gpu_hw_") + v.name,
@@ -472,10 +482,11 @@ void report_fixed(const CompareArgs& args, const std::vector<Method>& methods, s
     std::printf("%d rays, exactly %d steps and no exact finish (POM: %d linear samples, relaxed cones: %d cone steps, "
                 "each then its own search), cone %g degrees, seed %u\n",
                 args.rays, args.steps, args.steps, args.steps, args.max_angle, args.seed);
-    std::printf("%-12s %12s %11s %10s %10s %10s %9s\n", "variant", "mean fetches", "mean error", "p50 error", "p99 error",
+    const int width = name_column_width(methods);
+    std::printf("%-*s %12s %11s %10s %10s %10s %9s\n", width, "variant", "mean fetches", "mean error", "p50 error", "p99 error",
                 "max error", "past hit");
     for (const auto& [name, v] : j["variants"].items())
-        std::printf("%-12s %12.2f %11.2e %10.2e %10.2e %10.2e %8.2f%%\n", name.c_str(), v["mean_fetches"].get<double>(),
+        std::printf("%-*s %12.2f %11.2e %10.2e %10.2e %10.2e %8.2f%%\n", width, name.c_str(), v["mean_fetches"].get<double>(),
                     v["mean_error"].get<double>(), v["p50_error"].get<double>(), v["p99_error"].get<double>(),
                     v["max_error"].get<double>(), 100 * v["past_hit_share"].get<double>());
 }
@@ -522,9 +533,7 @@ void report(const CompareArgs& args, const std::vector<Method>& methods, std::ve
     }
     std::printf("%d rays, epsilon %g texel, cone %g degrees, seed %u\n", args.rays, args.epsilon, args.max_angle, args.seed);
     if (args.gpu) std::printf("gpu rows: the GLSL tracer on %s (gpu_hw: hardware trilinear)\n", renderer.c_str());
-    // The name column as wide as the longest name (the gpu rows'), at least 10.
-    int width = 10;
-    for (const Method& m : methods) width = std::max(width, int(m.name.size()));
+    const int width = name_column_width(methods);
     std::printf("%-*s %10s %5s %5s %5s %5s %12s %9s %11s %10s\n", width, "variant", "mean steps", "p50", "p90", "p99", "max",
                 "mean fetches", "tunneled", "mean error", "max error");
     for (const auto& [name, v] : j["variants"].items())

@@ -79,7 +79,7 @@ int run_info(const InfoArgs& args) {
         for (const Grid& g : volume.grids) {
             const GridStats st = compute_stats(g);
             j["grids"].push_back({{"name", g.name}, {"min", st.min}, {"max", st.max}, {"mean", st.mean},
-                                  {"parameters", to_json(g.parameters)}});
+                                  {"safe", is_safe(g)}, {"parameters", to_json(g.parameters)}});
         }
         std::cout << j.dump(2) << "\n";
         return 0;
@@ -104,8 +104,8 @@ int run_info(const InfoArgs& args) {
     }
     for (const Grid& g : volume.grids) {
         const GridStats st = compute_stats(g);
-        std::printf("grid %-10s min %.6g  max %.6g  mean %.6g texels  (%s)\n", g.name.c_str(), st.min, st.max,
-                    st.mean, format_parameters(g.parameters).c_str());
+        std::printf("grid %-10s min %.6g  max %.6g  mean %.6g texels  %s(%s)\n", g.name.c_str(), st.min, st.max,
+                    st.mean, is_safe(g) ? "" : "UNSAFE: can step through the relief ", format_parameters(g.parameters).c_str());
     }
     return 0;
 }

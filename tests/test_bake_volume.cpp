@@ -151,6 +151,48 @@ TEST(BakeVolume, ParsesAndNamesItsVariants) {
     EXPECT_EQ(parse_bake_variant("cones"), std::nullopt);
 }
 
+TEST(BakeVolume, ParsesVariantListsWithTheUnsafeVariantsEachOnce) {
+    const std::optional<BakeVariants> all = parse_bake_variants("both,donnelly_exact,refined_exact");
+    ASSERT_TRUE(all);
+    EXPECT_EQ(all->safe, BakeVariant::Both);
+    EXPECT_TRUE(all->unsafe.donnelly_exact && all->unsafe.refined_exact);
+    EXPECT_EQ(to_string(*all), "both,donnelly_exact,refined_exact");
+    EXPECT_EQ(parse_bake_variants("refined,donnelly")->safe, BakeVariant::Both);
+    const std::optional<BakeVariants> unsafe_only = parse_bake_variants("refined_exact");
+    ASSERT_TRUE(unsafe_only);
+    EXPECT_EQ(unsafe_only->safe, BakeVariant::None);
+    EXPECT_EQ(to_string(*unsafe_only), "refined_exact");
+    for (const char* text : {"donnelly", "refined", "both", "donnelly,refined_exact"})
+        EXPECT_EQ(to_string(*parse_bake_variants(text)), text);
+    for (const char* bad : {"", ",", "donnelly,", "both,refined", "refined_exact,refined_exact", "cones", "donnelly exact",
+                            "Donnelly"})
+        EXPECT_EQ(parse_bake_variants(bad), std::nullopt) << "'" << bad << "'";
+}
+
+TEST(BakeVolume, AddsTheUnsafeVariantsMarkedUnsafeAfterTheSafeGrids) {
+    const HeightField field = field_of(test::random_map(9, 7, 3));
+    BakeOptions o = options_for(BakeVariant::Both, 2);
+    o.unsafe = {.donnelly_exact = true, .refined_exact = true};
+    EXPECT_EQ(grid_count(o), 6);
+    const Volume v = bake_volume(field, o);
+    EXPECT_EQ(names(v), (std::vector<std::string>{"donnelly", "refined", "cone0", "cone1", "donnelly_exact", "refined_exact"}));
+    for (const Grid& g : v.grids)
+        EXPECT_EQ(is_safe(g), g.name != kDonnellyExactGrid && g.name != kRefinedExactGrid) << g.name;
+    // donnelly_exact is the Donnelly map itself (stepped without -m); refined_exact is r, never below it.
+    EXPECT_EQ(v.find(kDonnellyExactGrid)->values, v.find(kDonnellyGrid)->values);
+    EXPECT_EQ(number(*v.find(kRefinedExactGrid), kParamMaxAngleDeg), o.max_angle_deg);
+    const std::vector<float>& exact = v.find(kRefinedExactGrid)->values;
+    const std::vector<float>& donnelly = v.find(kDonnellyGrid)->values;
+    for (std::size_t i = 0; i < exact.size(); ++i) ASSERT_GE(exact[i], donnelly[i] - 1e-5f) << i;
+    // The unsafe grids alone are a volume too, and the tracer steps it.
+    BakeOptions only = options_for(BakeVariant::None);
+    only.unsafe.refined_exact = true;
+    const Volume alone = bake_volume(field, only);
+    EXPECT_EQ(names(alone), std::vector<std::string>{kRefinedExactGrid});
+    EXPECT_NO_THROW(ReliefTracer(alone, field));
+    EXPECT_THROW(bake_volume(field, options_for(BakeVariant::None)), std::invalid_argument);  // no grid at all
+}
+
 TEST(VolumeSchema, ConeGridNamesRoundTripAndNothingElseParses) {
     for (const int b : {0, 1, 9, 10, 255}) EXPECT_EQ(parse_cone_grid_name(cone_grid_name(b)), b);
     for (const char* other : {"cones", "cone-1", "cone07", "cone1x", "refined", "Cone1", "cone99999999999"})

@@ -24,6 +24,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <numbers>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -1032,6 +1033,11 @@ INSTANTIATE_TEST_SUITE_P(
                       std::vector<std::string>{"--threads", "-1", "--threads"},
                       std::vector<std::string>{"--threads", "many", "--threads"},
                       std::vector<std::string>{"--variant", "nope", "--variant"},
+                      std::vector<std::string>{"--variant", "both,refined", "--variant"},
+                      std::vector<std::string>{"--variant", "refined_exact,refined_exact", "--variant"},
+                      std::vector<std::string>{"--variant", "donnelly,", "--variant"},
+                      std::vector<std::string>{"--variant", "refined", "--cone-band-spacing", "log", "--cone-band-spacing"},
+                      std::vector<std::string>{"--variant", "refined_exact", "--cones", "4", "--cones"},  // cones need refined
                       std::vector<std::string>{"--channel", "-1", "--channel"},
                       std::vector<std::string>{"--channel", "red", "--channel"},
                       std::vector<std::string>{"--max-voxels", "0", "--max-voxels"},
@@ -1333,6 +1339,49 @@ TEST_F(CliRoundTrip, RefinedAndConeMapsInBothFormats) {
     for (std::size_t g = 0; g < names.size(); ++g)
         for (const char* key : {"min", "max", "mean"})
             EXPECT_NEAR(grids[0][g][key].get<double>(), grids[1][g][key].get<double>(), 1e-6) << names[g] << " " << key;
+}
+
+TEST_F(CliRoundTrip, UnsafeVariantsAreMarkedUnsafeInBothFormatsAndCompared) {
+    write_default_png();
+    for (const std::string output : {"unsafe.vdb", "unsafe.exr"}) {
+        SCOPED_TRACE(output);
+        expect_bake({"in.png", "--slices", "4", "--depth", "3", "--variant", "donnelly,donnelly_exact,refined_exact", "--max-angle",
+                     "70"},
+                    output);
+        const json j = info_json(output);
+        ASSERT_EQ(j["grids"].size(), 3u) << j.dump(2);
+        const std::vector<std::string> names{"donnelly", "donnelly_exact", "refined_exact"};
+        for (std::size_t g = 0; g < names.size(); ++g) {
+            EXPECT_EQ(j["grids"][g]["name"], names[g]);
+            EXPECT_EQ(j["grids"][g]["safe"].get<bool>(), g == 0) << names[g];
+        }
+        EXPECT_EQ(j["grids"][1]["parameters"][reliefdf::kParamSafe].get<int>(), 0);
+        EXPECT_EQ(j["grids"][2]["parameters"][reliefdf::kParamMaxAngleDeg].get<double>(), 70.0);
+        // r is never below the distance: no grid mean below the Donnelly map's.
+        EXPECT_GE(j["grids"][2]["mean"].get<double>(), j["grids"][0]["mean"].get<double>() - 1e-6);
+        const RunResult text = run({"info", output});
+        EXPECT_NE(text.out.find("UNSAFE"), std::string::npos) << text.out;
+        const RunResult compared = run({"compare", output, "--rays", "300", "--max-angle", "70", "--json"});
+        ASSERT_EQ(compared.exit_code, 0) << compared.err;
+        const json c = json::parse(compared.out);
+        for (const char* variant : {"donnelly", "donnelly_exact", "refined_exact"}) EXPECT_TRUE(c["variants"].contains(variant)) << variant;
+    }
+}
+
+TEST_F(CliRoundTrip, GrazingBandSpacingIsRecordedAndSetsTheConeBins) {
+    write_default_png();
+    expect_bake({"in.png", "--slices", "4", "--depth", "3", "--variant", "refined", "--cones", "3", "--cone-sectors", "1",
+                 "--cone-band-spacing", "grazing", "--directions", "24"},
+                "grazing.vdb");
+    const json j = info_json("grazing.vdb");
+    ASSERT_EQ(j["grids"].size(), 4u);
+    EXPECT_EQ(j["grids"][0]["parameters"][reliefdf::kParamConeBandSpacing], "grazing");
+    // Band 2 of three over 80 degrees: from where 1 / cos theta = (1 / cos 80)^(2/3).
+    EXPECT_NEAR(j["grids"][3]["parameters"]["theta_min_deg"].get<double>(),
+                std::acos(std::pow(std::cos(80 * std::numbers::pi / 180), 2.0 / 3)) * 180 / std::numbers::pi, 1e-9);
+    const RunResult compared = run({"compare", "grazing.vdb", "--rays", "300", "--json"});
+    ASSERT_EQ(compared.exit_code, 0) << compared.err;
+    EXPECT_EQ(json::parse(compared.out)["variants"]["cones"]["tunneled"].get<int>(), 0);
 }
 
 TEST_F(CliRoundTrip, RefinedOnlyHasOneGrid) {

@@ -105,6 +105,7 @@ void draw_example(gl::GlApi api, const char* version) {
     integer("u_map.cone_bands", m.cone_bands);
     integer("u_map.cone_sectors", m.cone_sectors), integer("u_map.donnelly_layer", m.donnelly_layer);
     integer("u_map.refined_layer", m.refined_layer), integer("u_map.cone_layer", m.cone_layer);
+    integer("u_map.cone_band_spacing", m.cone_band_spacing);
     integer("u_volume", 0), integer("u_surface", 1), integer("u_color", 2);
     real("u_side", float(kSide));
     glActiveTexture(GL_TEXTURE0);

@@ -188,19 +188,28 @@ TEST(EightBitWeights, TheMarginCoversTheCornerDistancesOfRoundedWeights) {
 // refined map, next to the cone's border every variant steps the Donnelly map; away from the borders
 // the grids are ReliefTracer's. A volume whose grids hold different constants tells from one step
 // which grid a ray took.
-TEST(GpuTracer, RaysOnTheBordersOfTheConeBinsStepAMapSafeOnBothSides) {
+/// A flat 4 x 4 x 2 volume (the surface at the floor) whose grids hold constants that tell from one
+/// step which grid a ray took: donnelly 10, refined 2, cone b 3 + b / 4, binned as `binning`.
+Volume constant_grid_volume(const ConeBinning& binning) {
     Volume volume;
     volume.shape = {4, 4, 2, 4.0};
     const std::size_t voxels = volume.shape.voxel_count();
-    const double m = volume.shape.half_voxel_diagonal();
-    const ConeBinning binning{.max_angle = radians(80), .bands = 2, .sectors = 4};
+    Parameters refined = {{kParamMaxAngleDeg, degrees(binning.max_angle)},
+                          {kParamConeBands, std::int64_t(binning.bands)},
+                          {kParamConeSectors, std::int64_t(binning.sectors)}};
+    if (binning.spacing != BandSpacing::Equal) refined[kParamConeBandSpacing] = std::string(to_string(binning.spacing));
     volume.grids.push_back({kDonnellyGrid, {}, std::vector<float>(voxels, 10.0f)});
-    volume.grids.push_back({kRefinedGrid,
-                            {{kParamMaxAngleDeg, 80.0}, {kParamConeBands, std::int64_t(2)}, {kParamConeSectors, std::int64_t(4)}},
-                            std::vector<float>(voxels, 2.0f)});
+    volume.grids.push_back({kRefinedGrid, refined, std::vector<float>(voxels, 2.0f)});
     for (int bin = 0; bin < binning.count(); ++bin)
         volume.grids.push_back({cone_grid_name(bin), {}, std::vector<float>(voxels, 3.0f + 0.25f * float(bin))});
     volume.surface_depth.assign(16, 4.0f);  // flat, at the floor
+    return volume;
+}
+
+TEST(GpuTracer, RaysOnTheBordersOfTheConeBinsStepAMapSafeOnBothSides) {
+    const ConeBinning binning{.max_angle = radians(80), .bands = 2, .sectors = 4};
+    const Volume volume = constant_grid_volume(binning);
+    const double m = volume.shape.half_voxel_diagonal();
     const HeightField field(4, 4, volume.surface_depth, WrapMode::Repeat);
     const ReliefTracer cpu(volume, field);
     GpuTracer gpu(volume);
@@ -245,6 +254,44 @@ TEST(GpuTracer, RaysOnTheBordersOfTheConeBinsStepAMapSafeOnBothSides) {
     }
     const std::vector<TraceHit> gpu_inner = trace_one(gpu, inner, TraceVariant::Cones), cpu_inner = trace_one(cpu, inner, TraceVariant::Cones);
     for (std::size_t i = 0; i < inner.size(); ++i) ASSERT_FLOAT_EQ(gpu_inner[i].t, cpu_inner[i].t) << "ray " << i << " inside a bin";
+}
+
+TEST(GpuTracer, GrazingSpacedBandsPickTheBinTheCppTracerPicks) {
+    const ConeBinning binning{.max_angle = radians(80), .bands = 3, .sectors = 2, .spacing = BandSpacing::Grazing};
+    const Volume volume = constant_grid_volume(binning);
+    const HeightField field(4, 4, volume.surface_depth, WrapMode::Repeat);
+    const ReliefTracer cpu(volume, field);
+    GpuTracer gpu(volume);
+    TraceOptions o;
+    o.mode = TraceMode::FixedSteps;
+    o.fixed_steps = 1;
+    o.variant = TraceVariant::Cones;
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(0, 1);
+    auto as_float = [](const Direction& d) { return Direction{double(float(d.x)), double(float(d.y)), double(float(d.z))}; };
+    // Inside a band (at least 1e-3 rad from its edges, which are not equal angles), and on its inner edges.
+    std::vector<Direction> inner, edges;
+    for (int n = 0; n < 3000; ++n) {
+        const int band = n % 3;
+        const double t0 = binning.band_edge(band) + 1e-3, t1 = binning.band_edge(band + 1) - 1e-3;
+        const double phi = std::numbers::pi * (int(u(rng) * 2) + 0.01 + 0.98 * u(rng));
+        inner.push_back(as_float(direction_from_angles(t0 + u(rng) * (t1 - t0), phi)));
+        edges.push_back(as_float(direction_from_angles(binning.band_edge(1 + n % 2) + (u(rng) - 0.5) * 2e-7, phi)));
+    }
+    auto trace = [&](auto& tracer, const std::vector<Direction>& dirs) {
+        const std::vector<std::pair<double, double>> entries(dirs.size(), {1.5, 2.5});
+        std::vector<TraceHit> hits(dirs.size());
+        tracer.trace_batch(entries, dirs, o, hits);
+        return hits;
+    };
+    const std::vector<TraceHit> gpu_inner = trace(gpu, inner), cpu_inner = trace(cpu, inner);
+    for (std::size_t i = 0; i < inner.size(); ++i) {
+        ASSERT_FLOAT_EQ(cpu_inner[i].t, 3.0 + 0.25 * binning.bin_of(inner[i])) << "ray " << i;
+        ASSERT_FLOAT_EQ(gpu_inner[i].t, cpu_inner[i].t) << "ray " << i << " inside a bin";
+    }
+    const std::vector<TraceHit> gpu_edges = trace(gpu, edges);
+    for (std::size_t i = 0; i < edges.size(); ++i)
+        ASSERT_FLOAT_EQ(gpu_edges[i].t, 2.0) << "ray " << i << " next to a grazing band edge steps the refined map";
 }
 
 // The emulation is not the exact lookup: rounded weights and the margin change the steps of some

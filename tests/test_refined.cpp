@@ -10,7 +10,9 @@
 #include <numbers>
 #include <random>
 
+#include "reliefdf/bake/exact_distance.h"
 #include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/bake/refined_exact.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/direction_bins.h"
 #include "reliefdf/volume_sampler.h"
@@ -112,7 +114,8 @@ RefinedOptions options_for_tests(int bands = 1, int sectors = 1) {
 TEST(DirectionBins, PatchesCoverEveryBinAndBinOfAgrees) {
     std::mt19937 rng(11);
     for (const ConeBinning binning : {ConeBinning{deg(80), 1, 1}, ConeBinning{deg(80), 2, 4}, ConeBinning{deg(60), 3, 8},
-                                      ConeBinning{deg(85), 1, 2}}) {
+                                      ConeBinning{deg(85), 1, 2}, ConeBinning{deg(80), 4, 2, BandSpacing::Grazing},
+                                      ConeBinning{deg(60), 3, 1, BandSpacing::Grazing}}) {
         for (int target : {16, 128, 300}) {
             const SweepDirections sweep = make_sweep_directions(binning, target);
             ASSERT_GE(int(sweep.patches.size()), target);
@@ -133,6 +136,21 @@ TEST(DirectionBins, PatchesCoverEveryBinAndBinOfAgrees) {
         }
         EXPECT_EQ(binning.bin_of(direction_from_angles(binning.max_angle + 0.01, 0)), -1);
     }
+}
+
+TEST(DirectionBins, GrazingBandEdgesGrowTheSecantByEqualRatiosAndEndAtTheCone) {
+    for (int bands : {1, 2, 4, 7}) {
+        const ConeBinning binning{deg(80), bands, 1, BandSpacing::Grazing};
+        EXPECT_EQ(binning.band_edge(0), 0.0);
+        EXPECT_NEAR(binning.band_edge(bands), deg(80), 1e-12);
+        const double ratio = std::pow(1 / std::cos(deg(80)), 1.0 / bands);
+        for (int b = 0; b < bands; ++b)
+            EXPECT_NEAR(std::cos(binning.band_edge(b)) / std::cos(binning.band_edge(b + 1)), ratio, 1e-9) << b << " of " << bands;
+    }
+    // Four bands: about 0-50, 50-65, 65-74, 74-80 degrees.
+    const ConeBinning four{deg(80), 4, 1, BandSpacing::Grazing};
+    EXPECT_NEAR(degrees(four.band_edge(1)), 49.8, 0.1);
+    EXPECT_NEAR(degrees(four.band_edge(3)), 74.4, 0.1);
 }
 
 TEST(DirectionBins, HalfAngleBoundsDenseSamplesOfThePatch) {
@@ -314,6 +332,80 @@ TEST(ConeMaps, GrazingBinsStepFartherThanTheWholeConeOverFlatGround) {
             std::cout << "h " << h << " cone " << grazing[v] << " refined " << refined[v] << "\n";
         }
     }
+}
+
+TEST(ConeMaps, GrazingSpacedBinsAreSafeForTheirDirections) {
+    RefinedOptions options = options_for_tests(3, 2);
+    options.binning.spacing = BandSpacing::Grazing;
+    unsigned seed = 300;
+    for (const Case& c : refined_cases()) {
+        SCOPED_TRACE(c.map.name);
+        const Scene b = bake(c, options);
+        ASSERT_EQ(b.volume.find("cone0")->parameters.at(kParamConeBandSpacing), ParameterValue(std::string("grazing")));
+        for (int bin = 0; bin < options.binning.count(); ++bin)
+            expect_safe_along_rays(b, cone_map(b, bin), options.binning.bin(bin), 500, seed++, "cone " + std::to_string(bin));
+    }
+}
+
+TEST(ConeMaps, TheGrazingSpacedLastBandStoresMoreOverFlatGroundThanTheEqualOne) {
+    // Three bands over 80 degrees: equal angles give the last band 53-80 (free length at most
+    // h / cos 53 = 1.7 h over a floor h down), grazing spacing 72-80 (3.2 h).
+    const Case flat{make_map("flat", 16, 16, [](int, int) { return 0.0; }), WrapMode::Repeat, 16, 16};
+    RefinedOptions equal = options_for_tests(3, 1), grazing = equal;
+    grazing.binning.spacing = BandSpacing::Grazing;
+    const Scene e = bake(flat, equal), g = bake(flat, grazing);
+    const VolumeShape& s = e.volume.shape;
+    for (int k = 0; k < s.slices / 2; ++k) {
+        const std::size_t v = s.index(5, 7, k);
+        const double h = s.depth_texels - s.slice_depth(k);
+        const double last_equal = cone_map(e, 2)[v], last_grazing = cone_map(g, 2)[v];
+        EXPECT_LE(last_grazing, h / std::cos(grazing.binning.band_edge(2)) + 1e-3);
+        if (h >= 10) {
+            EXPECT_GT(last_grazing, last_equal * 1.3) << "slice " << k << ": " << last_grazing << " vs " << last_equal;
+        }
+    }
+}
+
+TEST(RefinedExact, NoFartherThanTheToleranceAboveADenseBruteForceAndNeverBelowTheDistance) {
+    const double tolerance = RefinedExactOptions{}.tolerance;
+    Gap above_brute;  // how far refined_exact lies below the brute force (it may: the brute force is sampled)
+    for (const Case& c : refined_cases()) {
+        if (c.map.width * c.map.height > 100 && c.map.name.rfind("tall", 0) != 0) continue;  // keep the brute force small
+        SCOPED_TRACE(c.map.name);
+        const Scene b(c.map, c.wrap, c.depth,
+                      {.slices = c.slices, .unsafe = {.refined_exact = true}, .max_ray_angle = deg(80)});
+        const Grid* grid = b.volume.find(kRefinedExactGrid);
+        ASSERT_NE(grid, nullptr);
+        EXPECT_FALSE(is_safe(*grid));
+        const VolumeShape& s = b.volume.shape;
+        const std::vector<float>& exact = grid->values;
+        const std::vector<Direction> dirs = dense_directions({0, deg(80), 0, 2 * std::numbers::pi, {}, 0}, deg(2) * kBruteForceStepScale);
+        const ExactSurfaceDistance distance(*b.field, 2 * c.depth + 4);
+        std::vector<double> brute(s.voxel_count()), nearest(s.voxel_count());
+        tbb::parallel_for(std::size_t(0), s.voxel_count(), [&](std::size_t v) {
+            const int i = int(v % s.width), j = int(v / s.width % s.height), k = int(v / (std::size_t(s.width) * s.height));
+            brute[v] = brute_refined(b, i, j, s.slice_depth(k), dirs);
+            nearest[v] = distance.distance_lattice(i, j, s.slice_depth(k));
+        });
+        int failures = 0;
+        for (std::size_t v = 0; v < s.voxel_count() && failures < 5; ++v) {
+            if (brute[v] == 0) {
+                EXPECT_EQ(exact[v], 0.0f) << "voxel " << v << " is in the solid";
+                continue;
+            }
+            const bool ok = exact[v] <= brute[v] + tolerance + 1e-5 && exact[v] >= nearest[v] - 1e-4;
+            if (!ok) {
+                ADD_FAILURE() << "voxel " << v << ": refined_exact " << exact[v] << ", brute force " << brute[v]
+                              << ", distance " << nearest[v];
+                ++failures;
+            }
+            above_brute.sum += brute[v] - exact[v];
+            above_brute.max = std::max(above_brute.max, brute[v] - exact[v]);
+            ++above_brute.n;
+        }
+    }
+    std::cout << "refined_exact below the 2-degree brute force: mean " << above_brute.sum / double(above_brute.n) << ", max "
+              << above_brute.max << " texels over " << above_brute.n << " voxels\n";
 }
 
 TEST(Refined, ByteIdenticalForAnyThreadCount) {

@@ -116,6 +116,8 @@ struct SceneOptions {
     /// With slices: also the refined map ("refined") and, when the binning has more than one bin, one
     /// cone map per bin ("cone0", "cone1", ...), with the parameters bake_volume gives them.
     std::optional<RefinedOptions> refined = {};
+    /// With slices: the unsafe grids to add (refined_exact over the refined options' cone, else 80°).
+    UnsafeVariants unsafe = {};
     /// The caster holds the surface as far sideways as a ray of this polar angle travels from the top
     /// plane down to the floor (plus two texels): every such ray finds its first hit.
     double max_ray_angle = radians(85);
@@ -175,7 +177,9 @@ private:
             o.directions = options.refined->directions;
             o.cone_bins = binning.count() > 1 ? binning.count() : 0;
             o.cone_sectors = binning.sectors;
+            o.cone_band_spacing = binning.spacing;
         }
+        o.unsafe = options.unsafe;
         volume = bake_volume(*field, o);
     }
 };

@@ -159,6 +159,41 @@ TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
     }
 }
 
+TEST(ReliefTracer, UnsafeVariantsEndInTheExactFinishAndFindTheExactHitWhenTheyStopShortOfIt) {
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<double> u(0, 1);
+    long stopped_past = 0, rays = 0;
+    for (const auto& [map, wrap] : test::tracer_maps()) {
+        SCOPED_TRACE(map.name);
+        const Scene s(map, wrap, 5, {.slices = 6, .unsafe = {.donnelly_exact = true, .refined_exact = true}});
+        const ReliefTracer tracer(s.volume, *s.field);
+        for (int n = 0; n < 300; ++n) {
+            const Direction d = sample_cone_direction(radians(80), rng);
+            const double x = u(rng) * map.width, y = u(rng) * map.height;
+            const double exact = s.caster->first_hit(Ray{x, y, 0, d});
+            for (TraceVariant v : {TraceVariant::DonnellyExact, TraceVariant::RefinedExact})
+                for (const double handoff : {0.0, 1.0}) {
+                    TraceOptions o;
+                    o.variant = v;
+                    o.handoff_cells = handoff;
+                    const TraceHit h = tracer.trace(x, y, d, o);
+                    ASSERT_TRUE(h.converged);
+                    ++rays;
+                    if (h.stop_t <= exact) {
+                        EXPECT_NEAR(h.t, exact, 1e-6 * (1 + exact)) << to_string(v) << " stopped short of the hit";
+                    } else {
+                        ++stopped_past;
+                        // Past the first hit: its stop point if that is in the solid, else a later crossing.
+                        EXPECT_GE(h.t, h.stop_t - 1e-9) << to_string(v);
+                        const double below = h.z - s.field->depth_at_texel(h.x, h.y);
+                        EXPECT_TRUE(h.t == h.stop_t ? below >= -1e-6 : std::abs(below) <= 1e-6 * (1 + h.z)) << to_string(v);
+                    }
+                }
+        }
+    }
+    std::cout << stopped_past << " of " << rays << " unsafe traces stopped past the first hit\n";
+}
+
 // The batch kernels (interleaved scalar, and AVX2 where the CPU has it) must take exactly the steps
 // trace() takes: same t, same counts, same hits, bit for bit. Rays include entries several tiles
 // away (wrap and clamp paths of the index arithmetic), beyond the baked cone, level and upward ones,
@@ -168,7 +203,8 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
     std::uniform_real_distribution<double> u(0, 1);
     for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name);
-        const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options()});
+        const Scene s(map, wrap, 5,
+                      {.slices = 6, .refined = refined_options(), .unsafe = {.donnelly_exact = true, .refined_exact = true}});
         const ReliefTracer tracer(s.volume, *s.field);
         const std::size_t n = 700;
         std::vector<std::pair<double, double>> entries(n);
@@ -184,7 +220,8 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             if (i % 50 == 6) dirs[i].y = 1e200;  // finite, but not a unit direction
         }
         auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
-        for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
+        for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones, TraceVariant::DonnellyExact,
+                               TraceVariant::RefinedExact})
             for (int mode = 0; mode < 6; ++mode) {
                 TraceOptions o;
                 o.variant = v;

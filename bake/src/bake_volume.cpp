@@ -10,10 +10,14 @@
 
 #include "reliefdf/angles.h"
 #include "reliefdf/bake/exact_distance.h"
+#include "reliefdf/bake/refined_exact.h"
 #include "reliefdf/volume_schema.h"
 
 namespace reliefdf {
 namespace {
+
+bool has_donnelly(BakeVariant v) { return v == BakeVariant::Donnelly || v == BakeVariant::Both; }
+bool has_refined(BakeVariant v) { return v == BakeVariant::Refined || v == BakeVariant::Both; }
 
 void check_options(const HeightField& field, const BakeOptions& o) {
     if (o.slices < 1) throw std::invalid_argument("bake_volume: slices must be at least 1");
@@ -25,12 +29,14 @@ void check_options(const HeightField& field, const BakeOptions& o) {
         throw std::invalid_argument("bake_volume: the field's depths do not lie in [0, depth_texels]");
     if (o.cone_bins < 0 || o.cone_sectors < 1 || o.cone_bins % o.cone_sectors != 0)
         throw std::invalid_argument("bake_volume: cone_bins must be a multiple of cone_sectors >= 1");
-    if (o.cone_bins > 0 && o.variant == BakeVariant::Donnelly)
+    if (o.variant == BakeVariant::None && !o.unsafe.any())
+        throw std::invalid_argument("bake_volume: no grid asked for");
+    if (o.cone_bins > 0 && !has_refined(o.variant))
         throw std::invalid_argument("bake_volume: cone maps need the refined variant");
-    // The refined bake checks these too, but only after the Donnelly bake it is bounded from.
-    if (o.variant != BakeVariant::Donnelly && !(o.max_angle_deg > 0 && o.max_angle_deg < 90))
+    // The refined bakes check these too, but only after the Donnelly bake they are bounded from.
+    if ((has_refined(o.variant) || o.unsafe.refined_exact) && !(o.max_angle_deg > 0 && o.max_angle_deg < 90))
         throw std::invalid_argument("bake_volume: max_angle_deg must be in (0, 90)");
-    if (o.variant != BakeVariant::Donnelly && o.directions < 1)
+    if (has_refined(o.variant) && o.directions < 1)
         throw std::invalid_argument("bake_volume: directions must be at least 1");
     if (o.horizon)
         if (auto problem = horizon_parameters_problem(o.horizon->sectors, radians(o.horizon->min_elevation_deg)))
@@ -71,12 +77,13 @@ std::vector<Grid> bake_refined_grids(const HeightField& field, const VolumeShape
     if (o.cone_bins > 0) {
         options.binning.sectors = o.cone_sectors;
         options.binning.bands = o.cone_bins / o.cone_sectors;
+        options.binning.spacing = o.cone_band_spacing;
     }
     options.directions = o.directions;
     options.progress = stage_progress(o, BakeStage::Refined);
     RefinedMaps maps = bake_refined(field, shape, donnelly.values, options);
 
-    const Parameters common = {
+    Parameters common = {
         {kParamMethod, kMethodConeSweep},
         {kParamLookup, kLookupTrilinear},
         {kParamMaxAngleDeg, o.max_angle_deg},
@@ -88,6 +95,8 @@ std::vector<Grid> bake_refined_grids(const HeightField& field, const VolumeShape
         {kParamConeSectors, std::int64_t(options.binning.sectors)},
         {kParamDonnellyMethod, donnelly.parameters.at(kParamMethod)},
     };
+    // Written only when not the default, so equal-band files stay as they were.
+    if (options.binning.spacing != BandSpacing::Equal) common[kParamConeBandSpacing] = std::string(to_string(options.binning.spacing));
     std::vector<Grid> grids;
     grids.push_back({kRefinedGrid, common, std::move(maps.refined)});
     for (std::size_t b = 0; b < maps.cones.size(); ++b) {
@@ -105,7 +114,65 @@ std::vector<Grid> bake_refined_grids(const HeightField& field, const VolumeShape
     return grids;
 }
 
+/// The unsafe grids options.unsafe asks for, each marked kParamSafe = 0.
+std::vector<Grid> bake_unsafe_grids(const HeightField& field, const VolumeShape& shape, const Grid& donnelly,
+                                    const BakeOptions& o) {
+    std::vector<Grid> grids;
+    if (o.unsafe.donnelly_exact) {
+        Parameters p = donnelly.parameters;
+        p[kParamSafe] = std::int64_t(0);
+        grids.push_back({kDonnellyExactGrid, std::move(p), donnelly.values});
+    }
+    if (o.unsafe.refined_exact) {
+        RefinedExactOptions options;
+        options.max_angle = radians(o.max_angle_deg);
+        options.progress = stage_progress(o, BakeStage::Refined);
+        Parameters p = {{kParamMethod, kMethodDirectionSearch},
+                        {kParamSafe, std::int64_t(0)},
+                        {kParamMaxAngleDeg, o.max_angle_deg},
+                        {kParamToleranceTexels, options.tolerance},
+                        {kParamDonnellyMethod, donnelly.parameters.at(kParamMethod)}};
+        grids.push_back({kRefinedExactGrid, std::move(p), bake_refined_exact(field, shape, donnelly.values, options)});
+    }
+    return grids;
+}
+
 }  // namespace
+
+std::optional<BakeVariants> parse_bake_variants(std::string_view list) {
+    BakeVariants out;
+    bool donnelly = false, refined = false, both = false;
+    auto once = [](bool& seen) { return !std::exchange(seen, true); };
+    for (std::size_t start = 0;;) {
+        const std::size_t comma = list.find(',', start);
+        const std::string_view name = list.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+        bool ok = false;
+        if (name == "donnelly") ok = once(donnelly);
+        else if (name == "refined") ok = once(refined);
+        else if (name == "both") ok = once(both);
+        else if (name == "donnelly_exact") ok = once(out.unsafe.donnelly_exact);
+        else if (name == "refined_exact") ok = once(out.unsafe.refined_exact);
+        if (!ok) return std::nullopt;
+        if (comma == std::string_view::npos) break;
+        start = comma + 1;
+    }
+    if (both && (donnelly || refined)) return std::nullopt;
+    out.safe = both || (donnelly && refined) ? BakeVariant::Both
+               : donnelly                    ? BakeVariant::Donnelly
+               : refined                     ? BakeVariant::Refined
+                                             : BakeVariant::None;
+    return out;
+}
+
+std::string to_string(const BakeVariants& v) {
+    std::string out = v.safe == BakeVariant::None ? "" : std::string(to_string(v.safe));
+    auto add = [&out](bool on, const std::string& name) {
+        if (on) out += (out.empty() ? "" : ",") + name;
+    };
+    add(v.unsafe.donnelly_exact, kDonnellyExactGrid);
+    add(v.unsafe.refined_exact, kRefinedExactGrid);
+    return out;
+}
 
 std::optional<BakeVariant> parse_bake_variant(std::string_view text) {
     if (text == "donnelly") return BakeVariant::Donnelly;
@@ -119,6 +186,7 @@ std::string_view to_string(BakeVariant variant) {
         case BakeVariant::Donnelly: return "donnelly";
         case BakeVariant::Refined: return "refined";
         case BakeVariant::Both: return "both";
+        case BakeVariant::None: return "none";
     }
     return "?";
 }
@@ -133,9 +201,9 @@ std::string_view to_string(BakeStage stage) {
 }
 
 int grid_count(const BakeOptions& options) {
-    const int donnelly = options.variant == BakeVariant::Refined ? 0 : 1;
-    const int refined = options.variant == BakeVariant::Donnelly ? 0 : 1 + options.cone_bins;
-    return donnelly + refined;
+    const int donnelly = has_donnelly(options.variant) ? 1 : 0;
+    const int refined = has_refined(options.variant) ? 1 + options.cone_bins : 0;
+    return donnelly + refined + int(options.unsafe.donnelly_exact) + int(options.unsafe.refined_exact);
 }
 
 std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options) {
@@ -143,7 +211,8 @@ std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options)
     // about 2.1 (its values, the writer's OpenVDB tree and the serialised stream), plus the working set:
     // about 1.3 for the Donnelly bake alone, about 4 once the refined passes run.
     const double per_grid = 2.5;
-    const double working = options.variant == BakeVariant::Donnelly ? 1.5 : 4.5;
+    // refined_exact searches voxel by voxel and holds no working grids beyond the Donnelly map's.
+    const double working = has_refined(options.variant) ? 4.5 : 1.5;
     const double voxels = double(width) * double(height) * double(std::max(options.slices, 1));
     const double horizon = options.horizon ? double(width) * double(height) * double(options.horizon->sectors) : 0;
     const double bytes = (voxels * (per_grid * grid_count(options) + working) + horizon * per_grid) * double(sizeof(float));
@@ -168,13 +237,12 @@ Volume bake_volume(const HeightField& field, const BakeOptions& options) {
         volume.horizon = bake_horizon_map(field, horizon);
     }
     Grid donnelly = bake_donnelly_grid(field, volume.shape, options);
-    if (options.variant == BakeVariant::Donnelly) {
-        volume.grids.push_back(std::move(donnelly));
-        return volume;
-    }
-    std::vector<Grid> refined = bake_refined_grids(field, volume.shape, donnelly, options);
-    if (options.variant == BakeVariant::Both) volume.grids.push_back(std::move(donnelly));
+    std::vector<Grid> refined;
+    if (has_refined(options.variant)) refined = bake_refined_grids(field, volume.shape, donnelly, options);
+    std::vector<Grid> unsafe = bake_unsafe_grids(field, volume.shape, donnelly, options);
+    if (has_donnelly(options.variant)) volume.grids.push_back(std::move(donnelly));
     for (Grid& g : refined) volume.grids.push_back(std::move(g));
+    for (Grid& g : unsafe) volume.grids.push_back(std::move(g));
     return volume;
 }
 

@@ -98,6 +98,8 @@ precision highp sampler3D;
 #define RELIEF_VARIANT_CONES 2
 #define RELIEF_MODE_CONVERGE 0
 #define RELIEF_MODE_FIXED_STEPS 1
+#define RELIEF_BANDS_EQUAL 0
+#define RELIEF_BANDS_GRAZING 1
 #define RELIEF_WRAP_REPEAT 0
 #define RELIEF_WRAP_CLAMP 1
 
@@ -117,6 +119,7 @@ struct ReliefMap {
     int donnelly_layer;         // first texture slice of each grid, -1 when the volume lacks it
     int refined_layer;
     int cone_layer;             // of cone0; -1 without cone grids
+    int cone_band_spacing;      // RELIEF_BANDS_* (ConeBinning::spacing)
 };
 
 struct ReliefTraceOptions {
@@ -343,19 +346,28 @@ float relief_grid_value(sampler2D atlas, ReliefMap map, int layer, float x, floa
 // polar_angle: radians from the downward normal.
 float relief_polar_angle(vec3 d) { return atan(length(d.xy), d.z); }
 
+// ConeBinning::band_edge: the polar angle where band b starts.
+float relief_band_edge(ReliefMap map, int b) {
+    if (map.cone_band_spacing == RELIEF_BANDS_GRAZING)
+        return acos(pow(cos(map.max_angle), float(b) / float(map.cone_bands)));
+    return map.max_angle * float(b) / float(map.cone_bands);
+}
+
 // ConeBinning::bin_of for a direction inside the cone at polar angle theta: band by theta, sector by
 // the azimuth in [0, 2 pi); -1 within RELIEF_ANGLE_GUARD of a border between bins.
 int relief_cone_bin(ReliefMap map, vec3 d, float theta) {
     // atan(0, 0) is undefined in GLSL; atan2 gives 0 there.
     float phi = d.x == 0.0 && d.y == 0.0 ? 0.0 : atan(d.y, d.x);
     if (phi < 0.0) phi += RELIEF_TWO_PI;
-    int band = min(map.cone_bands - 1, int(theta / map.max_angle * float(map.cone_bands)));
+    bool grazing = map.cone_band_spacing == RELIEF_BANDS_GRAZING;
+    float position = grazing ? log(cos(theta)) / log(cos(map.max_angle)) : theta / map.max_angle;
+    int band = clamp(int(position * float(map.cone_bands)), 0, map.cone_bands - 1);
     int sector = min(map.cone_sectors - 1, int(phi / RELIEF_TWO_PI * float(map.cone_sectors)));
     // The angle to the nearest border between bins: in theta to the band's inner borders, and (sin
     // theta times the azimuth) to the sector's, when there are several sectors.
-    float band_width = map.max_angle / float(map.cone_bands), sector_width = RELIEF_TWO_PI / float(map.cone_sectors);
-    float to_band = min(band > 0 ? theta - float(band) * band_width : RELIEF_FAR,
-                        band < map.cone_bands - 1 ? float(band + 1) * band_width - theta : RELIEF_FAR);
+    float sector_width = RELIEF_TWO_PI / float(map.cone_sectors);
+    float to_band = min(band > 0 ? theta - relief_band_edge(map, band) : RELIEF_FAR,
+                        band < map.cone_bands - 1 ? relief_band_edge(map, band + 1) - theta : RELIEF_FAR);
     float to_sector = map.cone_sectors > 1
                           ? sin(theta) * min(phi - float(sector) * sector_width, float(sector + 1) * sector_width - phi)
                           : RELIEF_FAR;

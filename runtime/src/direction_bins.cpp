@@ -74,16 +74,33 @@ std::vector<DirectionPatch> subdivide(const DirectionPatch& patch, double step) 
     return out;
 }
 
+std::optional<BandSpacing> parse_band_spacing(std::string_view text) {
+    if (text == "equal") return BandSpacing::Equal;
+    if (text == "grazing") return BandSpacing::Grazing;
+    return std::nullopt;
+}
+
+std::string_view to_string(BandSpacing spacing) { return spacing == BandSpacing::Equal ? "equal" : "grazing"; }
+
+double ConeBinning::band_edge(int b) const {
+    if (b >= bands) return max_angle;
+    if (spacing == BandSpacing::Equal) return max_angle * b / bands;
+    return std::acos(std::pow(std::cos(max_angle), double(b) / bands));
+}
+
 DirectionPatch ConeBinning::bin(int index) const {
     const int band = index / sectors, sector = index % sectors;
-    return make_patch(max_angle * band / bands, max_angle * (band + 1) / bands, kTwoPi * sector / sectors,
-                      kTwoPi * (sector + 1) / sectors);
+    return make_patch(band_edge(band), band_edge(band + 1), kTwoPi * sector / sectors, kTwoPi * (sector + 1) / sectors);
 }
 
 int ConeBinning::bin_of(const Direction& d) const {
     const double theta = polar_angle(d);
     if (!(theta <= max_angle)) return -1;
-    const int band = std::min(bands - 1, int(theta / max_angle * bands));
+    // The inverse of band_edge; a direction within rounding of an edge may land in either band,
+    // which the patches' rounded-up half-angles cover.
+    const double position = spacing == BandSpacing::Equal ? theta / max_angle
+                                                          : std::log(std::cos(theta)) / std::log(std::cos(max_angle));
+    const int band = std::clamp(int(position * bands), 0, bands - 1);
     const int sector = std::min(sectors - 1, int(azimuth(d) / kTwoPi * sectors));
     return band * sectors + sector;
 }

@@ -40,6 +40,11 @@ ConeBinning binning_of(const Grid& refined) {
     if (!(bands >= 1 && sectors >= 1 && bands * sectors <= kMaxBins) || bands != std::floor(bands) || sectors != std::floor(sectors))
         fail(refined, "has " + kParamConeBands + " x " + kParamConeSectors + " = " + to_string(ParameterValue(bands)) + " x " +
                           to_string(ParameterValue(sectors)) + ", not whole numbers >= 1 with at most 65536 bins");
+    if (const auto it = refined.parameters.find(kParamConeBandSpacing); it != refined.parameters.end()) {
+        const std::optional<BandSpacing> spacing = parse_band_spacing(to_string(it->second));
+        if (!spacing) fail(refined, "has " + kParamConeBandSpacing + " = '" + to_string(it->second) + "', not equal or grazing");
+        binning.spacing = *spacing;
+    }
     binning.max_angle = radians(max_angle_deg);
     binning.bands = int(bands);
     binning.sectors = int(sectors);
@@ -60,6 +65,8 @@ std::optional<TraceVariant> parse_trace_variant(std::string_view text) {
     if (text == "donnelly") return TraceVariant::Donnelly;
     if (text == "refined") return TraceVariant::Refined;
     if (text == "cones") return TraceVariant::Cones;
+    if (text == kDonnellyExactGrid) return TraceVariant::DonnellyExact;
+    if (text == kRefinedExactGrid) return TraceVariant::RefinedExact;
     return std::nullopt;
 }
 
@@ -68,6 +75,8 @@ std::string_view to_string(TraceVariant variant) {
         case TraceVariant::Donnelly: return "donnelly";
         case TraceVariant::Refined: return "refined";
         case TraceVariant::Cones: return "cones";
+        case TraceVariant::DonnellyExact: return kDonnellyExactGrid;
+        case TraceVariant::RefinedExact: return kRefinedExactGrid;
     }
     return "?";
 }
@@ -104,12 +113,21 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface)
                 cones_.emplace_back(s, volume.wrap, checked(*cone));
             }
     }
+    if (const Grid* g = volume.find(kDonnellyExactGrid)) donnelly_exact_.emplace(s, volume.wrap, checked(*g));
+    if (const Grid* g = volume.find(kRefinedExactGrid)) {
+        refined_exact_.emplace(s, volume.wrap, checked(*g));
+        const double max_angle_deg = required_number(*g, kParamMaxAngleDeg);
+        if (!(max_angle_deg > 0 && max_angle_deg < 90))
+            fail(*g, "has " + kParamMaxAngleDeg + " = " + to_string(ParameterValue(max_angle_deg)) + ", outside (0, 90)");
+        cos_max_angle_exact_ = std::cos(radians(max_angle_deg));
+    }
     // A cone grid the binning does not name would be silently ignored: the file is inconsistent.
     for (const Grid& g : volume.grids)
         if (const std::optional<int> bin = parse_cone_grid_name(g.name); bin && *bin >= int(cones_.size()))
             throw std::invalid_argument("ReliefTracer: grid '" + g.name + "' is not a bin of the refined grid's " +
                                         std::to_string(cones_.size()) + " cone bins");
-    if (!donnelly_ && !refined_) throw std::invalid_argument("ReliefTracer: the volume has neither a donnelly nor a refined grid");
+    if (!donnelly_ && !refined_ && !donnelly_exact_ && !refined_exact_)
+        throw std::invalid_argument("ReliefTracer: the volume has no donnelly, refined, donnelly_exact or refined_exact grid");
 }
 
 const VolumeSampler* ReliefTracer::grid_for(const Direction& d, TraceVariant variant, double& offset) const {
@@ -117,14 +135,19 @@ const VolumeSampler* ReliefTracer::grid_for(const Direction& d, TraceVariant var
     if (variant == TraceVariant::Cones && !cones_.empty()) {
         const int bin = binning_.bin_of(d);
         if (bin >= 0) return &cones_[std::size_t(bin)];
-    } else if (variant != TraceVariant::Donnelly && refined_ && d.z >= cos_max_angle_) {
+    } else if (variant == TraceVariant::DonnellyExact && donnelly_exact_) {
+        return &*donnelly_exact_;
+    } else if (variant == TraceVariant::RefinedExact && refined_exact_) {
+        if (d.z >= cos_max_angle_exact_) return &*refined_exact_;
+    } else if ((variant == TraceVariant::Refined || variant == TraceVariant::Cones) && refined_ && d.z >= cos_max_angle_) {
         return &*refined_;
     }
     if (donnelly_) {
         offset = m_;
         return &*donnelly_;
     }
-    return nullptr;  // only a refined grid, and the ray is outside its cone
+    if (donnelly_exact_) return &*donnelly_exact_;
+    return nullptr;  // only refined grids, and the ray is outside their cone
 }
 
 namespace {

@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "reliefdf/volume_schema.h"
+
 namespace reliefdf {
 
 std::optional<WrapMode> parse_wrap_mode(std::string_view text) {
@@ -25,6 +27,13 @@ std::string to_string(const ParameterValue& value) {
         std::string operator()(const std::string& v) const { return v; }
     };
     return std::visit(Visitor{}, value);
+}
+
+bool is_safe(const Grid& grid) {
+    const auto it = grid.parameters.find(kParamSafe);
+    if (it == grid.parameters.end()) return true;
+    const std::optional<double> value = as_number(it->second);
+    return !(value && *value == 0);
 }
 
 std::optional<double> as_number(const ParameterValue& value) {

@@ -28,7 +28,7 @@ struct BatchBlock {
     OptionsBlock options;
     std::int32_t count, query, use_atlas, pad;
 };
-static_assert(offsetof(BatchBlock, options) == 48 && offsetof(BatchBlock, count) == 80 && sizeof(BatchBlock) == 96);
+static_assert(offsetof(BatchBlock, options) == 64 && offsetof(BatchBlock, count) == 96 && sizeof(BatchBlock) == 112);
 
 /// One element of the results buffer (ReliefBatchHit, std430).
 struct BatchHit {
@@ -186,6 +186,10 @@ void GpuTracer::trace_batch(std::span<const std::pair<double, double>> entries, 
                             const TraceOptions& options, std::span<TraceHit> results) {
     if (entries.size() != directions.size() || results.size() != entries.size())
         throw std::invalid_argument("GpuTracer::trace_batch: sizes differ");
+    // The shader carries the safe maps only; the unsafe variants are a CPU measurement.
+    if (options.variant == TraceVariant::DonnellyExact || options.variant == TraceVariant::RefinedExact)
+        throw std::invalid_argument("GpuTracer::trace_batch: the shader does not step the unsafe variant " +
+                                    std::string(to_string(options.variant)));
     std::vector<float> data(entries.size() * 8, 0.0f);
     for (std::size_t i = 0; i < entries.size(); ++i) {
         float* r = &data[i * 8];

@@ -50,6 +50,7 @@ VolumeTextures::VolumeTextures(const Volume& volume, const GpuTracerOptions& opt
         m.max_angle = float(binning->max_angle);
         m.cone_bands = binning->bands;
         m.cone_sectors = binning->sectors;
+        m.cone_band_spacing = binning->spacing == BandSpacing::Grazing ? 1 : 0;  // RELIEF_BANDS_*
         if (reference.binning() != nullptr) {
             m.cone_layer = int(stack.size()) * s.slices;
             for (int b = 0; b < binning->count(); ++b) stack.push_back(volume.find(cone_grid_name(b)));

@@ -18,6 +18,7 @@ struct alignas(16) MapBlock {
     std::int32_t width, height, slices, wrap;
     float depth_texels, half_voxel_diagonal, max_angle;
     std::int32_t cone_bands, cone_sectors, donnelly_layer, refined_layer, cone_layer;
+    std::int32_t cone_band_spacing;  ///< RELIEF_BANDS_*: 0 equal, 1 grazing
 };
 
 class VolumeTextures {

@@ -8,7 +8,9 @@
 /// angle theta is measured from the downward normal (0 = straight down); the azimuth phi =
 /// atan2(y, x) in [0, 2 pi). A ray is admissible when theta <= max_angle (Romanyuk & Dudnyk's
 /// refined map, docs/algorithms.md "Definition").
+#include <optional>
 #include <random>
+#include <string_view>
 #include <vector>
 
 #include "reliefdf/angles.h"
@@ -62,14 +64,30 @@ DirectionPatch make_patch(double theta0, double theta1, double phi0, double phi1
 /// azimuthal arc, so that sweeping their centres with their half-angles covers the patch.
 std::vector<DirectionPatch> subdivide(const DirectionPatch& patch, double step);
 
-/// The cone theta <= max_angle cut into `bands` equal polar bands times `sectors` equal azimuth
-/// sectors; bin index = band * sectors + sector. bands = sectors = 1 is the whole cone.
+/// How the polar bands of a ConeBinning divide [0, max_angle].
+enum class BandSpacing {
+    Equal,    ///< equal angles: band b spans max_angle * [b, b + 1] / bands
+    /// Equal ratios of 1 / cos theta: band b ends where 1 / cos theta = (1 / cos max_angle)^((b + 1) / bands).
+    /// Over flat ground h deep a ray's free length is h / cos theta, and a band's map can store no
+    /// more than its least grazing edge allows; these edges give every band the same worst ratio
+    /// between what it stores and what its rays have, where equal angles leave the grazing band the
+    /// worst (docs/algorithms.md, "Band spacing for grazing rays").
+    Grazing,
+};
+std::optional<BandSpacing> parse_band_spacing(std::string_view text);  ///< "equal", "grazing"
+std::string_view to_string(BandSpacing spacing);
+
+/// The cone theta <= max_angle cut into `bands` polar bands (spaced by `spacing`) times `sectors`
+/// equal azimuth sectors; bin index = band * sectors + sector. bands = sectors = 1 is the whole cone.
 struct ConeBinning {
     double max_angle = radians(80);  ///< radians, in (0, pi/2)
     int bands = 1;
     int sectors = 1;
+    BandSpacing spacing = BandSpacing::Equal;
 
     int count() const { return bands * sectors; }
+    /// The polar angle where band b starts (b = bands: max_angle), radians.
+    double band_edge(int b) const;
     DirectionPatch bin(int index) const;
     /// The bin of a direction inside the cone; directions on a boundary go to the higher bin,
     /// theta = max_angle to the last band. Returns -1 for directions outside the cone.

@@ -23,8 +23,11 @@ struct LaneOptions;
 }  // namespace detail
 
 /// Which grid steps the ray. Cones picks the bin of the ray's direction; rays outside the baked
-/// cone (and files without the grid asked for) fall back to the Donnelly map.
-enum class TraceVariant { Donnelly, Refined, Cones };
+/// cone (and files without the grid asked for) fall back to the Donnelly map (stepped with −m; or,
+/// in a volume without it, donnelly_exact). DonnellyExact and RefinedExact step the unsafe variants
+/// as stored (volume_schema.h): they can pass the first hit, and the exact finish then finds a
+/// later one.
+enum class TraceVariant { Donnelly, Refined, Cones, DonnellyExact, RefinedExact };
 std::optional<TraceVariant> parse_trace_variant(std::string_view text);
 std::string_view to_string(TraceVariant variant);
 
@@ -119,10 +122,11 @@ private:
     const Volume& volume_;
     const HeightField& surface_;
     HeightPyramid pyramid_;  ///< of surface_, for ExactWalk::Pyramid and visible()
-    std::optional<VolumeSampler> donnelly_, refined_;
+    std::optional<VolumeSampler> donnelly_, refined_, donnelly_exact_, refined_exact_;
     std::vector<VolumeSampler> cones_;
     ConeBinning binning_;
     double cos_max_angle_ = 0;  ///< rays with d.z below it are outside the baked cone
+    double cos_max_angle_exact_ = 0;  ///< the same for refined_exact
     double m_ = 0;  ///< half the voxel diagonal: what makes the Donnelly map safe under trilinear lookups
 };
 

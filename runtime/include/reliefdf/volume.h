@@ -69,6 +69,10 @@ struct Grid {
     std::vector<float> values;
 };
 
+/// Whether a sphere tracer stepping `grid` as documented can never pass the first hit: false only
+/// for grids marked kParamSafe = 0 (the unsafe variants, volume_schema.h).
+bool is_safe(const Grid& grid);
+
 struct Volume {
     /// The layout version of the file this volume was read from; write_volume always writes
     /// kFormatVersion.

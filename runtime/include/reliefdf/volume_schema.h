@@ -50,6 +50,15 @@ inline const std::string kDonnellyGrid = "donnelly";
 /// The refined, cone-constrained map over the whole cone of view directions (Romanyuk & Dudnyk
 /// 2017), safe for trilinear lookups as stored.
 inline const std::string kRefinedGrid = "refined";
+/// The unsafe variants (docs/algorithms.md, "The unsafe variants"): the paper's storage, kept to
+/// measure what it gains and costs. Both are stepped as stored, with no margin, and both can step a
+/// ray through the relief; a tracer still ends in the exact finish, so what they cost shows as
+/// tunnelled rays and hit errors. Each carries kParamSafe = 0.
+/// The Donnelly distances stepped without the trilinear margin m, as Donnelly's shader did.
+inline const std::string kDonnellyExactGrid = "donnelly_exact";
+/// r(P) itself at the voxel centres (refined_exact.h), with the refined grid's cone parameter
+/// kParamMaxAngleDeg.
+inline const std::string kRefinedExactGrid = "refined_exact";
 /// The reserved name of the surface depth samples in both formats (no grid may use it).
 inline const std::string kSurfaceName = "surface";
 /// The reserved name of the optional horizon map (horizon_map.h, `bake --horizon S`), with its
@@ -80,11 +89,19 @@ inline const std::string kBakeReliefdfVersion = "reliefdf_version";  ///< string
 
 // --- Grid parameters (Grid::parameters) ------------------------------------------------------
 
+/// int64 0/1: whether a sphere tracer stepping the grid as documented can never pass the first hit.
+/// Written as 0 on the unsafe variants; a grid without it is safe (every other grid reliefdf writes).
+inline const std::string kParamSafe = "safe";
+/// (is_safe() in volume.h reads it.)
+
 /// How the grid was computed (string; values below).
 inline const std::string kParamMethod = "method";
 inline const std::string kMethodExactCgal = "exact_cgal_aabb";              ///< donnelly, --exact
 inline const std::string kMethodLowerEnvelope = "lower_envelope_bound";     ///< donnelly, fast bake
 inline const std::string kMethodConeSweep = "cone_sweep_bound";             ///< refined and cones
+inline const std::string kMethodDirectionSearch = "direction_search";       ///< refined_exact
+/// refined_exact: the search's stopping distance to the lower bound, texels (double).
+inline const std::string kParamToleranceTexels = "tolerance_texels";
 
 // Donnelly, fast bake.
 inline const std::string kParamExactBandTexels = "exact_band_texels";        ///< double
@@ -106,6 +123,8 @@ inline const std::string kParamSupportRadiusM = "support_radius_m";     ///< dou
 /// cone grids). The tracer needs both to pick a ray's bin.
 inline const std::string kParamConeBands = "cone_bands";
 inline const std::string kParamConeSectors = "cone_sectors";
+/// The ConeBinning's BandSpacing (string "equal" or "grazing", direction_bins.h); absent: equal.
+inline const std::string kParamConeBandSpacing = "cone_band_spacing";
 /// The kParamMethod of the Donnelly map the refined map was bounded from (string).
 inline const std::string kParamDonnellyMethod = "donnelly_method";
 

@@ -17,11 +17,30 @@
 
 namespace reliefdf {
 
-/// Which grids a bake writes. The refined map is bounded from a Donnelly map, so that is baked in
-/// every case; Refined leaves it out of the volume.
-enum class BakeVariant { Donnelly, Refined, Both };
+/// Which safe grids a bake writes. The refined map is bounded from a Donnelly map, so that is baked
+/// in every case; Refined leaves it out of the volume. None writes only the unsafe variants asked for.
+enum class BakeVariant { Donnelly, Refined, Both, None };
 std::optional<BakeVariant> parse_bake_variant(std::string_view text);  ///< "donnelly", "refined", "both"
-std::string_view to_string(BakeVariant variant);
+std::string_view to_string(BakeVariant variant);                        ///< the same, and "none"
+
+/// The unsafe variants (volume_schema.h, docs/algorithms.md "The unsafe variants"): the paper's
+/// storage, baked beside (or instead of) the safe grids to measure what it gains and costs.
+struct UnsafeVariants {
+    bool donnelly_exact = false;  ///< grid donnelly_exact: the Donnelly distances, stepped without −m
+    bool refined_exact = false;   ///< grid refined_exact: r(P) at the voxel centres (refined_exact.h)
+    bool any() const { return donnelly_exact || refined_exact; }
+    bool operator==(const UnsafeVariants&) const = default;
+};
+
+/// Every grid a bake is asked for, as `bake --variant` names them.
+struct BakeVariants {
+    BakeVariant safe = BakeVariant::Donnelly;
+    UnsafeVariants unsafe;
+};
+/// A comma-separated list of donnelly, refined, both, donnelly_exact and refined_exact (each at most
+/// once, both not with donnelly or refined), or nullopt.
+std::optional<BakeVariants> parse_bake_variants(std::string_view list);
+std::string to_string(const BakeVariants& variants);  ///< the canonical list ("both,refined_exact")
 
 /// How the Donnelly grid is computed.
 enum class DonnellyMethod {
@@ -39,6 +58,7 @@ struct BakeOptions {
     /// in [0, R]. No default: it belongs to the field.
     double depth_texels = 0;
     BakeVariant variant = BakeVariant::Donnelly;
+    UnsafeVariants unsafe;  ///< unsafe grids to add (refined_exact uses max_angle_deg)
     DonnellyMethod donnelly_method = DonnellyMethod::LowerEnvelope;
     int lateral_subdivision = DonnellyOptions{}.lateral_subdivision;         ///< LowerEnvelope only
     double interpolate_slices_up_to = DonnellyOptions{}.interpolate_slices_up_to;  ///< LowerEnvelope only
@@ -48,6 +68,7 @@ struct BakeOptions {
     /// with the refined map, and cone_sectors must divide cone_bins.
     int cone_bins = 0;
     int cone_sectors = 4;
+    BandSpacing cone_band_spacing = BandSpacing::Equal;  ///< how the polar bands divide the cone
     /// The horizon map (horizon_bake.h) of the same samples, stored beside the grids; none if unset.
     /// Its own progress callback is ignored: `progress` reports it as BakeStage::Horizon.
     std::optional<HorizonOptions> horizon;
@@ -73,7 +94,8 @@ std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options)
 
 /// Bakes `field` into a volume of field.width() × field.height() × options.slices voxels spanning
 /// options.depth_texels, with field.wrap(). Grids, in order:
-/// donnelly (unless variant is Refined), refined and cone0 … cone<K-1> (unless it is Donnelly).
+/// donnelly (for Donnelly and Both), refined and cone0 … cone<K-1> (for Refined and Both), then
+/// donnelly_exact and refined_exact if options.unsafe asks for them.
 /// The result carries the surface samples, the horizon map if options.horizon asks for one, options.source and the bake metadata: the source's
 /// parameters and kBakeReliefdfVersion. Deterministic for any thread count. Throws
 /// std::invalid_argument on inconsistent options, before any work.
