@@ -77,10 +77,20 @@ struct SampleRay {
     double exact;  ///< true first hit distance
 };
 
+/// Where the steps go: the breakdown of the converge-mode steps of the file's variants, by the
+/// height of each sample point above the surface right below it (texels; the upper edges of the
+/// bins, the last open) and by the ray's polar angle (degrees, upper edges; the last bin ends at the
+/// cone). docs/step_study.md reads them.
+constexpr std::array<double, 6> kHeightBinEdges = {0.5, 1, 2, 4, 8, std::numeric_limits<double>::infinity()};
+constexpr std::array<double, 5> kAngleBinEdges = {20, 40, 60, 70, 90};
+
 /// What one method does with one ray.
 struct RayResult {
     TraceHit hit;                                          ///< converge mode
     std::array<double, kErrorCurveSteps> error_after_k{};  ///< |t - exact| after k = 1..32 steps
+    /// The file's variants: converge-mode steps by the height of their sample point (kHeightBinEdges;
+    /// steps beyond the 32 of the trajectory are not counted).
+    std::array<int, kHeightBinEdges.size()> steps_at_height{};
 };
 
 /// A ReliefTracer variant the file has: its name in the output, and the grid it steps.
@@ -299,6 +309,12 @@ struct Stats {
     long tunneled = 0;
     double error_sum = 0, error_max = 0;
     std::vector<double> error_after;  ///< mean |t - exact| after k fixed steps, k = 1..32
+    bool breakdown = false;           ///< the two below are filled (the file's variants)
+    std::array<double, kHeightBinEdges.size()> steps_at_height{};
+    struct AngleBin {
+        double rays = 0, steps = 0, fetches = 0;
+    };
+    std::array<AngleBin, kAngleBinEdges.size()> by_angle{};
 };
 
 nlohmann::json summarize(Stats& s, std::size_t rays) {
@@ -318,6 +334,21 @@ nlohmann::json summarize(Stats& s, std::size_t rays) {
     j["mean_error"] = s.error_sum / double(rays);
     j["max_error"] = s.error_max;
     j["error_after_steps"] = s.error_after;
+    if (s.breakdown) {
+        nlohmann::json heights = nlohmann::json::array(), angles = nlohmann::json::array();
+        for (std::size_t b = 0; b < kHeightBinEdges.size(); ++b)
+            heights.push_back({{"min", b == 0 ? 0.0 : kHeightBinEdges[b - 1]},
+                               {"max", std::isfinite(kHeightBinEdges[b]) ? nlohmann::json(kHeightBinEdges[b]) : nlohmann::json()},
+                               {"mean_steps", s.steps_at_height[b] / double(rays)}});
+        for (std::size_t a = 0; a < kAngleBinEdges.size(); ++a) {
+            const Stats::AngleBin& bin = s.by_angle[a];
+            angles.push_back({{"min_deg", a == 0 ? 0.0 : kAngleBinEdges[a - 1]}, {"max_deg", kAngleBinEdges[a]},
+                              {"rays", bin.rays}, {"mean_steps", bin.rays > 0 ? bin.steps / bin.rays : 0.0},
+                              {"mean_fetches", bin.rays > 0 ? bin.fetches / bin.rays : 0.0}});
+        }
+        j["steps_by_height"] = heights;
+        j["by_angle"] = angles;
+    }
     return j;
 }
 
@@ -382,28 +413,47 @@ std::vector<SampleRay> draw_rays(const Scene& scene, const CompareArgs& args) {
     return rays;
 }
 
-RayResult trace_ray(const Method& method, const SampleRay& r) {
+/// `field`: the surface, for the breakdown by height of the file's variants (whose k-step traces are
+/// the first k steps of their converge-mode trace); null for the baselines.
+RayResult trace_ray(const Method& method, const SampleRay& r, const HeightField* field) {
     RayResult result;
     result.hit = method.trace(r.x, r.y, r.d);
     if (!method.exact_finish) result.hit.stop_t = result.hit.t;
     std::array<double, kErrorCurveSteps> t_after;
     method.trace_steps(r.x, r.y, r.d, t_after);
     for (std::size_t k = 0; k < t_after.size(); ++k) result.error_after_k[k] = std::abs(t_after[k] - r.exact);
+    if (field != nullptr)
+        for (int k = 0; k < std::min(result.hit.steps, kErrorCurveSteps); ++k) {
+            const double t = k == 0 ? 0.0 : t_after[std::size_t(k - 1)];  // where step k + 1 samples
+            const double height = field->depth_at_texel(r.x + t * r.d.x, r.y + t * r.d.y) - t * r.d.z;
+            std::size_t bin = 0;
+            while (height >= kHeightBinEdges[bin] && bin + 1 < kHeightBinEdges.size()) ++bin;
+            ++result.steps_at_height[bin];
+        }
     return result;
 }
 
 /// Traces every ray with `method` and sums up; the rays in order, so that the sums do not depend
 /// on the threads.
-Stats measure(const Method& method, const std::vector<SampleRay>& rays, double epsilon) {
+Stats measure(const Method& method, const std::vector<SampleRay>& rays, double epsilon, const HeightField& field) {
     std::vector<RayResult> results(rays.size());
+    const HeightField* breakdown = method.exact_finish && !method.trace_all ? &field : nullptr;
     if (method.trace_all)
         method.trace_all(rays, results);
     else
-        tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) { results[i] = trace_ray(method, rays[i]); });
+        tbb::parallel_for(std::size_t(0), rays.size(), [&](std::size_t i) { results[i] = trace_ray(method, rays[i], breakdown); });
     Stats s;
     s.error_after.assign(kErrorCurveSteps, 0.0);
+    s.breakdown = breakdown != nullptr;
     for (std::size_t i = 0; i < rays.size(); ++i) {
         const TraceHit& h = results[i].hit;
+        for (std::size_t b = 0; b < kHeightBinEdges.size(); ++b) s.steps_at_height[b] += results[i].steps_at_height[b];
+        const double theta = degrees(polar_angle(rays[i].d));
+        std::size_t a = 0;
+        while (theta >= kAngleBinEdges[a] && a + 1 < kAngleBinEdges.size()) ++a;
+        s.by_angle[a].rays += 1;
+        s.by_angle[a].steps += h.steps;
+        s.by_angle[a].fetches += h.fetches;
         s.steps.push_back(h.steps);
         s.fetches.push_back(h.fetches);
         s.tunneled += h.stop_t > rays[i].exact + epsilon;
@@ -565,7 +615,7 @@ int run_compare(const CompareArgs& args) {
     }
     std::vector<Stats> stats;
     for (const Method& method : methods) {
-        stats.push_back(measure(method, rays, args.epsilon));
+        stats.push_back(measure(method, rays, args.epsilon, scene.field));
     }
     // Heat maps and the plot's curves trace ray by ray: the CPU's methods only.
     std::vector<Method> per_ray;
