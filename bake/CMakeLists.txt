@@ -14,8 +14,10 @@ target_link_libraries(reliefdf_bake PUBLIC reliefdf_runtime PRIVATE reliefdf_vol
 
 # CGAL stays in this one target: the exact (verification) distance path.
 # bake_volume() lives here too: its exact Donnelly method needs the CGAL path.
-add_library(reliefdf_bake_exact src/exact_distance.cpp src/exact_ray.cpp src/bake_volume.cpp)
-target_link_libraries(reliefdf_bake_exact PUBLIC reliefdf_bake PRIVATE CGAL::CGAL TBB::tbb)
+# bake_file() (a file in, a file out, incremental) is built on bake_volume() and the volume writer.
+add_library(reliefdf_bake_exact src/exact_distance.cpp src/exact_ray.cpp src/bake_volume.cpp src/bake_file.cpp src/sha256.cpp)
+target_link_libraries(reliefdf_bake_exact PUBLIC reliefdf_bake
+  PRIVATE reliefdf_volume_io CGAL::CGAL TBB::tbb OpenSSL::Crypto nlohmann_json::nlohmann_json)
 target_compile_definitions(reliefdf_bake_exact PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")
 
 # Installed for the CLI only (their headers are not part of the installed package).

@@ -65,6 +65,13 @@ add_executable(test_bake_volume test_bake_volume.cpp)
 target_link_libraries(test_bake_volume PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_bake_volume DISCOVERY_TIMEOUT 60)
 
+# bake_file against the steps it is made of; OpenSSL's one-shot SHA256 is the reference for its hashes.
+add_executable(test_bake_file test_bake_file.cpp)
+target_link_libraries(test_bake_file PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_volume_io reliefdf_test_support
+  OpenSSL::Crypto GTest::gtest_main)
+target_compile_definitions(test_bake_file PRIVATE RELIEFDF_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+gtest_discover_tests(test_bake_file DISCOVERY_TIMEOUT 60)
+
 add_executable(test_baselines test_baselines.cpp)
 target_link_libraries(test_baselines PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_baselines DISCOVERY_TIMEOUT 60)

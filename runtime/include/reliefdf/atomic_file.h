@@ -20,6 +20,12 @@ namespace reliefdf {
 /// the file it names is replaced; a link to nothing is refused.
 void write_file_atomically(const std::filesystem::path& target, const std::function<void(std::ofstream&)>& write);
 
+/// The checks every output path gets before any work starts, so that a run never fails at its end for
+/// a path that could not have been written: throws reliefdf::Error with one line when `out` is a
+/// directory, a symbolic link to nothing, or in a directory that does not exist. (Callers check the
+/// extension themselves.)
+void check_output_location(const std::filesystem::path& out);
+
 /// Makes SIGINT, SIGTERM and SIGHUP remove the temporaries write_file_atomically has open before
 /// the process ends by the signal as it would have (the default action). For programs; call it
 /// once, before writing. Handlers the program installed for those signals are replaced.

@@ -77,6 +77,10 @@ inline const std::string kBakeChannelLuminance = "luminance";     ///< Rec. 709 
 inline const std::string kBakeSourceWidth = "source_width";       ///< int64, before any resize
 inline const std::string kBakeSourceHeight = "source_height";     ///< int64
 inline const std::string kBakeReliefdfVersion = "reliefdf_version";  ///< string
+/// What the output was baked from, for incremental bakes (bake_file.h): the SHA-256 (64 lowercase
+/// hex digits, string) of the input file's bytes and of canonical_bake_options().
+inline const std::string kBakeInputSha256 = "input_sha256";
+inline const std::string kBakeOptionsSha256 = "options_sha256";
 
 // --- Grid parameters (Grid::parameters) ------------------------------------------------------
 

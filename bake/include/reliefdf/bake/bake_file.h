@@ -1,0 +1,86 @@
+#pragma once
+/// @file bake_file.h
+/// @brief Height map file → volume file: the whole of `reliefdf bake` for one input, as a library call.
+/// The CLI, its batch and manifest forms and the Python package's bake_file all go through it, so a
+/// file is baked, guarded, recorded and skipped in exactly one way.
+///
+/// Errors: a bad option value or combination throws std::invalid_argument (the CLI's usage errors,
+/// exit 2; Python's ValueError); a missing, unreadable or invalid file, an unwritable output and the
+/// size guards throw reliefdf::Error (exit 1). Messages are one line. Nothing is written on failure:
+/// the output is replaced atomically (atomic_file.h) or left as it was.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "reliefdf/bake/bake_volume.h"
+#include "reliefdf/volume.h"
+#include "reliefdf/wrap.h"
+
+namespace reliefdf {
+
+/// This machine's physical memory in bytes (the default of FileBakeOptions::max_memory_bytes), or
+/// 2^60 if unknown.
+std::uint64_t physical_memory_bytes();
+
+/// The largest value each option of bake_file accepts (the CLI's flags take the same ranges).
+inline constexpr int kMaxBakeSlices = 4096;
+inline constexpr int kMaxBakeChannel = 1023;
+inline constexpr int kMaxBakeResize = 65536;  ///< per side
+
+struct FileBakeOptions {
+    /// Variant, slices, the Donnelly method and knobs, refined and cone options, the horizon map and
+    /// the progress callback. bake_file sets depth_texels, source and source_parameters itself: their
+    /// values here are ignored.
+    BakeOptions bake;
+    /// Relief depth R in texels; unset = max(width, height) / 16 of the (resized) image.
+    std::optional<double> depth;
+    /// Resample the image to width × height first, each in [1, kMaxBakeResize].
+    std::optional<std::pair<int, int>> resize;
+    /// Image channel to read, in [0, kMaxBakeChannel]; unset = luminance of RGB(A), else channel 0.
+    std::optional<int> channel;
+    /// The image stores depth (1 = deepest) instead of height.
+    bool invert = false;
+    WrapMode wrap = WrapMode::Repeat;
+    /// Store 16-bit floats (VolumeWriteOptions::half).
+    bool half = false;
+    /// Refuse source images (pixels) and volumes (voxels of all grids) larger than this; at least 1.
+    std::uint64_t max_voxels = std::uint64_t(1) << 30;
+    /// Refuse bakes whose estimated peak memory (bake_peak_bytes plus the decoded image) exceeds this
+    /// many bytes; at least 1 MiB.
+    std::uint64_t max_memory_bytes = physical_memory_bytes();
+    /// Bake even when the output is up to date.
+    bool force = false;
+};
+
+/// What bake_file did.
+struct FileBakeResult {
+    /// The output already recorded this input's and these options' hashes (and the input's file
+    /// name), so it was left untouched.
+    bool up_to_date = false;
+    VolumeShape shape;               ///< of the volume written (or found up to date)
+    std::vector<std::string> grids;  ///< its grid names, in file order
+    double seconds = 0;              ///< wall time of the call
+};
+
+/// The canonical serialisation of every option that changes the bytes bake_file writes (and the
+/// reliefdf version): a JSON object with sorted keys. Thread counts, limits, `force` and the
+/// progress callback are not part of it. Its SHA-256 is the output's kBakeOptionsSha256.
+std::string canonical_bake_options(const FileBakeOptions& options);
+
+/// Bakes the height map `input` (any format OpenImageIO reads) into `output` (.vdb or .exr, by its
+/// extension), as `reliefdf bake input -o output` does: options checked, output location checked,
+/// image probed and held to max_voxels and max_memory_bytes, loaded, baked and written atomically.
+/// The volume records Volume::source = input's file name and, in its bake metadata, the SHA-256 of
+/// the input's bytes (kBakeInputSha256) and of canonical_bake_options (kBakeOptionsSha256). Unless
+/// options.force, an existing output that reads back with the same three is left as it is
+/// (FileBakeResult::up_to_date); one that does not read (damaged, another tool's) is rebaked. The
+/// bytes written are a function of the input bytes, its file name and the options only (no path, time
+/// or thread count); .vdb files also hold OpenVDB's random grid UUIDs, .exr files nothing else.
+/// Safe to call from several threads at once for different outputs.
+FileBakeResult bake_file(const std::filesystem::path& input, const std::filesystem::path& output,
+                         const FileBakeOptions& options);
+
+}  // namespace reliefdf

@@ -1,0 +1,203 @@
+#include "reliefdf/bake/bake_file.h"
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "reliefdf/atomic_file.h"
+#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/error.h"
+#include "reliefdf/height_field.h"
+#include "reliefdf/horizon_map.h"
+#include "reliefdf/volume_io.h"
+#include "reliefdf/volume_schema.h"
+#include "sha256.h"
+
+namespace reliefdf {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Bad values and combinations, before any file is touched. The messages name the CLI's flags: the CLI
+/// checks each flag's range itself, so what reaches these from it is a combination; other callers
+/// (Python) get the same words for the same option.
+void check_options(const FileBakeOptions& o) {
+    const BakeOptions& b = o.bake;
+    if (b.slices < 1 || b.slices > kMaxBakeSlices)
+        throw std::invalid_argument("--slices " + std::to_string(b.slices) + " is not in [1, " +
+                                    std::to_string(kMaxBakeSlices) + "]");
+    if (o.depth && !(*o.depth > 0 && *o.depth <= kMaxDepthTexels))
+        throw std::invalid_argument("--depth " + to_string(ParameterValue(*o.depth)) + " is not a finite number in (0, " +
+                                    to_string(ParameterValue(kMaxDepthTexels)) + "]");
+    if (o.resize && (o.resize->first < 1 || o.resize->second < 1 || o.resize->first > kMaxBakeResize ||
+                     o.resize->second > kMaxBakeResize))
+        throw std::invalid_argument("--resize " + std::to_string(o.resize->first) + "x" + std::to_string(o.resize->second) +
+                                    " is not WxH with 1 <= W, H <= " + std::to_string(kMaxBakeResize));
+    if (o.channel && (*o.channel < 0 || *o.channel > kMaxBakeChannel))
+        throw std::invalid_argument("--channel " + std::to_string(*o.channel) + " is not in [0, " +
+                                    std::to_string(kMaxBakeChannel) + "]");
+    if (o.max_voxels < 1) throw std::invalid_argument("--max-voxels must be at least 1");
+    if (o.max_memory_bytes < (std::uint64_t(1) << 20)) throw std::invalid_argument("--max-memory must be at least 1 MiB");
+    if (b.cone_bins > 0 && b.variant == BakeVariant::Donnelly)
+        throw std::invalid_argument("--cones needs --variant refined or both");
+    if (b.cone_bins < 0 || b.cone_sectors < 1 || b.cone_bins % b.cone_sectors != 0)
+        throw std::invalid_argument("--cones " + std::to_string(b.cone_bins) + " is not a multiple of --cone-sectors " +
+                                    std::to_string(b.cone_sectors));
+    if (b.horizon)
+        if (auto problem = horizon_parameters_problem(b.horizon->sectors, radians(b.horizon->min_elevation_deg)))
+            throw std::invalid_argument("--horizon: " + *problem);
+}
+
+/// Fails before any work when the output could not be written at the end.
+void check_output_path(const fs::path& out) {
+    check_output_location(out);
+    if (!volume_format_from_path(out))
+        throw std::invalid_argument("unknown output extension '" + out.extension().string() + "' for '" + out.string() +
+                                    "' (use .vdb or .exr)");
+}
+
+/// The image's pixels and the volume's voxels, each against max_voxels, and the bake's estimated peak
+/// memory against max_memory_bytes, before anything is allocated (the loader allocates the whole
+/// source image before any resize).
+void check_sizes(const fs::path& input, const FileBakeOptions& o, const HeightMapInfo& info, int width, int height) {
+    const std::uint64_t source_pixels = std::uint64_t(info.width) * std::uint64_t(info.height);
+    if (source_pixels > o.max_voxels)
+        throw Error("image '" + input.string() + "' is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+                    " = " + std::to_string(source_pixels) + " pixels, more than --max-voxels " +
+                    std::to_string(o.max_voxels));
+    // Every grid the file will hold counts: cone maps are a grid each, the horizon map's azimuths a slice each.
+    const BakeOptions& b = o.bake;
+    const int count = grid_count(b);
+    const std::uint64_t plane = std::uint64_t(width) * std::uint64_t(height);
+    const std::uint64_t horizon_values = b.horizon ? plane * std::uint64_t(b.horizon->sectors) : 0;
+    const std::uint64_t voxels = plane * std::uint64_t(b.slices) * std::uint64_t(count) + horizon_values;
+    if (voxels > o.max_voxels)
+        throw Error("volume " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(b.slices) +
+                    (count > 1 ? " in " + std::to_string(count) + " grids" : "") +
+                    (b.horizon ? " with a " + std::to_string(b.horizon->sectors) + "-sector horizon map" : "") +
+                    " has " + std::to_string(voxels) + " voxels, more than --max-voxels " + std::to_string(o.max_voxels));
+    // The decoded image (float samples, and a resized copy) and the bake itself.
+    const std::uint64_t image_bytes = source_pixels * std::uint64_t(std::max(info.channels, 1)) * sizeof(float) * 2;
+    const std::uint64_t peak_mib = (image_bytes + bake_peak_bytes(width, height, b)) >> 20;
+    const std::uint64_t max_memory_mib = o.max_memory_bytes >> 20;
+    if (peak_mib > max_memory_mib)
+        throw Error("baking " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(b.slices) +
+                    " (" + std::string(to_string(b.variant)) +
+                    (b.cone_bins > 0 ? ", " + std::to_string(b.cone_bins) + " cone maps" : "") + ") needs about " +
+                    std::to_string(peak_mib) + " MiB, more than --max-memory " + std::to_string(max_memory_mib) + " MiB");
+}
+
+/// The output at `output` when it reads back as a bake of these input bytes, file name and options;
+/// nullopt when it is missing, unreadable, damaged or baked from anything else.
+std::optional<Volume> up_to_date_output(const fs::path& output, const std::string& source, const std::string& input_sha,
+                                        const std::string& options_sha) {
+    std::error_code ec;
+    if (!fs::is_regular_file(output, ec)) return std::nullopt;
+    try {
+        Volume volume = read_volume(output);
+        const auto recorded = [&](const std::string& key) {
+            const auto it = volume.bake.find(key);
+            return it != volume.bake.end() && std::holds_alternative<std::string>(it->second)
+                       ? std::get<std::string>(it->second)
+                       : std::string();
+        };
+        if (volume.source == source && recorded(kBakeInputSha256) == input_sha &&
+            recorded(kBakeOptionsSha256) == options_sha)
+            return volume;
+    } catch (const std::exception&) {
+        // Whatever is there now is replaced by the bake.
+    }
+    return std::nullopt;
+}
+
+FileBakeResult describe(const Volume& volume, bool up_to_date) {
+    FileBakeResult result;
+    result.up_to_date = up_to_date;
+    result.shape = volume.shape;
+    for (const Grid& grid : volume.grids) result.grids.push_back(grid.name);
+    return result;
+}
+
+}  // namespace
+
+std::uint64_t physical_memory_bytes() {
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page_bytes = ::sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || page_bytes <= 0) return std::uint64_t(1) << 60;
+    return std::uint64_t(pages) * std::uint64_t(page_bytes);
+}
+
+std::string canonical_bake_options(const FileBakeOptions& o) {
+    const BakeOptions& b = o.bake;
+    // nlohmann::json objects keep their keys sorted, and dump() writes each double in its shortest
+    // round-trip form: the same options give the same text on every machine.
+    nlohmann::json j;
+    j["reliefdf_version"] = RELIEFDF_VERSION;
+    j["variant"] = to_string(b.variant);
+    j["slices"] = b.slices;
+    j["depth"] = o.depth ? nlohmann::json(*o.depth) : nlohmann::json();
+    j["resize"] = o.resize ? nlohmann::json::array({o.resize->first, o.resize->second}) : nlohmann::json();
+    j["channel"] = o.channel ? nlohmann::json(*o.channel) : nlohmann::json();
+    j["invert"] = o.invert;
+    j["wrap"] = to_string(o.wrap);
+    j["exact"] = b.donnelly_method == DonnellyMethod::ExactCgal;
+    j["half"] = o.half;
+    j["lateral_subdivision"] = b.lateral_subdivision;
+    j["interpolate_slices"] = b.interpolate_slices_up_to;
+    j["max_angle"] = b.max_angle_deg;
+    j["directions"] = b.directions;
+    j["cones"] = b.cone_bins;
+    j["cone_sectors"] = b.cone_sectors;
+    j["horizon"] = b.horizon ? nlohmann::json(b.horizon->sectors) : nlohmann::json();
+    j["horizon_min_elevation"] = b.horizon ? nlohmann::json(b.horizon->min_elevation_deg) : nlohmann::json();
+    return j.dump();
+}
+
+FileBakeResult bake_file(const fs::path& input, const fs::path& output, const FileBakeOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto finish = [&](FileBakeResult result) {
+        result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        return result;
+    };
+    check_options(options);
+    check_output_path(output);
+
+    // The probe first: it refuses what is not a readable image (a directory, a device) before any byte
+    // is hashed.
+    const HeightMapInfo info = probe_height_map(input);
+    const std::string source = input.filename().string();
+    const std::string input_sha = detail::sha256_hex_of_file(input);
+    const std::string options_sha = detail::sha256_hex(canonical_bake_options(options));
+    if (!options.force)
+        if (const std::optional<Volume> existing = up_to_date_output(output, source, input_sha, options_sha))
+            return finish(describe(*existing, true));
+
+    HeightMapOptions load;
+    load.channel = options.channel;
+    load.resize = options.resize;
+    check_sizes(input, options, info, load.resize ? load.resize->first : info.width,
+                load.resize ? load.resize->second : info.height);
+    load.max_pixels = std::max<std::uint64_t>(options.max_voxels, 1);
+    const HeightMap map = load_height_map(input, load);
+    const double depth = options.depth.value_or(std::max(map.width, map.height) / 16.0);
+
+    BakeOptions bake = options.bake;
+    bake.depth_texels = depth;
+    bake.source = source;
+    bake.source_parameters = source_parameters(info, load, options.invert);
+    bake.source_parameters[kBakeInputSha256] = input_sha;
+    bake.source_parameters[kBakeOptionsSha256] = options_sha;
+    Volume volume;
+    {
+        const HeightField field(map.width, map.height, heights_to_depths(map.heights, depth, options.invert), options.wrap);
+        volume = bake_volume(field, bake);
+    }
+    write_volume(volume, output, {.half = options.half});
+    return finish(describe(volume, false));
+}
+
+}  // namespace reliefdf
