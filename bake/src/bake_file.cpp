@@ -23,36 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// Bad values and combinations, before any file is touched. The messages name the CLI's flags: the CLI
-/// checks each flag's range itself, so what reaches these from it is a combination; other callers
-/// (Python) get the same words for the same option.
-void check_options(const FileBakeOptions& o) {
-    const BakeOptions& b = o.bake;
-    if (b.slices < 1 || b.slices > kMaxBakeSlices)
-        throw std::invalid_argument("--slices " + std::to_string(b.slices) + " is not in [1, " +
-                                    std::to_string(kMaxBakeSlices) + "]");
-    if (o.depth && !(*o.depth > 0 && *o.depth <= kMaxDepthTexels))
-        throw std::invalid_argument("--depth " + to_string(ParameterValue(*o.depth)) + " is not a finite number in (0, " +
-                                    to_string(ParameterValue(kMaxDepthTexels)) + "]");
-    if (o.resize && (o.resize->first < 1 || o.resize->second < 1 || o.resize->first > kMaxBakeResize ||
-                     o.resize->second > kMaxBakeResize))
-        throw std::invalid_argument("--resize " + std::to_string(o.resize->first) + "x" + std::to_string(o.resize->second) +
-                                    " is not WxH with 1 <= W, H <= " + std::to_string(kMaxBakeResize));
-    if (o.channel && (*o.channel < 0 || *o.channel > kMaxBakeChannel))
-        throw std::invalid_argument("--channel " + std::to_string(*o.channel) + " is not in [0, " +
-                                    std::to_string(kMaxBakeChannel) + "]");
-    if (o.max_voxels < 1) throw std::invalid_argument("--max-voxels must be at least 1");
-    if (o.max_memory_bytes < (std::uint64_t(1) << 20)) throw std::invalid_argument("--max-memory must be at least 1 MiB");
-    if (b.cone_bins > 0 && b.variant == BakeVariant::Donnelly)
-        throw std::invalid_argument("--cones needs --variant refined or both");
-    if (b.cone_bins < 0 || b.cone_sectors < 1 || b.cone_bins % b.cone_sectors != 0)
-        throw std::invalid_argument("--cones " + std::to_string(b.cone_bins) + " is not a multiple of --cone-sectors " +
-                                    std::to_string(b.cone_sectors));
-    if (b.horizon)
-        if (auto problem = horizon_parameters_problem(b.horizon->sectors, radians(b.horizon->min_elevation_deg)))
-            throw std::invalid_argument("--horizon: " + *problem);
-}
-
 /// Fails before any work when the output could not be written at the end.
 void check_output_path(const fs::path& out) {
     check_output_location(out);
@@ -125,6 +95,36 @@ FileBakeResult describe(const Volume& volume, bool up_to_date) {
 
 }  // namespace
 
+/// Bad values and combinations, before any file is touched. The messages name the CLI's flags: the CLI
+/// checks each flag's range itself, so what reaches these from it is a combination; other callers
+/// (Python) get the same words for the same option.
+void check_file_bake_options(const FileBakeOptions& o) {
+    const BakeOptions& b = o.bake;
+    if (b.slices < 1 || b.slices > kMaxBakeSlices)
+        throw std::invalid_argument("--slices " + std::to_string(b.slices) + " is not in [1, " +
+                                    std::to_string(kMaxBakeSlices) + "]");
+    if (o.depth && !(*o.depth > 0 && *o.depth <= kMaxDepthTexels))
+        throw std::invalid_argument("--depth " + to_string(ParameterValue(*o.depth)) + " is not a finite number in (0, " +
+                                    to_string(ParameterValue(kMaxDepthTexels)) + "]");
+    if (o.resize && (o.resize->first < 1 || o.resize->second < 1 || o.resize->first > kMaxBakeResize ||
+                     o.resize->second > kMaxBakeResize))
+        throw std::invalid_argument("--resize " + std::to_string(o.resize->first) + "x" + std::to_string(o.resize->second) +
+                                    " is not WxH with 1 <= W, H <= " + std::to_string(kMaxBakeResize));
+    if (o.channel && (*o.channel < 0 || *o.channel > kMaxBakeChannel))
+        throw std::invalid_argument("--channel " + std::to_string(*o.channel) + " is not in [0, " +
+                                    std::to_string(kMaxBakeChannel) + "]");
+    if (o.max_voxels < 1) throw std::invalid_argument("--max-voxels must be at least 1");
+    if (o.max_memory_bytes < (std::uint64_t(1) << 20)) throw std::invalid_argument("--max-memory must be at least 1 MiB");
+    if (b.cone_bins > 0 && b.variant == BakeVariant::Donnelly)
+        throw std::invalid_argument("--cones needs --variant refined or both");
+    if (b.cone_bins < 0 || b.cone_sectors < 1 || b.cone_bins % b.cone_sectors != 0)
+        throw std::invalid_argument("--cones " + std::to_string(b.cone_bins) + " is not a multiple of --cone-sectors " +
+                                    std::to_string(b.cone_sectors));
+    if (b.horizon)
+        if (auto problem = horizon_parameters_problem(b.horizon->sectors, radians(b.horizon->min_elevation_deg)))
+            throw std::invalid_argument("--horizon: " + *problem);
+}
+
 std::uint64_t physical_memory_bytes() {
     const long pages = ::sysconf(_SC_PHYS_PAGES), page_bytes = ::sysconf(_SC_PAGE_SIZE);
     if (pages <= 0 || page_bytes <= 0) return std::uint64_t(1) << 60;
@@ -163,7 +163,7 @@ FileBakeResult bake_file(const fs::path& input, const fs::path& output, const Fi
         result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return result;
     };
-    check_options(options);
+    check_file_bake_options(options);
     check_output_path(output);
 
     // The probe first: it refuses what is not a readable image (a directory, a device) before any byte

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <mutex>
 #include <system_error>
 
 #include "png_file_check.h"
@@ -18,27 +19,46 @@ namespace {
 /// Points stderr at /dev/null while alive. libpng's default error handler, which OIIO 2.4's PNG reader
 /// keeps, prints "libpng error: ..." on stderr before OIIO reports the same failure through geterror();
 /// the caller reports it once, as one line. Only used around OIIO calls, which run on this thread.
+/// File descriptor 2 belongs to the process, so images read on several threads at once (a batch bake)
+/// share one silence: the first to enter redirects it, the last to leave restores it. Anything else
+/// the process writes to stderr meanwhile is lost too; the CLI's batch prints after its bakes.
 class QuietStderr {
 public:
     QuietStderr() {
+        const std::lock_guard lock(mutex());
+        if (users()++ > 0) return;
         std::fflush(stderr);
-        saved_ = ::dup(STDERR_FILENO);
+        saved() = ::dup(STDERR_FILENO);
         const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
-        if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+        if (saved() >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
         if (null >= 0) ::close(null);
     }
     QuietStderr(const QuietStderr&) = delete;
     QuietStderr& operator=(const QuietStderr&) = delete;
     ~QuietStderr() {
+        const std::lock_guard lock(mutex());
+        if (--users() > 0) return;
         std::fflush(stderr);
-        if (saved_ >= 0) {
-            ::dup2(saved_, STDERR_FILENO);
-            ::close(saved_);
+        if (saved() >= 0) {
+            ::dup2(saved(), STDERR_FILENO);
+            ::close(saved());
+            saved() = -1;
         }
     }
 
 private:
-    int saved_ = -1;
+    static std::mutex& mutex() {
+        static std::mutex m;
+        return m;
+    }
+    static int& users() {
+        static int count = 0;
+        return count;
+    }
+    static int& saved() {
+        static int fd = -1;
+        return fd;
+    }
 };
 
 }  // namespace

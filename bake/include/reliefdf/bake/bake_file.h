@@ -70,6 +70,11 @@ struct FileBakeResult {
 /// progress callback are not part of it. Its SHA-256 is the output's kBakeOptionsSha256.
 std::string canonical_bake_options(const FileBakeOptions& options);
 
+/// Throws std::invalid_argument, with the message bake_file would give, when `options` holds a value
+/// out of its range or a combination bake_file refuses; bake_file runs it first. Lets a caller check a
+/// batch's options before any work. (bake_volume's own checks, e.g. max_angle_deg, still follow.)
+void check_file_bake_options(const FileBakeOptions& options);
+
 /// Bakes the height map `input` (any format OpenImageIO reads) into `output` (.vdb or .exr, by its
 /// extension), as `reliefdf bake input -o output` does: options checked, output location checked,
 /// image probed and held to max_voxels and max_memory_bytes, loaded, baked and written atomically.
