@@ -954,6 +954,96 @@ std::vector<FailureCase> render_failures() {
     };
 }
 
+/// Manifest text with one good entry (in.png -> good.vdb) before `entry`, so that a failure also shows
+/// that nothing was baked.
+Setup manifest_with(const std::string& entry, const std::string& name = "m.json") {
+    return [=](const CliTest& t) {
+        t.write_default_png();
+        write_bytes(t.path(name), R"({"bakes": [{"input": "in.png", "output": "good.vdb"}, )" + entry + "]}");
+    };
+}
+
+/// bake with several inputs, --output-dir and --manifest: usage errors before any work (exit 2), and
+/// what cannot be read at all (exit 1).
+std::vector<FailureCase> batch_failures() {
+    const Setup two_pngs = [](const CliTest& t) {
+        t.write_default_png("a.png");
+        t.write_default_png("b.png");
+        fs::create_directory(t.path("out"));
+    };
+    const std::vector<std::string> none = {"out.vdb", "good.vdb", "out/a.vdb", "out/b.vdb"};
+    return {
+        {.name = "RejectsOWithSeveralInputs", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "-o", "out.vdb"},
+         .exit_code = kExitUsage, .mentions = {"-o", "a.png, b.png", "--output-dir"}, .never_written = none},
+        {.name = "RejectsOTogetherWithOutputDir", .setup = two_pngs,
+         .args = {"bake", "a.png", "-o", "out.vdb", "--output-dir", "out"}, .exit_code = kExitUsage,
+         .mentions = {"-o", "--output-dir"}, .never_written = none},
+        {.name = "RejectsFormatWithoutOutputDir", .setup = two_pngs, .args = {"bake", "a.png", "-o", "out.vdb", "--format", "exr"},
+         .exit_code = kExitUsage, .mentions = {"--format needs --output-dir"}, .never_written = none},
+        {.name = "RejectsAnUnknownFormat", .setup = two_pngs, .args = {"bake", "a.png", "--output-dir", "out", "--format", "png"},
+         .exit_code = kExitUsage, .mentions = {"--format"}, .never_written = none},
+        {.name = "RejectsTwoInputsWhoseStemsNameTheSameOutput",
+         .setup = [](const CliTest& t) {
+             t.write_default_png("a.png");
+             fs::create_directory(t.path("sub"));
+             t.write_default_png("sub/a.tif");
+             fs::create_directory(t.path("out"));
+         },
+         .args = {"bake", "a.png", "sub/a.tif", "--output-dir", "out"}, .exit_code = kExitUsage,
+         .mentions = {"'a.png' and 'sub/a.tif' both write 'out/a.vdb'"}, .never_written = {"out/a.vdb"}},
+        {.name = "RejectsAnOutputDirThatDoesNotExist", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "--output-dir", "nodir"},
+         .mentions = {"nodir", "does not exist"}, .never_written = {"nodir"}},
+        {.name = "RejectsAMissingManifest", .args = {"bake", "--manifest", "nope.json"}, .mentions = {"nope.json"}},
+        {.name = "RejectsAManifestThatIsNotJson", .setup = bytes("m.json", "{\"bakes\": ["), .args = {"bake", "--manifest", "m.json"},
+         .exit_code = kExitUsage, .mentions = {"m.json", "not JSON"}},
+        {.name = "RejectsAManifestWithoutBakes", .setup = bytes("m.json", "{\"bake\": []}"), .args = {"bake", "--manifest", "m.json"},
+         .exit_code = kExitUsage, .mentions = {"m.json", "unknown key 'bake'"}},
+        {.name = "RejectsAnUnknownKeyInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slice": 4})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"m.json", "bakes[1] (in.png)", "unknown key 'slice'"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsACommandLineOnlyFlagInAManifestEntry",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "threads": 2})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[1]", "unknown key 'threads'"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsANumberGivenAsAStringInAManifestEntry",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": "4"})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[1]", "'slices' is a string, expected a number"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAFlagGivenAsANumberInAManifestEntry",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "half": 1})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[1]", "'half' is a number, expected a boolean"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAValueOutOfItsFlagsRangeInAManifestEntry",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 0})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[1]", "--slices", "[1, 4096]"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAFlagCombinationTheBakeRefusesInAManifestEntry",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "cones": 4})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[1]", "--cones needs --variant refined or both"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAManifestEntryWithoutAnInput", .setup = manifest_with(R"({"output": "b.vdb"})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "no 'input'"},
+         .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAManifestEntryWithoutAnOutput", .setup = manifest_with(R"({"input": "in.png"})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1] (in.png)", "no 'output'"},
+         .never_written = {"good.vdb"}},
+        {.name = "RejectsAManifestEntryThatIsNotAnObject", .setup = manifest_with(R"("in.png")"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1] is a string"},
+         .never_written = {"good.vdb"}},
+        {.name = "RejectsAnUnknownOutputExtensionInAManifestEntry",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.png"})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[1]", "unknown output extension '.png'"}, .never_written = {"good.vdb", "b.png"}},
+        {.name = "RejectsTwoManifestEntriesWithTheSameOutput",
+         .setup = manifest_with(R"({"input": "in.png", "output": "./sub/../good.vdb"})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[0] (in.png) and bakes[1] (in.png) both write"}, .never_written = {"good.vdb"}},
+        {.name = "RejectsInputFilesBesideAManifest", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb"})"),
+         .args = {"bake", "in.png", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"--manifest"},
+         .never_written = {"good.vdb", "b.vdb"}},
+    };
+}
+
 class CliFailure : public CliTest, public ::testing::WithParamInterface<FailureCase> {};
 
 TEST_P(CliFailure, PrintsOneErrorLineAndWritesNothing) {
@@ -990,6 +1080,7 @@ INSTANTIATE_TEST_SUITE_P(TopLevel, CliFailure, ::testing::ValuesIn(top_level_fai
 INSTANTIATE_TEST_SUITE_P(Info, CliFailure, ::testing::ValuesIn(info_failures()), failure_case_name);
 INSTANTIATE_TEST_SUITE_P(Compare, CliFailure, ::testing::ValuesIn(compare_failures()), failure_case_name);
 INSTANTIATE_TEST_SUITE_P(Render, CliFailure, ::testing::ValuesIn(render_failures()), failure_case_name);
+INSTANTIATE_TEST_SUITE_P(Batch, CliFailure, ::testing::ValuesIn(batch_failures()), failure_case_name);
 
 // ===================================================================================================
 // bake: bad flags and values (exit 2)
@@ -1603,6 +1694,154 @@ TEST_F(CliTest, RenderIsByteIdenticalForAnyThreadCountAndWritesTheFetchHeatMap) 
     const RunResult summary = run({"render", "map.vdb", "-o", "loud.png", "--size", "8x8"});
     EXPECT_EQ(summary.exit_code, 0) << summary.err;
     EXPECT_NE(summary.err.find("wrote loud.png: 8x8, filter ewa"), std::string::npos) << summary.err;
+}
+
+// ===================================================================================================
+// bake: batches, manifests and incremental bakes
+
+/// Two different 24 x 24 grey maps, a.png and b.png, and an output directory `out`.
+class CliBatch : public CliTest {
+protected:
+    void SetUp() override {
+        write_image("a.png", 24, 24, 1, OIIO::TypeDesc::UINT8, noise(24 * 24, 1));
+        write_image("b.png", 24, 24, 1, OIIO::TypeDesc::UINT8, checker(24, 24, 1, 6));
+        fs::create_directory(path("out"));
+    }
+
+    /// An identity of the file that any rewrite changes: bakes rename a fresh file onto the output.
+    std::string identity(const std::string& name) const {
+        struct stat st {};
+        EXPECT_EQ(::stat(path(name).c_str(), &st), 0) << name;
+        return std::to_string(st.st_ino) + "@" + std::to_string(st.st_mtim.tv_sec) + "." + std::to_string(st.st_mtim.tv_nsec);
+    }
+
+    /// The bytes `bake input -o ref/<name> flags` writes: the single-file form, as a reference.
+    std::string single_bake(const std::string& input, const std::string& name, const std::vector<std::string>& flags) const {
+        fs::create_directories(path("ref"));
+        std::vector<std::string> args{input};
+        args.insert(args.end(), flags.begin(), flags.end());
+        expect_bake(args, "ref/" + name);
+        return read_bytes(path("ref/" + name));
+    }
+};
+
+TEST_F(CliBatch, OutputDirWritesEachInputAsItsStemInTheFormatAsTheSingleFileFormWould) {
+    const RunResult r = run({"bake", "a.png", "b.png", "--output-dir", "out", "--format", "exr", "--slices", "4"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_NE(r.err.find("wrote out/a.exr: 24x24x4 voxels"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("baked 2 of 2 files, 0 up to date"), std::string::npos) << r.err;
+    EXPECT_EQ(read_bytes(path("out/a.exr")), single_bake("a.png", "a.exr", {"--slices", "4"}));
+    EXPECT_EQ(read_bytes(path("out/b.exr")), single_bake("b.png", "b.exr", {"--slices", "4"}));
+    // Without --format: .vdb.
+    const RunResult vdb = run({"bake", "a.png", "--output-dir", "out", "-q"});
+    ASSERT_EQ(vdb.exit_code, 0) << vdb.err;
+    EXPECT_EQ(vdb.err, "");
+    EXPECT_EQ(info_json("out/a.vdb").value("format", ""), "vdb");
+}
+
+TEST_F(CliBatch, ARerunSkipsUpToDateOutputsWithoutRewritingThemAndForceRebakesThem) {
+    const std::vector<std::string> batch{"bake", "a.png", "b.png", "--output-dir", "out", "--format", "exr", "--slices", "4"};
+    ASSERT_EQ(run(batch).exit_code, 0);
+    const std::string a = identity("out/a.exr"), b = identity("out/b.exr"), a_bytes = read_bytes(path("out/a.exr"));
+
+    const RunResult again = run(batch);
+    ASSERT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_NE(again.err.find("up to date: out/a.exr\n"), std::string::npos) << again.err;
+    EXPECT_NE(again.err.find("up to date: out/b.exr\n"), std::string::npos) << again.err;
+    EXPECT_NE(again.err.find("baked 0 of 2 files, 2 up to date"), std::string::npos) << again.err;
+    EXPECT_EQ(identity("out/a.exr"), a);
+    EXPECT_EQ(identity("out/b.exr"), b);
+
+    // --threads and -q do not change what is baked.
+    std::vector<std::string> quiet = batch;
+    quiet.insert(quiet.end(), {"--threads", "1", "-q"});
+    ASSERT_EQ(run(quiet).exit_code, 0);
+    EXPECT_EQ(identity("out/a.exr"), a);
+
+    std::vector<std::string> forced = batch;
+    forced.push_back("--force");
+    const RunResult rebaked = run(forced);
+    ASSERT_EQ(rebaked.exit_code, 0) << rebaked.err;
+    EXPECT_NE(rebaked.err.find("wrote out/a.exr"), std::string::npos) << rebaked.err;
+    EXPECT_NE(identity("out/a.exr"), a) << "--force left the output as it was";
+    EXPECT_EQ(read_bytes(path("out/a.exr")), a_bytes) << "the rebake differs";
+
+    // Another option, or other input bytes, rebake that file only.
+    std::vector<std::string> deeper = batch;
+    deeper.insert(deeper.end(), {"--depth", "2"});
+    ASSERT_EQ(run(deeper).exit_code, 0);
+    EXPECT_EQ(info_json("out/a.exr").value("depth_texels", 0.0), 2.0);
+    const std::string a2 = identity("out/a.exr"), b2 = identity("out/b.exr");
+    write_image("a.png", 24, 24, 1, OIIO::TypeDesc::UINT8, noise(24 * 24, 2));
+    const RunResult changed = run(deeper);
+    ASSERT_EQ(changed.exit_code, 0) << changed.err;
+    EXPECT_NE(identity("out/a.exr"), a2);
+    EXPECT_EQ(identity("out/b.exr"), b2);
+    EXPECT_NE(changed.err.find("baked 1 of 2 files, 1 up to date"), std::string::npos) << changed.err;
+}
+
+TEST_F(CliBatch, TheSingleFileFormSkipsAnUpToDateOutputAndRebakesADamagedOne) {
+    const std::vector<std::string> bake{"bake", "a.png", "-o", "a.vdb", "--slices", "4"};
+    ASSERT_EQ(run(bake).exit_code, 0);
+    const std::string first = identity("a.vdb");
+    const RunResult again = run(bake);
+    ASSERT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_EQ(again.err, "up to date: a.vdb\n");
+    EXPECT_EQ(identity("a.vdb"), first);
+
+    std::string damaged = read_bytes(path("a.vdb"));
+    damaged[damaged.size() / 2] ^= 0x10;
+    write_bytes(path("a.vdb"), damaged);
+    const RunResult rebaked = run(bake);
+    ASSERT_EQ(rebaked.exit_code, 0) << rebaked.err;
+    EXPECT_TRUE(rebaked.err.starts_with("wrote a.vdb: 24x24x4 voxels")) << rebaked.err;
+    EXPECT_EQ(run({"info", "a.vdb"}).exit_code, 0);
+}
+
+TEST_F(CliBatch, AFailingFileInTheMiddleOfABatchStopsNoOtherAndIsListedInTheSummary) {
+    write_bytes(path("bad.png"), "not a png at all");
+    write_bytes(path("out/bad.exr"), kPreviousOutput);
+    const RunResult r = run({"bake", "a.png", "bad.png", "b.png", "--output-dir", "out", "--format", "exr", "-q"});
+    EXPECT_EQ(r.exit_code, kExitFailure) << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err, "reliefdf: error: 1 of 3 bakes failed:\nbad.png: cannot read image 'bad.png': Not a PNG file\n");
+    EXPECT_EQ(read_bytes(path("out/a.exr")), single_bake("a.png", "a.exr", {}));
+    EXPECT_EQ(read_bytes(path("out/b.exr")), single_bake("b.png", "b.exr", {}));
+    EXPECT_EQ(read_bytes(path("out/bad.exr")), kPreviousOutput) << "a failed bake touched its output";
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(path("out"))) names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(names, (std::vector<std::string>{"a.exr", "b.exr", "bad.exr"})) << "no temporaries may stay";
+}
+
+TEST_F(CliBatch, AManifestBakesEachEntryWithItsFlagsOverTheCommandLinesFromTheManifestsDirectory) {
+    fs::create_directory(path("job"));
+    fs::copy_file(path("a.png"), path("job/a.png"));
+    write_bytes(path("job/m.json"), R"({"bakes": [
+        {"input": "a.png", "output": "a.exr"},
+        {"input": "../b.png", "output": "b.exr", "slices": 2, "invert": true, "wrap": "clamp", "resize": "12x12"},
+        {"input": "a.png", "output": "a-plain.exr", "invert": false}
+    ]})");
+    const RunResult r = run({"bake", "--manifest", "job/m.json", "--slices", "4", "--invert"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("baked 3 of 3 files, 0 up to date"), std::string::npos) << r.err;
+    EXPECT_EQ(read_bytes(path("job/a.exr")), single_bake("a.png", "a.exr", {"--slices", "4", "--invert"}));
+    EXPECT_EQ(read_bytes(path("job/b.exr")),
+              single_bake("b.png", "b.exr", {"--slices", "2", "--invert", "--wrap", "clamp", "--resize", "12x12"}));
+    EXPECT_EQ(read_bytes(path("job/a-plain.exr")), single_bake("a.png", "a-plain.exr", {"--slices", "4"}));
+    const RunResult again = run({"bake", "--manifest", "job/m.json", "--slices", "4", "--invert"});
+    EXPECT_NE(again.err.find("baked 0 of 3 files, 3 up to date"), std::string::npos) << again.err;
+}
+
+TEST_F(CliBatch, AManifestEntryWhoseInputIsMissingFailsAloneWithExitOne) {
+    write_bytes(path("m.json"), R"({"bakes": [{"input": "a.png", "output": "out/a.vdb"},
+                                              {"input": "gone.png", "output": "out/gone.vdb"}]})");
+    const RunResult r = run({"bake", "--manifest", "m.json", "-q"});
+    EXPECT_EQ(r.exit_code, kExitFailure);
+    EXPECT_EQ(r.err, "reliefdf: error: 1 of 2 bakes failed:\ngone.png: cannot open 'gone.png': no such file\n");
+    EXPECT_TRUE(fs::is_regular_file(path("out/a.vdb")));
+    EXPECT_FALSE(fs::exists(path("out/gone.vdb")));
 }
 
 // ===================================================================================================
