@@ -1,248 +1,185 @@
-// `reliefdf bake`: height map -> distance volume file.
+// `reliefdf bake`: height maps -> distance volume files, one (-o) or many (--output-dir, --manifest),
+// through the library's bake_file; a progress bar for one, a line per file and a summary for many.
 #include <tbb/global_control.h>
-#include <tbb/info.h>
-#include <unistd.h>
+#include <tbb/parallel_for.h>
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
+#include "bake_manifest.h"
+#include "bake_options.h"
 #include "commands.h"
 #include "number_flag.h"
-#include "output_path.h"
 #include "progress_bar.h"
-#include "reliefdf/bake/bake_volume.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/bake/height_map_loader.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/bake/bake_file.h"
 
 namespace reliefdf::cli {
 namespace {
 
 namespace fs = std::filesystem;
 
-/// The command line: what only the CLI decides (files, threads, limits), and the bake's own options.
-/// This machine's physical memory in MiB (the default of --max-memory), or 2^40 if unknown.
-std::uint64_t physical_memory_mib() {
-    const long pages = ::sysconf(_SC_PHYS_PAGES), page_bytes = ::sysconf(_SC_PAGE_SIZE);
-    if (pages <= 0 || page_bytes <= 0) return std::uint64_t(1) << 40;
-    return std::uint64_t(pages) * std::uint64_t(page_bytes) >> 20;
-}
-
+/// The command line: what only the CLI decides (files, threads, output), and the bake's own options.
 struct BakeArgs {
-    std::string input;
+    std::vector<std::string> inputs;
     std::string output;
-    std::optional<double> depth;
-    std::string resize;
-    std::optional<int> channel;
-    bool invert = false;
-    std::string wrap = "repeat";
-    bool exact = false;
+    std::string output_dir;
+    std::string format;
+    std::string manifest;
     int threads = 0;
-    bool half = false;
     bool quiet = false;
-    std::uint64_t max_voxels = std::uint64_t(1) << 30;
-    std::uint64_t max_memory_mib = physical_memory_mib();
-    std::optional<int> horizon_sectors;
-    std::optional<double> horizon_min_elevation_deg;
-    BakeOptions bake;  ///< variant, slices, the Donnelly and refined knobs, cone bins
+    bool force = false;
+    BakeFlags flags;
 };
 
-/// Fails before any work when the output could not be written at the end.
-void check_output_path(const fs::path& out) {
-    check_output_location(out);
-    if (!volume_format_from_path(out))
-        throw UsageError("unknown output extension '" + out.extension().string() + "' for '" + out.string() +
-                         "' (use .vdb or .exr)");
+/// bake_file, with its option problems as usage errors: every option comes from a flag, so what the
+/// library still refuses is a combination of flags.
+FileBakeResult bake_one(const BakeJob& job) {
+    try {
+        return bake_file(job.input, job.output, job.options);
+    } catch (const std::invalid_argument& e) {
+        throw UsageError(e.what());
+    }
 }
 
-/// The image's pixels and the volume's voxels, each against --max-voxels, and the bake's estimated
-/// peak memory against --max-memory, before anything is allocated (the loader allocates the whole
-/// source image before any --resize).
-void check_sizes(const BakeArgs& args, const HeightMapInfo& info, int width, int height) {
-    const std::uint64_t source_pixels = std::uint64_t(info.width) * std::uint64_t(info.height);
-    if (source_pixels > args.max_voxels)
-        throw Error("image '" + args.input + "' is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
-                    " = " + std::to_string(source_pixels) + " pixels, more than --max-voxels " +
-                    std::to_string(args.max_voxels));
-    // Every grid the file will hold counts: cone maps are a grid each, the horizon map's azimuths a slice each.
-    const int count = grid_count(args.bake);
-    const std::uint64_t plane = std::uint64_t(width) * std::uint64_t(height);
-    const std::uint64_t horizon_values = args.bake.horizon ? plane * std::uint64_t(args.bake.horizon->sectors) : 0;
-    const std::uint64_t voxels = plane * std::uint64_t(args.bake.slices) * std::uint64_t(count) + horizon_values;
-    if (voxels > args.max_voxels)
-        throw Error("volume " + std::to_string(width) + "x" + std::to_string(height) + "x" +
-                    std::to_string(args.bake.slices) + (count > 1 ? " in " + std::to_string(count) + " grids" : "") +
-                    (args.bake.horizon ? " with a " + std::to_string(args.bake.horizon->sectors) + "-sector horizon map" : "") +
-                    " has " + std::to_string(voxels) + " voxels, more than --max-voxels " + std::to_string(args.max_voxels));
-    // The decoded image (float samples, and a resized copy) and the bake itself.
-    const std::uint64_t image_bytes = source_pixels * std::uint64_t(std::max(info.channels, 1)) * sizeof(float) * 2;
-    const std::uint64_t peak_mib = (image_bytes + bake_peak_bytes(width, height, args.bake)) >> 20;
-    if (peak_mib > args.max_memory_mib)
-        throw Error("baking " + std::to_string(width) + "x" + std::to_string(height) + "x" +
-                    std::to_string(args.bake.slices) + " (" + to_string(BakeVariants{args.bake.variant, args.bake.unsafe}) +
-                    (args.bake.cone_bins > 0 ? ", " + std::to_string(args.bake.cone_bins) + " cone maps" : "") +
-                    ") needs about " + std::to_string(peak_mib) + " MiB, more than --max-memory " +
-                    std::to_string(args.max_memory_mib) + " MiB");
+std::string summary(const BakeJob& job, const FileBakeResult& result) {
+    if (result.up_to_date) return "up to date: " + job.output.string();
+    const VolumeShape& shape = result.shape;
+    std::ostringstream text;
+    text << "wrote " << job.output.string() << ": " << shape.width << "x" << shape.height << "x" << shape.slices
+         << " voxels, depth " << shape.depth_texels << " texels, variant " << to_string(BakeVariants{job.options.bake.variant, job.options.bake.unsafe}) << " ("
+         << result.seconds << " s)";
+    return text.str();
 }
 
-/// The height map as a surface, and the bake metadata that says how it was read.
-struct LoadedSurface {
-    HeightField field;
-    double depth_texels;
-    Parameters source;
-};
+/// `reliefdf bake IN -o OUT`: failures are thrown (one line, exit 1 or 2).
+int run_single(const BakeJob& job, bool quiet) {
+    BakeJob drawn = job;
+    FileBakeResult result;
+    {
+        ProgressBar bar(!quiet);  // outlives the options whose callback draws it
+        if (!quiet)
+            drawn.options.bake.progress = [&bar](BakeStage stage, int done, int total) {
+                bar.update("baking " + std::string(to_string(stage)), done, total);
+            };
+        result = bake_one(drawn);
+    }
+    if (!quiet) std::cerr << summary(job, result) << "\n";
+    return 0;
+}
 
-LoadedSurface load_surface(const BakeArgs& args) {
-    const HeightMapInfo info = probe_height_map(args.input);
-    HeightMapOptions load;
-    load.channel = args.channel;
-    load.resize = args.resize.empty() ? std::nullopt : parse_size(args.resize);
-    check_sizes(args, info, load.resize ? load.resize->first : info.width, load.resize ? load.resize->second : info.height);
-    load.max_pixels = std::max<std::uint64_t>(args.max_voxels, 1);
-    const HeightMap map = load_height_map(args.input, load);
-    const double depth = args.depth.value_or(std::max(map.width, map.height) / 16.0);
-    return {HeightField(map.width, map.height, heights_to_depths(map.heights, depth, args.invert), *parse_wrap_mode(args.wrap)),
-            depth, source_parameters(info, load, args.invert)};
+/// Many files at once, in parallel across files (each bake is parallel inside too; TBB shares the
+/// threads). A file's failure is reported with the others at the end and does not stop the rest. The
+/// lines are printed after the bakes, in input order: the image loader silences stderr while it reads.
+int run_batch(const std::vector<BakeJob>& jobs, bool quiet) {
+    std::vector<std::optional<FileBakeResult>> results(jobs.size());
+    std::vector<std::optional<std::string>> failures(jobs.size());
+    tbb::parallel_for(std::size_t(0), jobs.size(), std::size_t(1), [&](std::size_t i) {
+        try {
+            results[i] = bake_file(jobs[i].input, jobs[i].output, jobs[i].options);
+        } catch (const std::bad_alloc&) {
+            failures[i] = "out of memory (lower --max-voxels or the volume size)";
+        } catch (const std::exception& e) {
+            failures[i] = one_line(e.what());
+        }
+    });
+    std::size_t failed = 0, up_to_date = 0;
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+        failed += failures[i] ? 1 : 0;
+        if (!results[i]) continue;
+        up_to_date += results[i]->up_to_date ? 1 : 0;
+        if (!quiet) std::cerr << summary(jobs[i], *results[i]) << "\n";
+    }
+    if (failed == 0) {
+        if (!quiet)
+            std::cerr << "baked " << jobs.size() - up_to_date << " of " << jobs.size() << " files, " << up_to_date
+                      << " up to date\n";
+        return 0;
+    }
+    std::cerr << "reliefdf: error: " << failed << " of " << jobs.size() << " bakes failed:\n";
+    for (std::size_t i = 0; i < jobs.size(); ++i)
+        if (failures[i]) std::cerr << jobs[i].input.string() << ": " << *failures[i] << "\n";
+    return kExitFailure;
+}
+
+/// The jobs of the command line's input files, each written to -o or into --output-dir.
+std::vector<BakeJob> input_jobs(const BakeArgs& args, const FileBakeOptions& options) {
+    if (args.inputs.empty()) throw UsageError("no input: name one or more height maps, or --manifest FILE.json");
+    if (!args.output.empty() && !args.output_dir.empty()) throw UsageError("-o and --output-dir exclude each other");
+    if (args.output.empty() && args.output_dir.empty())
+        throw UsageError("--output is required (or --output-dir DIR for several inputs)");
+    if (!args.format.empty() && args.output_dir.empty())
+        throw UsageError("--format needs --output-dir (the extension of -o names the format)");
+    std::vector<BakeJob> jobs;
+    if (!args.output.empty()) {
+        if (args.inputs.size() > 1) {
+            std::string names;
+            for (const std::string& input : args.inputs) names += (names.empty() ? "" : ", ") + input;
+            throw UsageError("-o names one output, but " + std::to_string(args.inputs.size()) + " inputs were given (" +
+                             names + "); use --output-dir DIR");
+        }
+        jobs.push_back({args.inputs.front(), args.output, options});
+        return jobs;
+    }
+    const std::string extension = "." + (args.format.empty() ? std::string("vdb") : args.format);
+    for (const std::string& input : args.inputs)
+        jobs.push_back({input, fs::path(args.output_dir) / (fs::path(input).stem().string() + extension), options});
+    check_distinct_outputs(jobs, [&](std::size_t i) { return reliefdf::quoted(args.inputs[i]); });
+    std::error_code ec;
+    if (!fs::is_directory(args.output_dir, ec))
+        throw Error("cannot write into " + reliefdf::quoted(args.output_dir) + ": " +
+                    (fs::exists(args.output_dir, ec) ? "not a directory" : "directory does not exist"));
+    return jobs;
 }
 
 int run_bake(const BakeArgs& args) {
-    const auto start = std::chrono::steady_clock::now();
-    const fs::path output(args.output);
-    check_output_path(output);
-    std::optional<tbb::global_control> thread_limit;
-    if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
-
-    const LoadedSurface surface = load_surface(args);
-    Volume volume;
-    {
-        ProgressBar bar(!args.quiet);  // outlives the options whose callback draws it
-        BakeOptions options = args.bake;
-        options.depth_texels = surface.depth_texels;
-        options.donnelly_method = args.exact ? DonnellyMethod::ExactCgal : DonnellyMethod::LowerEnvelope;
-        options.source = fs::path(args.input).filename().string();
-        options.source_parameters = surface.source;
-        if (!args.quiet)
-            options.progress = [&bar](BakeStage stage, int done, int total) {
-                bar.update("baking " + std::string(to_string(stage)), done, total);
-            };
+    std::vector<BakeJob> jobs;
+    BakeFlags flags = args.flags;
+    if (!args.manifest.empty()) {
+        if (!args.inputs.empty() || !args.output.empty() || !args.output_dir.empty() || !args.format.empty())
+            throw UsageError("--manifest names the inputs and outputs: drop input files, -o, --output-dir and --format");
+        jobs = read_bake_manifest(args.manifest, flags);
+    } else {
+        FileBakeOptions options = file_options(flags);
         try {
-            volume = bake_volume(surface.field, options);
+            check_file_bake_options(options);
         } catch (const std::invalid_argument& e) {
-            // Every option comes from a flag, and the flags are checked: what the bake still refuses
-            // is a combination of them.
             throw UsageError(e.what());
         }
+        jobs = input_jobs(args, options);
     }
-    write_volume(volume, output, {.half = args.half});
+    for (BakeJob& job : jobs) job.options.force = args.force;
 
-    if (!args.quiet) {
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        const VolumeShape& shape = volume.shape;
-        std::cerr << "wrote " << output.string() << ": " << shape.width << "x" << shape.height << "x" << shape.slices
-                  << " voxels, depth " << shape.depth_texels << " texels, variant " << to_string(BakeVariants{args.bake.variant, args.bake.unsafe}) << " ("
-                  << seconds << " s)\n";
-    }
-    return 0;
+    std::optional<tbb::global_control> thread_limit;
+    if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
+    if (args.manifest.empty() && args.output_dir.empty()) return run_single(jobs.front(), args.quiet);
+    return run_batch(jobs, args.quiet);
 }
 
 }  // namespace
 
 std::function<int()> add_bake_command(CLI::App& app) {
     auto args = std::make_shared<BakeArgs>();
-    CLI::App* cmd = app.add_subcommand("bake", "Bake a height map into a distance volume (.vdb or .exr)");
+    CLI::App* cmd = app.add_subcommand("bake", "Bake height maps into distance volumes (.vdb or .exr)");
     cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
-    cmd->add_option("input", args->input, "Height map (any format OpenImageIO reads)")->required();
-    cmd->add_option("-o,--output", args->output, "Output volume: .vdb (OpenVDB grids) or .exr (flipbook atlas)")
-        ->required();
-    cmd->add_option_function<std::string>(
-           "--variant",
-           [args](const std::string& text) {
-               const BakeVariants v = *parse_bake_variants(text);
-               args->bake.variant = v.safe;
-               args->bake.unsafe = v.unsafe;
-           },
-           "Map variants to bake, comma-separated: donnelly, refined or both, and the unsafe donnelly_exact and "
-           "refined_exact")
-        ->check(CLI::Validator(
-            [](const std::string& text) {
-                return parse_bake_variants(text) ? std::string()
-                                                 : "expected donnelly, refined or both, and/or donnelly_exact, refined_exact, "
-                                                   "comma-separated, each once";
-            },
-            "LIST"))
-        ->default_str(std::string(to_string(args->bake.variant)));
-    add_number(cmd, "--slices", args->bake.slices, 1, 4096, "Number of depth slices D")->capture_default_str();
-    add_number(cmd, "--depth", args->depth, 1e-6, kMaxDepthTexels, "Relief depth R in texels (default: max(width, height) / 16)");
-    cmd->add_option("--resize", args->resize, "Resample the height map to WxH first")
-        ->check(CLI::Validator(
-            [](const std::string& s) { return parse_size(s) ? std::string() : "expected WxH with 1 <= W, H <= 65536"; },
-            "WxH"));
-    add_number(cmd, "--channel", args->channel, 0, 1023, "Image channel to read (default: luminance of RGB, else channel 0)");
-    cmd->add_flag("--invert", args->invert, "The image stores depth (1 = deepest) instead of height");
-    cmd->add_option("--wrap", args->wrap, "Tiling at the borders")
-        ->check(CLI::IsMember({"repeat", "clamp"}))
-        ->capture_default_str();
-    cmd->add_flag("--exact", args->exact, "Exact distances with a CGAL AABB tree (slow; for verification)");
+    cmd->add_option("input", args->inputs, "Height maps (any format OpenImageIO reads)");
+    cmd->add_option("-o,--output", args->output, "Output volume of one input: .vdb (OpenVDB grids) or .exr (flipbook atlas)");
+    cmd->add_option("--output-dir", args->output_dir,
+                    "Bake every input into this existing directory, as <input stem>.<--format>, in parallel");
+    cmd->add_option("--format", args->format, "Format of --output-dir's files (default: vdb)")
+        ->check(CLI::IsMember({"vdb", "exr"}));
+    cmd->add_option("--manifest", args->manifest,
+                    "Bake the entries of this JSON file (input, output and flags each; README \"Batch and manifest\")");
+    add_bake_flags(cmd, args->flags);
     add_number(cmd, "--threads", args->threads, 0, 1024, "Worker threads, 0 = all cores")->capture_default_str();
-    cmd->add_flag("--half", args->half, "Store 16-bit floats");
+    cmd->add_flag("--force", args->force, "Bake outputs that are already up to date too");
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar or summary");
-    add_number(cmd, "--max-voxels", args->max_voxels, std::uint64_t(1), std::uint64_t(kMaxReadableVoxels),
-               "Refuse volumes (voxels of all grids, cone maps included) and source images (pixels) larger than this")
-        ->capture_default_str();
-    add_number(cmd, "--max-memory", args->max_memory_mib, std::uint64_t(1), std::uint64_t(1) << 40,
-               "Refuse bakes whose estimated peak memory (image, grids and working set) exceeds this many MiB "
-               "(default: this machine's physical memory)");
-    add_number(cmd, "--lateral-subdivision", args->bake.lateral_subdivision, 1, 8,
-               "Bound sites per texel of the fast bake: larger is tighter (off by ~1/s texel beyond the exact "
-               "2-texel band) and slower")
-        ->capture_default_str();
-    add_number(cmd, "--interpolate-slices", args->bake.interpolate_slices_up_to, 0.0, 1e6,
-               "Fast bake: when slices are at most this thick (texels), bound every other slice from its two "
-               "neighbours (1.2-1.8x faster, slightly looser); 0 = bake every slice")
-        ->capture_default_str();
-    add_number(cmd, "--max-angle", args->bake.max_angle_deg, 1.0, 89.0,
-               "Refined map: largest angle (degrees) between a view ray and the downward normal")
-        ->capture_default_str();
-    add_number(cmd, "--directions", args->bake.directions, 1, 65536,
-               "Refined map: sweep directions over the cone, at least (bake time is linear in it)")
-        ->capture_default_str();
-    add_number(cmd, "--cones", args->bake.cone_bins, 0, 1024,
-               "Directional cone maps: K = bands x --cone-sectors bins (equal polar bands, equal azimuth "
-               "sectors), one extra grid each; 0 = none")
-        ->capture_default_str();
-    add_number(cmd, "--cone-sectors", args->bake.cone_sectors, 1, 64, "Azimuth sectors of the cone bins; must divide --cones")
-        ->capture_default_str();
-    cmd->add_option_function<std::string>(
-           "--cone-band-spacing", [args](const std::string& text) { args->bake.cone_band_spacing = *parse_band_spacing(text); },
-           "How the polar bands of the cone bins divide the cone: equal angles, or grazing (equal ratios of 1/cos theta)")
-        ->check(CLI::Validator([](const std::string& text) { return parse_band_spacing(text) ? std::string() : "expected equal or grazing"; },
-                               "{equal,grazing}"))
-        ->default_str("equal");
-    add_number(cmd, "--horizon", args->horizon_sectors, kMinHorizonSectors, kMaxHorizonSectors,
-               "Also store a horizon map of S azimuths (render --filter ewa-visibility --visibility horizon reads it)");
-    add_number(cmd, "--horizon-min-elevation", args->horizon_min_elevation_deg, 0.1, 89.0,
-               "Horizon map: below this elevation (degrees) it only answers 'hidden' (default: " +
-                   to_string(ParameterValue(HorizonOptions{}.min_elevation_deg)) + ")");
-    return [args] {
-        if (args->bake.cone_bins > 0 && args->bake.variant != BakeVariant::Refined && args->bake.variant != BakeVariant::Both)
-            throw UsageError("--cones needs --variant refined or both");
-        if (args->bake.cone_bins % args->bake.cone_sectors != 0)
-            throw UsageError("--cones " + std::to_string(args->bake.cone_bins) + " is not a multiple of --cone-sectors " +
-                             std::to_string(args->bake.cone_sectors));
-        if (args->horizon_sectors)
-            args->bake.horizon = HorizonOptions{
-                .sectors = *args->horizon_sectors,
-                .min_elevation_deg = args->horizon_min_elevation_deg.value_or(HorizonOptions{}.min_elevation_deg)};
-        else if (args->horizon_min_elevation_deg)
-            throw UsageError("--horizon-min-elevation needs --horizon");
-        return run_bake(*args);
-    };
+    return [args] { return run_bake(*args); };
 }
 
 }  // namespace reliefdf::cli
