@@ -22,6 +22,9 @@ option(RELIEFDF_RUNTIME_ONLY "Build only the runtime libraries (no baker, CLI, t
 option(RELIEFDF_BUILD_TESTS "Build the test suite" ${reliefdf_full_default})
 option(RELIEFDF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RELIEFDF_FUZZ "Build the libFuzzer targets (clang; implies RELIEFDF_SANITIZE; see scripts/fuzz.sh)" OFF)
+# The Python package (python/, built by scikit-build-core from pyproject.toml): only the libraries
+# the extension module links, and the module; no CLI, tests or benchmarks.
+option(RELIEFDF_PYTHON "Build only the Python extension module and the libraries it links" OFF)
 # Shared by default (FindOpenVDB would force it anyway); the installed package relies on it.
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 
@@ -47,6 +50,16 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ReliefdfDependencies)
+
+if(RELIEFDF_PYTHON)
+  # The module links reliefdf's libraries statically (FindOpenVDB set BUILD_SHARED_LIBS above), so
+  # that the package is one self-contained extension next to its Python files.
+  set(BUILD_SHARED_LIBS OFF)
+  add_subdirectory(runtime)
+  add_subdirectory(bake)
+  add_subdirectory(python)
+  return()
+endif()
 
 add_subdirectory(runtime)
 add_subdirectory(runtime/shaders)

@@ -4,6 +4,7 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <system_error>
@@ -22,6 +23,24 @@ HeightMapInfo describe(OIIO::ImageInput& in) {
 
 std::string pixel(std::size_t index, int width) {
     return "pixel (" + std::to_string(index % std::size_t(width)) + ", " + std::to_string(index / std::size_t(width)) + ")";
+}
+
+/// Refuses a sample that is no height: NaN/Inf or outside [0, 1]. `what` names the samples ("image 'x.png'").
+void check_height_sample(float value, std::size_t index, int width, const std::string& what) {
+    if (!std::isfinite(value)) throw Error(what + " has a non-finite sample at " + pixel(index, width));
+    if (value < 0.0f || value > 1.0f)
+        throw Error(what + " has sample " + std::to_string(value) + " at " + pixel(index, width) +
+                    " outside [0, 1]; normalise the height map first");
+}
+
+OIIO::TypeDesc oiio_type(SampleType type) {
+    switch (type) {
+        case SampleType::UInt8: return OIIO::TypeDesc::UINT8;
+        case SampleType::UInt16: return OIIO::TypeDesc::UINT16;
+        case SampleType::Float32: return OIIO::TypeDesc::FLOAT;
+        case SampleType::Float64: return OIIO::TypeDesc::DOUBLE;
+    }
+    return OIIO::TypeDesc::UNKNOWN;
 }
 
 }  // namespace
@@ -45,17 +64,13 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
     const int nc = spec.nchannels;
     const bool luminance = reads_luminance(map.source, options);
     const int channel = options.channel.value_or(0);
+    const std::string what = "image " + quoted(path);
     for (std::size_t p = 0; p < npix; ++p) {
         const float* px = &pixels[p * nc];
         // Every sample read must be a height in [0, 1] itself: an RGB pixel (2, -0.5, 0.5) has an
         // in-range luminance but is no height map.
-        for (int c = luminance ? 0 : channel; c < (luminance ? 3 : channel + 1); ++c) {
-            if (!std::isfinite(px[c]))
-                throw Error("image " + quoted(path) + " has a non-finite sample at " + pixel(p, spec.width));
-            if (px[c] < 0.0f || px[c] > 1.0f)
-                throw Error("image " + quoted(path) + " has sample " + std::to_string(px[c]) + " at " + pixel(p, spec.width) +
-                            " outside [0, 1]; normalise the height map first");
-        }
+        for (int c = luminance ? 0 : channel; c < (luminance ? 3 : channel + 1); ++c)
+            check_height_sample(px[c], p, spec.width, what);
         // The luminance weights sum to 1 only up to float rounding: white may come out a hair above.
         const float h = luminance ? 0.2126f * px[0] + 0.7152f * px[1] + 0.0722f * px[2] : px[channel];
         heights[p] = std::clamp(h, 0.0f, 1.0f);
@@ -77,6 +92,20 @@ HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOpti
     }
     map.heights = std::move(heights);
     return map;
+}
+
+std::vector<float> normalised_heights(const void* samples, std::size_t count, SampleType type, int width, const std::string& what) {
+    std::vector<float> heights(count);
+    // The conversion read_image applies to an image's integer pixels, in pieces of int-sized counts.
+    const OIIO::TypeDesc from = oiio_type(type);
+    constexpr std::size_t kPiece = std::size_t(1) << 30;
+    for (std::size_t begin = 0; begin < count; begin += kPiece) {
+        const std::size_t n = std::min(kPiece, count - begin);
+        OIIO::convert_pixel_values(from, static_cast<const unsigned char*>(samples) + begin * from.size(), OIIO::TypeDesc::FLOAT,
+                                   heights.data() + begin, int(n));
+    }
+    for (std::size_t p = 0; p < count; ++p) check_height_sample(heights[p], p, width, what);
+    return heights;
 }
 
 Parameters source_parameters(const HeightMapInfo& source, const HeightMapOptions& options, bool invert) {

@@ -44,6 +44,16 @@ inline bool reads_luminance(const HeightMapInfo& source, const HeightMapOptions&
 HeightMapInfo probe_height_map(const std::filesystem::path& path);
 HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOptions& options = {});
 
+/// The element types of height samples held in memory (a numpy array in the Python package).
+enum class SampleType { UInt8, UInt16, Float32, Float64 };
+
+/// Heights in [0, 1] from `count` samples of `type` at `samples`, row-major in rows `width` long, read
+/// as load_height_map reads an image of that pixel type: integers scaled to [0, 1] by OpenImageIO's
+/// conversion (v / 255, v / 65535), floats taken as they are; every height checked as an image's are.
+/// @param what names the samples in the message, e.g. "heights".
+/// @note Throws reliefdf::Error with one line on a NaN/Inf or out-of-[0, 1] sample.
+std::vector<float> normalised_heights(const void* samples, std::size_t count, SampleType type, int width, const std::string& what);
+
 /// Depths in texels for a relief of `depth_texels`: depth = R*(1-h), or R*h when `invert`
 /// (the image stores depth, 1 = deepest, as relief-mapping tools do).
 std::vector<float> heights_to_depths(const std::vector<float>& heights, double depth_texels, bool invert);

@@ -1,0 +1,172 @@
+#include "bake_binding.h"
+
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <optional>
+#include <string>
+
+#include "errors.h"
+#include "numpy_arrays.h"
+#include "reliefdf/bake/bake_volume.h"
+#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/error.h"
+#include "reliefdf/height_field.h"
+#include "reliefdf/horizon_map.h"
+#include "reliefdf/volume_schema.h"
+
+namespace reliefdf::python {
+
+namespace nb = nanobind;
+
+namespace {
+
+/// The options of `reliefdf bake` that shape the volume, with the CLI's ranges.
+struct BakeArguments {
+    int slices = 16;
+    std::optional<double> depth;
+    std::string variant = "donnelly";
+    std::string wrap = "repeat";
+    double max_angle = 80;
+    int cones = 0;
+    int cone_sectors = 4;
+    int directions = BakeOptions{}.directions;
+    int lateral_subdivision = BakeOptions{}.lateral_subdivision;
+    double interpolate_slices = BakeOptions{}.interpolate_slices_up_to;
+    bool invert = false;
+    bool exact = false;
+    std::optional<int> horizon;
+    std::optional<double> horizon_min_elevation;
+    int threads = 0;
+};
+
+/// The checked BakeOptions (depth_texels aside), or a ValueError in the CLI's words.
+BakeOptions bake_options(const BakeArguments& a) {
+    BakeOptions o;
+    check_range("slices", a.slices, 1, 4096);
+    o.slices = a.slices;
+    const std::optional<BakeVariant> variant = parse_bake_variant(a.variant);
+    if (!variant) throw nb::value_error(("variant: '" + a.variant + "' is not donnelly, refined or both").c_str());
+    o.variant = *variant;
+    if (!parse_wrap_mode(a.wrap)) throw nb::value_error(("wrap: '" + a.wrap + "' is not repeat or clamp").c_str());
+    check_range("max_angle", a.max_angle, 1.0, 89.0);
+    o.max_angle_deg = a.max_angle;
+    check_range("cones", a.cones, 0, 1024);
+    check_range("cone_sectors", a.cone_sectors, 1, 64);
+    if (a.cones > 0 && o.variant == BakeVariant::Donnelly) throw nb::value_error("cones needs variant 'refined' or 'both'");
+    if (a.cones % a.cone_sectors != 0)
+        throw nb::value_error(("cones " + std::to_string(a.cones) + " is not a multiple of cone_sectors " +
+                               std::to_string(a.cone_sectors)).c_str());
+    o.cone_bins = a.cones;
+    o.cone_sectors = a.cone_sectors;
+    check_range("directions", a.directions, 1, 65536);
+    o.directions = a.directions;
+    check_range("lateral_subdivision", a.lateral_subdivision, 1, 8);
+    o.lateral_subdivision = a.lateral_subdivision;
+    check_range("interpolate_slices", a.interpolate_slices, 0.0, 1e6);
+    o.interpolate_slices_up_to = a.interpolate_slices;
+    o.donnelly_method = a.exact ? DonnellyMethod::ExactCgal : DonnellyMethod::LowerEnvelope;
+    if (a.horizon) {
+        check_range("horizon", *a.horizon, kMinHorizonSectors, kMaxHorizonSectors);
+        const double elevation = a.horizon_min_elevation.value_or(HorizonOptions{}.min_elevation_deg);
+        check_range("horizon_min_elevation", elevation, 0.1, 89.0);
+        o.horizon = HorizonOptions{.sectors = *a.horizon, .min_elevation_deg = elevation};
+    } else if (a.horizon_min_elevation) {
+        throw nb::value_error("horizon_min_elevation needs horizon");
+    }
+    check_range("threads", a.threads, 0, 1024);
+    return o;
+}
+
+/// The element type of a heights array, or a ValueError.
+SampleType sample_type(const nb::dlpack::dtype& dtype) {
+    if (dtype == nb::dtype<std::uint8_t>()) return SampleType::UInt8;
+    if (dtype == nb::dtype<std::uint16_t>()) return SampleType::UInt16;
+    if (dtype == nb::dtype<float>()) return SampleType::Float32;
+    if (dtype == nb::dtype<double>()) return SampleType::Float64;
+    throw nb::value_error("heights must be float32, float64 (in [0, 1]), uint8 or uint16");
+}
+
+/// Runs `body` on at most `threads` worker threads (0: all cores), without the GIL.
+template <class Body>
+auto without_gil(int threads, Body&& body) {
+    nb::gil_scoped_release release;
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    return arena.execute(body);
+}
+
+Volume bake(nb::handle heights_object, const BakeArguments& arguments, const std::string& source) {
+    BakeOptions options = bake_options(arguments);
+    nb::ndarray<nb::numpy, nb::c_contig, nb::device::cpu> heights;
+    try {
+        heights = contiguous(heights_object);
+    } catch (const nb::python_error&) {
+        throw nb::value_error("heights must be a 2D numpy array");
+    }
+    if (heights.ndim() != 2)
+        throw nb::value_error(("heights must be a 2D array (height, width), not " + std::to_string(heights.ndim()) + "D").c_str());
+    const SampleType type = sample_type(heights.dtype());
+    const std::size_t height = heights.shape(0), width = heights.shape(1);
+    if (width == 0 || height == 0 || width > 65536 || height > 65536)
+        throw nb::value_error(("heights of " + std::to_string(width) + "x" + std::to_string(height) +
+                               " samples: width and height must lie in [1, 65536]").c_str());
+    if (arguments.depth) check_range("depth", *arguments.depth, 1e-6, kMaxDepthTexels);
+    // The CLI's default depth: a sixteenth of the larger side.
+    options.depth_texels = arguments.depth.value_or(double(std::max(width, height)) / 16.0);
+    options.source = source;
+    options.source_parameters = {{kBakeInvert, std::int64_t(arguments.invert)},
+                                 {kBakeSourceWidth, std::int64_t(width)},
+                                 {kBakeSourceHeight, std::int64_t(height)}};
+    const WrapMode wrap = *parse_wrap_mode(arguments.wrap);
+    const void* samples = heights.data();
+    return without_gil(arguments.threads, [&] {
+        std::vector<float> normalised;
+        try {
+            normalised = normalised_heights(samples, width * height, type, int(width), "heights");
+        } catch (const Error& e) {
+            throw nb::value_error(e.what());
+        }
+        const HeightField field(int(width), int(height), heights_to_depths(normalised, options.depth_texels, arguments.invert), wrap);
+        return bake_volume(field, options);
+    });
+}
+
+}  // namespace
+
+void bind_bake(nb::module_& m) {
+    const BakeArguments d;
+    m.def(
+        "bake",
+        [](nb::handle heights, int slices, std::optional<double> depth, const std::string& variant, const std::string& wrap,
+           double max_angle, int cones, int cone_sectors, int directions, int lateral_subdivision, double interpolate_slices,
+           bool invert, bool exact, std::optional<int> horizon, std::optional<double> horizon_min_elevation, int threads,
+           const std::string& source) {
+            return bake(heights,
+                        {slices, depth, variant, wrap, max_angle, cones, cone_sectors, directions, lateral_subdivision,
+                         interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads},
+                        source);
+        },
+        nb::arg("heights"), nb::kw_only(), nb::arg("slices") = d.slices, nb::arg("depth") = nb::none(),
+        nb::arg("variant") = d.variant, nb::arg("wrap") = d.wrap, nb::arg("max_angle") = d.max_angle, nb::arg("cones") = d.cones,
+        nb::arg("cone_sectors") = d.cone_sectors, nb::arg("directions") = d.directions,
+        nb::arg("lateral_subdivision") = d.lateral_subdivision, nb::arg("interpolate_slices") = d.interpolate_slices,
+        nb::arg("invert") = d.invert, nb::arg("exact") = d.exact, nb::arg("horizon") = nb::none(),
+        nb::arg("horizon_min_elevation") = nb::none(), nb::arg("threads") = d.threads, nb::arg("source") = "",
+        "Bakes a height map into a distance volume, as `reliefdf bake` bakes an image.\n\n"
+        "heights: 2D array (height, width); float32/float64 in [0, 1], or uint8/uint16 scaled to [0, 1] as an 8- or "
+        "16-bit image is (v / 255, v / 65535). 1 is the top of the relief (0 with invert=True).\n"
+        "slices: depth slices D. depth: relief depth R in texels (default max(width, height) / 16).\n"
+        "variant: 'donnelly', 'refined' or 'both'. wrap: 'repeat' or 'clamp'.\n"
+        "max_angle: the refined map's cone, degrees. cones: directional cone maps (bands x cone_sectors bins; needs "
+        "'refined' or 'both'). directions, lateral_subdivision, interpolate_slices, exact, horizon, "
+        "horizon_min_elevation: as the CLI's flags. threads: worker threads, 0 = all cores. source: stored as the "
+        "volume's source name.\n"
+        "Releases the GIL. Raises ValueError for a bad argument (dtype, shape, NaN, a value outside [0, 1], an option "
+        "out of range).");
+}
+
+}  // namespace reliefdf::python
