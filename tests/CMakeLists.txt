@@ -21,6 +21,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
 endif()
 
+# The serial trace_batch the Python package's tests (python/tests, scripts/test_python.sh) compare with.
+add_executable(trace_batch_reference ${PROJECT_SOURCE_DIR}/python/tests/trace_batch_reference.cpp)
+target_link_libraries(trace_batch_reference PRIVATE reliefdf_volume_io reliefdf_runtime)
+
 add_executable(test_refined test_refined.cpp)
 target_link_libraries(test_refined PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
 if(RELIEFDF_SANITIZE)

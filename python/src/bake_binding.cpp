@@ -82,13 +82,13 @@ BakeOptions bake_options(const BakeArguments& a) {
     return o;
 }
 
-/// The element type of a heights array, or a ValueError.
-SampleType sample_type(const nb::dlpack::dtype& dtype) {
-    if (dtype == nb::dtype<std::uint8_t>()) return SampleType::UInt8;
-    if (dtype == nb::dtype<std::uint16_t>()) return SampleType::UInt16;
-    if (dtype == nb::dtype<float>()) return SampleType::Float32;
-    if (dtype == nb::dtype<double>()) return SampleType::Float64;
-    throw nb::value_error("heights must be float32, float64 (in [0, 1]), uint8 or uint16");
+/// The element type of a heights array (numpy's dtype name), or a ValueError.
+SampleType sample_type(const std::string& dtype) {
+    if (dtype == "uint8") return SampleType::UInt8;
+    if (dtype == "uint16") return SampleType::UInt16;
+    if (dtype == "float32") return SampleType::Float32;
+    if (dtype == "float64") return SampleType::Float64;
+    throw nb::value_error(("heights must be float32, float64 (in [0, 1]), uint8 or uint16, not " + dtype).c_str());
 }
 
 /// Runs `body` on at most `threads` worker threads (0: all cores), without the GIL.
@@ -101,15 +101,12 @@ auto without_gil(int threads, Body&& body) {
 
 Volume bake(nb::handle heights_object, const BakeArguments& arguments, const std::string& source) {
     BakeOptions options = bake_options(arguments);
-    nb::ndarray<nb::numpy, nb::c_contig, nb::device::cpu> heights;
-    try {
-        heights = contiguous(heights_object);
-    } catch (const nb::python_error&) {
-        throw nb::value_error("heights must be a 2D numpy array");
-    }
-    if (heights.ndim() != 2)
-        throw nb::value_error(("heights must be a 2D array (height, width), not " + std::to_string(heights.ndim()) + "D").c_str());
-    const SampleType type = sample_type(heights.dtype());
+    const nb::object array = contiguous(heights_object, nullptr, "heights");
+    const std::size_t ndim = nb::cast<std::size_t>(array.attr("ndim"));
+    if (ndim != 2) throw nb::value_error(("heights must be a 2D array (height, width), not " + std::to_string(ndim) + "D").c_str());
+    const nb::object dtype = array.attr("dtype");
+    const SampleType type = sample_type(nb::str(dtype).c_str());
+    const auto heights = nb::cast<nb::ndarray<nb::numpy, nb::ndim<2>, nb::c_contig, nb::device::cpu>>(array);
     const std::size_t height = heights.shape(0), width = heights.shape(1);
     if (width == 0 || height == 0 || width > 65536 || height > 65536)
         throw nb::value_error(("heights of " + std::to_string(width) + "x" + std::to_string(height) +

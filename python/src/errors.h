@@ -18,7 +18,7 @@ template <class T>
 void check_range(std::string_view name, T value, T lo, T hi) {
     if (!(value >= lo && value <= hi)) {
         const char* kind = std::integral<T> ? "a whole number" : "a finite number";
-        auto text = [](T v) { return nanobind::cast<std::string>(nanobind::repr(nanobind::cast(v))); };
+        auto text = [](T v) { return std::string(nanobind::repr(nanobind::cast(v)).c_str()); };
         throw nanobind::value_error((std::string(name) + ": " + text(value) + " is not " + kind + " in [" + text(lo) + ", " +
                                      text(hi) + "]").c_str());
     }

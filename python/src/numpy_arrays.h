@@ -9,9 +9,10 @@
 
 namespace reliefdf::python {
 
-/// `object` as a C-contiguous array (numpy.ascontiguousarray: a copy only if it is not one already).
+/// `object` as a C-contiguous numpy array (numpy.ascontiguousarray: a copy only if it is not one
+/// already), or a ValueError "<name> must be an array of numbers".
 /// @param dtype the element type to convert to ("float64"), or none to keep the array's own.
-nanobind::ndarray<nanobind::numpy, nanobind::c_contig, nanobind::device::cpu> contiguous(nanobind::handle object, const char* dtype = nullptr);
+nanobind::object contiguous(nanobind::handle object, const char* dtype, const char* name);
 
 /// `object` as a C-contiguous float64 array of shape (N, columns); a ValueError naming `name` for any
 /// other shape.

@@ -1,0 +1,112 @@
+"""bake() from numpy against `reliefdf bake` of the same image, and read()/write() against
+independent readers (pyopenvdb, `reliefdf info --json`)."""
+import gc
+import json
+
+import numpy as np
+import pyopenvdb
+import pytest
+from PIL import Image
+
+import reliefdf
+from conftest import DATA, GREY_MAPS, load_png
+
+
+def vdb_grids(path, shape):
+    """Every grid of a .vdb as float32 arrays of `shape` (slices, height, width), read by pyopenvdb
+    (index (i, j, k) is voxel (i, j, k)); the surface samples' grid as (height, width)."""
+    slices, height, width = shape
+    grids = {}
+    for grid in pyopenvdb.readAllGridMetadata(str(path)):
+        array = np.zeros((width, height, 1 if grid.name == "surface" else slices), dtype=np.float32)
+        pyopenvdb.read(str(path), grid.name).copyToArray(array, ijk=(0, 0, 0))
+        grids[grid.name] = array.transpose(2, 1, 0)
+    grids["surface"] = grids["surface"][0]
+    return grids
+
+
+@pytest.mark.parametrize("name", GREY_MAPS)
+def test_bake_of_a_uint16_array_equals_the_cli_bake_of_its_image_grid_for_grid(name, cli, tmp_path):
+    out = tmp_path / f"{name}.vdb"
+    cli("bake", DATA / f"{name}.png", "-o", out, "--variant", "both", "--cones", "4", "--slices", "8", "-q")
+    expected = vdb_grids(out, (8, 256, 256))
+    volume = reliefdf.bake(load_png(name), variant="both", cones=4, slices=8)
+    assert sorted(volume.grids) == ["cone0", "cone1", "cone2", "cone3", "donnelly", "refined"]
+    assert sorted(expected) == sorted(volume.grids) + ["surface"]
+    for grid, values in volume.grids.items():
+        np.testing.assert_array_equal(values, expected[grid], err_msg=grid)
+    np.testing.assert_array_equal(volume.surface, expected["surface"])
+
+
+def test_bake_of_a_uint8_array_equals_the_cli_bake_of_its_8_bit_image(cli, tmp_path):
+    samples = (load_png("dunes") >> 8).astype(np.uint8)
+    png = tmp_path / "dunes8.png"
+    Image.fromarray(samples).save(png)
+    out = tmp_path / "dunes8.vdb"
+    cli("bake", png, "-o", out, "--wrap", "clamp", "--depth", "9.5", "-q")
+    volume = reliefdf.bake(samples, wrap="clamp", depth=9.5)
+    np.testing.assert_array_equal(volume.grids["donnelly"], vdb_grids(out, (16, 256, 256))["donnelly"])
+
+
+def test_float_heights_are_baked_as_given_and_invert_flips_them():
+    heights = load_png("rocks").astype(np.float64) / 65535.0
+    direct = reliefdf.bake(heights, slices=4)
+    inverted = reliefdf.bake(1.0 - heights, slices=4, invert=True)
+    assert direct.parameters["invert"] == 0 and inverted.parameters["invert"] == 1
+    # depth = R (1 - h) both ways, up to the rounding of 1 - h.
+    np.testing.assert_allclose(direct.surface, inverted.surface, atol=1e-5)
+    np.testing.assert_allclose(direct.grids["donnelly"], inverted.grids["donnelly"], atol=1e-3)
+
+
+def test_read_returns_the_values_pyopenvdb_reads_from_the_cli_file(cli, tmp_path):
+    out = tmp_path / "bricks.vdb"
+    cli("bake", DATA / "bricks.png", "-o", out, "--variant", "refined", "--slices", "6", "-q")
+    volume = reliefdf.read(out)
+    expected = vdb_grids(out, (6, 256, 256))
+    assert list(volume.grids) == ["refined"]
+    np.testing.assert_array_equal(volume.grids["refined"], expected["refined"])
+    np.testing.assert_array_equal(volume.surface, expected["surface"])
+    assert volume.shape == (6, 256, 256) and volume.wrap == "repeat" and volume.depth == 16.0
+    assert volume.source == "bricks.png" and volume.parameters["source_width"] == 256
+
+
+def test_read_of_an_exr_matches_the_statistics_of_reliefdf_info(cli, tmp_path):
+    out = tmp_path / "studs.exr"
+    cli("bake", DATA / "studs.png", "-o", out, "--variant", "both", "--slices", "5", "-q")
+    info = json.loads(cli("info", "--json", out).stdout)
+    volume = reliefdf.read(out)
+    assert volume.shape == (info["slices"], info["height"], info["width"])
+    assert volume.parameters == info["bake"] and volume.source == info["source"]
+    for grid in info["grids"]:
+        values = volume.grids[grid["name"]].astype(np.float64)
+        assert values.min() == grid["min"] and values.max() == grid["max"]
+        assert values.mean() == pytest.approx(grid["mean"], rel=1e-9)
+        assert volume.grid_parameters[grid["name"]] == grid["parameters"]
+
+
+@pytest.mark.parametrize("suffix", [".vdb", ".exr"])
+def test_write_then_read_gives_back_every_grid_and_the_surface(suffix, cli, tmp_path):
+    volume = reliefdf.bake(load_png("rocks")[:100, :70], variant="both", slices=3, wrap="clamp")
+    path = tmp_path / f"v{suffix}"
+    volume.write(path)
+    back = reliefdf.read(path)
+    assert back.shape == volume.shape and back.wrap == "clamp" and back.depth == volume.depth
+    for name, values in volume.grids.items():
+        np.testing.assert_array_equal(back.grids[name], values)
+    np.testing.assert_array_equal(back.surface, volume.surface)
+    info = json.loads(cli("info", "--json", path).stdout)  # the CLI reads what Python wrote
+    assert (info["width"], info["height"], info["slices"]) == (70, 100, 3)
+
+
+def test_grids_are_read_only_views_that_keep_the_volume_alive():
+    volume = reliefdf.bake(load_png("rocks"), slices=2)
+    grid = volume.grids["donnelly"]
+    again = volume.grids["donnelly"]
+    assert grid.dtype == np.float32 and grid.shape == (2, 256, 256) and not grid.flags.writeable
+    assert np.shares_memory(grid, again)  # both view the volume's memory: no copy
+    copy = grid.copy()
+    del volume, again
+    gc.collect()
+    np.testing.assert_array_equal(grid, copy)
+    with pytest.raises(ValueError):
+        grid[0, 0, 0] = 1

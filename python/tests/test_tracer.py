@@ -1,0 +1,141 @@
+"""Tracer.trace against the C++ trace_batch (bit for bit), visible() against its second walk and
+the traced hits, and the GIL released while tracing."""
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import reliefdf
+from conftest import DATA, load_png
+
+
+def random_rays(n, size, max_angle_deg, seed):
+    """Entries uniform on the tile, directions uniform over the cone (cos theta uniform), plus a few
+    rays the tracer must refuse (upward, NaN)."""
+    rng = np.random.default_rng(seed)
+    entries = rng.uniform(0, size, (n, 2))
+    cos_theta = rng.uniform(np.cos(np.radians(max_angle_deg)), 1.0, n)
+    phi = rng.uniform(0, 2 * np.pi, n)
+    sin_theta = np.sqrt(1 - cos_theta**2)
+    directions = np.stack([sin_theta * np.cos(phi), sin_theta * np.sin(phi), cos_theta], axis=1)
+    directions[::997, 2] *= -1
+    entries[::1009, 0] = np.nan
+    return entries, directions
+
+
+@pytest.fixture(scope="module")
+def baked(tmp_path_factory, cli):
+    """The CLI's bake of a sample map with every grid the tracer steps."""
+    path = tmp_path_factory.mktemp("tracer") / "rocks.vdb"
+    cli("bake", DATA / "rocks.png", "-o", path, "--variant", "both", "--cones", "8", "--slices", "16", "-q")
+    return path
+
+
+@pytest.mark.parametrize("variant, mode", [("donnelly", "converge"), ("refined", "converge"), ("cones", "converge"), ("refined", "fixed")])
+def test_trace_equals_the_serial_cpp_trace_batch_bit_for_bit(variant, mode, baked, trace_reference, tmp_path):
+    entries, directions = random_rays(30000, 256, 80, seed=len(variant) + len(mode))
+    rays = tmp_path / "rays.bin"
+    np.concatenate([entries, directions], axis=1).astype(np.float64).tofile(rays)
+    hits = tmp_path / "hits.bin"
+    subprocess.run([str(trace_reference), str(baked), str(rays), str(hits), variant, mode, "0.05"], check=True)
+    expected = np.fromfile(hits, dtype=np.float64).reshape(-1, 8)
+
+    result = reliefdf.Tracer(reliefdf.read(baked)).trace(entries, directions, variant=variant, mode=mode, epsilon=0.05)
+    for column, key in enumerate(["hit", "t", "x", "y", "z", "steps", "fetches", "converged"]):
+        got = result[key].astype(np.float64)
+        assert got.shape == (30000,)
+        # Bit for bit: the same doubles, NaN where the reference has NaN.
+        assert np.array_equal(got.view(np.uint64), expected[:, column].view(np.uint64)), key
+    assert 0 < result["hit"].sum() < 30000
+
+
+def test_visible_agrees_between_its_two_walks_and_sees_back_out_of_every_hit(baked):
+    volume = reliefdf.read(baked)
+    tracer = reliefdf.Tracer(volume)
+    entries, directions = random_rays(20000, 256, 70, seed=3)
+    result = tracer.trace(entries, directions)
+    hit = result["hit"] & result["converged"]
+    points = np.stack([result["x"], result["y"], result["z"]], axis=1)[hit]
+    back = -directions[hit]
+    seen = tracer.visible(points, back)
+    # A ray's first hit sees the viewer back along the ray (rounding may graze a few).
+    assert seen.mean() > 0.99
+    # Points below the surface, looking up, are hidden; the same queries by both walks agree.
+    rng = np.random.default_rng(4)
+    xy = rng.uniform(0, 256, (20000, 2))
+    depth = np.full(20000, volume.depth * 0.999)
+    up = np.column_stack([rng.uniform(-0.5, 0.5, (20000, 2)), -np.ones(20000)])
+    up /= np.linalg.norm(up, axis=1, keepdims=True)
+    queries = np.column_stack([xy, depth])
+    pyramid = tracer.visible(queries, up)
+    assert np.array_equal(pyramid, tracer.visible(queries, up, walk="cells"))
+    assert 0 < pyramid.sum() < 20000 or not pyramid.any()
+
+
+def test_a_tracer_keeps_its_volume_alive():
+    tracer = reliefdf.Tracer(reliefdf.bake(load_png("studs"), variant="both", slices=8))
+    entries, directions = random_rays(1000, 256, 60, seed=5)
+    first = tracer.trace(entries, directions)["t"]
+    import gc
+
+    gc.collect()
+    np.testing.assert_array_equal(tracer.trace(entries, directions)["t"], first)
+
+
+def test_two_python_threads_tracing_at_once_are_faster_than_one_after_the_other(baked):
+    """Each call is held to one worker thread, so only a released GIL lets two run at once."""
+    tracer = reliefdf.Tracer(reliefdf.read(baked))
+    entries, directions = random_rays(400000, 256, 80, seed=6)
+
+    def trace():
+        tracer.trace(entries, directions, variant="refined", threads=1)
+
+    def sequential():
+        t0 = time.perf_counter()
+        trace()
+        trace()
+        return time.perf_counter() - t0
+
+    def concurrent():
+        threads = [threading.Thread(target=trace) for _ in range(2)]
+        t0 = time.perf_counter()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        return time.perf_counter() - t0
+
+    trace()  # warm up
+    # The best of several rounds each, against the noise of a shared machine; a round that shows
+    # the gain ends the test.
+    one_after_the_other, at_once = float("inf"), float("inf")
+    for _ in range(6):
+        one_after_the_other = min(one_after_the_other, sequential())
+        at_once = min(at_once, concurrent())
+        if at_once < 0.8 * one_after_the_other:
+            break
+    assert at_once < 0.8 * one_after_the_other, (at_once, one_after_the_other)
+
+
+def test_python_code_runs_while_a_trace_runs(baked):
+    tracer = reliefdf.Tracer(reliefdf.read(baked))
+    entries, directions = random_rays(400000, 256, 80, seed=7)
+    spins, done = [0], threading.Event()
+
+    def spin():
+        while not done.is_set():
+            spins[0] += 1
+
+    counter = threading.Thread(target=spin)
+    counter.start()
+    time.sleep(0.05)
+    before = spins[0]
+    tracer.trace(entries, directions, threads=1)
+    during = spins[0] - before
+    done.set()
+    counter.join()
+    # With the GIL held for the whole call the counter would stand still until it returned
+    # (sys.getswitchinterval() lets it run at most once, for 5 ms).
+    assert during > 10000, during
