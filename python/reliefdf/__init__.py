@@ -7,6 +7,6 @@ command line; the same options, defaults and one-line error messages.
 Errors: ValueError for a bad argument, reliefdf.Error (an OSError) for a file that is missing,
 unreadable or invalid. A failed write leaves no file behind.
 """
-from ._reliefdf import Error, Tracer, Volume, __version__, bake, read
+from ._reliefdf import Error, Tracer, Volume, __version__, bake, bake_file, read
 
-__all__ = ["Error", "Tracer", "Volume", "__version__", "bake", "read"]
+__all__ = ["Error", "Tracer", "Volume", "__version__", "bake", "bake_file", "read"]

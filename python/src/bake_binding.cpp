@@ -1,7 +1,10 @@
 #include "bake_binding.h"
 
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/filesystem.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/vector.h>
 #include <nanobind/stl/string.h>
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
@@ -12,11 +15,13 @@
 
 #include "errors.h"
 #include "numpy_arrays.h"
+#include "reliefdf/bake/bake_file.h"
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/bake/height_map_loader.h"
 #include "reliefdf/error.h"
 #include "reliefdf/height_field.h"
 #include "reliefdf/horizon_map.h"
+#include "reliefdf/volume_io.h"
 #include "reliefdf/volume_schema.h"
 
 namespace reliefdf::python {
@@ -25,7 +30,7 @@ namespace nb = nanobind;
 
 namespace {
 
-/// The options of `reliefdf bake` that shape the volume, with the CLI's ranges.
+/// The keywords of bake() and bake_file(): the options of `reliefdf bake`, with its defaults.
 struct BakeArguments {
     int slices = 16;
     std::optional<double> depth;
@@ -44,15 +49,32 @@ struct BakeArguments {
     int threads = 0;
 };
 
-/// The checked BakeOptions (depth_texels aside), or a ValueError in the CLI's words.
-BakeOptions bake_options(const BakeArguments& a) {
-    BakeOptions o;
-    check_range("slices", a.slices, 1, 4096);
+/// bake_file's keywords beyond bake()'s: what only a file has (channel, resize) or needs (the
+/// guards, half floats, the incremental skip).
+struct FileArguments {
+    std::optional<int> channel;
+    std::optional<std::pair<int, int>> resize;
+    bool half = false;
+    std::uint64_t max_voxels = FileBakeOptions{}.max_voxels;
+    std::optional<std::uint64_t> max_memory;  ///< MiB, as --max-memory
+    bool force = false;
+};
+
+/// The checked options, or a ValueError naming the keyword, with the CLI's ranges. bake_file()
+/// checks them again (its messages name the CLI's flags); this names Python's keywords.
+FileBakeOptions file_bake_options(const BakeArguments& a) {
+    FileBakeOptions file;
+    BakeOptions& o = file.bake;
+    check_range("slices", a.slices, 1, kMaxBakeSlices);
     o.slices = a.slices;
+    if (a.depth) check_range("depth", *a.depth, 1e-6, kMaxDepthTexels);
+    file.depth = a.depth;
     const std::optional<BakeVariant> variant = parse_bake_variant(a.variant);
     if (!variant) throw nb::value_error(("variant: '" + a.variant + "' is not donnelly, refined or both").c_str());
     o.variant = *variant;
-    if (!parse_wrap_mode(a.wrap)) throw nb::value_error(("wrap: '" + a.wrap + "' is not repeat or clamp").c_str());
+    const std::optional<WrapMode> wrap = parse_wrap_mode(a.wrap);
+    if (!wrap) throw nb::value_error(("wrap: '" + a.wrap + "' is not repeat or clamp").c_str());
+    file.wrap = *wrap;
     check_range("max_angle", a.max_angle, 1.0, 89.0);
     o.max_angle_deg = a.max_angle;
     check_range("cones", a.cones, 0, 1024);
@@ -78,8 +100,27 @@ BakeOptions bake_options(const BakeArguments& a) {
     } else if (a.horizon_min_elevation) {
         throw nb::value_error("horizon_min_elevation needs horizon");
     }
+    file.invert = a.invert;
     check_range("threads", a.threads, 0, 1024);
-    return o;
+    return file;
+}
+
+void add_file_arguments(FileBakeOptions& file, const FileArguments& a) {
+    if (a.channel) check_range("channel", *a.channel, 0, kMaxBakeChannel);
+    file.channel = a.channel;
+    if (a.resize) {
+        check_range("resize width", a.resize->first, 1, kMaxBakeResize);
+        check_range("resize height", a.resize->second, 1, kMaxBakeResize);
+    }
+    file.resize = a.resize;
+    file.half = a.half;
+    check_range("max_voxels", a.max_voxels, std::uint64_t(1), std::uint64_t(kMaxReadableVoxels));
+    file.max_voxels = a.max_voxels;
+    if (a.max_memory) {
+        check_range("max_memory", *a.max_memory, std::uint64_t(1), std::uint64_t(1) << 40);
+        file.max_memory_bytes = *a.max_memory << 20;
+    }
+    file.force = a.force;
 }
 
 /// The element type of a heights array (numpy's dtype name), or a ValueError.
@@ -100,7 +141,8 @@ auto without_gil(int threads, Body&& body) {
 }
 
 Volume bake(nb::handle heights_object, const BakeArguments& arguments, const std::string& source) {
-    BakeOptions options = bake_options(arguments);
+    const FileBakeOptions file = file_bake_options(arguments);
+    BakeOptions options = file.bake;
     const nb::object array = contiguous(heights_object, nullptr, "heights");
     const std::size_t ndim = nb::cast<std::size_t>(array.attr("ndim"));
     if (ndim != 2) throw nb::value_error(("heights must be a 2D array (height, width), not " + std::to_string(ndim) + "D").c_str());
@@ -118,7 +160,7 @@ Volume bake(nb::handle heights_object, const BakeArguments& arguments, const std
     options.source_parameters = {{kBakeInvert, std::int64_t(arguments.invert)},
                                  {kBakeSourceWidth, std::int64_t(width)},
                                  {kBakeSourceHeight, std::int64_t(height)}};
-    const WrapMode wrap = *parse_wrap_mode(arguments.wrap);
+    const WrapMode wrap = file.wrap;
     const void* samples = heights.data();
     return without_gil(arguments.threads, [&] {
         std::vector<float> normalised;
@@ -130,6 +172,20 @@ Volume bake(nb::handle heights_object, const BakeArguments& arguments, const std
         const HeightField field(int(width), int(height), heights_to_depths(normalised, options.depth_texels, arguments.invert), wrap);
         return bake_volume(field, options);
     });
+}
+
+nb::dict bake_file(const std::filesystem::path& input, const std::filesystem::path& output, const BakeArguments& arguments,
+                   const FileArguments& file_arguments) {
+    FileBakeOptions options = file_bake_options(arguments);
+    add_file_arguments(options, file_arguments);
+    const FileBakeResult result = without_gil(arguments.threads, [&] { return reliefdf::bake_file(input, output, options); });
+    nb::dict out;
+    out["up_to_date"] = result.up_to_date;
+    out["shape"] = nb::make_tuple(result.shape.slices, result.shape.height, result.shape.width);
+    out["depth"] = result.shape.depth_texels;
+    out["grids"] = nb::cast(result.grids);
+    out["seconds"] = result.seconds;
+    return out;
 }
 
 }  // namespace
@@ -164,6 +220,39 @@ void bind_bake(nb::module_& m) {
         "volume's source name.\n"
         "Releases the GIL. Raises ValueError for a bad argument (dtype, shape, NaN, a value outside [0, 1], an option "
         "out of range).");
+
+    const FileArguments f;
+    m.def(
+        "bake_file",
+        [](const std::filesystem::path& input, const std::filesystem::path& output, int slices, std::optional<double> depth,
+           const std::string& variant, const std::string& wrap, double max_angle, int cones, int cone_sectors, int directions,
+           int lateral_subdivision, double interpolate_slices, bool invert, bool exact, std::optional<int> horizon,
+           std::optional<double> horizon_min_elevation, int threads, std::optional<int> channel,
+           std::optional<std::pair<int, int>> resize, bool half, std::uint64_t max_voxels, std::optional<std::uint64_t> max_memory,
+           bool force) {
+            return bake_file(input, output,
+                             {slices, depth, variant, wrap, max_angle, cones, cone_sectors, directions, lateral_subdivision,
+                              interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads},
+                             {channel, resize, half, max_voxels, max_memory, force});
+        },
+        nb::arg("input"), nb::arg("output"), nb::kw_only(), nb::arg("slices") = d.slices, nb::arg("depth") = nb::none(),
+        nb::arg("variant") = d.variant, nb::arg("wrap") = d.wrap, nb::arg("max_angle") = d.max_angle, nb::arg("cones") = d.cones,
+        nb::arg("cone_sectors") = d.cone_sectors, nb::arg("directions") = d.directions,
+        nb::arg("lateral_subdivision") = d.lateral_subdivision, nb::arg("interpolate_slices") = d.interpolate_slices,
+        nb::arg("invert") = d.invert, nb::arg("exact") = d.exact, nb::arg("horizon") = nb::none(),
+        nb::arg("horizon_min_elevation") = nb::none(), nb::arg("threads") = d.threads, nb::arg("channel") = nb::none(),
+        nb::arg("resize") = nb::none(), nb::arg("half") = f.half, nb::arg("max_voxels") = f.max_voxels,
+        nb::arg("max_memory") = nb::none(), nb::arg("force") = f.force,
+        "Bakes the height map file `input` (any format OpenImageIO reads) into `output` (.vdb or .exr), exactly as "
+        "`reliefdf bake input -o output` does, with the same options and defaults (keywords are the flags' names "
+        "with _ for -).\n\n"
+        "channel: image channel (default: luminance of RGB, else 0). resize: (width, height) to resample to first. "
+        "half: store 16-bit floats. max_voxels, max_memory (MiB, default this machine's memory): the size guards. "
+        "force: bake even when the output is up to date (it records the hashes of its input and options).\n"
+        "Returns a dict: up_to_date (bool: the output was already a bake of this input and these options, and was "
+        "left as it was), shape (slices, height, width), depth, grids (names), seconds.\n"
+        "Releases the GIL. Raises ValueError for a bad option and reliefdf.Error for a missing, unreadable or invalid "
+        "input, an unwritable output or a size guard; the output is written atomically (never partly).");
 }
 
 }  // namespace reliefdf::python

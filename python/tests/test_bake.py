@@ -110,3 +110,19 @@ def test_grids_are_read_only_views_that_keep_the_volume_alive():
     np.testing.assert_array_equal(grid, copy)
     with pytest.raises(ValueError):
         grid[0, 0, 0] = 1
+
+
+def test_bake_file_writes_the_bytes_of_the_cli_with_the_same_defaults_and_skips_up_to_date_outputs(cli, tmp_path):
+    for name, keywords, flags in [
+        ("text_color", {}, []),
+        ("bricks", {"variant": "refined", "max_angle": 60.0, "half": True, "resize": (64, 80)},
+         ["--variant", "refined", "--max-angle", "60", "--half", "--resize", "64x80"]),
+        ("dunes", {"channel": 0, "invert": True, "wrap": "clamp", "horizon": 8}, ["--channel", "0", "--invert", "--wrap", "clamp", "--horizon", "8"]),
+    ]:
+        ours, theirs = tmp_path / f"{name}.exr", tmp_path / f"{name}-cli.exr"
+        result = reliefdf.bake_file(DATA / f"{name}.png", ours, **keywords)
+        cli("bake", DATA / f"{name}.png", "-o", theirs, *flags, "-q")
+        assert ours.read_bytes() == theirs.read_bytes(), name
+        assert not result["up_to_date"] and result["grids"] == list(reliefdf.read(ours).grids)
+        assert reliefdf.bake_file(DATA / f"{name}.png", ours, **keywords)["up_to_date"]
+        assert not reliefdf.bake_file(DATA / f"{name}.png", ours, force=True, **keywords)["up_to_date"]

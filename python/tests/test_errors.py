@@ -125,3 +125,24 @@ def test_rays_that_do_not_go_down_or_are_not_finite_miss():
     tracer = reliefdf.Tracer(reliefdf.bake(GOOD, slices=2))
     result = tracer.trace(np.array([[1.0, 1.0], [np.nan, 1.0], [1.0, 1.0]]), np.array([[0, 0, -1.0], [0, 0, 1.0], [0, 0, 1.0]]))
     assert result["hit"].tolist() == [False, False, True]
+
+
+def test_bake_file_failures_raise_the_documented_exceptions_and_write_nothing(tmp_path):
+    out = tmp_path / "out.exr"
+    with pytest.raises(reliefdf.Error, match="no such file"):
+        reliefdf.bake_file(tmp_path / "missing.png", out)
+    damaged = tmp_path / "damaged.png"
+    damaged.write_bytes((DATA / "rocks.png").read_bytes()[:3000])
+    with pytest.raises(reliefdf.Error) as error:
+        reliefdf.bake_file(damaged, out)
+    assert "\n" not in str(error.value)
+    with pytest.raises(reliefdf.Error, match="max-voxels"):
+        reliefdf.bake_file(DATA / "rocks.png", out, max_voxels=1000)
+    with pytest.raises(ValueError, match="unknown output extension"):
+        reliefdf.bake_file(DATA / "rocks.png", tmp_path / "out.tif")
+    for options in ({"slices": 5000}, {"channel": -1}, {"resize": (0, 4)}, {"variant": "refined", "cones": 3}, {"max_memory": 0}):
+        with pytest.raises(ValueError):
+            reliefdf.bake_file(DATA / "rocks.png", out, **options)
+    with pytest.raises(reliefdf.Error):
+        reliefdf.bake_file(DATA / "rocks.png", tmp_path / "no" / "dir" / "out.vdb")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["damaged.png"]
