@@ -15,6 +15,7 @@ packages=(
   libgtest-dev
   clang libfuzzer-14-dev libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets
   python3-openvdb python3-numpy
+  python3-dev python3-venv python3-pip    # the Python package: its extension module and the venv it is tested in
   time                                    # tests/bitflip_sweep.py measures peak memory with GNU time
   fonts-dejavu-core                       # the labels of `reliefdf compare --plot`
   libegl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri  # reliefdf_gl: headless GL (llvmpipe without a GPU)
