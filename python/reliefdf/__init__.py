@@ -10,3 +10,7 @@ unreadable or invalid. A failed write leaves no file behind.
 from ._reliefdf import Error, Tracer, Volume, __version__, bake, bake_file, read
 
 __all__ = ["Error", "Tracer", "Volume", "__version__", "bake", "bake_file", "read"]
+
+# Named by the package rather than its extension module: in tracebacks, and for pickle (a Dask
+# worker's exception travels by name).
+Error.__module__ = __name__

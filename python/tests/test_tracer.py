@@ -84,6 +84,15 @@ def test_a_tracer_keeps_its_volume_alive():
     np.testing.assert_array_equal(tracer.trace(entries, directions)["t"], first)
 
 
+def best_time(run, rounds=3):
+    times = []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
 def test_two_python_threads_tracing_at_once_are_faster_than_one_after_the_other(baked):
     """Each call is held to one worker thread, so only a released GIL lets two run at once."""
     tracer = reliefdf.Tracer(reliefdf.read(baked))
@@ -108,6 +117,12 @@ def test_two_python_threads_tracing_at_once_are_faster_than_one_after_the_other(
         return time.perf_counter() - t0
 
     trace()  # warm up
+    # What two cores give one call (TBB inside, no GIL involved) is what two Python threads can gain:
+    # on a machine whose second core is taken by other work there is nothing to show.
+    one_core = best_time(lambda: tracer.trace(entries, directions, variant="refined", threads=1))
+    two_cores = best_time(lambda: tracer.trace(entries, directions, variant="refined", threads=2))
+    if two_cores > 0.8 * one_core:
+        pytest.skip(f"no second core free: one call takes {two_cores:.2f} s on 2 threads, {one_core:.2f} s on 1")
     # The best of several rounds each, against the noise of a shared machine; a round that shows
     # the gain ends the test.
     one_after_the_other, at_once = float("inf"), float("inf")
