@@ -45,6 +45,16 @@ def best_of(repeat, run):
     return min(times)
 
 
+def interleaved_best(repeat, runs):
+    """The best time of each run over `repeat` rounds, each round running every one in turn, so that
+    the machine's changing load falls on all of them alike."""
+    best = [float("inf")] * len(runs)
+    for _ in range(repeat):
+        for i, run in enumerate(runs):
+            best[i] = min(best[i], best_of(1, run))
+    return best
+
+
 def bake_rows(cli, work, repeat):
     """1024^2 x 64, variant donnelly (the default): seconds of each path, best of `repeat`."""
     with Image.open(DATA / "rocks.png") as image:
@@ -55,10 +65,13 @@ def bake_rows(cli, work, repeat):
         samples = np.array(image)
     assert samples.dtype == np.uint16 and samples.shape == (1024, 1024)
     out = work / "bake.exr"
-    t_cli = best_of(repeat, lambda: subprocess.run([cli, "bake", png, "-o", out, "--slices", "64", "-q"], check=True))
-    t_file = best_of(repeat, lambda: reliefdf.bake_file(png, out, slices=64, force=True))
-    t_numpy = best_of(repeat, lambda: reliefdf.bake(samples, slices=64).write(out))
-    return t_cli, t_file, t_numpy
+    # --force / force=True: the output of the previous round is up to date, and would be skipped.
+    paths = [
+        lambda: subprocess.run([cli, "bake", png, "-o", out, "--slices", "64", "-q", "--force"], check=True),
+        lambda: reliefdf.bake_file(png, out, slices=64, force=True),
+        lambda: reliefdf.bake(samples, slices=64).write(out),
+    ]
+    return interleaved_best(repeat, paths)
 
 
 def random_rays(n, size, max_angle_deg, seed=7):
@@ -88,7 +101,7 @@ def trace_rows(bench_tracer, rays, repeat):
     for variant, mrays in cpp.items():
         seconds = best_of(repeat, lambda: tracer.trace(entries, directions, variant=variant))
         rows[variant] = (mrays, rays / seconds / 1e6)
-    return rows
+    return rows, out
 
 
 def batch_rows(cli, work, repeat):
@@ -111,8 +124,7 @@ def batch_rows(cli, work, repeat):
     def batch():
         subprocess.run([cli, "bake", *inputs, "--output-dir", out, "--format", "exr", "-q", "--force"], check=True)
 
-    t_separate = best_of(repeat, separate)
-    t_batch = best_of(repeat, batch)
+    t_separate, t_batch = interleaved_best(repeat, [separate, batch])
     from distributed import Client, LocalCluster
 
     t0 = time.perf_counter()
@@ -149,7 +161,7 @@ def main():
         print(f"| `reliefdf.bake_file` | {t_file:.2f} | {t_file / t_cli:.3f} |")
         print(f"| `reliefdf.bake(numpy)` + `Volume.write` | {t_numpy:.2f} | {t_numpy / t_cli:.3f} |\n")
 
-        rows = trace_rows(bench_tracer, args.rays, args.repeat)
+        rows, cpp_table = trace_rows(bench_tracer, args.rays, args.repeat)
         print(f"| trace {args.rays} random rays, 256² rocks, all threads | C++ trace_batch Mrays/s | Tracer.trace Mrays/s | Python / C++ |")
         print("|---|---|---|---|")
         for variant, (cpp, py) in rows.items():
