@@ -8,8 +8,10 @@ outputs of every method are checked to be byte-identical to the first's. Each me
 the median of --repeat runs, taken round-robin so that load on the machine falls on all of them; the
 ratios are against the 16 processes run one after another, from the same run.
 
-A method is a function (inputs, output directory, flags) -> None registered in METHODS; the Dask
-column of the Python package adds one there.
+A method is a function (inputs, output directory, flags) -> None registered in METHODS. Run by a
+Python with the reliefdf package and distributed (build/python-venv/bin/python after
+scripts/test_python.sh), it also times reliefdf.dask.bake_many on a LocalCluster of 2 worker
+processes (started before the runs, untimed).
 
 usage: bench/run_batch_bench.py [--reliefdf PATH] [--repeat N] [--flags "..."] [--json PATH]
 """
@@ -68,12 +70,56 @@ def cli_processes_two_at_a_time(inputs: list[Path], out: Path, flags: list[str])
         list(pool.map(lambda path: one_process(path, out, flags), inputs))
 
 
+def bake_file_keywords(flags: list[str]) -> dict:
+    """CLI bake flags as reliefdf.bake_file keywords: "--max-angle 60 --half" -> {"max_angle": 60, "half": True}."""
+    keywords, i = {}, 0
+    while i < len(flags):
+        name = flags[i].lstrip("-").replace("-", "_")
+        if i + 1 < len(flags) and not flags[i + 1].startswith("--"):
+            text = flags[i + 1]
+            try:
+                value = int(text)
+            except ValueError:
+                try:
+                    value = float(text)
+                except ValueError:
+                    value = tuple(map(int, text.lower().split("x"))) if name == "resize" else text
+            keywords[name] = value
+            i += 2
+        else:
+            keywords[name] = True
+            i += 1
+    return keywords
+
+
+_dask_client = None
+
+
+def dask_two_workers(inputs: list[Path], out: Path, flags: list[str]) -> None:
+    """(d) reliefdf.dask.bake_many on a LocalCluster of 2 worker processes (1 thread each, threads=1
+    per bake), started once before the first run and not timed."""
+    import reliefdf.dask
+
+    outcomes = reliefdf.dask.bake_many(inputs, [out / f"{p.stem}.exr" for p in inputs], client=_dask_client,
+                                       threads=1, **bake_file_keywords(flags))
+    if not all(o.ok for o in outcomes):
+        sys.exit("dask: " + "; ".join(o.error for o in outcomes if not o.ok))
+
+
 BASELINE = "16 processes, one after another"
 METHODS = {
     "CLI batch, 1 process (--output-dir)": cli_batch,
     BASELINE: cli_processes,
     "16 processes, 2 at a time": cli_processes_two_at_a_time,
 }
+# With the Python package and distributed importable (e.g. build/python-venv/bin/python), Dask too.
+try:
+    import distributed
+    import reliefdf.dask  # noqa: F401
+
+    METHODS["Dask, 2 worker processes (reliefdf.dask.bake_many)"] = dask_two_workers
+except ImportError:
+    distributed = None
 
 
 def outputs(directory: Path) -> dict[str, bytes]:
@@ -91,6 +137,11 @@ def main() -> None:
     RELIEFDF = args.reliefdf
     flags = shlex.split(args.flags)
 
+    global _dask_client
+    if distributed is not None:
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+        _dask_client = distributed.Client(cluster)
+        _dask_client.run(lambda: __import__("reliefdf"))  # loaded on both workers before any timing
     times: dict[str, list[float]] = {name: [] for name in METHODS}
     load_start = load_average()
     with tempfile.TemporaryDirectory() as tmp:

@@ -4,9 +4,10 @@
   1. bake: reliefdf.bake_file, and reliefdf.bake(numpy) + Volume.write, against `reliefdf bake` of
      the same 1024x1024 image into 64 slices (best of --repeat each);
   2. trace: Tracer.trace rays/s against reliefdf_bench_tracer's trace_batch on all threads, same map,
-     same bake, the same number of random rays over the same 80-degree cone;
-  3. batch: 16 sample-size maps (256x256) as 16 separate CLI processes, one `reliefdf bake IN...
-     --output-dir` run, and reliefdf.dask.bake_many on a LocalCluster of 2 worker processes.
+     same bake, the same number of random rays over the same 80-degree cone.
+
+Batch baking (the CLI batch and reliefdf.dask.bake_many against 16 CLI processes) is
+bench/run_batch_bench.py's; run it with the same Python to get the Dask column.
 
 Run it with a Python that has the package installed, e.g. the venv scripts/test_python.sh makes:
     build/python-venv/bin/python bench/run_python_bench.py [--build build] [--repeat 3]
@@ -14,9 +15,6 @@ Run it with a Python that has the package installed, e.g. the venv scripts/test_
 from __future__ import annotations
 
 import argparse
-import os
-import re
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -27,7 +25,6 @@ import numpy as np
 from PIL import Image
 
 import reliefdf
-import reliefdf.dask
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import machine_info  # noqa: E402
@@ -84,7 +81,7 @@ def random_rays(n, size, max_angle_deg, seed=7):
 
 
 def trace_rows(bench_tracer, rays, repeat):
-    """Mrays/s per variant: (C++ trace_batch on all threads, Tracer.trace)."""
+    """Mrays/s per variant: (C++ trace_batch on all threads, Tracer.trace), and bench_tracer's output."""
     out = subprocess.run([bench_tracer, "--rays", str(rays)], check=True, capture_output=True, text=True).stdout
     threads = str(machine_info.usable_cores())
     cpp = {}
@@ -102,42 +99,6 @@ def trace_rows(bench_tracer, rays, repeat):
         seconds = best_of(repeat, lambda: tracer.trace(entries, directions, variant=variant))
         rows[variant] = (mrays, rays / seconds / 1e6)
     return rows, out
-
-
-def batch_rows(cli, work, repeat):
-    """Seconds for 16 maps of 256^2 (default options): separate processes, one batch run, Dask."""
-    maps = sorted(p for p in DATA.glob("*.png"))
-    inputs = []
-    for i in range(16):
-        copy = work / "in" / f"map{i:02d}.png"
-        copy.parent.mkdir(exist_ok=True)
-        shutil.copy(maps[i % len(maps)], copy)
-        inputs.append(copy)
-    out = work / "out"
-    out.mkdir(exist_ok=True)
-    outputs = [out / f"{p.stem}.exr" for p in inputs]
-
-    def separate():
-        for source, target in zip(inputs, outputs):
-            subprocess.run([cli, "bake", source, "-o", target, "-q", "--force"], check=True)
-
-    def batch():
-        subprocess.run([cli, "bake", *inputs, "--output-dir", out, "--format", "exr", "-q", "--force"], check=True)
-
-    t_separate, t_batch = interleaved_best(repeat, [separate, batch])
-    from distributed import Client, LocalCluster
-
-    t0 = time.perf_counter()
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
-        client.run(lambda: __import__("reliefdf"))  # the package loaded on both workers
-        startup = time.perf_counter() - t0
-
-        def dask():
-            outcomes = reliefdf.dask.bake_many(inputs, outputs, client=client, force=True, threads=1)
-            assert all(o.ok for o in outcomes), [o.error for o in outcomes if not o.ok]
-
-        t_dask = best_of(repeat, dask)
-    return t_separate, t_batch, t_dask, startup
 
 
 def main():
@@ -161,19 +122,12 @@ def main():
         print(f"| `reliefdf.bake_file` | {t_file:.2f} | {t_file / t_cli:.3f} |")
         print(f"| `reliefdf.bake(numpy)` + `Volume.write` | {t_numpy:.2f} | {t_numpy / t_cli:.3f} |\n")
 
-        rows, cpp_table = trace_rows(bench_tracer, args.rays, args.repeat)
+        rows, _ = trace_rows(bench_tracer, args.rays, args.repeat)
         print(f"| trace {args.rays} random rays, 256² rocks, all threads | C++ trace_batch Mrays/s | Tracer.trace Mrays/s | Python / C++ |")
         print("|---|---|---|---|")
         for variant, (cpp, py) in rows.items():
             print(f"| {variant} | {cpp:.2f} | {py:.2f} | {py / cpp:.2f} |")
         print()
-
-        t_separate, t_batch, t_dask, startup = batch_rows(cli, work, args.repeat)
-        print("| 16 maps of 256² (defaults), best of %d | seconds | speed-up vs 16 processes |\n|---|---|---|" % args.repeat)
-        print(f"| 16 separate `reliefdf bake` processes | {t_separate:.2f} | 1.00 |")
-        print(f"| one `reliefdf bake IN... --output-dir` | {t_batch:.2f} | {t_separate / t_batch:.2f} |")
-        print(f"| `reliefdf.dask.bake_many`, 2 worker processes (threads=1 each) | {t_dask:.2f} | {t_separate / t_dask:.2f} |")
-        print(f"\n(The Dask cluster's start, not in the row: {startup:.1f} s.)")
 
 
 if __name__ == "__main__":
