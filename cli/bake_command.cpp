@@ -202,6 +202,14 @@ std::function<int()> add_bake_command(CLI::App& app) {
     add_number(cmd, "--directions", args->bake.directions, 1, 65536,
                "Refined map: sweep directions over the cone, at least (bake time is linear in it)")
         ->capture_default_str();
+    cmd->add_option_function<std::string>(
+           "--lookup", [args](const std::string& text) { args->bake.lookup = *parse_lookup(text); },
+           "Refined and cone maps: the lookup their values are safe for (nearest: the voxel whose cell holds the "
+           "point, tighter and one fetch)")
+        ->check(CLI::Validator(
+            [](const std::string& text) { return parse_lookup(text) ? std::string() : "expected trilinear or nearest"; },
+            "{trilinear,nearest}"))
+        ->default_str(std::string(to_string(args->bake.lookup)));
     add_number(cmd, "--cones", args->bake.cone_bins, 0, 1024,
                "Directional cone maps: K = bands x --cone-sectors bins (equal polar bands, equal azimuth "
                "sectors), one extra grid each; 0 = none")

@@ -173,6 +173,7 @@ private:
             if (radians(o.max_angle_deg) != binning.max_angle)
                 throw std::logic_error("scene " + name + ": the max angle does not round-trip through degrees");
             o.directions = options.refined->directions;
+            o.lookup = options.refined->lookup;
             o.cone_bins = binning.count() > 1 ? binning.count() : 0;
             o.cone_sectors = binning.sectors;
         }

@@ -73,12 +73,13 @@ std::vector<Grid> bake_refined_grids(const HeightField& field, const VolumeShape
         options.binning.bands = o.cone_bins / o.cone_sectors;
     }
     options.directions = o.directions;
+    options.lookup = o.lookup;
     options.progress = stage_progress(o, BakeStage::Refined);
     RefinedMaps maps = bake_refined(field, shape, donnelly.values, options);
 
     const Parameters common = {
         {kParamMethod, kMethodConeSweep},
-        {kParamLookup, kLookupTrilinear},
+        {kParamLookup, std::string(to_string(o.lookup))},
         {kParamMaxAngleDeg, o.max_angle_deg},
         {kParamDirections, std::int64_t(o.directions)},
         {kParamSweepDirections, std::int64_t(maps.sweep_directions)},

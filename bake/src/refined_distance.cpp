@@ -69,6 +69,44 @@ std::vector<float> bake_cross_section_clearance(const HeightField& field, const 
     return out;
 }
 
+/// The support of one lookup (see the header): the radii rho_0 = 0 < ... < rho_count at which the
+/// ball bound is evaluated, so that for |Q - v| in [rho_i, rho_i+1] the stored value is at most
+/// r(Q) + |v - Q| - margin wherever it is at most tau(rho_i+1) + rho_i - margin; and the groups of
+/// the cross-section test, whose intervals are built for the ball of the group's radius (each
+/// radius belongs to the smallest group whose ball contains it).
+///  - Trilinear: a blend at Q reads the cells around v, all within M = 2m, and costs m (Jensen):
+///    four radii up to M, margin m, groups of radius M/2 (rho_1, rho_2) and M (rho_3, rho_4).
+///  - Nearest: a lookup at Q reads v only for Q in v's own cell, all within m, and costs nothing:
+///    the one radius m, margin 0, one group of radius m.
+struct SupportRadii {
+    static constexpr int kMaxRadii = 4, kMaxGroups = 2;
+    int count = 0;
+    float radius[kMaxRadii + 1] = {};
+    float margin = 0;
+    int groups = 0;
+    double group_radius[kMaxGroups] = {};
+    int group_of[kMaxRadii] = {};  ///< the group of radius[r + 1]
+
+    /// `m`: half a voxel diagonal, rounded up.
+    SupportRadii(Lookup lookup, float m) {
+        if (lookup == Lookup::Nearest) {
+            count = 1;
+            radius[1] = m;
+            groups = 1;
+            group_radius[0] = m;
+            return;
+        }
+        count = kMaxRadii;
+        for (int r = 0; r <= count; ++r) radius[r] = 2 * m * float(r) / float(count);
+        margin = m;
+        groups = kMaxGroups;
+        const double half = radius[count] / 2;
+        for (int g = 0; g < groups; ++g) group_radius[g] = 2 * half * (g + 1) / groups;
+        for (int r = 0; r < count; ++r) group_of[r] = (r * groups) / count;
+    }
+    float largest() const { return radius[count]; }
+};
+
 /// One sweep patch: its central lines, one per lattice point of the top plane, snapped to the
 /// nearest voxel column on every slice. On slice k the line through lattice point (a, b) passes
 /// (a, b) + z_k (sx, sy); the voxel column nearest to it is (a, b) + shift[k], offset[k] away (the
@@ -97,10 +135,12 @@ struct CentralLines {
         std::vector<Interval> list;
         std::vector<int> first;
     };
-    static constexpr int kGroups = 2;
+    static constexpr int kGroups = SupportRadii::kMaxGroups;
     Intervals groups[kGroups];
+    int group_count = 0;  ///< groups in use (SupportRadii::groups)
 
-    CentralLines(const DirectionPatch& patch, const VolumeShape& shape, WrapMode wrap, double support_radius) {
+    CentralLines(const DirectionPatch& patch, const VolumeShape& shape, WrapMode wrap, const SupportRadii& support)
+        : group_count(support.groups) {
         const int D = shape.slices;
         const double sx = patch.centre.x / patch.centre.z, sy = patch.centre.y / patch.centre.z;
         shift_x.resize(D);
@@ -121,8 +161,8 @@ struct CentralLines {
         const double descent = std::max(patch.centre.z, std::cos(patch.theta0));
         const double horizontal = std::hypot(patch.centre.x, patch.centre.y);
         const std::vector<double> levels = clearance_levels(shape);
-        for (int g = 0; g < kGroups; ++g) {
-            const double rho = 2 * support_radius * (g + 1) / kGroups;
+        for (int g = 0; g < group_count; ++g) {
+            const double rho = support.group_radius[g];
             Intervals& out = groups[g];
             out.first.resize(D + 1);
             for (int k = 0; k < D; ++k) {
@@ -181,16 +221,15 @@ struct Clearances {
     float inside;   ///< interior: to the air
 };
 
-/// Support radii rho_0 = 0 < ... < rho_n = M at which the ball bound is evaluated (see the header):
-/// for |Q - v| in [rho_i, rho_i+1], r(Q) + |v - Q| >= tau(rho_i+1) + rho_i.
-constexpr int kRadii = 4;
-
 struct SweepInputs {
     const VolumeShape& shape;
     WrapMode wrap;
     const std::vector<Clearances>& clearances;
     const std::vector<float>& cross_section;  ///< bake_cross_section_clearance
-    float radius[kRadii + 1];
+    const SupportRadii& support;
+    /// m - margin: a voxel is settled once acc <= donnelly - settle (then the stored value is
+    /// donnelly - m whatever later patches add; see bake_refined).
+    float settle;
 };
 
 /// A monotone stack of (index, threshold) entries, thresholds increasing towards the top: a push
@@ -269,7 +308,8 @@ struct ReachabilityPass {
     const std::vector<Clearances>& clearances;
     const std::vector<float>& acc;
     float alpha;           ///< tube growth per unit arc (CentralLines::spread)
-    float largest_radius;  ///< M: a voxel blocked for it gets nothing from the patch
+    float largest_radius;  ///< SupportRadii::largest(): a voxel blocked for it gets nothing from the patch
+    float settle;          ///< SweepInputs::settle
 
     /// Fills scratch.voxel, g, clearance and open for the line through lattice point (a, b);
     /// returns the shallowest open slice, or D when no voxel of the line can change.
@@ -296,11 +336,11 @@ struct ReachabilityPass {
             s.g[k] = c.outside - lines.offset[k] - alpha * lines.arc[k];
             best = std::max(best, c.inside - lines.offset[k] + alpha * lines.arc[k]);
             s.clearance[k] = best - (lines.offset[k] + alpha * lines.arc[k]);
-            // Once acc <= donnelly the stored value is donnelly - m whatever comes later; a voxel
+            // Once acc <= donnelly - settle the stored value is donnelly - m whatever comes later; a voxel
             // blocked for the largest radius gets nothing from this patch. Voxels whose centre is in
             // the solid (donnelly 0) keep donnelly - m = -m: lowering a value is always safe, and
             // bounds there could only be small positive numbers.
-            s.open[k] = c.outside > 0 && acc[std::size_t(v)] > c.outside && !(s.clearance[k] > largest_radius);
+            s.open[k] = c.outside > 0 && acc[std::size_t(v)] > c.outside - settle && !(s.clearance[k] > largest_radius);
             if (s.open[k] && top == D) top = k;
         }
         return top;
@@ -323,7 +363,7 @@ struct CrossSectionPass {
     /// the sentinel at the bottom of each group's interval stack.
     void operator()(long a, long b, int top, LineScratch& s) const {
         const std::size_t plane = std::size_t(shape.width) * std::size_t(shape.height);
-        for (int grp = 0; grp < CentralLines::kGroups; ++grp) {
+        for (int grp = 0; grp < lines.group_count; ++grp) {
             const std::vector<CentralLines::Interval>& list = lines.groups[grp].list;
             LineScratch::Cross& cs = s.cross[grp];
             int end = int(list.size());
@@ -363,7 +403,7 @@ struct CrossSectionPass {
 /// lines write disjoint entries of acc and run in parallel.
 struct FreeLengthPass {
     const CentralLines& lines;
-    const float (&radius)[kRadii + 1];
+    const SupportRadii& support;
     float alpha;      ///< tube growth per unit arc (CentralLines::spread)
     float lipschitz;  ///< g is (1 + alpha)-Lipschitz in arc length
     std::vector<float>& acc;
@@ -393,7 +433,7 @@ struct FreeLengthPass {
     /// Pushes the intervals of slice k that can matter (below end - 1, the stack's sentinel), the
     /// same way: an interval with a larger value can never be the first blocked for queries above.
     void push_intervals(int k, LineScratch& s) const {
-        for (int grp = 0; grp < CentralLines::kGroups; ++grp) {
+        for (int grp = 0; grp < lines.group_count; ++grp) {
             LineScratch::Cross& cs = s.cross[grp];
             const std::vector<int>& first = lines.groups[grp].first;
             for (int q = std::min(first[k + 1], cs.end - 1) - 1; q >= first[k]; --q)
@@ -412,17 +452,17 @@ struct FreeLengthPass {
         float result = kInf;
         int limit = s.segments.size;
         int limit_cross[CentralLines::kGroups];
-        for (int grp = 0; grp < CentralLines::kGroups; ++grp) limit_cross[grp] = s.cross[grp].intervals.size;
-        for (int r = kRadii - 1; r >= 0; --r) {
+        for (int grp = 0; grp < lines.group_count; ++grp) limit_cross[grp] = s.cross[grp].intervals.size;
+        const float* radius = support.radius;
+        for (int r = support.count - 1; r >= 0; --r) {
             const float rho = radius[r + 1];
             if (s.clearance[k] > rho) break;
             const float c = rho + lines.offset[k] - alpha * arc;
-            const int p = s.segments.topmost_at_most(limit, c, r == kRadii - 1);
+            const int p = s.segments.topmost_at_most(limit, c, r == support.count - 1);
             limit = p + 1;
             const int seg = s.segments.index[p];
             const float tau_ball = lines.arc[seg] + std::max(0.0f, (s.g[seg] - c) / lipschitz) - arc;
-            // Radius rho_r+1 belongs to the smallest group whose ball contains it.
-            const int grp = (r * CentralLines::kGroups) / kRadii;
+            const int grp = support.group_of[r];
             const ThresholdStack& intervals = s.cross[grp].intervals;
             const int pc = intervals.topmost_at_most(limit_cross[grp], c, limit_cross[grp] == intervals.size);
             limit_cross[grp] = pc + 1;
@@ -438,12 +478,12 @@ struct FreeLengthPass {
 /// Each central line runs the three passes in turn; a line without open voxels stops after the first.
 void sweep_patch(const DirectionPatch& patch, const SweepInputs& in, std::vector<float>& acc) {
     const VolumeShape& shape = in.shape;
-    const CentralLines lines(patch, shape, in.wrap, in.radius[kRadii] / 2);
+    const CentralLines lines(patch, shape, in.wrap, in.support);
     const bool repeat = in.wrap == WrapMode::Repeat;
     const float alpha = lines.spread;
-    const ReachabilityPass reachability{shape, repeat, lines, in.clearances, acc, alpha, in.radius[kRadii]};
+    const ReachabilityPass reachability{shape, repeat, lines, in.clearances, acc, alpha, in.support.largest(), in.settle};
     const CrossSectionPass cross_sections{shape, repeat, lines, in.cross_section};
-    const FreeLengthPass free_lengths{lines, in.radius, alpha, 1 + alpha, acc};
+    const FreeLengthPass free_lengths{lines, in.support, alpha, 1 + alpha, acc};
 
     tbb::parallel_for(tbb::blocked_range<long>(lines.first_b, lines.last_b + 1), [&](const tbb::blocked_range<long>& rows) {
         LineScratch scratch(shape.slices, lines);
@@ -507,8 +547,10 @@ RefinedMaps bake_refined(const HeightField& field, const VolumeShape& shape, con
     }
     const SweepDirections sweep = make_sweep_directions(binning, options.directions);
     const std::vector<float> cross_section = bake_cross_section_clearance(field, shape);
-    SweepInputs inputs{shape, field.wrap(), clearances, cross_section, {}};
-    for (int r = 0; r <= kRadii; ++r) inputs.radius[r] = 2 * m * float(r) / kRadii;
+    const SupportRadii support(options.lookup, m);
+    // Settled at acc <= donnelly - (m - margin): then acc - margin <= donnelly - m in float too
+    // (margin m: subtracting the same m keeps the order; margin 0: the very expression below).
+    const SweepInputs inputs{shape, field.wrap(), clearances, cross_section, support, m - support.margin};
 
     RefinedMaps out;
     out.sweep_directions = int(sweep.patches.size());
@@ -532,7 +574,8 @@ RefinedMaps bake_refined(const HeightField& field, const VolumeShape& shape, con
             for (std::size_t v = r.begin(); v != r.end(); ++v)
                 // acc = inf: every ray of the bin is proven blocked within M of v, so no reachable
                 // lookup of this bin blends v in; store the plain floor there.
-                g[v] = std::isinf(acc[v]) ? donnelly[v] - m : std::max(donnelly[v] - m, std::min(acc[v] - m, longest));
+                g[v] = std::isinf(acc[v]) ? donnelly[v] - m
+                                          : std::max(donnelly[v] - m, std::min(acc[v] - support.margin, longest));
         });
         if (binning.count() == 1) {
             out.refined = std::move(g);

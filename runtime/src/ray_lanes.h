@@ -1,9 +1,10 @@
 #pragma once
 /// @file ray_lanes.h
 /// @brief (internal) The sphere-tracing loop of ReliefTracer for a batch of rays. Each step is one
-/// dependent trilinear fetch, usually a cache miss, so a single ray keeps the core waiting on
-/// memory; stepping many rays side by side gives it independent fetches to overlap, and with AVX2
-/// four rays share each instruction (gathers for the eight corners). Every kernel takes exactly the
+/// dependent fetch (trilinear or nearest, as the ray's grid is read), usually a cache miss, so a
+/// single ray keeps the core waiting on memory; stepping many rays side by side gives it independent
+/// fetches to overlap, and with AVX2 four rays share each instruction (gathers for the eight
+/// corners of trilinear grids). Every kernel takes exactly the
 /// steps step_ray() takes, in the same double arithmetic, so the results are identical.
 #include <cstddef>
 
@@ -49,7 +50,7 @@ void step_rays_interleaved(LaneRay* rays, std::size_t count, const LaneOptions& 
 /// than 2^31 voxels (32-bit gather indices).
 bool avx2_lanes_available(const VolumeShape& shape);
 /// The same as step_rays_interleaved, four rays per AVX2 vector. All grids must share one shape
-/// and wrap mode.
+/// and wrap mode, and be read by trilinear lookups.
 void step_rays_avx2(LaneRay* rays, std::size_t count, const LaneOptions& options);
 
 }  // namespace reliefdf::detail

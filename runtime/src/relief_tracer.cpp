@@ -27,6 +27,19 @@ double required_number(const Grid& grid, const std::string& key) {
     fail(grid, "has a non-numeric parameter '" + key + "'");
 }
 
+/// The lookup a refined or cone grid is safe for (kParamLookup); trilinear when the grid does not
+/// say, as every file did before the key had a second value.
+Lookup lookup_of(const Grid& grid) {
+    const auto it = grid.parameters.find(kParamLookup);
+    if (it == grid.parameters.end()) return Lookup::Trilinear;
+    const std::string* text = std::get_if<std::string>(&it->second);
+    const std::optional<Lookup> lookup = text ? parse_lookup(*text) : std::nullopt;
+    if (!lookup)
+        fail(grid, "has " + kParamLookup + " = " + to_string(it->second) + ", expected '" + kLookupTrilinear + "' or '" +
+                       kLookupNearest + "'");
+    return *lookup;
+}
+
 /// The cone and its bins, as the refined grid records them (every refined and cone grid carries
 /// the same values; the refined grid's are the ones read).
 ConeBinning binning_of(const Grid& refined) {
@@ -92,7 +105,7 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface)
     };
     if (const Grid* g = volume.find(kDonnellyGrid)) donnelly_.emplace(s, volume.wrap, checked(*g));
     if (const Grid* g = volume.find(kRefinedGrid)) {
-        refined_.emplace(s, volume.wrap, checked(*g));
+        refined_.emplace(s, volume.wrap, checked(*g), lookup_of(*g));
         binning_ = binning_of(*g);
         cos_max_angle_ = std::cos(binning_.max_angle);
         if (binning_.count() > 1)
@@ -101,7 +114,7 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface)
                 if (cone == nullptr)
                     fail(*g, "has " + std::to_string(binning_.count()) + " cone bins, but the volume has no grid '" +
                                  cone_grid_name(b) + "'");
-                cones_.emplace_back(s, volume.wrap, checked(*cone));
+                cones_.emplace_back(s, volume.wrap, checked(*cone), lookup_of(*cone));
             }
     }
     // A cone grid the binning does not name would be silently ignored: the file is inconsistent.
@@ -222,6 +235,7 @@ void ReliefTracer::trace_batch(std::span<const std::pair<double, double>> entrie
     if (entries.size() != directions.size() || results.size() != entries.size())
         throw std::invalid_argument("ReliefTracer::trace_batch: sizes differ");
     const detail::LaneOptions lanes = lane_options(options);
+    // The AVX2 kernel blends eight corners: chunks with a nearest grid step in the scalar kernel.
     const bool avx2 = detail::avx2_lanes_available(volume_.shape);
     // Chunks keep the rays in flight on the stack (no allocation) and in L1.
     constexpr std::size_t kChunk = 256;
@@ -229,7 +243,10 @@ void ReliefTracer::trace_batch(std::span<const std::pair<double, double>> entrie
     for (std::size_t first = 0; first < entries.size(); first += kChunk) {
         const std::size_t n = std::min(kChunk, entries.size() - first);
         for (std::size_t i = 0; i < n; ++i) rays[i] = start(entries[first + i].first, entries[first + i].second, directions[first + i], options);
-        if (avx2) detail::step_rays_avx2(rays.data(), n, lanes);
+        const bool trilinear = std::all_of(rays.begin(), rays.begin() + std::ptrdiff_t(n), [](const detail::LaneRay& r) {
+            return r.grid == nullptr || r.grid->lookup() == Lookup::Trilinear;
+        });
+        if (avx2 && trilinear) detail::step_rays_avx2(rays.data(), n, lanes);
         else detail::step_rays_interleaved(rays.data(), n, lanes);
         for (std::size_t i = 0; i < n; ++i) results[first + i] = finish(rays[i], options);
     }

@@ -2,6 +2,8 @@
 
 #include <charconv>
 
+#include "reliefdf/volume_sampler.h"
+
 namespace reliefdf {
 
 bool is_reserved_name(std::string_view name) {
@@ -21,5 +23,13 @@ std::optional<int> parse_cone_grid_name(std::string_view name) {
     if (error != std::errc() || end != digits.data() + digits.size() || bin < 0) return std::nullopt;
     return bin;
 }
+
+std::optional<Lookup> parse_lookup(std::string_view text) {
+    if (text == kLookupTrilinear) return Lookup::Trilinear;
+    if (text == kLookupNearest) return Lookup::Nearest;
+    return std::nullopt;
+}
+
+std::string_view to_string(Lookup lookup) { return lookup == Lookup::Trilinear ? kLookupTrilinear : kLookupNearest; }
 
 }  // namespace reliefdf

@@ -78,8 +78,10 @@ public:
     /// outlive the tracer. Throws std::invalid_argument on a mismatch, an empty shape, a grid of the
     /// wrong size, a grid value that is not finite and within 1e6 texels, a refined grid without
     /// the cone parameters it is stepped by (kParamMaxAngleDeg, kParamConeBands, kParamConeSectors
-    /// of volume_schema.h) or with out-of-range ones, and an incomplete or surplus set of cone grids.
-    /// No default is guessed. Thread-safe; trace() and visible() do not allocate.
+    /// of volume_schema.h) or with out-of-range ones, a refined or cone grid whose kParamLookup is
+    /// neither kLookupTrilinear nor kLookupNearest, and an incomplete or surplus set of cone grids.
+    /// No other default is guessed: a grid without kParamLookup is read trilinearly, one with
+    /// kLookupNearest by nearest-voxel lookups. Thread-safe; trace() and visible() do not allocate.
     ReliefTracer(const Volume& volume, const HeightField& surface);
 
     /// The ray entering the top plane at texel (x, y) with downward unit direction d. Non-finite

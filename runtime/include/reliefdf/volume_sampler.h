@@ -1,23 +1,36 @@
 #pragma once
 /// @file volume_sampler.h
-/// @brief Trilinear lookups of a baked grid at texel-space points, with the volume's wrap mode
-/// across x and y and clamp-to-edge in depth (what a GPU 3D texture with those address modes does).
+/// @brief Lookups of a baked grid at texel-space points, trilinear or nearest-voxel, with the
+/// volume's wrap mode across x and y and clamp-to-edge in depth (what a GPU 3D texture with those
+/// address modes and GL_LINEAR or GL_NEAREST filtering does).
 #include <cmath>
 #include <cstddef>
+#include <optional>
+#include <string_view>
 
 #include "reliefdf/ray.h"
 #include "reliefdf/volume.h"
 
 namespace reliefdf {
 
+/// How a grid is read between voxel centres, and so which lookups its stored values are safe for
+/// (docs/algorithms.md, "What is stored, and why trilinear lookups of it are safe"). Trilinear
+/// blends the 8 voxels around the point; Nearest reads the one voxel whose cell holds it (voxel
+/// (i, j, k) owns x in [i, i+1), y in [j, j+1), z in [k dz, (k+1) dz)).
+enum class Lookup { Trilinear, Nearest };
+/// kLookupTrilinear, kLookupNearest of volume_schema.h; nullopt for anything else.
+std::optional<Lookup> parse_lookup(std::string_view text);
+std::string_view to_string(Lookup lookup);
+
 class VolumeSampler {
 public:
     /// `values`: shape.voxel_count() floats, x fastest; must outlive the sampler.
-    VolumeSampler(const VolumeShape& shape, WrapMode wrap, const float* values)
-        : shape_(shape), wrap_(wrap), values_(values), inv_dz_(shape.slices / shape.depth_texels) {}
+    VolumeSampler(const VolumeShape& shape, WrapMode wrap, const float* values, Lookup lookup = Lookup::Trilinear)
+        : shape_(shape), wrap_(wrap), values_(values), inv_dz_(shape.slices / shape.depth_texels), lookup_(lookup) {}
 
     /// Texel space: x, y in texels (voxel centres at i + 0.5), z = depth in texels.
     float operator()(double x, double y, double z) const {
+        if (lookup_ == Lookup::Nearest) return nearest(x, y, z);
         long i0, j0, k0, i1, j1, k1;
         double fx, fy, fz;
         // Voxel centres sit at lattice points across x and y, and at slice_depth(k) in depth.
@@ -34,11 +47,27 @@ public:
         return float(lerp(c0, c1, fz));
     }
 
+    /// The value of the voxel whose cell holds (x, y, z): floor of x, y and z / dz, wrapped across
+    /// x and y as the volume wraps and clamped in depth.
+    float nearest(double x, double y, double z) const {
+        const bool periodic = wrap_ == WrapMode::Repeat;
+        const long i = cell(x, shape_.width, periodic), j = cell(y, shape_.height, periodic);
+        const long k = cell(z * inv_dz_, shape_.slices, false);
+        return values_[(std::size_t(k) * std::size_t(shape_.height) + std::size_t(j)) * std::size_t(shape_.width) + std::size_t(i)];
+    }
+
     const VolumeShape& shape() const { return shape_; }
     WrapMode wrap() const { return wrap_; }
     const float* values() const { return values_; }
+    Lookup lookup() const { return lookup_; }
 
 private:
+    /// The cell holding u (in voxel units) along one axis of n voxels.
+    static long cell(double u, long n, bool periodic) {
+        const long f = long(std::floor(u));
+        return periodic ? wrap_periodic(f, n) : clamp_index(f, n);
+    }
+
     /// Cell corners and weight along one axis, u in voxel-centre units.
     static void axis(double u, long n, bool periodic, long& lo, long& hi, double& t) {
         const double f = std::floor(u);
@@ -58,6 +87,7 @@ private:
     WrapMode wrap_;
     const float* values_;
     double inv_dz_;
+    Lookup lookup_;
 };
 
 }  // namespace reliefdf

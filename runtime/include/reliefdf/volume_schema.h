@@ -92,9 +92,11 @@ inline const std::string kParamLateralSubdivision = "lateral_subdivision";   ///
 inline const std::string kParamSlicesInterpolated = "slices_interpolated";   ///< int64 0/1
 
 // Refined and cone grids: every one carries all of these, with the same values.
-/// The lookup the stored values are safe for (string, "trilinear").
+/// The lookup the stored values are safe for (string; Lookup of volume_sampler.h). A grid without
+/// it is trilinear.
 inline const std::string kParamLookup = "lookup";
-inline const std::string kLookupTrilinear = "trilinear";
+inline const std::string kLookupTrilinear = "trilinear";  ///< safe for a blend of the 8 voxels around a point
+inline const std::string kLookupNearest = "nearest";      ///< safe for the voxel whose cell holds the point
 /// θmax: the largest angle (degrees) between an admissible view ray and the downward normal. The
 /// tracer needs it: rays outside the cone fall back to the Donnelly map.
 inline const std::string kParamMaxAngleDeg = "max_angle_deg";

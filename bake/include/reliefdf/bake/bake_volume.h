@@ -44,6 +44,9 @@ struct BakeOptions {
     double interpolate_slices_up_to = DonnellyOptions{}.interpolate_slices_up_to;  ///< LowerEnvelope only
     double max_angle_deg = degrees(ConeBinning{}.max_angle);  ///< θmax of the refined and cone maps, degrees in (0, 90)
     int directions = RefinedOptions{}.directions;
+    /// The lookup the refined and cone grids are safe for (stored as their kParamLookup); the
+    /// Donnelly grid is the plain distance either way.
+    Lookup lookup = RefinedOptions{}.lookup;
     /// Directional cone maps: cone_bins = bands × cone_sectors bins, 0 for none. Needs a variant
     /// with the refined map, and cone_sectors must divide cone_bins.
     int cone_bins = 0;

@@ -4,7 +4,7 @@
 /// of texturing methods for photorealistic rendering", Vinnytsia National Technical University,
 /// 2017, and its directional variant: per voxel, a lower bound of the shortest free path that a ray
 /// which can actually reach the voxel from the top plane can still travel, safe under trilinear
-/// lookups. The derivation is in docs/algorithms.md, "The refined map and the directional cone maps".
+/// lookups or, baked for them, nearest-voxel lookups. The derivation is in docs/algorithms.md, "The refined map and the directional cone maps".
 ///
 /// Definition (docs/algorithms.md, "Definition"). For a point P above the relief, A(P) is the set of
 /// unit directions d with polar angle <= max_angle whose segment from the top plane down to P misses
@@ -34,6 +34,14 @@
 /// whose running minimum is already <= donnelly(v) is skipped by later patches: g(v) is
 /// donnelly(v) - m whatever they would add.
 ///
+/// Nearest-voxel lookups (Lookup::Nearest; docs/algorithms.md, "Nearest-voxel lookups"). A nearest
+/// lookup at Q reads the voxel whose cell holds Q, and every point of that cell is within m of its
+/// centre, so g(v) <= r(Q) for all Q with |Q - v| <= m suffices, and the baker stores
+///     g(v) = max(donnelly(v) - m, min(tau(m), L_B)):
+/// the same sweep with the radii {0, m} and no -m margin (donnelly(v) - m <= donnelly(Q) <= r(Q),
+/// and r(Q) >= tau(m) as Q is in the m-ball). Such a voxel is settled once its running minimum is
+/// <= donnelly(v) - m.
+///
 /// How tau is bounded (docs/algorithms.md, "How τ is bounded"). tau(rho) is a minimum over the
 /// bin's sweep patches (make_sweep_directions) of a bound that holds for every direction of the
 /// patch: a ray from Q (|Q - v| <= rho) whose direction is within angle a of the patch centre c
@@ -42,7 +50,8 @@
 /// exceeds that tube radius (ball test), and while the horizontal clearance to the solid's
 /// cross-section at the deepest level the tube can reach exceeds its horizontal radius
 /// (cross-section test, on a Donnelly bake of the relief stretched in depth; its intervals are built
-/// for the ball of radius M/2 for rho_1, rho_2 and of radius M for rho_3, rho_4); the patch's bound
+/// for the ball of radius M/2 for rho_1, rho_2 and of radius M for rho_3, rho_4, and for nearest
+/// lookups for the ball of radius m, the one radius); the patch's bound
 /// is the larger of the two. A patch counts as unreachable from the rho-ball only when the interior
 /// distance (the Donnelly bake of the mirrored relief) proves that every such ray, traced back up,
 /// runs through solid. Along each central line the tests are sweeps over the slices: a running
@@ -55,6 +64,7 @@
 #include "reliefdf/height_field.h"
 #include "reliefdf/direction_bins.h"
 #include "reliefdf/volume.h"
+#include "reliefdf/volume_sampler.h"
 
 namespace reliefdf {
 
@@ -65,6 +75,9 @@ struct RefinedOptions {
     /// Sweep directions over the whole cone, at least (one sweep each, so the bake time is linear in
     /// it; docs/algorithms.md, "How τ is bounded").
     int directions = 128;
+    /// The lookup the stored values are made safe for: a trilinear blend of the 8 voxels around a
+    /// point, or the one voxel whose cell holds it (tighter: no support ball, no -m margin).
+    Lookup lookup = Lookup::Trilinear;
     /// Called after each finished sweep direction with (done, total); may be called from any thread.
     std::function<void(int, int)> progress;
 };
