@@ -1032,6 +1032,7 @@ INSTANTIATE_TEST_SUITE_P(
                       std::vector<std::string>{"--threads", "-1", "--threads"},
                       std::vector<std::string>{"--threads", "many", "--threads"},
                       std::vector<std::string>{"--variant", "nope", "--variant"},
+                      std::vector<std::string>{"--variant", "refined", "--lookup", "bilinear", "--lookup"},
                       std::vector<std::string>{"--channel", "-1", "--channel"},
                       std::vector<std::string>{"--channel", "red", "--channel"},
                       std::vector<std::string>{"--max-voxels", "0", "--max-voxels"},
@@ -1333,6 +1334,24 @@ TEST_F(CliRoundTrip, RefinedAndConeMapsInBothFormats) {
     for (std::size_t g = 0; g < names.size(); ++g)
         for (const char* key : {"min", "max", "mean"})
             EXPECT_NEAR(grids[0][g][key].get<double>(), grids[1][g][key].get<double>(), 1e-6) << names[g] << " " << key;
+}
+
+TEST_F(CliRoundTrip, NearestLookupIsStoredOnTheRefinedAndConeGridsInBothFormats) {
+    write_default_png();
+    for (const std::string output : {"nearest.vdb", "nearest.exr"}) {
+        SCOPED_TRACE(output);
+        expect_bake({"in.png", "--slices", "4", "--depth", "3", "--variant", "both", "--cones", "2", "--cone-sectors", "2",
+                     "--directions", "16", "--lookup", "nearest"},
+                    output);
+        const json j = info_json(output);
+        ASSERT_EQ(j["grids"].size(), 4u) << j.dump(2);
+        EXPECT_FALSE(j["grids"][0]["parameters"].contains(reliefdf::kParamLookup));  // donnelly: the plain distance
+        for (std::size_t g = 1; g < 4; ++g)
+            EXPECT_EQ(j["grids"][g]["parameters"][reliefdf::kParamLookup], reliefdf::kLookupNearest) << j["grids"][g]["name"];
+        // The refined map never drops below donnelly - m, whatever the lookup.
+        const double m = j["grids"][1]["parameters"]["support_radius_m"].get<double>();
+        EXPECT_GE(j["grids"][1]["min"].get<double>(), j["grids"][0]["min"].get<double>() - m - 1e-6);
+    }
 }
 
 TEST_F(CliRoundTrip, RefinedOnlyHasOneGrid) {

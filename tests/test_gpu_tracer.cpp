@@ -416,6 +416,26 @@ TEST(GpuTracer, ManualTrilinearAgreesOnTheAdversarialMapsAndRefusesWhatIsNoViewR
     }
 }
 
+// The shader reads grids trilinearly: a volume whose refined and cone grids are baked for nearest
+// lookups is refused with one line, not stepped by lookups it is not safe for.
+TEST(GpuTracer, RefusesGridsBakedForNearestLookups) {
+    RefinedOptions nearest;
+    nearest.binning.bands = 1;
+    nearest.binning.sectors = 2;
+    nearest.directions = 16;
+    nearest.lookup = Lookup::Nearest;
+    const test::Scene s(test::random_map(8, 8, 3), WrapMode::Repeat, 3, {.slices = 4, .refined = nearest});
+    ASSERT_EQ(ReliefTracer(s.volume, *s.field).refined_lookup(), Lookup::Nearest);
+    try {
+        GpuTracer gpu(s.volume);
+        FAIL() << "the GLSL tracer took nearest grids";
+    } catch (const std::invalid_argument& e) {
+        const std::string message = e.what();
+        EXPECT_EQ(message.find('\n'), std::string::npos);
+        EXPECT_NE(message.find("nearest"), std::string::npos) << message;
+    }
+}
+
 // Run by ctest with no EGL vendor (gpu.no_context): the constructor fails with one clear line.
 TEST(GpuTracerWithoutGl, DISABLED_FailsWithOneLineWhenNoContextCanBeMade) {
     const GpuScene& g = scenes().front();

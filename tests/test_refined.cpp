@@ -9,6 +9,7 @@
 #include <iostream>
 #include <numbers>
 #include <random>
+#include <array>
 
 #include "reliefdf/bake/exact_ray.h"
 #include "reliefdf/bake/refined_distance.h"
@@ -101,11 +102,12 @@ std::vector<Case> refined_cases() {
     return cases;
 }
 
-RefinedOptions options_for_tests(int bands = 1, int sectors = 1) {
+RefinedOptions options_for_tests(int bands = 1, int sectors = 1, Lookup lookup = Lookup::Trilinear) {
     RefinedOptions o;
     o.binning.bands = bands;
     o.binning.sectors = sectors;
     o.directions = 96;
+    o.lookup = lookup;
     return o;
 }
 
@@ -197,12 +199,12 @@ TEST(Refined, NeverAboveBruteForceAndNeverBelowDonnellyMinusM) {
               << " texels; brute force over donnelly " << total.max / std::max(1L, total.n) << " texels\n";
 }
 
-/// The runtime property: along any admissible ray, the trilinear lookup at every point before the
-/// true first hit is at most the remaining free length (the brute force of exactly that ray).
+/// The runtime property: along any admissible ray, the lookup (trilinear or nearest) at every point
+/// before the true first hit is at most the remaining free length (the brute force of exactly that ray).
 void expect_safe_along_rays(const Scene& b, const std::vector<float>& grid, const DirectionPatch& bin, int rays,
-                            unsigned seed, const std::string& label) {
+                            unsigned seed, const std::string& label, Lookup lookup = Lookup::Trilinear) {
     const VolumeShape& s = b.volume.shape;
-    const VolumeSampler sample(s, b.field->wrap(), grid.data());
+    const VolumeSampler sample(s, b.field->wrap(), grid.data(), lookup);
     const double tol = 1e-4 * s.depth_texels;
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(0, 1);
@@ -316,14 +318,127 @@ TEST(ConeMaps, GrazingBinsStepFartherThanTheWholeConeOverFlatGround) {
     }
 }
 
+// Nearest-voxel maps (docs/algorithms.md, "Nearest-voxel lookups"): each voxel must bound r over its
+// own cell only, x in [i, i+1), y in [j, j+1), z in [k dz, (k+1) dz) in texel space.
+
+/// Points of voxel v's cell, in lattice x, y and depth z: one of its eight corners at random (the
+/// farthest points from the centre, pulled in by 1e-6 voxel so that they lie in the cell) and
+/// `random` uniform points. (The brute force per point is what the tests spend their time on.)
+std::vector<std::array<double, 3>> cell_points(const VolumeShape& s, std::size_t v, int random, std::mt19937& rng) {
+    const int i = int(v % s.width), j = int(v / s.width % s.height), k = int(v / (std::size_t(s.width) * s.height));
+    const double dz = s.slice_thickness();
+    // Texel (i + a, j + b) is lattice (i - 0.5 + a, j - 0.5 + b).
+    auto at = [&](double a, double b, double c) { return std::array<double, 3>{i - 0.5 + a, j - 0.5 + b, (k + c) * dz}; };
+    constexpr double lo = 1e-6, hi = 1 - 1e-6;
+    const unsigned c = rng() % 8;
+    std::vector<std::array<double, 3>> points{at(c & 1 ? hi : lo, c & 2 ? hi : lo, c & 4 ? hi : lo)};
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int n = 0; n < random; ++n) points.push_back(at(u(rng), u(rng), u(rng)));
+    return points;
+}
+
+/// Stored nearest values against the brute force at points of each voxel's cell (where a point lies
+/// above the surface), and against donnelly - m everywhere. Returns the number of points checked.
+long expect_nearest_map_bounded(const Scene& b, const std::vector<float>& grid, const std::vector<Direction>& dirs,
+                                int random_points, const std::string& label) {
+    const VolumeShape& s = b.volume.shape;
+    const std::vector<float>& donnelly = b.values("donnelly");
+    const float tol = float(1e-4 * s.depth_texels);
+    const float m = float(b.number("refined", "support_radius_m"));
+    std::vector<double> lowest(s.voxel_count());
+    std::vector<long> checked(s.voxel_count());
+    tbb::parallel_for(std::size_t(0), s.voxel_count(), [&](std::size_t v) {
+        std::mt19937 rng(unsigned(v) * 7919u + 1u);
+        double low = std::numeric_limits<double>::infinity();
+        for (const auto& [x, y, z] : cell_points(s, v, random_points, rng)) {
+            // Clamp tiles: a cell on the border reaches half a texel beyond the outermost samples.
+            if (b.field->wrap() == WrapMode::Clamp && (x < 0 || y < 0 || x > s.width - 1 || y > s.height - 1)) continue;
+            const double r = brute_refined(b, x, y, z, dirs);
+            if (r > 0) low = std::min(low, r), ++checked[v];
+        }
+        lowest[v] = low;
+    });
+    long points = 0, failures = 0;
+    for (std::size_t v = 0; v < s.voxel_count(); ++v) {
+        points += checked[v];
+        if (failures < 5 && grid[v] > lowest[v] + tol) {
+            ADD_FAILURE() << label << " voxel " << v << ": " << grid[v] << " > brute force " << lowest[v] << " in its cell";
+            ++failures;
+        }
+        if (failures < 5 && grid[v] < donnelly[v] - m - tol) {
+            ADD_FAILURE() << label << " voxel " << v << ": " << grid[v] << " < donnelly - m = " << donnelly[v] - m;
+            ++failures;
+        }
+    }
+    return points;
+}
+
+TEST(Refined, NearestMapNeverAboveTheBruteForceOverEachVoxelsCellNorBelowDonnellyMinusM) {
+    const RefinedOptions options = options_for_tests(1, 1, Lookup::Nearest);
+    const DirectionPatch cone{0, options.binning.max_angle, 0, 2 * std::numbers::pi, {}, 0};
+    const std::vector<Direction> dirs = dense_directions(cone, deg(2.5) * kBruteForceStepScale);
+    double gain_nearest = 0, gain_trilinear = 0;
+    long voxels = 0;
+    for (const Case& c : refined_cases()) {
+        SCOPED_TRACE(c.map.name);
+        const Scene b = bake(c, options);
+        EXPECT_EQ(b.volume.find("refined")->parameters.at(kParamLookup), ParameterValue(kLookupNearest));
+        EXPECT_GT(expect_nearest_map_bounded(b, b.values("refined"), dirs, 1, "refined"), 0);
+        // Tighter than the trilinear map of the same sweep: no support ball and no -m margin.
+        const Scene t = bake(c, options_for_tests());
+        const std::vector<float>& donnelly = b.values("donnelly");
+        const float m = float(b.number("refined", "support_radius_m"));
+        for (std::size_t v = 0; v < donnelly.size(); ++v)
+            if (donnelly[v] > 0) {
+                gain_nearest += b.values("refined")[v] - (donnelly[v] - m);
+                gain_trilinear += t.values("refined")[v] - (donnelly[v] - m);
+                ++voxels;
+            }
+    }
+    std::cout << "  mean gain over donnelly - m outside the solid: nearest " << gain_nearest / double(voxels) << ", trilinear "
+              << gain_trilinear / double(voxels) << " texels\n";
+    EXPECT_GT(gain_nearest, gain_trilinear);
+}
+
+TEST(Refined, NearestLookupsNeverPassTheSurfaceAlongRandomRays) {
+    const RefinedOptions options = options_for_tests(1, 1, Lookup::Nearest);
+    const DirectionPatch cone{0, options.binning.max_angle, 0, 2 * std::numbers::pi, {}, 0};
+    unsigned seed = 500;
+    for (const Case& c : refined_cases()) {
+        SCOPED_TRACE(c.map.name);
+        const Scene b = bake(c, options);
+        expect_safe_along_rays(b, b.values("refined"), cone, 3000, seed++, "nearest refined", Lookup::Nearest);
+    }
+}
+
+TEST(ConeMaps, NearestBinsAreSafeAlongRandomRaysAndNeverAboveTheirBruteForceOverEachCell) {
+    RefinedOptions options = options_for_tests(2, 4, Lookup::Nearest);
+    unsigned seed = 700;
+    for (const Case& c : refined_cases()) {
+        SCOPED_TRACE(c.map.name);
+        const Scene b = bake(c, options);
+        for (int bin = 0; bin < options.binning.count(); ++bin) {
+            const std::string name = cone_grid_name(bin);
+            EXPECT_EQ(b.volume.find(name)->parameters.at(kParamLookup), ParameterValue(kLookupNearest));
+            expect_safe_along_rays(b, cone_map(b, bin), options.binning.bin(bin), 600, seed++, name, Lookup::Nearest);
+            // The brute force per cell is the expensive part: the small maps and the tall ones only.
+            if (c.map.width * c.map.height > 100 && c.map.name.rfind("tall", 0) != 0) continue;
+            const std::vector<Direction> dirs = dense_directions(options.binning.bin(bin), deg(2) * kBruteForceStepScale);
+            expect_nearest_map_bounded(b, cone_map(b, bin), dirs, 0, name);
+        }
+    }
+}
+
 TEST(Refined, ByteIdenticalForAnyThreadCount) {
     const Case c{test::random_map(24, 20, 9), WrapMode::Repeat, 8, 6};
-    std::vector<float> first;
-    for (int threads : {1, 2, 3}) {
-        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-        const Scene b = bake(c, options_for_tests(2, 2));
-        if (first.empty()) first = b.values("refined");
-        else EXPECT_EQ(first, b.values("refined")) << threads << " threads";
+    for (const Lookup lookup : {Lookup::Trilinear, Lookup::Nearest}) {
+        std::vector<float> first;
+        for (int threads : {1, 2, 3}) {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+            const Scene b = bake(c, options_for_tests(2, 2, lookup));
+            if (first.empty()) first = b.values("refined");
+            else EXPECT_EQ(first, b.values("refined")) << to_string(lookup) << ", " << threads << " threads";
+        }
     }
 }
 

@@ -23,11 +23,12 @@ namespace {
 using test::Scene;
 
 /// The refined bake of the tracer tests: 2 bands x 4 sectors of cone maps over the default 80 degrees.
-RefinedOptions refined_options() {
+RefinedOptions refined_options(Lookup lookup = Lookup::Trilinear) {
     RefinedOptions o;
     o.binning.bands = 2;
     o.binning.sectors = 4;
     o.directions = 48;
+    o.lookup = lookup;
     return o;
 }
 
@@ -123,13 +124,16 @@ TEST(SurfaceHit, ThePyramidWalkFindsTheCellWalksHitOnLongWalks) {
     EXPECT_GT(shortened, 100) << "the pyramid hardly ever skipped a block";
 }
 
+// With refined and cone grids baked for trilinear and for nearest-voxel lookups.
 TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
+    for (const Lookup lookup : {Lookup::Trilinear, Lookup::Nearest})
     for (const auto& [map, wrap] : test::tracer_maps()) {
-        SCOPED_TRACE(map.name);
-        const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options()});
+        SCOPED_TRACE(map.name + " " + std::string(to_string(lookup)));
+        const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options(lookup)});
         const ReliefTracer tracer(s.volume, *s.field);
+        ASSERT_EQ(tracer.refined_lookup(), lookup);
         ASSERT_NE(tracer.binning(), nullptr);
         const double tol = 1e-4 * s.volume.shape.depth_texels;
         for (int n = 0; n < 300; ++n) {
@@ -162,13 +166,15 @@ TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
 // The batch kernels (interleaved scalar, and AVX2 where the CPU has it) must take exactly the steps
 // trace() takes: same t, same counts, same hits, bit for bit. Rays include entries several tiles
 // away (wrap and clamp paths of the index arithmetic), beyond the baked cone, level and upward ones,
-// and more rays than one chunk and one set of lanes.
+// and more rays than one chunk and one set of lanes; refined and cone grids for both lookups (the
+// nearest ones step in the scalar kernel).
 TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
     std::mt19937 rng(21);
     std::uniform_real_distribution<double> u(0, 1);
+    for (const Lookup lookup : {Lookup::Trilinear, Lookup::Nearest})
     for (const auto& [map, wrap] : test::tracer_maps()) {
-        SCOPED_TRACE(map.name);
-        const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options()});
+        SCOPED_TRACE(map.name + " " + std::string(to_string(lookup)));
+        const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options(lookup)});
         const ReliefTracer tracer(s.volume, *s.field);
         const std::size_t n = 700;
         std::vector<std::pair<double, double>> entries(n);
@@ -212,7 +218,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             }
         // Both kernels directly, whichever trace_batch picks on this CPU.
         const VolumeSampler grid(s.volume.shape, wrap, s.volume.find("donnelly")->values.data());
-        const VolumeSampler other(s.volume.shape, wrap, s.volume.find("refined")->values.data());
+        const VolumeSampler other(s.volume.shape, wrap, s.volume.find("refined")->values.data(), lookup);
         std::vector<detail::LaneRay> reference(n);
         for (std::size_t i = 0; i < n; ++i) {
             detail::LaneRay& r = reference[i];
@@ -229,7 +235,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             while (detail::step_ray(r, lo)) {
             }
         detail::step_rays_interleaved(interleaved.data(), n, lo);
-        const bool have_avx2 = detail::avx2_lanes_available(s.volume.shape);
+        const bool have_avx2 = detail::avx2_lanes_available(s.volume.shape) && lookup == Lookup::Trilinear;
         if (have_avx2) detail::step_rays_avx2(avx2.data(), n, lo);
         for (std::size_t i = 0; i < n; ++i) {
             ASSERT_EQ(interleaved[i].t, reference[i].t) << "ray " << i;
@@ -251,6 +257,90 @@ TEST(ReliefTracer, RejectsNonFiniteOrMissizedGrids) {
     s.volume.grids[0].values[7] = 1.0f;
     s.volume.grids[0].values.pop_back();  // one value short of width*height*slices
     EXPECT_THROW(ReliefTracer(s.volume, *s.field), std::invalid_argument);
+}
+
+// The cell rule of a nearest lookup, written out: voxel (i, j, k) owns texels x in [i, i+1),
+// y in [j, j+1) and depths z in [k dz, (k+1) dz); x and y wrap as the volume does, depth clamps.
+TEST(VolumeSampler, NearestReadsTheVoxelWhoseCellHoldsThePoint) {
+    std::mt19937 rng(31);
+    std::uniform_real_distribution<double> u(-1, 2);
+    for (const WrapMode wrap : {WrapMode::Repeat, WrapMode::Clamp}) {
+        const VolumeShape shape{5, 3, 4, 6.0};  // dz = 1.5
+        std::vector<float> values(shape.voxel_count());
+        for (std::size_t v = 0; v < values.size(); ++v) values[v] = float(v);
+        const VolumeSampler nearest(shape, wrap, values.data(), Lookup::Nearest);
+        auto expected = [&](double x, double y, double z) {
+            auto index = [wrap](double c, int n) {
+                int i = int(std::floor(c));
+                if (wrap == WrapMode::Repeat) return ((i % n) + n) % n;
+                return std::clamp(i, 0, n - 1);
+            };
+            const int k = std::clamp(int(std::floor(z / 1.5)), 0, 3);
+            return float((k * 3 + index(y, 3)) * 5 + index(x, 5));
+        };
+        for (int n = 0; n < 2000; ++n) {
+            const double x = u(rng) * 5, y = u(rng) * 3, z = (u(rng) + 1) / 3 * 6.0;
+            ASSERT_EQ(nearest(x, y, z), expected(x, y, z)) << to_string(wrap) << " at " << x << ", " << y << ", " << z;
+        }
+        // Cell borders belong to the cell above them.
+        EXPECT_EQ(nearest(2.0, 1.0, 1.5), expected(2.0, 1.0, 1.5));
+        EXPECT_EQ(nearest(2.0, 1.0, 1.5), values[shape.index(2, 1, 1)]);
+        EXPECT_EQ(nearest(1.999, 0.999, 1.499), values[shape.index(1, 0, 0)]);
+    }
+}
+
+TEST(ReliefTracer, ReadsTheLookupOfTheRefinedAndConeGridsAndRejectsUnknownOnes) {
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<double> u(0, 1);
+    const auto map = test::random_map(12, 10, 4);
+    // A file without the key is trilinear, as every file was before nearest grids.
+    Scene s(map, WrapMode::Repeat, 5, {.slices = 6, .refined = refined_options()});
+    const ReliefTracer with_key(s.volume, *s.field);
+    Volume without = s.volume;
+    for (Grid& g : without.grids) g.parameters.erase(kParamLookup);
+    const ReliefTracer without_key(without, *s.field);
+    EXPECT_EQ(without_key.refined_lookup(), Lookup::Trilinear);
+    for (int n = 0; n < 50; ++n) {
+        const Direction d = sample_cone_direction(radians(80), rng);
+        const double x = u(rng) * map.width, y = u(rng) * map.height;
+        for (TraceVariant v : {TraceVariant::Refined, TraceVariant::Cones}) {
+            TraceOptions o;
+            o.variant = v;
+            ASSERT_EQ(with_key.trace(x, y, d, o).t, without_key.trace(x, y, d, o).t);
+        }
+    }
+    auto rejected = [&](const std::string& grid, const ParameterValue& value) {
+        Volume broken = s.volume;
+        broken.find(grid)->parameters[kParamLookup] = value;
+        try {
+            ReliefTracer tracer(broken, *s.field);
+            ADD_FAILURE() << grid << " with lookup " << to_string(value) << " was accepted";
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find(kParamLookup), std::string::npos) << e.what();
+        }
+    };
+    rejected(kRefinedGrid, std::string("cubic"));
+    rejected(kRefinedGrid, std::int64_t(1));
+    rejected("cone3", std::string("Nearest"));
+    rejected("cone3", kLookupNearest);  // the refined grid is trilinear: one bake wrote them all
+
+    // A nearest volume is stepped by nearest lookups: one fixed step from the top plane advances by
+    // the value of the voxel whose cell holds the entry point (straight down: the refined grid).
+    const Scene n(map, WrapMode::Repeat, 5, {.slices = 6, .refined = refined_options(Lookup::Nearest)});
+    const ReliefTracer tracer(n.volume, *n.field);
+    const std::vector<float>& refined = n.values(kRefinedGrid);
+    TraceOptions o;
+    o.mode = TraceMode::FixedSteps;
+    o.fixed_steps = 1;
+    int moved = 0;
+    for (int k = 0; k < 200; ++k) {
+        const double x = (3 * u(rng) - 1) * map.width, y = (3 * u(rng) - 1) * map.height;
+        const int i = int(wrap_periodic(long(std::floor(x)), map.width)), j = int(wrap_periodic(long(std::floor(y)), map.height));
+        const double value = refined[n.volume.shape.index(i, j, 0)];
+        ASSERT_EQ(tracer.trace(x, y, Direction{0, 0, 1}, o).t, std::max(0.0, value)) << x << ", " << y;
+        moved += value > 0;
+    }
+    EXPECT_GT(moved, 0);
 }
 
 TEST(ReliefTracer, TrajectoryIsTheFixedStepTraces) {

@@ -105,7 +105,8 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface)
     };
     if (const Grid* g = volume.find(kDonnellyGrid)) donnelly_.emplace(s, volume.wrap, checked(*g));
     if (const Grid* g = volume.find(kRefinedGrid)) {
-        refined_.emplace(s, volume.wrap, checked(*g), lookup_of(*g));
+        lookup_ = lookup_of(*g);
+        refined_.emplace(s, volume.wrap, checked(*g), lookup_);
         binning_ = binning_of(*g);
         cos_max_angle_ = std::cos(binning_.max_angle);
         if (binning_.count() > 1)
@@ -114,7 +115,11 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface)
                 if (cone == nullptr)
                     fail(*g, "has " + std::to_string(binning_.count()) + " cone bins, but the volume has no grid '" +
                                  cone_grid_name(b) + "'");
-                cones_.emplace_back(s, volume.wrap, checked(*cone), lookup_of(*cone));
+                // One bake wrote them all: a cone grid for another lookup is an inconsistent file.
+                if (lookup_of(*cone) != lookup_)
+                    fail(*cone, "has " + kParamLookup + " = '" + std::string(to_string(lookup_of(*cone))) +
+                                    "', but the refined grid's is '" + std::string(to_string(lookup_)) + "'");
+                cones_.emplace_back(s, volume.wrap, checked(*cone), lookup_);
             }
     }
     // A cone grid the binning does not name would be silently ignored: the file is inconsistent.

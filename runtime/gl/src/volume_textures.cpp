@@ -38,6 +38,10 @@ VolumeTextures::VolumeTextures(const Volume& volume, const GpuTracerOptions& opt
     const HeightField field(s.width, s.height, volume.surface_depth, volume.wrap);
     const ReliefTracer reference(volume, field);
     const std::optional<ConeBinning> binning = reference.refined_binning();
+    if (binning && reference.refined_lookup() != Lookup::Trilinear)
+        throw std::invalid_argument("reliefdf_gl: the refined and cone grids are baked for " +
+                                    std::string(to_string(reference.refined_lookup())) +
+                                    " lookups; the GLSL tracer steps trilinear grids only (bake --lookup trilinear)");
 
     // The grids the shader may step, stacked along z in the tracer's order.
     std::vector<const Grid*> stack;

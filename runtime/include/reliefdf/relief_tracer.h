@@ -79,7 +79,8 @@ public:
     /// wrong size, a grid value that is not finite and within 1e6 texels, a refined grid without
     /// the cone parameters it is stepped by (kParamMaxAngleDeg, kParamConeBands, kParamConeSectors
     /// of volume_schema.h) or with out-of-range ones, a refined or cone grid whose kParamLookup is
-    /// neither kLookupTrilinear nor kLookupNearest, and an incomplete or surplus set of cone grids.
+    /// neither kLookupTrilinear nor kLookupNearest or differs between them, and an incomplete or
+    /// surplus set of cone grids.
     /// No other default is guessed: a grid without kParamLookup is read trilinearly, one with
     /// kLookupNearest by nearest-voxel lookups. Thread-safe; trace() and visible() do not allocate.
     ReliefTracer(const Volume& volume, const HeightField& surface);
@@ -111,6 +112,9 @@ public:
     /// nullopt without a refined grid. A port of the tracer (the GLSL one) picks grids from it as
     /// trace() does.
     std::optional<ConeBinning> refined_binning() const { return refined_ ? std::optional<ConeBinning>(binning_) : std::nullopt; }
+    /// How the refined and cone grids are read (their kParamLookup); the Donnelly grid is always read
+    /// trilinearly, minus m.
+    Lookup refined_lookup() const { return lookup_; }
 
 private:
     detail::LaneRay start(double x, double y, const Direction& d, const TraceOptions& options) const;
@@ -124,6 +128,7 @@ private:
     std::optional<VolumeSampler> donnelly_, refined_;
     std::vector<VolumeSampler> cones_;
     ConeBinning binning_;
+    Lookup lookup_ = Lookup::Trilinear;  ///< of the refined and cone grids
     double cos_max_angle_ = 0;  ///< rays with d.z below it are outside the baked cone
     double m_ = 0;  ///< half the voxel diagonal: what makes the Donnelly map safe under trilinear lookups
 };
