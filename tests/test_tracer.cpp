@@ -124,11 +124,11 @@ TEST(SurfaceHit, ThePyramidWalkFindsTheCellWalksHitOnLongWalks) {
     EXPECT_GT(shortened, 100) << "the pyramid hardly ever skipped a block";
 }
 
-// With refined and cone grids baked for trilinear and for nearest-voxel lookups.
+// With refined and cone grids baked for trilinear and for nearest-voxel lookups, along the same rays.
 TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
-    std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
-    for (const Lookup lookup : {Lookup::Trilinear, Lookup::Nearest})
+    for (const Lookup lookup : {Lookup::Trilinear, Lookup::Nearest}) {
+    std::mt19937 rng(5);
     for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name + " " + std::string(to_string(lookup)));
         const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options(lookup)});
@@ -160,6 +160,7 @@ TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
                 EXPECT_LE(f.t, exact + tol) << to_string(v) << " stepped past the surface";
             }
         }
+    }
     }
 }
 
