@@ -96,6 +96,15 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
                    [](const std::string& text) { return parse_band_spacing(text) ? std::string() : "expected equal or grazing"; },
                    "{equal,grazing}"))
                ->default_str("equal"));
+    record(FlagValue::Text,
+           command->add_option_function<std::string>(
+                  "--lookup", [&flags](const std::string& text) { flags.file.bake.lookup = *parse_lookup(text); },
+                  "Refined and cone maps: the lookup their values are safe for (nearest: the voxel whose cell holds the "
+                  "point, tighter and one fetch)")
+               ->check(CLI::Validator(
+                   [](const std::string& text) { return parse_lookup(text) ? std::string() : "expected trilinear or nearest"; },
+                   "{trilinear,nearest}"))
+               ->default_str(std::string(to_string(flags.file.bake.lookup))));
     record(FlagValue::Number,
            add_number(command, "--horizon", flags.horizon_sectors, kMinHorizonSectors, kMaxHorizonSectors,
                       "Also store a horizon map of S azimuths (render --filter ewa-visibility --visibility horizon reads it)"));

@@ -154,6 +154,7 @@ std::string canonical_bake_options(const FileBakeOptions& o) {
     j["cone_sectors"] = b.cone_sectors;
     // Only when not the default, so that the hashes of equal-band bakes stay what they were.
     if (b.cone_band_spacing != BandSpacing::Equal) j["cone_band_spacing"] = to_string(b.cone_band_spacing);
+    if (b.lookup != Lookup::Trilinear) j["lookup"] = to_string(b.lookup);
     j["horizon"] = b.horizon ? nlohmann::json(b.horizon->sectors) : nlohmann::json();
     j["horizon_min_elevation"] = b.horizon ? nlohmann::json(b.horizon->min_elevation_deg) : nlohmann::json();
     return j.dump();

@@ -69,9 +69,13 @@ FileBakeOptions file_bake_options(const BakeArguments& a) {
     o.slices = a.slices;
     if (a.depth) check_range("depth", *a.depth, 1e-6, kMaxDepthTexels);
     file.depth = a.depth;
-    const std::optional<BakeVariant> variant = parse_bake_variant(a.variant);
-    if (!variant) throw nb::value_error(("variant: '" + a.variant + "' is not donnelly, refined or both").c_str());
-    o.variant = *variant;
+    const std::optional<BakeVariants> variants = parse_bake_variants(a.variant);
+    if (!variants)
+        throw nb::value_error(("variant: '" + a.variant +
+                               "' is not donnelly, refined or both and/or donnelly_exact, refined_exact, comma-separated")
+                                  .c_str());
+    o.variant = variants->safe;
+    o.unsafe = variants->unsafe;
     const std::optional<WrapMode> wrap = parse_wrap_mode(a.wrap);
     if (!wrap) throw nb::value_error(("wrap: '" + a.wrap + "' is not repeat or clamp").c_str());
     file.wrap = *wrap;
@@ -79,7 +83,7 @@ FileBakeOptions file_bake_options(const BakeArguments& a) {
     o.max_angle_deg = a.max_angle;
     check_range("cones", a.cones, 0, 1024);
     check_range("cone_sectors", a.cone_sectors, 1, 64);
-    if (a.cones > 0 && o.variant == BakeVariant::Donnelly) throw nb::value_error("cones needs variant 'refined' or 'both'");
+    if (a.cones > 0 && o.variant != BakeVariant::Refined && o.variant != BakeVariant::Both) throw nb::value_error("cones needs variant 'refined' or 'both'");
     if (a.cones % a.cone_sectors != 0)
         throw nb::value_error(("cones " + std::to_string(a.cones) + " is not a multiple of cone_sectors " +
                                std::to_string(a.cone_sectors)).c_str());
