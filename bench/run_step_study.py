@@ -162,7 +162,8 @@ def main():
                                  memory_mib=stepped * voxels * 4 / 2**20, bake_s=round(bake_s, 2),
                                  mean_steps=c["mean_steps"], p99_steps=c["p99_steps"], mean_fetches=c["mean_fetches"],
                                  tunneled=c["tunneled"], max_error=c["max_error"], fixed16_mean_error=f["mean_error"],
-                                 fixed16_p99_error=f["p99_error"], fixed16_past_hit=f["past_hit_share"]))
+                                 fixed16_p99_error=f["p99_error"], fixed16_past_hit=f["past_hit_share"],
+                                 steps_by_height=c.get("steps_by_height"), by_angle=c.get("by_angle")))
             print(f"[{n}] {s['group']} {s['map']} {s['storage']} {s['binning']} depth {s['depth']} angle {s['angle']} "
                   f"x{s['resize']}: bake {bake_s:.1f} s", file=sys.stderr, flush=True)
     prefix.parent.mkdir(parents=True, exist_ok=True)
@@ -246,8 +247,38 @@ def render(rows, prefix):
                 text = text.replace(f"| {r['map']} |", f"| {r['map']} | {value} |", 1)
             md.append(text)
         md.append("")
+    md += breakdown_tables(rows)
     prefix.with_suffix(".md").write_text("\n".join(md) + "\n")
     prefix.with_suffix(".svg").write_text(svg_plot(rows))
+
+
+def breakdown_tables(rows):
+    """Where the steps go (base setting): mean steps per ray by the height of their sample point above
+    the surface, and mean steps by the ray's polar angle, for donnelly, the best safe cones and the
+    paper's storage."""
+    chosen = ["donnelly − m", "cones grazing 4x2", "cones grazing 4x2 nearest", "refined_exact (unsafe)"]
+    base = [r for r in rows if r["group"] == "base" and name(r) in chosen and r.get("steps_by_height")]
+    if not base:
+        return []
+    out = ["### Where the steps go (base setting)\n"]
+    h = base[0]["steps_by_height"]
+    labels = [f"{b['min']:g}–{b['max']:g}" if b["max"] is not None else f"≥ {b['min']:g}" for b in h]
+    out.append("Mean sphere steps per ray taken at each height of the sample point above the surface (texels):\n")
+    out.append("| map | variant | " + " | ".join(labels) + " | all |")
+    out.append("|---|---|" + "---:|" * (len(labels) + 1))
+    for r in base:
+        cells = " | ".join(f"{b['mean_steps']:.2f}" for b in r["steps_by_height"])
+        out.append(f"| {r['map']} | {name(r)} | {cells} | {r['mean_steps']:.2f} |")
+    a = base[0]["by_angle"]
+    angles = [f"{b['min_deg']:g}–{min(b['max_deg'], 80):g}°" for b in a]
+    out.append("\nMean steps (and fetches) per ray by the ray's angle from the normal:\n")
+    out.append("| map | variant | " + " | ".join(angles) + " |")
+    out.append("|---|---|" + "---:|" * len(angles))
+    for r in base:
+        cells = " | ".join(f"{b['mean_steps']:.2f} ({b['mean_fetches']:.1f})" for b in r["by_angle"])
+        out.append(f"| {r['map']} | {name(r)} | {cells} |")
+    out.append("")
+    return out
 
 
 def svg_plot(rows):
