@@ -211,7 +211,9 @@ def reference(rows, r):
 
 def render(rows, prefix):
     rows = distinct(rows)
-    md = []
+    sys.path.insert(0, str(ROOT / "bench"))
+    from machine_info import cpu_model, usable_cores  # noqa: E402
+    md = [f"Machine: {cpu_model()}, {usable_cores()} usable cores.\n"]
     header = ("| map | variant | grids | MiB | mean steps | p99 | mean fetches | fetches / donnelly | steps / donnelly "
               "| tunnelled | error after 16 steps | past hit after 16 |")
     rule = "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
