@@ -40,14 +40,20 @@ Lookup lookup_of(const Grid& grid) {
     return *lookup;
 }
 
+/// A grid's kParamMaxAngleDeg, in radians, checked to lie in (0, 90) degrees.
+double max_angle_of(const Grid& grid) {
+    const double max_angle_deg = required_number(grid, kParamMaxAngleDeg);
+    if (!(max_angle_deg > 0 && max_angle_deg < 90))
+        fail(grid, "has " + kParamMaxAngleDeg + " = " + to_string(ParameterValue(max_angle_deg)) + ", outside (0, 90)");
+    return radians(max_angle_deg);
+}
+
 /// The cone and its bins, as the refined grid records them (every refined and cone grid carries
 /// the same values; the refined grid's are the ones read).
 ConeBinning binning_of(const Grid& refined) {
     ConeBinning binning;
-    const double max_angle_deg = required_number(refined, kParamMaxAngleDeg);
+    binning.max_angle = max_angle_of(refined);
     const double bands = required_number(refined, kParamConeBands), sectors = required_number(refined, kParamConeSectors);
-    if (!(max_angle_deg > 0 && max_angle_deg < 90))
-        fail(refined, "has " + kParamMaxAngleDeg + " = " + to_string(ParameterValue(max_angle_deg)) + ", outside (0, 90)");
     // 2^16 bins bound the grids a file can hold many times over, and keep bands * sectors exact.
     constexpr double kMaxBins = 65536;
     if (!(bands >= 1 && sectors >= 1 && bands * sectors <= kMaxBins) || bands != std::floor(bands) || sectors != std::floor(sectors))
@@ -58,7 +64,6 @@ ConeBinning binning_of(const Grid& refined) {
         if (!spacing) fail(refined, "has " + kParamConeBandSpacing + " = '" + to_string(it->second) + "', not equal or grazing");
         binning.spacing = *spacing;
     }
-    binning.max_angle = radians(max_angle_deg);
     binning.bands = int(bands);
     binning.sectors = int(sectors);
     return binning;
@@ -134,10 +139,7 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface)
     if (const Grid* g = volume.find(kDonnellyExactGrid)) donnelly_exact_.emplace(s, volume.wrap, checked(*g));
     if (const Grid* g = volume.find(kRefinedExactGrid)) {
         refined_exact_.emplace(s, volume.wrap, checked(*g));
-        const double max_angle_deg = required_number(*g, kParamMaxAngleDeg);
-        if (!(max_angle_deg > 0 && max_angle_deg < 90))
-            fail(*g, "has " + kParamMaxAngleDeg + " = " + to_string(ParameterValue(max_angle_deg)) + ", outside (0, 90)");
-        cos_max_angle_exact_ = std::cos(radians(max_angle_deg));
+        cos_max_angle_exact_ = std::cos(max_angle_of(*g));
     }
     // A cone grid the binning does not name would be silently ignored: the file is inconsistent.
     for (const Grid& g : volume.grids)
