@@ -10,6 +10,10 @@ add_library(reliefdf_bake
   src/refined_exact.cpp
   src/relaxed_cone_map.cpp)
 target_include_directories(reliefdf_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Fuzz builds keep stderr around OpenImageIO calls, where a finding's report is printed (image_input.cpp).
+if(RELIEFDF_FUZZ)
+  target_compile_definitions(reliefdf_bake PRIVATE RELIEFDF_FUZZ)
+endif()
 # reliefdf_volume_io for exr_file_check.h: EXR height maps are checked before OpenImageIO opens them.
 target_link_libraries(reliefdf_bake PUBLIC reliefdf_runtime PRIVATE reliefdf_volume_io OpenImageIO::OpenImageIO TBB::tbb)
 

@@ -5,7 +5,10 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <exception>
 #include <mutex>
+#include <new>
+#include <string>
 #include <system_error>
 
 #include "png_file_check.h"
@@ -22,9 +25,12 @@ namespace {
 /// File descriptor 2 belongs to the process, so images read on several threads at once (a batch bake)
 /// share one silence: the first to enter redirects it, the last to leave restores it. Anything else
 /// the process writes to stderr meanwhile is lost too; the CLI's batch prints after its bakes.
+/// @note Fuzz builds (RELIEFDF_FUZZ) keep stderr: a sanitizer's or libFuzzer's report of a finding
+///       inside an OIIO call would otherwise go to /dev/null with it.
 class QuietStderr {
 public:
     QuietStderr() {
+        if (!kSilence) return;
         const std::lock_guard lock(mutex());
         if (users()++ > 0) return;
         std::fflush(stderr);
@@ -36,6 +42,7 @@ public:
     QuietStderr(const QuietStderr&) = delete;
     QuietStderr& operator=(const QuietStderr&) = delete;
     ~QuietStderr() {
+        if (!kSilence) return;
         const std::lock_guard lock(mutex());
         if (--users() > 0) return;
         std::fflush(stderr);
@@ -47,6 +54,11 @@ public:
     }
 
 private:
+#ifdef RELIEFDF_FUZZ
+    static constexpr bool kSilence = false;
+#else
+    static constexpr bool kSilence = true;
+#endif
     static std::mutex& mutex() {
         static std::mutex m;
         return m;
@@ -60,6 +72,21 @@ private:
         return fd;
     }
 };
+
+/// Runs one OpenImageIO call. OIIO's readers report failures through geterror(), but some throw
+/// (the fmt formatting of a reader's message, std::length_error or std::bad_alloc from a damaged
+/// header): those become the one-line Error too, with stderr restored on the way out.
+template <class Call>
+auto call_oiio(const std::filesystem::path& path, const char* action, Call&& call) {
+    try {
+        QuietStderr quiet;
+        return call();
+    } catch (const std::bad_alloc&) {
+        throw Error("cannot " + std::string(action) + " " + quoted(path) + ": out of memory");
+    } catch (const std::exception& e) {
+        throw Error("cannot " + std::string(action) + " " + quoted(path) + ": " + first_line(e.what(), "the file is corrupt"));
+    }
+}
 
 }  // namespace
 
@@ -85,14 +112,11 @@ std::unique_ptr<OIIO::ImageInput> open_image_checked(const std::filesystem::path
     if (has_png_signature(path))
         if (auto problem = png_file_problem(path))
             throw Error("cannot read image " + quoted(path) + ": " + one_line(*problem));
-    std::unique_ptr<OIIO::ImageInput> in;
-    {
-        QuietStderr quiet;
-        // Heights are data: keep them as stored, not multiplied by an alpha channel.
-        OIIO::ImageSpec config;
-        config.attribute("oiio:UnassociatedAlpha", 1);
-        in = OIIO::ImageInput::open(path.string(), &config);
-    }
+    // Heights are data: keep them as stored, not multiplied by an alpha channel.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    std::unique_ptr<OIIO::ImageInput> in =
+        call_oiio(path, "read image", [&] { return OIIO::ImageInput::open(path.string(), &config); });
     if (!in) throw Error("cannot read image " + quoted(path) + ": " + first_line(OIIO::geterror()));
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
@@ -124,17 +148,14 @@ std::vector<float> read_all_channels(const std::filesystem::path& path, OIIO::Im
     // OIIO converts integer formats to [0,1] floats; no colour transform is applied (heights are data).
     // Some readers (JPEG, TIFF) record an error for a truncated file yet return true, filling the
     // missing pixels with grey or zeros: a recorded error fails the read too.
-    bool read_ok = false;
-    {
-        QuietStderr quiet;
-        read_ok = in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()) && !in.has_error();
-    }
+    const bool read_ok = call_oiio(path, "read pixels of", [&] {
+        return in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, pixels.data()) && !in.has_error();
+    });
     if (!read_ok)
         throw Error("cannot read pixels of " + quoted(path) + ": " +
                     first_line(in.geterror(), "the file is truncated or corrupt"));
-    in.close();
+    call_oiio(path, "close", [&] { return in.close(); });
     return pixels;
-
 }
 
 }  // namespace reliefdf
