@@ -19,6 +19,8 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYP
 cmake --build "$build_dir" --parallel "$(nproc)" --target fuzz_targets fuzz_seeds
 
 mkdir -p "$build_dir/fuzz-findings"
+stamp="$build_dir/fuzz-findings/.run-start"
+touch "$stamp"
 status=0
 for target in "${targets[@]}"; do
   corpus="$build_dir/fuzz-corpus/$target"
@@ -32,12 +34,19 @@ for target in "${targets[@]}"; do
       "$corpus" "$build_dir/fuzz-seeds/$target" "$root/tests/fuzz/corpus/$target" \
       >"$build_dir/fuzz-$target.log" 2>&1; then
     echo "fuzz: $target FOUND a failure; see $build_dir/fuzz-$target.log and $build_dir/fuzz-findings/" >&2
-    # The loader points stderr at /dev/null around OpenImageIO calls, which can swallow libFuzzer's
-    # report of a finding there: replay the finding to see which allocation or access it was.
-    tail -n 40 "$build_dir/fuzz-$target.log" >&2
+    # The report (libFuzzer's and the sanitizers') ends the log: fuzz builds keep stderr open.
+    grep -v -E "^#[0-9]+[[:space:]]+(NEW|REDUCE|pulse|RELOAD)" "$build_dir/fuzz-$target.log" | tail -n 60 >&2
     status=1
   else
     grep -E "stat::number_of_executed_units|cov: " "$build_dir/fuzz-$target.log" | tail -n 2 >&2 || true
   fi
+done
+# Each finding of this run, in base64, last: a CI log that keeps only its end still carries the input to replay
+# (base64 -d > f && build-fuzz/tests/fuzz/fuzz_<target> f).
+for finding in "$build_dir"/fuzz-findings/*; do
+  [ -f "$finding" ] && [ "$finding" -nt "$stamp" ] || continue
+  echo "fuzz: finding $(basename "$finding") ($(stat -c %s "$finding") bytes), base64:" >&2
+  head -c 16384 "$finding" | base64 -w 0 >&2
+  echo >&2
 done
 exit "$status"

@@ -36,6 +36,13 @@ COMMAND_LINES = [
 ]
 
 
+# The images carry no build path, command line or clock time (EXR and TIFF write DateTime), so the
+# height-map seeds are the same bytes on every machine and scripts/fuzz.sh's fixed libFuzzer seed
+# replays a CI run. (The .vdb seeds still differ: OpenVDB gives each written grid a random UUID.)
+OIIOTOOL = ["oiiotool", "--nosoftwareattrib"]
+FIXED_DATE = ["--attrib", "DateTime", "2000:01:01 00:00:00"]
+
+
 def run(command):
     subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
@@ -57,11 +64,11 @@ def main():
 
     small = out / "small.png"
     for source in sorted(data.glob("*.png")):
-        run(["oiiotool", str(source), "--resize", "16x16", "-o", str(small)])
+        run(OIIOTOOL + [str(source), "--resize", "16x16"] + FIXED_DATE + ["-o", str(small)])
         for index, extension in enumerate(IMAGE_EXTENSIONS):
             converted = out / f"converted{extension}"
             try:
-                run(["oiiotool", str(small), "-o", str(converted)])
+                run(OIIOTOOL + [str(small)] + FIXED_DATE + ["-o", str(converted)])
             except subprocess.CalledProcessError:
                 continue  # a format this OpenImageIO cannot write
             seed = bytes([index]) + converted.read_bytes()
