@@ -263,7 +263,7 @@ void add_gpu_methods(const Scene& scene, const TraceOptions& converge, std::vect
         auto gpu = std::make_shared<gl::GpuTracer>(scene.volume, gl::GpuTracerOptions{.filter = filter});
         renderer = gpu->renderer();
         for (const TracerVariant& v : scene.variants) {
-            if (v.variant == TraceVariant::DonnellyExact || v.variant == TraceVariant::RefinedExact) continue;  // CPU only
+            if (is_unsafe(v.variant)) continue;  // CPU only
             TraceOptions options = converge;
             options.variant = v.variant;
             methods.push_back({.name = (filter == gl::TrilinearFilter::Manual ? "gpu_" : "gpu_hw_") + v.name,

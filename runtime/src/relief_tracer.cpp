@@ -88,6 +88,8 @@ std::optional<TraceVariant> parse_trace_variant(std::string_view text) {
     return std::nullopt;
 }
 
+bool is_unsafe(TraceVariant variant) { return variant == TraceVariant::DonnellyExact || variant == TraceVariant::RefinedExact; }
+
 std::string_view to_string(TraceVariant variant) {
     switch (variant) {
         case TraceVariant::Donnelly: return "donnelly";

@@ -187,7 +187,7 @@ void GpuTracer::trace_batch(std::span<const std::pair<double, double>> entries, 
     if (entries.size() != directions.size() || results.size() != entries.size())
         throw std::invalid_argument("GpuTracer::trace_batch: sizes differ");
     // The shader carries the safe maps only; the unsafe variants are a CPU measurement.
-    if (options.variant == TraceVariant::DonnellyExact || options.variant == TraceVariant::RefinedExact)
+    if (is_unsafe(options.variant))
         throw std::invalid_argument("GpuTracer::trace_batch: the shader does not step the unsafe variant " +
                                     std::string(to_string(options.variant)));
     std::vector<float> data(entries.size() * 8, 0.0f);

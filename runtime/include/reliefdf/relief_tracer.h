@@ -30,6 +30,8 @@ struct LaneOptions;
 enum class TraceVariant { Donnelly, Refined, Cones, DonnellyExact, RefinedExact };
 std::optional<TraceVariant> parse_trace_variant(std::string_view text);
 std::string_view to_string(TraceVariant variant);
+/// True for the variants that step an unsafe grid (DonnellyExact, RefinedExact): they can step past a hit.
+bool is_unsafe(TraceVariant variant);
 
 enum class TraceMode {
     Converge,    ///< sphere-trace to `epsilon` (at most max_steps), then intersect exactly
