@@ -3,6 +3,7 @@ add_library(reliefdf_bake
   src/height_map_loader.cpp
   src/png_file_check.cpp
   src/image_input.cpp
+  src/image_signature.cpp
   src/color_image_loader.cpp
   src/horizon_bake.cpp
   src/donnelly_distance.cpp

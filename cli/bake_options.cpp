@@ -52,6 +52,7 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
            command->add_flag("--exact", flags.exact, "Exact distances with a CGAL AABB tree (slow; for verification)"));
     record(FlagValue::Boolean,
            command->add_flag("--half", flags.file.half, "Store 16-bit floats"));
+    record(FlagValue::Boolean, command->add_flag("--unverified", flags.unverified, kUnverifiedImageHelp));
     record(FlagValue::Number,
            add_number(command, "--max-voxels", flags.file.max_voxels, std::uint64_t(1), std::uint64_t(kMaxReadableVoxels),
                       "Refuse volumes (voxels of all grids, cone maps included) and source images (pixels) larger than this")
@@ -119,6 +120,7 @@ FileBakeOptions file_options(const BakeFlags& flags) {
     FileBakeOptions options = flags.file;
     options.resize = flags.resize.empty() ? std::nullopt : parse_size(flags.resize);
     options.max_memory_bytes = flags.max_memory_mib << 20;
+    options.readers = flags.unverified ? ImageReaders::Any : ImageReaders::Checked;
     options.bake.donnelly_method = flags.exact ? DonnellyMethod::ExactCgal : DonnellyMethod::LowerEnvelope;
     if (flags.horizon_sectors)
         options.bake.horizon = HorizonOptions{

@@ -17,6 +17,7 @@ namespace reliefdf::cli {
 struct BakeFlags {
     std::string resize;
     bool exact = false;
+    bool unverified = false;  ///< --unverified: ImageReaders::Any
     std::uint64_t max_memory_mib = physical_memory_bytes() >> 20;
     std::optional<int> horizon_sectors;
     std::optional<double> horizon_min_elevation_deg;

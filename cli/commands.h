@@ -6,7 +6,9 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <string>
 
+#include "reliefdf/bake/image_readers.h"
 #include "reliefdf/error.h"
 #include "reliefdf/volume_io.h"
 
@@ -21,11 +23,22 @@ public:
     using Error::Error;
 };
 
-/// --unverified: also read .vdb files without an integrity trailer (VolumeReadOptions).
-inline void add_unverified_flag(CLI::App* command, VolumeReadOptions& options) {
-    command->add_flag("--unverified", options.allow_unverified_vdb,
-                      "Also read a .vdb without reliefdf's integrity trailer (another tool's, or an older reliefdf's); "
-                      "OpenVDB then parses unchecked bytes, and a damaged file can crash it");
+/// The help of bake's --unverified (ImageReaders::Any).
+inline const std::string kUnverifiedImageHelp =
+    "Let OpenImageIO pick the image reader, among all it has, instead of reading only the formats reliefdf checks (" +
+    checked_image_formats() + ") by their content; a damaged or hostile file can then crash a reader";
+
+/// --unverified: also read .vdb files without an integrity trailer (VolumeReadOptions); with `readers`,
+/// also images in any format OpenImageIO reads (ImageReaders::Any).
+inline void add_unverified_flag(CLI::App* command, VolumeReadOptions& options, ImageReaders* readers = nullptr) {
+    const std::string help =
+        "Also read a .vdb without reliefdf's integrity trailer (another tool's, or an older reliefdf's)" +
+        std::string(readers ? ", and images in any format OpenImageIO reads, not only " + checked_image_formats() : "") +
+        "; unchecked bytes then reach OpenVDB's (and OpenImageIO's) parsers, and a damaged file can crash them";
+    command->add_flag_callback("--unverified", [&options, readers] {
+        options.allow_unverified_vdb = true;
+        if (readers) *readers = ImageReaders::Any;
+    }, help);
 }
 
 std::function<int()> add_bake_command(CLI::App& app);

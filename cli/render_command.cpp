@@ -47,6 +47,7 @@ struct RenderArgs {
     std::optional<int> horizon_sectors;
     RenderOptions render;
     VolumeReadOptions read;
+    ImageReaders color_readers = ImageReaders::Checked;  ///< --unverified also picks any reader for --color
 };
 
 /// A CLI11 check that `text` is one of the names `parse` accepts.
@@ -122,7 +123,7 @@ int run_render(RenderArgs& args) {
     const HeightField field(volume.shape.width, volume.shape.height, volume.surface_depth, volume.wrap);
     const ReliefTracer tracer = tracer_for(volume, field, args.map);
     std::optional<MipPyramid> pyramid;
-    if (!args.color.empty()) pyramid.emplace(load_color_image(args.color), volume.wrap);
+    if (!args.color.empty()) pyramid.emplace(load_color_image(args.color, {.readers = args.color_readers}), volume.wrap);
 
     std::optional<tbb::global_control> thread_limit;
     if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
@@ -185,9 +186,9 @@ std::function<int()> add_render_command(CLI::App& app) {
     cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
     cmd->add_option("map", args->map, "A .vdb or .exr volume written by reliefdf bake (format 2)")->required();
     cmd->add_option("-o,--output", args->output, "Output image: .png (8-bit sRGB) or .exr (linear float)")->required();
-    add_unverified_flag(cmd, args->read);
+    add_unverified_flag(cmd, args->read, &args->color_readers);
     cmd->add_option("--color", args->color,
-                    "Colour texture, one copy per tile (any format OpenImageIO reads; resampled to powers of two); "
+                    "Colour texture, one copy per tile (" + checked_image_formats() + ", or with --unverified any format OpenImageIO reads; resampled to powers of two); "
                     "default: white, shading only");
     cmd->add_option("--size", args->size, "Image size WxH")
         ->check(CLI::Validator([](const std::string& s) { return parse_size(s) ? std::string() : "expected WxH with 1 <= W, H <= 65536"; },

@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -464,6 +465,40 @@ Setup float_with(const std::string& name, float special, int x = 3, int y = 2, i
     return [=](const CliTest& t) { t.write_float_with(name, special, x, y, channels, channel); };
 }
 
+/// A 16 x 16 tiled TIFF of 4-bit CMYK samples, written field by field (OpenImageIO writes no CMYK): the
+/// file on which OpenImageIO 2.4.7's TIFF reader corrupts the heap.
+std::string cmyk_4bit_tiled_tiff() {
+    std::string out = std::string("II*\0", 4);
+    const auto u16 = [&out](unsigned v) { out += char(v & 0xff); out += char(v >> 8 & 0xff); };
+    const auto u32 = [&](unsigned v) { u16(v & 0xffff); u16(v >> 16); };
+    constexpr unsigned kSide = 16, kTileBytes = kSide * kSide * 4 * 4 / 8;
+    constexpr unsigned kBitsAt = 8, kTileAt = 16, kDirectoryAt = kTileAt + kTileBytes;
+    u32(kDirectoryAt);
+    for (int s = 0; s < 4; ++s) u16(4);  // BitsPerSample, one per sample
+    for (unsigned i = 0; i < kTileBytes; ++i) out += char(i * 37 & 0xff);
+    const std::vector<std::array<unsigned, 4>> entries = {  // tag, type (3 short, 4 long), count, value
+        {256, 3, 1, kSide}, {257, 3, 1, kSide}, {258, 3, 4, kBitsAt}, {259, 3, 1, 1}, {262, 3, 1, 5},
+        {277, 3, 1, 4},     {284, 3, 1, 1},     {322, 3, 1, kSide},   {323, 3, 1, kSide}, {324, 4, 1, kTileAt},
+        {325, 4, 1, kTileBytes}};
+    u16(unsigned(entries.size()));
+    for (const auto& [tag, type, count, value] : entries) {
+        u16(tag), u16(type), u32(count);
+        if (type == 3 && count == 1) u16(value), u16(0);
+        else u32(value);
+    }
+    u32(0);
+    return out;
+}
+
+/// The 16 x 16 checkerboard as a DPX file named `name` (any extension): content of a format outside
+/// the checked ones.
+Setup dpx_named(const std::string& name) {
+    return [name](const CliTest& t) {
+        t.write_image("checker.dpx", 16, 16, 1, OIIO::TypeDesc::UINT16, checker(16, 16, 1));
+        fs::rename(t.path("checker.dpx"), t.path(name));
+    };
+}
+
 Setup truncated(const std::string& name, OIIO::TypeDesc type, int channels, double keep_fraction) {
     return [=](const CliTest& t) { t.write_truncated(name, type, channels, keep_fraction); };
 }
@@ -505,6 +540,20 @@ std::vector<FailureCase> bake_failures() {
          .setup = bytes("garbage.exr", std::string(300, '\x42')),
          .args = {"bake", "garbage.exr", "-o", "out.vdb"},
          .mentions = {"garbage.exr"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        // OpenImageIO would hand it to its DPX reader after the PNG reader refuses it.
+        {.name = "RejectsAnImageWhoseContentIsOfNoCheckedFormatWhateverItsExtension",
+         .setup = dpx_named("dpx-bytes.png"),
+         .args = {"bake", "dpx-bytes.png", "-o", "out.vdb"},
+         .mentions = {"dpx-bytes.png", "its content is none of PNG, JPEG", "--unverified"},
+         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsACmykTiffOfFewerThan8BitsBeforeItsReaderCorruptsTheHeap",
+         .setup = bytes("cmyk4.tif", cmyk_4bit_tiled_tiff()),
+         .args = {"bake", "cmyk4.tif", "-o", "out.vdb"},
+         .mentions = {"cmyk4.tif", "CMYK TIFF with fewer than 8 bits"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsACmykTiffOfFewerThan8BitsEvenUnverified",
+         .setup = bytes("cmyk4.tif", cmyk_4bit_tiled_tiff()),
+         .args = {"bake", "cmyk4.tif", "-o", "out.vdb", "--unverified"},
+         .mentions = {"cmyk4.tif", "CMYK TIFF with fewer than 8 bits"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         {.name = "RejectsAnExrHeightMapWhoseAttributeClaimsGigabytesBeforeAllocatingThem",
          .setup = [](const CliTest& t) {
              t.write_image("huge-attribute.exr", 8, 8, 1, OIIO::TypeDesc::FLOAT, std::vector<float>(64, 0.5f));
@@ -1248,6 +1297,15 @@ TEST_F(CliRoundTrip, Grey16BitPng) {
     const auto reference = reference_stats();
     write_image("grey16.png", 16, 16, 1, OIIO::TypeDesc::UINT16, checker(16, 16, 1));
     expect_stats_near(bake_both("grey16.png", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0), reference, 1e-5);
+}
+
+TEST_F(CliRoundTrip, UnverifiedReadsAFormatOutsideTheCheckedOnesAsOpenImageIOPicksIt) {
+    // A DPX file named .png: refused by default (a failure row), read by OpenImageIO's DPX reader with
+    // --unverified, with the heights of the same checkerboard as a PNG.
+    const auto reference = reference_stats();
+    dpx_named("dpx-bytes.png")(*this);
+    expect_stats_near(bake_both("dpx-bytes.png", {"--slices", "8", "--depth", "2", "--unverified"}, 16, 16, 8, 2.0),
+                      reference, 1e-5);
 }
 
 TEST_F(CliRoundTrip, RgbPngUsesLuminance) {

@@ -171,7 +171,7 @@ FileBakeResult bake_file(const fs::path& input, const fs::path& output, const Fi
 
     // The probe first: it refuses what is not a readable image (a directory, a device) before any byte
     // is hashed.
-    const HeightMapInfo info = probe_height_map(input);
+    const HeightMapInfo info = probe_height_map(input, options.readers);
     const std::string source = input.filename().string();
     const std::string input_sha = detail::sha256_hex_of_file(input);
     const std::string options_sha = detail::sha256_hex(canonical_bake_options(options));
@@ -182,6 +182,7 @@ FileBakeResult bake_file(const fs::path& input, const fs::path& output, const Fi
     HeightMapOptions load;
     load.channel = options.channel;
     load.resize = options.resize;
+    load.readers = options.readers;
     check_sizes(input, options, info, load.resize ? load.resize->first : info.width,
                 load.resize ? load.resize->second : info.height);
     load.max_pixels = std::max<std::uint64_t>(options.max_voxels, 1);

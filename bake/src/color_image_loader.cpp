@@ -25,7 +25,7 @@ bool is_srgb_encoded(const OIIO::ImageSpec& spec) {
 }  // namespace
 
 ColorImage load_color_image(const std::filesystem::path& path, const ColorImageOptions& options) {
-    auto in = open_image_checked(path);
+    auto in = open_image_checked(path, options.readers);
     const OIIO::ImageSpec spec = in->spec();
     check_claimed_size(path, spec, options.max_pixels);
     const std::vector<float> samples = read_all_channels(path, *in);

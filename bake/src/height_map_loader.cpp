@@ -45,10 +45,12 @@ OIIO::TypeDesc oiio_type(SampleType type) {
 
 }  // namespace
 
-HeightMapInfo probe_height_map(const std::filesystem::path& path) { return describe(*open_image_checked(path)); }
+HeightMapInfo probe_height_map(const std::filesystem::path& path, ImageReaders readers) {
+    return describe(*open_image_checked(path, readers));
+}
 
 HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOptions& options) {
-    auto in = open_image_checked(path);
+    auto in = open_image_checked(path, options.readers);
     const OIIO::ImageSpec spec = in->spec();
     HeightMap map;
     map.source = describe(*in);

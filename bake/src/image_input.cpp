@@ -8,9 +8,11 @@
 #include <exception>
 #include <mutex>
 #include <new>
+#include <optional>
 #include <string>
 #include <system_error>
 
+#include "image_signature.h"
 #include "png_file_check.h"
 #include "reliefdf/error.h"
 #include "reliefdf/compression_limit.h"
@@ -88,6 +90,22 @@ auto call_oiio(const std::filesystem::path& path, const char* action, Call&& cal
     }
 }
 
+/// Refuses, after the header is read and before any pixel is, the files a checked reader of Debian
+/// 12's OpenImageIO 2.4.7 is known to decode past its buffers. OpenImageIO is not built with
+/// AddressSanitizer, so its own writes go unseen by the fuzz build: each entry was found as heap
+/// corruption in the release build.
+///  - TIFF with separated (CMYK) samples of fewer than 8 bits: the reader converts to 3 channels but
+///    unpacks the samples for 4 (OpenImageIO issue 5315); a 600-byte tiled 4-bit CMYK file corrupts
+///    the heap ("free(): corrupted unsorted chunks" in TIFFClose).
+void refuse_known_reader_faults(const std::filesystem::path& path, const std::string& format, const OIIO::ImageSpec& spec) {
+    constexpr int kPhotometricSeparated = 5;  // TIFF 6.0, PhotometricInterpretation
+    if (format == "tiff" && spec.get_int_attribute("tiff:PhotometricInterpretation", -1) == kPhotometricSeparated &&
+        spec.get_int_attribute("oiio:BitsPerSample", 8) < 8)
+        throw Error("cannot read image " + quoted(path) +
+                    ": a CMYK TIFF with fewer than 8 bits per sample is not read (OpenImageIO 2.4 decodes it past its "
+                    "buffer); save it with 8 bits or as RGB");
+}
+
 }  // namespace
 
 std::string first_line(std::string text, const char* fallback) {
@@ -96,7 +114,7 @@ std::string first_line(std::string text, const char* fallback) {
     return text.empty() ? fallback : text;
 }
 
-std::unique_ptr<OIIO::ImageInput> open_image_checked(const std::filesystem::path& path) {
+std::unique_ptr<OIIO::ImageInput> open_image_checked(const std::filesystem::path& path, ImageReaders readers) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error("cannot open " + quoted(path) + ": no such file");
     if (std::filesystem::is_directory(path, ec)) throw Error("cannot read " + quoted(path) + ": is a directory");
@@ -115,9 +133,23 @@ std::unique_ptr<OIIO::ImageInput> open_image_checked(const std::filesystem::path
     // Heights are data: keep them as stored, not multiplied by an alpha channel.
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
-    std::unique_ptr<OIIO::ImageInput> in =
-        call_oiio(path, "read image", [&] { return OIIO::ImageInput::open(path.string(), &config); });
-    if (!in) throw Error("cannot read image " + quoted(path) + ": " + first_line(OIIO::geterror()));
+    std::unique_ptr<OIIO::ImageInput> in;
+    if (readers == ImageReaders::Any) {
+        in = call_oiio(path, "read image", [&] { return OIIO::ImageInput::open(path.string(), &config); });
+        if (!in) throw Error("cannot read image " + quoted(path) + ": " + first_line(OIIO::geterror()));
+    } else {
+        const std::optional<std::string> format = checked_image_format(path);
+        if (!format)
+            throw Error("cannot read image " + quoted(path) + ": its content is none of " + checked_image_formats() +
+                        " (--unverified lets OpenImageIO try every reader it has)");
+        // Created by format name, the reader opens no file itself and falls back to no other reader.
+        in = call_oiio(path, "read image", [&] { return OIIO::ImageInput::create(*format); });
+        if (!in) throw Error("cannot read image " + quoted(path) + ": OpenImageIO has no " + *format + " reader");
+        OIIO::ImageSpec opened;
+        if (!call_oiio(path, "read image", [&] { return in->open(path.string(), opened, config); }))
+            throw Error("cannot read image " + quoted(path) + ": " + first_line(in->geterror(), "not a valid image of its format"));
+    }
+    refuse_known_reader_faults(path, in->format_name(), in->spec());
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
         throw Error("image " + quoted(path) + " is empty (" + std::to_string(spec.width) + "x" +

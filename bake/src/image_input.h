@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "image_signature.h"
+
 namespace reliefdf {
 
 /// `text` up to its first line break, trailing blanks removed; `fallback` when nothing is left.
@@ -16,8 +18,10 @@ std::string first_line(std::string text, const char* fallback = "unknown error")
 /// Opens the image at `path` for reading. Throws reliefdf::Error with one line for a missing file, a
 /// directory, a non-regular file, an OpenEXR or PNG file whose structure disagrees with its size
 /// (exr_file_check.h, png_file_check.h), a file OpenImageIO cannot open, an empty image or a volume
-/// image. Alpha stays unassociated (samples are returned as stored).
-std::unique_ptr<OIIO::ImageInput> open_image_checked(const std::filesystem::path& path);
+/// image. Alpha stays unassociated (samples are returned as stored). With ImageReaders::Checked the
+/// content picks the one reader (image_signature.h); content of no checked format, and files that
+/// reader is known to decode past its buffers, are refused.
+std::unique_ptr<OIIO::ImageInput> open_image_checked(const std::filesystem::path& path, ImageReaders readers);
 
 /// Refuses (reliefdf::Error) an image of more than `max_pixels` pixels, or one whose header claims
 /// more samples than any format can store in the file's bytes; before any pixel is allocated.

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "reliefdf/bake/bake_volume.h"
+#include "reliefdf/bake/image_readers.h"
 #include "reliefdf/volume.h"
 #include "reliefdf/wrap.h"
 
@@ -53,6 +54,8 @@ struct FileBakeOptions {
     std::uint64_t max_memory_bytes = physical_memory_bytes();
     /// Bake even when the output is up to date.
     bool force = false;
+    /// Which reader opens the input (image_readers.h); it does not change the bytes written.
+    ImageReaders readers = ImageReaders::Checked;
 };
 
 /// What bake_file did.
@@ -75,7 +78,7 @@ std::string canonical_bake_options(const FileBakeOptions& options);
 /// batch's options before any work. (bake_volume's own checks, e.g. max_angle_deg, still follow.)
 void check_file_bake_options(const FileBakeOptions& options);
 
-/// Bakes the height map `input` (any format OpenImageIO reads) into `output` (.vdb or .exr, by its
+/// Bakes the height map `input` (a format of image_readers.h) into `output` (.vdb or .exr, by its
 /// extension), as `reliefdf bake input -o output` does: options checked, output location checked,
 /// image probed and held to max_voxels and max_memory_bytes, loaded, baked and written atomically.
 /// The volume records Volume::source = input's file name and, in its bake metadata, the SHA-256 of

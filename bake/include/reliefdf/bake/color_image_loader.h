@@ -1,10 +1,11 @@
 #pragma once
 /// @file color_image_loader.h
-/// @brief Reads a colour texture with OpenImageIO (any format it reads) into the linear RGB image
+/// @brief Reads a colour texture with OpenImageIO (the formats of image_readers.h) into the linear RGB image
 /// the texture filters take (reliefdf/texture/), with the same guards against damaged and hostile
 /// files as the height-map loader.
 #include <filesystem>
 
+#include "reliefdf/bake/image_readers.h"
 #include "reliefdf/texture/color_image.h"
 
 namespace reliefdf {
@@ -15,6 +16,8 @@ struct ColorImageOptions {
     /// Resample each side up to the next power of two (OpenImageIO's default filtered resize), as
     /// MipPyramid needs; sides are capped at 8192.
     bool power_of_two = true;
+    /// Which reader opens the file (image_readers.h): by default only the one its signature names.
+    ImageReaders readers = ImageReaders::Checked;
 };
 
 /// Linear RGB of the image at `path`. One channel is grey; two are grey and alpha (alpha ignored);

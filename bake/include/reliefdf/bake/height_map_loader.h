@@ -1,12 +1,14 @@
 #pragma once
 /// @file height_map_loader.h
-/// @brief Reads height maps with OpenImageIO (any format it reads) into normalised heights in [0,1].
+/// @brief Reads height maps with OpenImageIO into normalised heights in [0,1]: by default the formats
+/// of checked_image_formats() (image_readers.h), with ImageReaders::Any every format it reads.
 
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "reliefdf/bake/image_readers.h"
 #include "reliefdf/volume.h"
 
 namespace reliefdf {
@@ -25,6 +27,8 @@ struct HeightMapOptions {
     std::optional<std::pair<int, int>> resize;
     /// Largest source image (width*height) the loader will allocate for.
     std::size_t max_pixels = std::size_t(1) << 30;
+    /// Which reader opens the file (image_readers.h): by default only the one its signature names.
+    ImageReaders readers = ImageReaders::Checked;
 };
 
 struct HeightMap {
@@ -41,7 +45,7 @@ inline bool reads_luminance(const HeightMapInfo& source, const HeightMapOptions&
 
 /// Throws reliefdf::Error with a one-line message on a missing, unreadable, corrupt, empty or
 /// volumetric image, a channel out of range, or a NaN/Inf/out-of-[0,1] sample.
-HeightMapInfo probe_height_map(const std::filesystem::path& path);
+HeightMapInfo probe_height_map(const std::filesystem::path& path, ImageReaders readers = ImageReaders::Checked);
 HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOptions& options = {});
 
 /// The element types of height samples held in memory (a numpy array in the Python package).
