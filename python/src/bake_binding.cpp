@@ -58,6 +58,7 @@ struct FileArguments {
     std::uint64_t max_voxels = FileBakeOptions{}.max_voxels;
     std::optional<std::uint64_t> max_memory;  ///< MiB, as --max-memory
     bool force = false;
+    bool unverified = false;  ///< as --unverified: ImageReaders::Any
 };
 
 /// The checked options, or a ValueError naming the keyword, with the CLI's ranges. bake_file()
@@ -125,6 +126,7 @@ void add_file_arguments(FileBakeOptions& file, const FileArguments& a) {
         file.max_memory_bytes = *a.max_memory << 20;
     }
     file.force = a.force;
+    file.readers = a.unverified ? ImageReaders::Any : ImageReaders::Checked;
 }
 
 /// The element type of a heights array (numpy's dtype name), or a ValueError.
@@ -233,11 +235,11 @@ void bind_bake(nb::module_& m) {
            int lateral_subdivision, double interpolate_slices, bool invert, bool exact, std::optional<int> horizon,
            std::optional<double> horizon_min_elevation, int threads, std::optional<int> channel,
            std::optional<std::pair<int, int>> resize, bool half, std::uint64_t max_voxels, std::optional<std::uint64_t> max_memory,
-           bool force) {
+           bool force, bool unverified) {
             return bake_file(input, output,
                              {slices, depth, variant, wrap, max_angle, cones, cone_sectors, directions, lateral_subdivision,
                               interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads},
-                             {channel, resize, half, max_voxels, max_memory, force});
+                             {channel, resize, half, max_voxels, max_memory, force, unverified});
         },
         nb::arg("input"), nb::arg("output"), nb::kw_only(), nb::arg("slices") = d.slices, nb::arg("depth") = nb::none(),
         nb::arg("variant") = d.variant, nb::arg("wrap") = d.wrap, nb::arg("max_angle") = d.max_angle, nb::arg("cones") = d.cones,
@@ -246,13 +248,15 @@ void bind_bake(nb::module_& m) {
         nb::arg("invert") = d.invert, nb::arg("exact") = d.exact, nb::arg("horizon") = nb::none(),
         nb::arg("horizon_min_elevation") = nb::none(), nb::arg("threads") = d.threads, nb::arg("channel") = nb::none(),
         nb::arg("resize") = nb::none(), nb::arg("half") = f.half, nb::arg("max_voxels") = f.max_voxels,
-        nb::arg("max_memory") = nb::none(), nb::arg("force") = f.force,
-        "Bakes the height map file `input` (any format OpenImageIO reads) into `output` (.vdb or .exr), exactly as "
+        nb::arg("max_memory") = nb::none(), nb::arg("force") = f.force, nb::arg("unverified") = f.unverified,
+        "Bakes the height map file `input` (PNG, JPEG, TIFF, OpenEXR, PNM, BMP, Radiance HDR or Targa, by its content) into `output` (.vdb or .exr), exactly as "
         "`reliefdf bake input -o output` does, with the same options and defaults (keywords are the flags' names "
         "with _ for -).\n\n"
         "channel: image channel (default: luminance of RGB, else 0). resize: (width, height) to resample to first. "
         "half: store 16-bit floats. max_voxels, max_memory (MiB, default this machine's memory): the size guards. "
-        "force: bake even when the output is up to date (it records the hashes of its input and options).\n"
+        "force: bake even when the output is up to date (it records the hashes of its input and options). "
+        "unverified: let OpenImageIO pick the reader among all it has (any format it reads; a damaged or hostile "
+        "file can then crash a reader).\n"
         "Returns a dict: up_to_date (bool: the output was already a bake of this input and these options, and was "
         "left as it was), shape (slices, height, width), depth, grids (names), seconds.\n"
         "Releases the GIL. Raises ValueError for a bad option and reliefdf.Error for a missing, unreadable or invalid "

@@ -1,6 +1,7 @@
 """Bad input raises the documented exceptions (ValueError for arguments, reliefdf.Error for files)
 with one-line messages, and leaves no file behind."""
 import os
+import subprocess
 
 import numpy as np
 import pytest
@@ -146,3 +147,18 @@ def test_bake_file_failures_raise_the_documented_exceptions_and_write_nothing(tm
     with pytest.raises(reliefdf.Error):
         reliefdf.bake_file(DATA / "rocks.png", tmp_path / "no" / "dir" / "out.vdb")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["damaged.png"]
+
+
+def test_an_image_of_no_checked_format_needs_unverified(tmp_path):
+    # DPX bytes named .png: OpenImageIO's DPX reader would take them; bake_file refuses them unless
+    # unverified=True, which lets OpenImageIO pick its reader.
+    dpx = tmp_path / "checker.dpx"
+    subprocess.run(["oiiotool", str(DATA / "rocks.png"), "--resize", "16x16", "-o", str(dpx)], check=True)
+    disguised = tmp_path / "disguised.png"
+    dpx.rename(disguised)
+    with pytest.raises(reliefdf.Error) as error:
+        reliefdf.bake_file(disguised, tmp_path / "out.exr", slices=4)
+    assert "its content is none of PNG, JPEG" in str(error.value) and "\n" not in str(error.value)
+    assert not (tmp_path / "out.exr").exists()
+    result = reliefdf.bake_file(disguised, tmp_path / "out.exr", slices=4, unverified=True)
+    assert result["shape"] == (4, 16, 16)
