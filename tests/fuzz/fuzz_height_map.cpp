@@ -1,5 +1,6 @@
 // libFuzzer target: the height-map loader (OpenImageIO behind it) on arbitrary bytes. The first byte
-// picks the file extension, since OpenImageIO chooses its reader by extension first; the rest is the
+// picks the file extension (the loader picks the reader by content, but Targa, which has no
+// signature, by extension; .psd and .dds exercise the refusal of other formats); the rest is the
 // file. Every input must load as heights in [0, 1] or throw reliefdf::Error.
 #include <array>
 #include <cstddef>
