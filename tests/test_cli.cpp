@@ -1931,7 +1931,9 @@ TEST_F(CliBatch, AFailingFileInTheMiddleOfABatchStopsNoOtherAndIsListedInTheSumm
     const RunResult r = run({"bake", "a.png", "bad.png", "b.png", "--output-dir", "out", "--format", "exr", "-q"});
     EXPECT_EQ(r.exit_code, kExitFailure) << r.err;
     EXPECT_EQ(r.out, "");
-    EXPECT_EQ(r.err, "reliefdf: error: 1 of 3 bakes failed:\nbad.png: cannot read image 'bad.png': Not a PNG file\n");
+    EXPECT_EQ(r.err, "reliefdf: error: 1 of 3 bakes failed:\nbad.png: cannot read image 'bad.png': its content is none of PNG, "
+                     "JPEG, TIFF, OpenEXR, PNM, BMP, Radiance HDR and Targa (--unverified lets OpenImageIO try every "
+                     "reader it has)\n");
     EXPECT_EQ(read_bytes(path("out/a.exr")), single_bake("a.png", "a.exr", {}));
     EXPECT_EQ(read_bytes(path("out/b.exr")), single_bake("b.png", "b.exr", {}));
     EXPECT_EQ(read_bytes(path("out/bad.exr")), kPreviousOutput) << "a failed bake touched its output";

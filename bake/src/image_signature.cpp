@@ -15,13 +15,16 @@ struct Signature {
 };
 
 using namespace std::string_view_literals;
-// PNG (PNG spec 5.2), JPEG SOI + marker, TIFF II*\0 / MM\0*, OpenEXR 20000630, BMP "BM", Radiance
-// "#?" (RADIANCE or RGBE follows), PNM P1-P6 (P7 PAM is not read by OpenImageIO's PNM reader).
-const std::array<Signature, 13> kSignatures = {{
+// PNG (PNG spec 5.2), JPEG SOI + marker, TIFF II*\0 / MM\0* (BigTIFF: + for *), OpenEXR 20000630,
+// BMP "BM", Radiance "#?" (RADIANCE or RGBE follows), PNM P1-P6 (P7 PAM is not read by OpenImageIO's
+// PNM reader).
+const std::array<Signature, 15> kSignatures = {{
     {"png", "\x89PNG\r\n\x1a\n"sv},
     {"jpeg", "\xff\xd8\xff"sv},
     {"tiff", "II*\0"sv},
     {"tiff", "MM\0*"sv},
+    {"tiff", "II+\0"sv},  // BigTIFF
+    {"tiff", "MM\0+"sv},
     {"openexr", "\x76\x2f\x31\x01"sv},
     {"bmp", "BM"sv},
     {"hdr", "#?"sv},
