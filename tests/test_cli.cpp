@@ -554,6 +554,21 @@ std::vector<FailureCase> bake_failures() {
          .setup = bytes("cmyk4.tif", cmyk_4bit_tiled_tiff()),
          .args = {"bake", "cmyk4.tif", "-o", "out.vdb", "--unverified"},
          .mentions = {"cmyk4.tif", "CMYK TIFF with fewer than 8 bits"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsABmpWhoseRunLengthCodingDoesNotMatchItsPixelSizeBeforeItsReaderSegfaults",
+         .setup = [](const CliTest& t) {
+             t.write_image("rgb.bmp", 16, 16, 3, OIIO::TypeDesc::UINT8, noise(16 * 16 * 3));
+             std::string bytes = read_bytes(t.path("rgb.bmp"));
+             ASSERT_EQ(bytes.substr(28, 2), std::string("\x18\x00", 2));  // biBitCount 24
+             bytes.replace(30, 4, std::string("\x01\x00\x00\x00", 4));   // biCompression RLE8
+             // The pixels at bfOffBits (54 here) become one RLE8 end-of-bitmap: the reader decodes them
+             // at open, and reads past its buffer afterwards.
+             ASSERT_EQ(bytes.substr(10, 4), std::string("\x36\x00\x00\x00", 4));
+             bytes.replace(54, 2, std::string("\x00\x01", 2));
+             write_bytes(t.path("rle8-24-bit.bmp"), bytes);
+         },
+         .args = {"bake", "rle8-24-bit.bmp", "-o", "out.vdb"},
+         .mentions = {"rle8-24-bit.bmp", "pairs RLE8 coding with 24 bits per pixel"},
+         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         {.name = "RejectsAnExrHeightMapWhoseAttributeClaimsGigabytesBeforeAllocatingThem",
          .setup = [](const CliTest& t) {
              t.write_image("huge-attribute.exr", 8, 8, 1, OIIO::TypeDesc::FLOAT, std::vector<float>(64, 0.5f));

@@ -4,8 +4,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <mutex>
 #include <new>
 #include <optional>
@@ -97,6 +99,9 @@ auto call_oiio(const std::filesystem::path& path, const char* action, Call&& cal
 ///  - TIFF with separated (CMYK) samples of fewer than 8 bits: the reader converts to 3 channels but
 ///    unpacks the samples for 4 (OpenImageIO issue 5315); a 600-byte tiled 4-bit CMYK file corrupts
 ///    the heap ("free(): corrupted unsorted chunks" in TIFFClose).
+///  - BMP whose run-length coding does not match its pixel size (RLE8 needs 8 bits per pixel, RLE4
+///    4): the reader indexes its buffers by the one and decodes by the other. Found by fuzz_height_map:
+///    a 24-bit BMP marked RLE8 dies with SIGSEGV in BmpInput::read_native_scanline.
 void refuse_known_reader_faults(const std::filesystem::path& path, const std::string& format, const OIIO::ImageSpec& spec) {
     constexpr int kPhotometricSeparated = 5;  // TIFF 6.0, PhotometricInterpretation
     if (format == "tiff" && spec.get_int_attribute("tiff:PhotometricInterpretation", -1) == kPhotometricSeparated &&
@@ -104,6 +109,25 @@ void refuse_known_reader_faults(const std::filesystem::path& path, const std::st
         throw Error("cannot read image " + quoted(path) +
                     ": a CMYK TIFF with fewer than 8 bits per sample is not read (OpenImageIO 2.4 decodes it past its "
                     "buffer); save it with 8 bits or as RGB");
+    if (format == "bmp") {
+        // BITMAPINFOHEADER and its successors: biBitCount (2 bytes) at 28, biCompression (4 bytes) at 30.
+        std::array<unsigned char, 34> header{};
+        std::ifstream file(path, std::ios::binary);
+        file.read(reinterpret_cast<char*>(header.data()), header.size());
+        const auto little_endian = [&header](std::size_t at, int bytes) {
+            unsigned value = 0;
+            for (int b = bytes - 1; b >= 0; --b) value = value << 8 | header[at + std::size_t(b)];
+            return value;
+        };
+        constexpr unsigned kRle8 = 1, kRle4 = 2;
+        if (file.gcount() == std::streamsize(header.size()) && little_endian(14, 4) >= 40) {
+            const unsigned bits = little_endian(28, 2), compression = little_endian(30, 4);
+            if ((compression == kRle8 && bits != 8) || (compression == kRle4 && bits != 4))
+                throw Error("cannot read image " + quoted(path) + ": the BMP header pairs " +
+                            (compression == kRle8 ? "RLE8" : "RLE4") + " coding with " + std::to_string(bits) +
+                            " bits per pixel: the file is damaged");
+        }
+    }
 }
 
 }  // namespace
