@@ -94,10 +94,10 @@ auto call_oiio(const std::filesystem::path& path, const char* action, Call&& cal
 
 /// Refuses, after the header is read and before any pixel is, the files a checked reader of Debian
 /// 12's OpenImageIO 2.4.7 is known to decode past its buffers. OpenImageIO is not built with
-/// AddressSanitizer, so its own writes go unseen by the fuzz build: each entry was found as heap
-/// corruption in the release build.
+/// AddressSanitizer, so the fuzz build sees its crashes and the heap damage found at free(), not its
+/// silent out-of-bounds writes.
 ///  - TIFF with separated (CMYK) samples of fewer than 8 bits: the reader converts to 3 channels but
-///    unpacks the samples for 4 (OpenImageIO issue 5315); a 600-byte tiled 4-bit CMYK file corrupts
+///    unpacks the samples for 4 (OpenImageIO issue 5315); a 666-byte tiled 4-bit CMYK file corrupts
 ///    the heap ("free(): corrupted unsorted chunks" in TIFFClose).
 ///  - BMP whose run-length coding does not match its pixel size (RLE8 needs 8 bits per pixel, RLE4
 ///    4): the reader indexes its buffers by the one and decodes by the other. Found by fuzz_height_map:
