@@ -18,10 +18,12 @@
 #include "reliefdf/bake/bake_file.h"
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/direction_bins.h"
 #include "reliefdf/error.h"
 #include "reliefdf/height_field.h"
 #include "reliefdf/horizon_map.h"
 #include "reliefdf/volume_io.h"
+#include "reliefdf/volume_sampler.h"
 #include "reliefdf/volume_schema.h"
 
 namespace reliefdf::python {
@@ -47,6 +49,8 @@ struct BakeArguments {
     std::optional<int> horizon;
     std::optional<double> horizon_min_elevation;
     int threads = 0;
+    std::string cone_band_spacing = "equal";
+    std::string lookup = "trilinear";
 };
 
 /// bake_file's keywords beyond bake()'s: what only a file has (channel, resize) or needs (the
@@ -90,6 +94,12 @@ FileBakeOptions file_bake_options(const BakeArguments& a) {
                                std::to_string(a.cone_sectors)).c_str());
     o.cone_bins = a.cones;
     o.cone_sectors = a.cone_sectors;
+    const std::optional<BandSpacing> spacing = parse_band_spacing(a.cone_band_spacing);
+    if (!spacing) throw nb::value_error(("cone_band_spacing: '" + a.cone_band_spacing + "' is not equal or grazing").c_str());
+    o.cone_band_spacing = *spacing;
+    const std::optional<Lookup> lookup = parse_lookup(a.lookup);
+    if (!lookup) throw nb::value_error(("lookup: '" + a.lookup + "' is not trilinear or nearest").c_str());
+    o.lookup = *lookup;
     check_range("directions", a.directions, 1, 65536);
     o.directions = a.directions;
     check_range("lateral_subdivision", a.lateral_subdivision, 1, 8);
@@ -203,10 +213,10 @@ void bind_bake(nb::module_& m) {
         [](nb::handle heights, int slices, std::optional<double> depth, const std::string& variant, const std::string& wrap,
            double max_angle, int cones, int cone_sectors, int directions, int lateral_subdivision, double interpolate_slices,
            bool invert, bool exact, std::optional<int> horizon, std::optional<double> horizon_min_elevation, int threads,
-           const std::string& source) {
+           const std::string& cone_band_spacing, const std::string& lookup, const std::string& source) {
             return bake(heights,
                         {slices, depth, variant, wrap, max_angle, cones, cone_sectors, directions, lateral_subdivision,
-                         interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads},
+                         interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads, cone_band_spacing, lookup},
                         source);
         },
         nb::arg("heights"), nb::kw_only(), nb::arg("slices") = d.slices, nb::arg("depth") = nb::none(),
@@ -214,7 +224,8 @@ void bind_bake(nb::module_& m) {
         nb::arg("cone_sectors") = d.cone_sectors, nb::arg("directions") = d.directions,
         nb::arg("lateral_subdivision") = d.lateral_subdivision, nb::arg("interpolate_slices") = d.interpolate_slices,
         nb::arg("invert") = d.invert, nb::arg("exact") = d.exact, nb::arg("horizon") = nb::none(),
-        nb::arg("horizon_min_elevation") = nb::none(), nb::arg("threads") = d.threads, nb::arg("source") = "",
+        nb::arg("horizon_min_elevation") = nb::none(), nb::arg("threads") = d.threads,
+        nb::arg("cone_band_spacing") = d.cone_band_spacing, nb::arg("lookup") = d.lookup, nb::arg("source") = "",
         "Bakes a height map into a distance volume, as `reliefdf bake` bakes an image.\n\n"
         "heights: 2D array (height, width); float32/float64 in [0, 1], or uint8/uint16 scaled to [0, 1] as an 8- or "
         "16-bit image is (v / 255, v / 65535). 1 is the top of the relief (0 with invert=True).\n"
@@ -222,7 +233,8 @@ void bind_bake(nb::module_& m) {
         "variant: 'donnelly', 'refined' or 'both'. wrap: 'repeat' or 'clamp'.\n"
         "max_angle: the refined map's cone, degrees. cones: directional cone maps (bands x cone_sectors bins; needs "
         "'refined' or 'both'). directions, lateral_subdivision, interpolate_slices, exact, horizon, "
-        "horizon_min_elevation: as the CLI's flags. threads: worker threads, 0 = all cores. source: stored as the "
+        "horizon_min_elevation, cone_band_spacing ('equal' or 'grazing'), lookup ('trilinear' or 'nearest'): as the "
+        "CLI's flags. threads: worker threads, 0 = all cores. source: stored as the "
         "volume's source name.\n"
         "Releases the GIL. Raises ValueError for a bad argument (dtype, shape, NaN, a value outside [0, 1], an option "
         "out of range).");
@@ -233,12 +245,14 @@ void bind_bake(nb::module_& m) {
         [](const std::filesystem::path& input, const std::filesystem::path& output, int slices, std::optional<double> depth,
            const std::string& variant, const std::string& wrap, double max_angle, int cones, int cone_sectors, int directions,
            int lateral_subdivision, double interpolate_slices, bool invert, bool exact, std::optional<int> horizon,
-           std::optional<double> horizon_min_elevation, int threads, std::optional<int> channel,
+           std::optional<double> horizon_min_elevation, int threads, const std::string& cone_band_spacing,
+           const std::string& lookup, std::optional<int> channel,
            std::optional<std::pair<int, int>> resize, bool half, std::uint64_t max_voxels, std::optional<std::uint64_t> max_memory,
            bool force, bool unverified) {
             return bake_file(input, output,
                              {slices, depth, variant, wrap, max_angle, cones, cone_sectors, directions, lateral_subdivision,
-                              interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads},
+                              interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads, cone_band_spacing,
+                              lookup},
                              {channel, resize, half, max_voxels, max_memory, force, unverified});
         },
         nb::arg("input"), nb::arg("output"), nb::kw_only(), nb::arg("slices") = d.slices, nb::arg("depth") = nb::none(),
@@ -246,7 +260,8 @@ void bind_bake(nb::module_& m) {
         nb::arg("cone_sectors") = d.cone_sectors, nb::arg("directions") = d.directions,
         nb::arg("lateral_subdivision") = d.lateral_subdivision, nb::arg("interpolate_slices") = d.interpolate_slices,
         nb::arg("invert") = d.invert, nb::arg("exact") = d.exact, nb::arg("horizon") = nb::none(),
-        nb::arg("horizon_min_elevation") = nb::none(), nb::arg("threads") = d.threads, nb::arg("channel") = nb::none(),
+        nb::arg("horizon_min_elevation") = nb::none(), nb::arg("threads") = d.threads,
+        nb::arg("cone_band_spacing") = d.cone_band_spacing, nb::arg("lookup") = d.lookup, nb::arg("channel") = nb::none(),
         nb::arg("resize") = nb::none(), nb::arg("half") = f.half, nb::arg("max_voxels") = f.max_voxels,
         nb::arg("max_memory") = nb::none(), nb::arg("force") = f.force, nb::arg("unverified") = f.unverified,
         "Bakes the height map file `input` (PNG, JPEG, TIFF, OpenEXR, PNM, BMP, Radiance HDR or Targa, by its content) into `output` (.vdb or .exr), exactly as "

@@ -118,6 +118,10 @@ def test_bake_file_writes_the_bytes_of_the_cli_with_the_same_defaults_and_skips_
         ("bricks", {"variant": "refined", "max_angle": 60.0, "half": True, "resize": (64, 80)},
          ["--variant", "refined", "--max-angle", "60", "--half", "--resize", "64x80"]),
         ("dunes", {"channel": 0, "invert": True, "wrap": "clamp", "horizon": 8}, ["--channel", "0", "--invert", "--wrap", "clamp", "--horizon", "8"]),
+        ("rocks", {"variant": "both", "cones": 4, "cone_sectors": 2, "cone_band_spacing": "grazing", "lookup": "nearest",
+                   "slices": 4, "resize": (32, 32)},
+         ["--variant", "both", "--cones", "4", "--cone-sectors", "2", "--cone-band-spacing", "grazing", "--lookup",
+          "nearest", "--slices", "4", "--resize", "32x32"]),
     ]:
         ours, theirs = tmp_path / f"{name}.exr", tmp_path / f"{name}-cli.exr"
         result = reliefdf.bake_file(DATA / f"{name}.png", ours, **keywords)

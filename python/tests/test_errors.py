@@ -48,6 +48,8 @@ def test_bad_heights_raise_value_error(heights, message):
         ({"horizon_min_elevation": 5.0}, "needs horizon"),
         ({"horizon": 3}, "horizon"),
         ({"threads": -1}, "threads"),
+        ({"cone_band_spacing": "log"}, "cone_band_spacing: 'log' is not equal or grazing"),
+        ({"lookup": "cubic"}, "lookup: 'cubic' is not trilinear or nearest"),
     ],
 )
 def test_bad_bake_options_raise_value_error(options, message):
