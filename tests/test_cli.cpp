@@ -554,7 +554,7 @@ std::vector<FailureCase> bake_failures() {
          .setup = bytes("cmyk4.tif", cmyk_4bit_tiled_tiff()),
          .args = {"bake", "cmyk4.tif", "-o", "out.vdb", "--unverified"},
          .mentions = {"cmyk4.tif", "CMYK TIFF with fewer than 8 bits"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsABmpWhoseRunLengthCodingDoesNotMatchItsPixelSizeBeforeItsReaderSegfaults",
+        {.name = "RejectsARunLengthCodedBmpBeforeItsReaderDecodesIt",
          .setup = [](const CliTest& t) {
              t.write_image("rgb.bmp", 16, 16, 3, OIIO::TypeDesc::UINT8, noise(16 * 16 * 3));
              std::string bytes = read_bytes(t.path("rgb.bmp"));
@@ -567,7 +567,7 @@ std::vector<FailureCase> bake_failures() {
              write_bytes(t.path("rle8-24-bit.bmp"), bytes);
          },
          .args = {"bake", "rle8-24-bit.bmp", "-o", "out.vdb"},
-         .mentions = {"rle8-24-bit.bmp", "pairs RLE8 coding with 24 bits per pixel"},
+         .mentions = {"rle8-24-bit.bmp", "a run-length coded BMP is not read"},
          .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         {.name = "RejectsAnExrHeightMapWhoseAttributeClaimsGigabytesBeforeAllocatingThem",
          .setup = [](const CliTest& t) {

@@ -99,9 +99,6 @@ auto call_oiio(const std::filesystem::path& path, const char* action, Call&& cal
 ///  - TIFF with separated (CMYK) samples of fewer than 8 bits: the reader converts to 3 channels but
 ///    unpacks the samples for 4 (OpenImageIO issue 5315); a 666-byte tiled 4-bit CMYK file corrupts
 ///    the heap ("free(): corrupted unsorted chunks" in TIFFClose).
-///  - BMP whose run-length coding does not match its pixel size (RLE8 needs 8 bits per pixel, RLE4
-///    4): the reader indexes its buffers by the one and decodes by the other. Found by fuzz_height_map:
-///    a 24-bit BMP marked RLE8 dies with SIGSEGV in BmpInput::read_native_scanline.
 void refuse_known_reader_faults(const std::filesystem::path& path, const std::string& format, const OIIO::ImageSpec& spec) {
     constexpr int kPhotometricSeparated = 5;  // TIFF 6.0, PhotometricInterpretation
     if (format == "tiff" && spec.get_int_attribute("tiff:PhotometricInterpretation", -1) == kPhotometricSeparated &&
@@ -109,25 +106,31 @@ void refuse_known_reader_faults(const std::filesystem::path& path, const std::st
         throw Error("cannot read image " + quoted(path) +
                     ": a CMYK TIFF with fewer than 8 bits per sample is not read (OpenImageIO 2.4 decodes it past its "
                     "buffer); save it with 8 bits or as RGB");
-    if (format == "bmp") {
-        // BITMAPINFOHEADER and its successors: biBitCount (2 bytes) at 28, biCompression (4 bytes) at 30.
-        std::array<unsigned char, 34> header{};
-        std::ifstream file(path, std::ios::binary);
-        file.read(reinterpret_cast<char*>(header.data()), header.size());
-        const auto little_endian = [&header](std::size_t at, int bytes) {
-            unsigned value = 0;
-            for (int b = bytes - 1; b >= 0; --b) value = value << 8 | header[at + std::size_t(b)];
-            return value;
-        };
-        constexpr unsigned kRle8 = 1, kRle4 = 2;
-        if (file.gcount() == std::streamsize(header.size()) && little_endian(14, 4) >= 40) {
-            const unsigned bits = little_endian(28, 2), compression = little_endian(30, 4);
-            if ((compression == kRle8 && bits != 8) || (compression == kRle4 && bits != 4))
-                throw Error("cannot read image " + quoted(path) + ": the BMP header pairs " +
-                            (compression == kRle8 ? "RLE8" : "RLE4") + " coding with " + std::to_string(bits) +
-                            " bits per pixel: the file is damaged");
-        }
-    }
+}
+
+/// Why OpenImageIO 2.4.7's BMP reader must not open the file at `path`, or nullopt: run-length coding
+/// (RLE8, RLE4). That reader decodes an RLE image whole inside open(), into a buffer of the size the
+/// header claims, before any size check can run, and indexes it by the header's pixel size whatever
+/// the coding. Both were found by fuzz_height_map: a 75-byte 24-bit BMP marked RLE8 died with SIGSEGV
+/// in read_native_scanline, and the same with a height of 67 million rows allocated gigabytes in
+/// read_rle_image. Uncompressed and bit-field BMPs are read scanline by scanline after the checks.
+std::optional<std::string> bmp_file_problem(const std::filesystem::path& path) {
+    // BITMAPFILEHEADER (14 bytes), then BITMAPINFOHEADER or a successor: biSize at 14, biCompression
+    // (4 bytes, little-endian) at 30. BITMAPCOREHEADER (biSize 12) has no compression field.
+    std::array<unsigned char, 34> header{};
+    std::ifstream file(path, std::ios::binary);
+    file.read(reinterpret_cast<char*>(header.data()), header.size());
+    if (file.gcount() != std::streamsize(header.size()) || header[0] != 'B' || header[1] != 'M') return std::nullopt;
+    const auto little_endian = [&header](std::size_t at) {
+        return unsigned(header[at]) | unsigned(header[at + 1]) << 8 | unsigned(header[at + 2]) << 16 |
+               unsigned(header[at + 3]) << 24;
+    };
+    constexpr unsigned kRle8 = 1, kRle4 = 2;
+    const unsigned compression = little_endian(30);
+    if (little_endian(14) >= 40 && (compression == kRle8 || compression == kRle4))
+        return std::string("a run-length coded BMP is not read (OpenImageIO 2.4 decodes it whole before its size can "
+                           "be checked); save it uncompressed");
+    return std::nullopt;
 }
 
 }  // namespace
@@ -154,6 +157,7 @@ std::unique_ptr<OIIO::ImageInput> open_image_checked(const std::filesystem::path
     if (has_png_signature(path))
         if (auto problem = png_file_problem(path))
             throw Error("cannot read image " + quoted(path) + ": " + one_line(*problem));
+    if (auto problem = bmp_file_problem(path)) throw Error("cannot read image " + quoted(path) + ": " + *problem);
     // Heights are data: keep them as stored, not multiplied by an alpha channel.
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
