@@ -786,6 +786,24 @@ TEST_F(VolumeIo, AnExrAttributeClaimingMoreBytesThanTheFileHoldsIsRefusedBeforeO
     expect_read_error(path, "without its NUL");
 }
 
+// OpenEXRCore and the C++ reader disagree on which of two same-named attributes counts: a second
+// dataWindow of 12255264 x 7937 behind a valid 32 x 32 one made the C++ reader allocate 1.5 GB for
+// a 2.8 KB file (tests/fuzz/corpus/read_exr/second-data-window-claims-12-million-columns.exr).
+TEST_F(VolumeIo, AnExrHeaderNamingOneAttributeTwiceIsRefusedBeforeOpenExrReadsIt) {
+    const fs::path path = dir_ / "v.exr";
+    write_volume(make_volume(4, 3, 2), path);
+    std::string bytes = read_bytes(path);
+    const std::string window = std::string("dataWindow") + '\0' + "box2i" + '\0';
+    const std::size_t at = bytes.find(window);
+    ASSERT_NE(at, std::string::npos);
+    std::string second = window;
+    for (const std::int32_t v : {16, 0, 0, 12255263, 7936})
+        for (int b = 0; b < 4; ++b) second += static_cast<char>(std::uint32_t(v) >> (8 * b));
+    bytes.insert(at + window.size() + 4 + 16, second);
+    write_bytes(path, bytes);
+    expect_read_error(path, "header 0 has two attributes named 'dataWindow'");
+}
+
 TEST_F(VolumeIo, ExrHeaderProblemsAreNamed) {
     struct Case {
         const char* what;

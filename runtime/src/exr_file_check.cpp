@@ -9,6 +9,7 @@
 #include <fstream>
 #include <utility>
 #include <memory>
+#include <set>
 #include <system_error>
 
 #include "reliefdf/compression_limit.h"
@@ -196,6 +197,10 @@ std::optional<std::string> walk_headers(const std::string& bytes) {
     if (!version) return "it ends inside its version field";
     const bool multi_part = (*version & 0x1000) != 0;
     for (int header = 0;; ++header) {
+        // OpenEXRCore keeps the first of two attributes of one name, the C++ reader the last: a second
+        // dataWindow (found by fuzz_read_exr) passed Core at 32 x 32 and made the C++ reader size its
+        // line buffers for 12 million columns (1.5 GB).
+        std::set<std::string> names;
         for (int attribute = 0;; ++attribute) {
             const std::optional<std::string> name = in.name();
             if (!name) return "header " + std::to_string(header) + " has an attribute name without its NUL";
@@ -203,6 +208,8 @@ std::optional<std::string> walk_headers(const std::string& bytes) {
                 if (attribute == 0 && header > 0) return std::nullopt;  // the empty header ending a multi-part list
                 break;
             }
+            if (!names.insert(*name).second)
+                return "header " + std::to_string(header) + " has two attributes named '" + printable(*name) + "'";
             const std::optional<std::string> type = in.name();
             if (!type) return "attribute '" + printable(*name) + "' has a type name without its NUL";
             const std::optional<std::int64_t> size = in.i32();

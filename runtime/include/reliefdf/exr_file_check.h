@@ -21,7 +21,8 @@ namespace reliefdf {
 bool has_exr_magic(const std::filesystem::path& path);
 
 /// Why the OpenEXR file at `path` cannot be what its headers claim, or nullopt: an attribute's declared
-/// size disagrees with what the C++ reader consumes or runs past the file, OpenEXRCore's header parse
+/// size disagrees with what the C++ reader consumes or runs past the file, a header names one attribute
+/// twice (the two libraries keep different ones), OpenEXRCore's header parse
 /// fails (all sizes are checked against the file, and its allocations are capped), or a part
 /// has more chunks than its offset table could hold in the file, or one chunk would decode to more
 /// than kMaxDecodedPerFileByte (compression_limit.h) times the file's size, or it is deep
