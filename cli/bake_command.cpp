@@ -174,7 +174,7 @@ std::function<int()> add_bake_command(CLI::App& app) {
     cmd->add_option("--format", args->format, "Format of --output-dir's files (default: vdb)")
         ->check(CLI::IsMember({"vdb", "exr"}));
     cmd->add_option("--manifest", args->manifest,
-                    "Bake the entries of this JSON file (input, output and flags each; README \"Batch and manifest\")");
+                    "Bake the entries of this JSON file (input, output and flags each; docs/cli.md \"Batch and manifest\")");
     add_bake_flags(cmd, args->flags);
     add_number(cmd, "--threads", args->threads, 0, 1024, "Worker threads, 0 = all cores")->capture_default_str();
     cmd->add_flag("--force", args->force, "Bake outputs that are already up to date too");

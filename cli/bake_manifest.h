@@ -1,6 +1,6 @@
 #pragma once
 // `reliefdf bake --manifest FILE.json`: a build system's list of bakes, each an input, an output and
-// the bake flags by their names (README "Batch and manifest" has the schema). The whole manifest is
+// the bake flags by their names (docs/cli.md "Batch and manifest" has the schema). The whole manifest is
 // checked before anything is baked.
 #include <filesystem>
 #include <vector>

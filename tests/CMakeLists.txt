@@ -162,3 +162,4 @@ if(TARGET reliefdf_shaders AND RELIEFDF_SPIRV_VAL)
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shaders-toolchain -DGLSLANG=${RELIEFDF_GLSLANG} -DSPIRV_VAL=${RELIEFDF_SPIRV_VAL}
             -DSPIRV_CROSS=${RELIEFDF_SPIRV_CROSS} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_shaders.cmake)
 endif()
+include(${CMAKE_CURRENT_SOURCE_DIR}/docs_tests.cmake)
