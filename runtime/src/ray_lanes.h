@@ -47,7 +47,8 @@ inline bool step_ray(LaneRay& r, const LaneOptions& o) {
 void step_rays_interleaved(LaneRay* rays, std::size_t count, const LaneOptions& options);
 
 /// Whether step_rays_avx2 can run here: an x86-64 build, a CPU with AVX2, and a volume of fewer
-/// than 2^31 voxels (32-bit gather indices).
+/// than INT32_MAX (2^31 - 1) voxels (32-bit gather indices). trace_batch also needs every ray of a
+/// chunk on a trilinear grid.
 bool avx2_lanes_available(const VolumeShape& shape);
 /// The same as step_rays_interleaved, four rays per AVX2 vector. All grids must share one shape
 /// and wrap mode, and be read by trilinear lookups.
