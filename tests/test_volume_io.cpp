@@ -884,7 +884,7 @@ TEST_F(VolumeIo, ExrNonFiniteValuesAreRejected) {
     expect_read_error(path, "non-finite value inf at voxel (0, 0, 0)");
 }
 
-// The integrity trailer of README "File formats", built from that text alone (not from the reader's
+// The integrity trailer of docs/file-format.md, built from that text alone (not from the reader's
 // code): it lets the tests craft files that pass verification and reach the checks behind it.
 std::string trailer_per_specification(const std::string& payload, const VolumeShape& shape, std::uint32_t grids) {
     std::string fields;

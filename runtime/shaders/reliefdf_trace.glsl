@@ -7,7 +7,7 @@
 // Under GL_ES it sets highp as the default precision of float, int, sampler2D and sampler3D.
 //
 // ---------------------------------------------------------------------------------------------------
-// Coordinates (README "Geometry"): texel space, x, y in texels, texel (i, j) covering [i, i+1] x
+// Coordinates (docs/api.md "Geometry"): texel space, x, y in texels, texel (i, j) covering [i, i+1] x
 // [j, j+1]; z = depth below the top plane in texels, 0 at the top and R (depth_texels) at the floor.
 // View directions are unit vectors with z > 0 pointing down into the relief.
 //
@@ -23,7 +23,7 @@
 //    T GL_REPEAT for repeat tiles and GL_CLAMP_TO_EDGE for clamp tiles, R always GL_CLAMP_TO_EDGE
 //    (depth clamps, as VolumeSampler does; the shader also clamps z inside each grid's slices, so
 //    stacked grids never blend).
-//  - Atlas, `sampler2D`, R32F, the .exr flipbook layout (README "File formats"): slice s of the
+//  - Atlas, `sampler2D`, R32F, the .exr flipbook layout (docs/file-format.md): slice s of the
 //    stacked volume above is the width x height tile at column s % cols, row s / cols, with cols =
 //    textureSize / width. A single-grid .exr channel is this with the grid at layer 0. Read with
 //    texelFetch only (the manual trilinear filter): hardware filtering would blend neighbouring tiles

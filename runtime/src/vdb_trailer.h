@@ -8,7 +8,7 @@
 /// produced. OpenVDB, pyopenvdb and oiiotool ignore bytes after the last grid, so the file stays an
 /// ordinary .vdb for every other tool.
 ///
-/// Layout (README "File formats"), 88 bytes, integers little-endian:
+/// Layout (docs/file-format.md), 88 bytes, integers little-endian:
 ///   0  u32  trailer version (1)
 ///   4  u32  number of grids in the payload (variants and the surface)
 ///   8  u64  payload length: the bytes before the trailer

@@ -14,7 +14,7 @@
 ///  - The ray is sampled at depths z_k = k R / n, k = 0 .. n-1, as the SDK's loop does (its first
 ///    sample is at the top plane; here a sample at the top that lies on the surface ends the search
 ///    at t = 0, the exact answer). Sample k+1 = n is the floor, which is solid by definition
-///    (README "Geometry (shared by every tool)"), so it is known to be at or below the surface without a fetch.
+///    (docs/api.md "Geometry (shared by every tool)"), so it is known to be at or below the surface without a fetch.
 ///  - At the first k where the ray is at or below the surface (depth z_k >= surface depth), the
 ///    interval between samples k-1 and k is bisected `refine_steps` times (one depth fetch each), and
 ///    the ray is finally intersected with the chord through the two bracketing samples (the SDK's
