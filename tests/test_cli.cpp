@@ -9,7 +9,8 @@
 //
 // Every test runs the real binary (RELIEFDF_CLI_PATH) through posix_spawn, with a fresh temporary
 // directory as its working directory, so relative paths in arguments and messages are short and
-// predictable.
+// predictable. The rows about file permissions run it as an unprivileged user when the suite is root
+// (through setpriv), since root ignores permissions.
 
 #include <OpenImageIO/imageio.h>
 #include <fcntl.h>
@@ -143,6 +144,53 @@ RunResult run_program(const std::string& program, const std::vector<std::string>
 }
 
 // ---------------------------------------------------------------------------------------------------
+// Running as an unprivileged user
+
+// Root reads and writes files whatever their permissions say, and the suite runs as root (CI and users
+// run it so). A row about permissions (an unreadable input, a read-only directory) therefore runs the
+// CLI as this user when the suite is root, through setpriv (util-linux, in every Debian base system);
+// as any other user it runs the CLI as itself, to whom the permissions apply already.
+constexpr uid_t kUnprivilegedUid = 65534;  // nobody
+constexpr gid_t kUnprivilegedGid = 65534;  // nogroup
+
+bool running_as_root() { return ::geteuid() == 0; }
+
+/// Why a permission row cannot run as root without setpriv. It fails rather than skips: a root suite
+/// without setpriv would otherwise never check those rows.
+const std::string kNoSetpriv = "the suite runs as root, so this row runs the CLI as uid " +
+                               std::to_string(kUnprivilegedUid) +
+                               " through setpriv (util-linux), and no setpriv is on PATH";
+
+/// setpriv's path as found on PATH, or "" when it is not there.
+std::string find_setpriv() {
+    const char* env = std::getenv("PATH");
+    const std::string dirs = env ? env : "";
+    for (std::size_t begin = 0; begin <= dirs.size();) {
+        const std::size_t end = std::min(dirs.find(':', begin), dirs.size());
+        const fs::path candidate = fs::path(dirs.substr(begin, end - begin)) / "setpriv";
+        if (end > begin && ::access(candidate.c_str(), X_OK) == 0) return candidate.string();
+        begin = end + 1;
+    }
+    return "";
+}
+
+/// Gives `root` and everything below it (symbolic links themselves, not their targets) to the
+/// unprivileged user. The CLI then owns its working directory and its inputs, as it does under a
+/// non-root suite, and nothing but the permission bits a row sets can stop it.
+void give_to_unprivileged_user(const fs::path& root) {
+    const auto give = [](const fs::path& p) {
+        if (::lchown(p.c_str(), kUnprivilegedUid, kUnprivilegedGid) != 0)
+            ADD_FAILURE() << "cannot give " << p << " to uid " << kUnprivilegedUid << ": " << std::strerror(errno);
+    };
+    give(root);
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator();
+         it.increment(ec))
+        give(it->path());
+    if (ec) ADD_FAILURE() << "cannot list " << root << ": " << ec.message();
+}
+
+// ---------------------------------------------------------------------------------------------------
 // Directory snapshots: "nothing new, nothing changed"
 
 /// Every entry below `root`, relative path -> kind and full contents. Equal snapshots before and after
@@ -231,7 +279,24 @@ public:
         return env && *env ? env : RELIEFDF_CLI_PATH;
     }
 
-    RunResult run(const std::vector<std::string>& args) const { return run_program(cli_path(), args, dir_); }
+    /// Runs the CLI with `args` in the test directory; with `unprivileged`, when the suite is root, as
+    /// kUnprivilegedUid, to which the test directory and everything in it then belong.
+    RunResult run(const std::vector<std::string>& args, bool unprivileged = false) const {
+        if (!unprivileged || !running_as_root()) return run_program(cli_path(), args, dir_);
+        const std::string setpriv = find_setpriv();
+        if (setpriv.empty()) {
+            ADD_FAILURE() << kNoSetpriv;
+            RunResult none;
+            none.command = describe(cli_path(), args);
+            return none;
+        }
+        give_to_unprivileged_user(dir_);
+        std::vector<std::string> full{"--reuid=" + std::to_string(kUnprivilegedUid),
+                                      "--regid=" + std::to_string(kUnprivilegedGid), "--clear-groups", "--",
+                                      cli_path()};
+        full.insert(full.end(), args.begin(), args.end());
+        return run_program(setpriv, full, dir_);
+    }
 
     /// Writes `pixels` (w*h*channels floats) with OpenImageIO; the format comes from the extension.
     void write_image(const std::string& name, int w, int h, int channels, OIIO::TypeDesc type,
@@ -329,11 +394,11 @@ public:
             EXPECT_NE(r.err.find(m), std::string::npos) << "stderr should mention '" << m << "', got:\n" << r.err;
     }
 
-    /// Runs a command that must fail and must not touch the test directory.
+    /// Runs a command that must fail and must not touch the test directory (`unprivileged`: see run).
     RunResult expect_failure(const std::vector<std::string>& args, int expected_code,
-                             const std::vector<std::string>& mentions) const {
+                             const std::vector<std::string>& mentions, bool unprivileged = false) const {
         const auto before = snapshot(dir_);
-        RunResult r = run(args);
+        RunResult r = run(args, unprivileged);
         expect_error(r, expected_code, mentions);
         const auto after = snapshot(dir_);
         EXPECT_TRUE(before == after) << "a failed run must leave the directory as it was (" << r.command
@@ -426,8 +491,6 @@ public:
     }
 };
 
-bool running_as_root() { return ::geteuid() == 0; }
-
 // ===================================================================================================
 // Failures: one table of commands that must fail, each row checked against the whole error contract
 
@@ -448,6 +511,9 @@ struct FailureCase {
     std::vector<std::string> never_written = {};
     std::optional<std::string> existing_output = {};
     std::function<std::string()> skip = {};  ///< why the row cannot run here, or "" (empty: it always can)
+    /// A row about file permissions: as root, the CLI runs as an unprivileged user (see run), so that the
+    /// permissions the setup sets apply.
+    bool unprivileged = false;
 };
 
 void PrintTo(const FailureCase& c, std::ostream* os) { *os << c.name; }
@@ -522,8 +588,7 @@ std::vector<FailureCase> bake_failures() {
              fs::permissions(t.path("in.png"), fs::perms::none);
          },
          .args = {"bake", "in.png", "-o", "out.vdb"},
-         .mentions = {"in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb",
-         .skip = [] { return running_as_root() ? "root reads files regardless of their permissions" : ""; }},
+         .mentions = {"in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb", .unprivileged = true},
         {.name = "RejectsADirectoryAsInput",
          .setup = [](const CliTest& t) { fs::create_directory(t.path("in.png")); },
          .args = {"bake", "in.png", "-o", "out.vdb"},
@@ -771,8 +836,7 @@ std::vector<FailureCase> bake_failures() {
              fs::permissions(t.path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
          },
          .args = {"bake", "in.png", "-o", "ro/out.vdb"},
-         .mentions = {"ro/out.vdb"}, .never_written = {"ro/out.vdb"},
-         .skip = [] { return running_as_root() ? "root writes into read-only directories" : ""; }},
+         .mentions = {"ro/out.vdb"}, .never_written = {"ro/out.vdb"}, .unprivileged = true},
         // /proc refuses new files even to root: the bake runs, then the write fails.
         {.name = "RejectsAnOutputWhereNoFileCanBeCreated",
          .setup = default_png(),
@@ -1117,6 +1181,7 @@ TEST_P(CliFailure, PrintsOneErrorLineAndWritesNothing) {
         const std::string why = c.skip();
         if (!why.empty()) GTEST_SKIP() << why;
     }
+    if (c.unprivileged && running_as_root() && find_setpriv().empty()) FAIL() << kNoSetpriv;
     if (c.setup) c.setup(*this);
     ASSERT_FALSE(HasFailure()) << "the inputs were not written";
     const auto expect_nothing_written = [&] {
@@ -1127,13 +1192,13 @@ TEST_P(CliFailure, PrintsOneErrorLineAndWritesNothing) {
     };
     {
         SCOPED_TRACE("without an existing output");
-        expect_failure(c.args, c.exit_code, c.mentions);
+        expect_failure(c.args, c.exit_code, c.mentions, c.unprivileged);
         expect_nothing_written();
     }
     if (c.existing_output) {
         SCOPED_TRACE("over an existing output " + *c.existing_output);
         write_bytes(path(*c.existing_output), kPreviousOutput);
-        expect_failure(c.args, c.exit_code, c.mentions);
+        expect_failure(c.args, c.exit_code, c.mentions, c.unprivileged);
         EXPECT_EQ(read_bytes(path(*c.existing_output)), kPreviousOutput);
     }
 }
@@ -1726,7 +1791,7 @@ TEST_F(CliRoundTrip, InfoReadsAFormatOneFileWithoutSurfaceSamples) {
 
 TEST_F(CliRoundTrip, OiiotoolReadsBakedExr) {
     const std::string oiiotool = RELIEFDF_OIIOTOOL;
-    if (oiiotool.empty()) GTEST_SKIP() << "oiiotool not found at configure time (package openimageio-tools)";
+    if (oiiotool.empty()) RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL("oiiotool not found at configure time (package openimageio-tools)");
     write_default_png();
     expect_bake({"in.png", "--slices", "4"}, "out.exr");
     const RunResult r = run_program(oiiotool, {"--info", "-v", "out.exr"}, dir_);

@@ -11,6 +11,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +20,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -80,6 +82,29 @@ public:
 private:
     std::filesystem::path path_;
 };
+
+// ---------------------------------------------------------------------------------------------------
+// Tools the tests run
+
+/// Whether RELIEFDF_REQUIRE_TOOLS=1 is in the environment. The test scripts set it: they install every
+/// tool a test runs (oiiotool, the system python with pyopenvdb), so there a missing tool means a broken
+/// set-up, not a test that cannot apply.
+inline bool tools_required() {
+    const char* env = std::getenv("RELIEFDF_REQUIRE_TOOLS");
+    return env != nullptr && std::string_view(env) == "1";
+}
+
+/// In a test body, when a tool the test runs is missing: skips the test with the message `why` (it is
+/// streamed, so it may be a chain such as `path << " not found"`; name the tool and its package), or,
+/// under RELIEFDF_REQUIRE_TOOLS=1, fails it with that message. A macro, because GTEST_SKIP and FAIL
+/// return from the function they are written in.
+#define RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL(why)                                                     \
+    do {                                                                                             \
+        if (::reliefdf::test::tools_required()) {                                                    \
+            FAIL() << why << " (RELIEFDF_REQUIRE_TOOLS is set: a missing tool fails)";              \
+        }                                                                                            \
+        GTEST_SKIP() << why;                                                                         \
+    } while (false)
 
 // ---------------------------------------------------------------------------------------------------
 // Height fields and scenes

@@ -1202,7 +1202,8 @@ TEST_F(VolumeIo, OiioToolReadsTheExr) {
     char buffer[4096];
     while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
     const int status = ::pclose(pipe);
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 127) GTEST_SKIP() << "oiiotool is not installed";
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
+        RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL("oiiotool is not on PATH (package openimageio-tools)");
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
     EXPECT_TRUE(std::regex_search(output, std::regex("15 x +9, 3 channel, half openexr"))) << output;
     EXPECT_NE(output.find("reliefdf:variants: \"refined,alpha,donnelly\""), std::string::npos) << output;
@@ -1222,11 +1223,12 @@ int run_check_vdb(const fs::path& path, const std::string& arguments) {
 }
 
 TEST_F(VolumeIo, PyOpenVdbReadsTheFile) {
-    if (!fs::exists(RELIEFDF_SYSTEM_PYTHON)) GTEST_SKIP() << RELIEFDF_SYSTEM_PYTHON << " not found";
+    if (!fs::exists(RELIEFDF_SYSTEM_PYTHON)) RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL(RELIEFDF_SYSTEM_PYTHON << " not found");
     const fs::path path = dir_ / "v.vdb";
     write_volume(make_volume(5, 3, 7), path);
     const int status = run_check_vdb(path, "5 3 7 --grids refined,donnelly");
-    if (status == -1) GTEST_SKIP() << "pyopenvdb is not installed";
+    if (status == -1)
+        RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL("pyopenvdb is not installed for " << RELIEFDF_SYSTEM_PYTHON << " (python3-openvdb)");
     EXPECT_EQ(status, 0);
     write_volume(make_volume(1, 4, 2), path, {.half = true});
     EXPECT_EQ(run_check_vdb(path, "1 4 2 --grids donnelly,refined"), 0);
