@@ -804,6 +804,22 @@ TEST_F(VolumeIo, AnExrHeaderNamingOneAttributeTwiceIsRefusedBeforeOpenExrReadsIt
     expect_read_error(path, "header 0 has two attributes named 'dataWindow'");
 }
 
+// An attribute with an empty type name: OpenEXRCore reports it and still returns success from
+// exr_start_read, with default attributes in place of the rest of the header, so the check refuses
+// it in its own walk and on any error Core reports
+// (tests/fuzz/corpus/read_exr/empty-type-name-then-data-window-of-12-million-columns.exr).
+TEST_F(VolumeIo, AnExrAttributeWithAnEmptyTypeNameIsRefusedBeforeOpenExrReadsIt) {
+    const fs::path path = dir_ / "v.exr";
+    write_volume(make_volume(4, 3, 2), path);
+    std::string bytes = read_bytes(path);
+    const std::string window = std::string("dataWindow") + '\0' + "box2i" + '\0';
+    const std::size_t at = bytes.find(window);
+    ASSERT_NE(at, std::string::npos);
+    bytes.insert(at + window.size() + 4 + 16, std::string("di") + '\0' + '\0' + std::string("\x02\0\0\0re", 6));
+    write_bytes(path, bytes);
+    expect_read_error(path, "attribute 'di' has an empty type name");
+}
+
 TEST_F(VolumeIo, ExrHeaderProblemsAreNamed) {
     struct Case {
         const char* what;

@@ -212,6 +212,7 @@ std::optional<std::string> walk_headers(const std::string& bytes) {
                 return "header " + std::to_string(header) + " has two attributes named '" + printable(*name) + "'";
             const std::optional<std::string> type = in.name();
             if (!type) return "attribute '" + printable(*name) + "' has a type name without its NUL";
+            if (type->empty()) return "attribute '" + printable(*name) + "' has an empty type name";
             const std::optional<std::int64_t> size = in.i32();
             if (!size || *size < 0) return "attribute '" + printable(*name) + "' has no valid size";
             if (auto problem = value_problem(*type, *size, in))
@@ -258,7 +259,11 @@ std::optional<std::string> exr_file_problem(const std::filesystem::path& path, b
     auto context = std::unique_ptr<exr_context_t, ContextCloser>(new exr_context_t(nullptr));
     const exr_result_t started = exr_start_read(context.get(), path.c_str(), &init);
     std::optional<std::string> problem;
-    if (started != EXR_ERR_SUCCESS) {
+    if (started != EXR_ERR_SUCCESS || !state.message.empty()) {
+        // OpenEXRCore can report a header it could not parse and still return success from
+        // exr_start_read, with default attributes in place of the file's (found by fuzz_read_exr: an
+        // attribute with an empty type name, then a dataWindow of 12 million columns that only the C++
+        // reader saw): any error it reports refuses the file.
         problem = state.message.empty() ? std::string(exr_get_default_error_message(started)) : state.message;
     } else {
         int parts = 0;
