@@ -53,11 +53,12 @@ GLuint compile(GLenum stage, const std::vector<const char*>& parts) {
 
 /// `version`: the #version line both shaders start with.
 void draw_example(gl::GlApi api, const char* version) {
-    // rocks, as the GPU tests bake it: 32^2 x 8, R = 4, refined map.
+    // rocks, as the GPU tests bake it: 32^2 x 8, R = 4, refined map. The C++ tracer is the reference
+    // here, not CGAL: no exact caster (its AABB tree would be most of the scene's cost).
     const test::TestMap map{"rocks", 32, 32, samples::render_heights(samples::rocks, 32)};
     RefinedOptions refined;
     refined.directions = 48;
-    test::Scene scene(map, WrapMode::Repeat, 4.0, {.slices = 8, .refined = refined});
+    test::Scene scene(map, WrapMode::Repeat, 4.0, {.slices = 8, .refined = refined, .exact_caster = false});
     scene.volume.surface_depth = scene.field->depths();
     const ReliefTracer cpu(scene.volume, *scene.field);
 

@@ -1,16 +1,22 @@
 // The GLSL tracer (runtime/shaders/reliefdf_trace.glsl), run by reliefdf_gl in a surfaceless EGL
 // context (llvmpipe without a GPU), held ray by ray against ReliefTracer::trace_batch and the CGAL
-// exact hit, on every sample map of data/ and every variant, with each trilinear switch.
+// exact hit, on every sample map of data/ and every variant, with each trilinear switch. The exact hits
+// are computed once per build tree and read back by every later test process (reference_cache.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <memory>
 #include <numbers>
 #include <random>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include "reliefdf/error.h"
@@ -18,6 +24,7 @@
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/surface_hit.h"
 #include "reliefdf/volume_schema.h"
+#include "reference_cache.h"
 #include "sample_maps.h"
 #include "test_support.h"
 
@@ -43,19 +50,112 @@ constexpr double kHitTolerance = 1e-3;
 /// Float rounding of a stop point, texels: the stepping may stop this far past the exact hit.
 constexpr double kStopTolerance = 1e-4;
 
+/// The exact hits are computed once per build tree and read back by the other test processes
+/// (reference_cache.h). Their key holds the inputs and the code that computes them (the executable
+/// and the libreliefdf libraries); bump this when they are computed otherwise in a way neither shows.
+constexpr std::uint32_t kExactReferenceVersion = 1;
+/// The casters hold the surface as far as rays of this polar angle travel.
+const double kMaxRayAngle = radians(88);
+
+/// The scene's caster, or (when it was built without one) a new one like it in `own`.
+const ExactRayCaster& caster_of(const test::Scene& scene, std::unique_ptr<ExactRayCaster>& own) {
+    if (scene.caster) return *scene.caster;
+    own = std::make_unique<ExactRayCaster>(*scene.field, scene.reach);
+    return *own;
+}
+
+using Entries = std::vector<std::pair<double, double>>;
+
+/// CGAL first hits of a set of rays, and where they came from.
+struct ExactHits {
+    std::vector<double> values;  ///< per ray; NaN for a ray the caster was not asked about
+    std::vector<bool> asked;     ///< per ray: whether the caster was asked about it (empty: every ray)
+    std::string stem;            ///< of the cache file
+    std::uint64_t key = 0;       ///< of the cache file
+    test::CacheSource source = test::CacheSource::Uncached;
+
+    bool was_asked(std::size_t i) const { return asked.empty() || asked[i]; }
+};
+
+/// The exact first hits on `scene` of the rays entering at `entries` along `dirs`, but of those `asked`
+/// marks false (no view rays: NaN), computed once per build tree: read from the cache file of `stem`
+/// when an earlier process wrote it. The key holds everything the hits depend on: the inputs as the
+/// caster sees them (the field's size, wrap, depth and depths, the caster's reach, and each ray's entry
+/// and direction and whether it is asked about, which covers the ray count, the seeds and how the rays
+/// are drawn), the code (test::loaded_code_fingerprint) and kExactReferenceVersion. It is FNV-1a 64
+/// (test::Fnv1a64): std::hash is not stable across builds.
+ExactHits exact_hits(std::string stem, const test::Scene& scene, const Entries& entries, const std::vector<Direction>& dirs,
+                     std::vector<bool> asked = {}) {
+    ExactHits hits;
+    hits.asked = std::move(asked);
+    hits.stem = std::move(stem);
+    const HeightField& field = *scene.field;
+    test::Fnv1a64 h;
+    h.value(kExactReferenceVersion).value(test::loaded_code_fingerprint());
+    h.value(field.width()).value(field.height()).value(field.wrap()).value(scene.depth).value(scene.reach);
+    h.bytes(field.depths().data(), field.depths().size() * sizeof(float));
+    h.value(std::uint64_t(entries.size()));
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+        h.value(entries[i].first).value(entries[i].second).value(dirs[i].x).value(dirs[i].y).value(dirs[i].z);
+        h.value(std::uint8_t(hits.was_asked(i)));
+    }
+    hits.key = h.digest();
+    hits.values = test::cached_reference(
+        test::reference_cache_directory(), hits.stem, hits.key, entries.size(),
+        [&] {
+            std::unique_ptr<ExactRayCaster> own;
+            const ExactRayCaster& caster = caster_of(scene, own);
+            std::vector<double> exact(entries.size(), std::numeric_limits<double>::quiet_NaN());
+            for (std::size_t i = 0; i < entries.size(); ++i)
+                if (hits.was_asked(i)) exact[i] = caster.first_hit(Ray{entries[i].first, entries[i].second, 0, dirs[i]});
+            return exact;
+        },
+        &hits.source);
+    return hits;
+}
+
+/// `samples` of the rays `hits` asked about, drawn with `seed`, traced afresh by the scene's caster
+/// (a new one when the scene has none), give the hits bit for bit; and the cache file, read back,
+/// holds all of them, bit for bit.
+void expect_exact_hits_equal_fresh_ones(const ExactHits& hits, const test::Scene& scene, const Entries& entries,
+                                        const std::vector<Direction>& dirs, int samples, unsigned seed) {
+    std::unique_ptr<ExactRayCaster> own;
+    const ExactRayCaster& caster = caster_of(scene, own);
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<std::size_t> pick(0, entries.size() - 1);
+    for (int n = 0; n < samples;) {
+        const std::size_t i = pick(rng);
+        if (!hits.was_asked(i)) continue;
+        ++n;
+        const double fresh = caster.first_hit(Ray{entries[i].first, entries[i].second, 0, dirs[i]});
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(fresh), std::bit_cast<std::uint64_t>(hits.values[i]))
+            << "ray " << i << ": fresh " << fresh << ", in use " << hits.values[i];
+    }
+    if (hits.source == test::CacheSource::Uncached) {
+        std::printf("%s: not cached (no cache directory, or it cannot be written)\n", hits.stem.c_str());
+        return;
+    }
+    const std::optional<std::vector<double>> on_disk = test::read_reference_cache(
+        test::reference_cache_file(*test::reference_cache_directory(), hits.stem, hits.key), hits.key, hits.values.size());
+    ASSERT_TRUE(on_disk.has_value()) << hits.stem;
+    for (std::size_t i = 0; i < hits.values.size(); ++i)
+        ASSERT_EQ(std::bit_cast<std::uint64_t>((*on_disk)[i]), std::bit_cast<std::uint64_t>(hits.values[i])) << "ray " << i;
+}
+
 struct GpuScene {
     std::unique_ptr<test::Scene> scene;
     std::unique_ptr<ReliefTracer> cpu;
-    std::vector<std::pair<double, double>> entries;
+    Entries entries;
     std::vector<Direction> dirs;
-    std::vector<double> exact;  ///< CGAL first hit of each ray
+    ExactHits exact;  ///< CGAL first hit of each ray
 };
 
 test::TestMap sample_map(const samples::SampleMap& map) {
     return {std::string(map.name), kMapSize, kMapSize, samples::render_heights(map.height, kMapSize)};
 }
 
-/// Every sample map (repeat), and bricks once more with clamp: baked once for all tests.
+/// Every sample map (repeat), and bricks once more with clamp: baked once for all tests of the
+/// process; their exact hits computed once for all processes of the build tree.
 const std::vector<GpuScene>& scenes() {
     static const std::vector<GpuScene> all = [] {
         std::vector<GpuScene> out;
@@ -67,11 +167,13 @@ const std::vector<GpuScene>& scenes() {
         for (const samples::SampleMap& map : samples::kSampleMaps) maps.emplace_back(sample_map(map), WrapMode::Repeat);
         maps.emplace_back(sample_map(samples::kSampleMaps[0]), WrapMode::Clamp);
         maps.back().first.name += "_clamp";
+        std::size_t read = 0;
         unsigned seed = 1;
         for (auto& [map, wrap] : maps) {
             GpuScene g;
             g.scene = std::make_unique<test::Scene>(map, wrap, 4.0, test::SceneOptions{.slices = 8, .refined = refined,
-                                                                                      .max_ray_angle = radians(88)});
+                                                                                      .max_ray_angle = kMaxRayAngle,
+                                                                                      .exact_caster = false});
             g.scene->volume.surface_depth = g.scene->field->depths();
             g.cpu = std::make_unique<ReliefTracer>(g.scene->volume, *g.scene->field);
             std::mt19937 rng(seed++);
@@ -82,10 +184,14 @@ const std::vector<GpuScene>& scenes() {
                 d = {double(float(d.x)), double(float(d.y)), double(float(d.z))};
                 g.entries.emplace_back(double(float(u(rng) * map.width)), double(float(u(rng) * map.height)));
                 g.dirs.push_back(d);
-                g.exact.push_back(g.scene->exact(g.entries.back().first, g.entries.back().second, d));
             }
+            g.exact = exact_hits("gpu_tracer_exact." + g.scene->name, *g.scene, g.entries, g.dirs);
+            read += g.exact.source == test::CacheSource::Read;
             out.push_back(std::move(g));
         }
+        const std::optional<std::filesystem::path> cache = test::reference_cache_directory();
+        std::printf("exact hits of %zu scenes: %zu read from %s, %zu computed\n", out.size(), read,
+                    cache ? cache->c_str() : "(no cache directory)", out.size() - read);
         return out;
     }();
     return all;
@@ -115,8 +221,8 @@ void check_converge(TrilinearFilter filter, bool steps_equal, gl::VolumeTexture 
             for (std::size_t i = 0; i < kRays; ++i) {
                 ASSERT_TRUE(cpu[i].converged);
                 ASSERT_TRUE(ours[i].converged) << "ray " << i;
-                tunneled += ours[i].stop_t > g.exact[i] + o.epsilon;
-                past += ours[i].stop_t > g.exact[i] + kStopTolerance;  // the safe maps' own guarantee
+                tunneled += ours[i].stop_t > g.exact.values[i] + o.epsilon;
+                past += ours[i].stop_t > g.exact.values[i] + kStopTolerance;  // the safe maps' own guarantee
                 same_steps += ours[i].steps == cpu[i].steps;
                 const double e = distance(ours[i], cpu[i]);
                 worst = std::max(worst, e);
@@ -325,7 +431,7 @@ TEST(GpuTracer, FixedStepsStopWhereTheCppTracerStops) {
                 ASSERT_FALSE(ours[i].converged);
                 same_steps += ours[i].steps == cpu[i].steps;
                 far += distance(ours[i], cpu[i]) > kHitTolerance;
-                past += ours[i].t > g.exact[i] + kStopTolerance;
+                past += ours[i].t > g.exact.values[i] + kStopTolerance;
             }
             EXPECT_GE(double(same_steps), 0.99 * kRays);
             EXPECT_EQ(far, 0u);
@@ -418,7 +524,7 @@ TEST(GpuTracer, ManualTrilinearAgreesOnTheAdversarialMapsAndRefusesWhatIsNoViewR
     std::uniform_real_distribution<double> u(0, 1);
     for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name);
-        test::Scene s(map, wrap, 5, {.slices = 6, .refined = refined, .max_ray_angle = radians(88)});
+        test::Scene s(map, wrap, 5, {.slices = 6, .refined = refined, .max_ray_angle = kMaxRayAngle});
         s.volume.surface_depth = s.field->depths();
         const ReliefTracer cpu(s.volume, *s.field);
         GpuTracer gpu(s.volume);
@@ -436,6 +542,12 @@ TEST(GpuTracer, ManualTrilinearAgreesOnTheAdversarialMapsAndRefusesWhatIsNoViewR
             if (i % 100 == 5) dirs[i].y = 1e20;  // finite, not a unit direction
         }
         auto no_view_ray = [](std::size_t i) { return i % 100 >= 1 && i % 100 <= 5; };
+        // The view rays' CGAL hits, once for every variant (and, through the cache, for every run of
+        // this build), 200 of them checked afresh.
+        std::vector<bool> asked(n);
+        for (std::size_t i = 0; i < n; ++i) asked[i] = !no_view_ray(i);
+        const ExactHits exact = exact_hits("gpu_tracer_adversarial." + map.name, s, entries, dirs, std::move(asked));
+        expect_exact_hits_equal_fresh_ones(exact, s, entries, dirs, 200, 31);
         for (TraceVariant v : kVariants) {
             SCOPED_TRACE(to_string(v));
             TraceOptions o;
@@ -454,7 +566,7 @@ TEST(GpuTracer, ManualTrilinearAgreesOnTheAdversarialMapsAndRefusesWhatIsNoViewR
                 ASSERT_TRUE(b[i].converged) << "ray " << i;
                 same_steps += a[i].steps == b[i].steps;
                 far += distance(a[i], b[i]) > kHitTolerance;
-                past += b[i].stop_t > s.exact(entries[i].first, entries[i].second, dirs[i]) + kStopTolerance;
+                past += b[i].stop_t > exact.values[i] + kStopTolerance;
             }
             EXPECT_GE(double(same_steps), 0.99 * double(rays));
             EXPECT_EQ(far, 0u);
@@ -481,6 +593,120 @@ TEST(GpuTracer, RefusesGridsBakedForNearestLookups) {
         EXPECT_EQ(message.find('\n'), std::string::npos);
         EXPECT_NE(message.find("nearest"), std::string::npos) << message;
     }
+}
+
+// The exact hits the tests above hold the tracers to come from the build tree's cache when an earlier
+// process computed them. The cache's key covers the inputs and the code; this holds its values to CGAL
+// itself: 200 rays of each scene, drawn with a fixed seed, traced afresh give the hits in use bit for
+// bit, and the cache file, read back, holds all of them, bit for bit.
+TEST(GpuTracer, CachedReferenceHitsEqualFreshOnes) {
+    for (const GpuScene& g : scenes()) {
+        SCOPED_TRACE(g.scene->name);
+        expect_exact_hits_equal_fresh_ones(g.exact, *g.scene, g.entries, g.dirs, 200, 43);
+    }
+}
+
+std::vector<std::uint64_t> bits(const std::vector<double>& values) {
+    std::vector<std::uint64_t> out;
+    for (double v : values) out.push_back(std::bit_cast<std::uint64_t>(v));
+    return out;
+}
+
+// A cache file is trusted only when it is whole and of the key and count asked for: one of another
+// key or count, a short or a longer one, one with a bit flipped in its magic or its values are all
+// ignored, and the values computed and written anew. What was written reads back bit for bit (signed
+// zeros, infinities, a NaN's payload). A write removes the files of the stem's other keys only.
+TEST(ReferenceCache, ReadsBackWhatItWroteAndTrustsNoOtherFile) {
+    const test::TempDir dir("reliefdf-reference-cache");
+    const std::vector<double> values = {0.0, -0.0, 1.5, std::numeric_limits<double>::infinity(),
+                                        -std::numeric_limits<double>::infinity(), std::bit_cast<double>(0x7ff8000000000123ull),
+                                        std::numeric_limits<double>::denorm_min(), 1e300};
+    const std::size_t n = values.size();
+    int computed = 0;
+    const auto compute = [&] {
+        ++computed;
+        return values;
+    };
+    // An older key's file of the same stem, and a file of another stem that begins with this one.
+    const std::filesystem::path older = test::reference_cache_file(dir.path(), "unit", 7),
+                                other_stem = test::reference_cache_file(dir.path(), "unit_b", 7);
+    ASSERT_TRUE(test::write_reference_cache(older, 7, values));
+    ASSERT_TRUE(test::write_reference_cache(other_stem, 7, values));
+
+    test::CacheSource source = test::CacheSource::Uncached;
+    EXPECT_EQ(bits(test::cached_reference(dir.path(), "unit", 42, n, compute, &source)), bits(values));
+    EXPECT_EQ(source, test::CacheSource::Computed);
+    EXPECT_FALSE(std::filesystem::exists(older));
+    EXPECT_TRUE(std::filesystem::exists(other_stem));
+    EXPECT_EQ(bits(test::cached_reference(dir.path(), "unit", 42, n, compute, &source)), bits(values));
+    EXPECT_EQ(source, test::CacheSource::Read);
+    EXPECT_EQ(computed, 1);
+
+    const std::filesystem::path file = test::reference_cache_file(dir.path(), "unit", 42);
+    const std::string whole = test::read_bytes(file);
+    EXPECT_FALSE(test::read_reference_cache(file, 43, n)) << "another key";
+    EXPECT_FALSE(test::read_reference_cache(file, 42, n - 1)) << "another count";
+    // The header is 24 bytes (magic, key, count), then the 8 values and their checksum.
+    std::vector<std::pair<std::string, std::string>> broken = {
+        {"empty", ""}, {"header only", whole.substr(0, 24)}, {"one byte short", whole.substr(0, whole.size() - 1)},
+        {"one byte more", whole + '\0'}};
+    for (const std::size_t at : {std::size_t(0), std::size_t(24 + 8 * 5 + 3), whole.size() - 1}) {
+        std::string flipped = whole;
+        flipped[at] = char(flipped[at] ^ 0x10);
+        broken.emplace_back("bit flipped at byte " + std::to_string(at), flipped);
+    }
+    for (const auto& [what, bytes] : broken) {
+        SCOPED_TRACE(what);
+        test::write_bytes(file, bytes);
+        EXPECT_FALSE(test::read_reference_cache(file, 42, n));
+        EXPECT_EQ(bits(test::cached_reference(dir.path(), "unit", 42, n, compute, &source)), bits(values));
+        EXPECT_EQ(source, test::CacheSource::Computed);
+        EXPECT_EQ(test::read_bytes(file), whole) << "written anew";
+    }
+    std::filesystem::remove(file);
+    EXPECT_EQ(bits(test::cached_reference(dir.path(), "unit", 42, n, compute, &source)), bits(values));
+    EXPECT_EQ(source, test::CacheSource::Computed);
+    EXPECT_EQ(computed, 2 + int(broken.size()));
+    // No cache directory: computed every time.
+    EXPECT_EQ(bits(test::cached_reference(std::nullopt, "unit", 42, n, compute, &source)), bits(values));
+    EXPECT_EQ(source, test::CacheSource::Uncached);
+    for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+        EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path() << " was left behind";
+}
+
+// Writers rename a whole file into place: while several threads write the same values at once, as
+// ctest -j's processes may, a reader finds either no file or the whole one, never part of it.
+TEST(ReferenceCache, ConcurrentWritersNeverShowAReaderAPartFile) {
+    const test::TempDir dir("reliefdf-reference-cache");
+    std::vector<double> values(1 << 16);
+    for (std::size_t i = 0; i < values.size(); ++i) values[i] = std::sqrt(double(i));
+    const std::filesystem::path file = test::reference_cache_file(dir.path(), "race", 1);
+    std::atomic<int> writers_done = 0, failed_writes = 0, whole = 0, part = 0;
+    std::vector<std::thread> threads;
+    for (int w = 0; w < 3; ++w)
+        threads.emplace_back([&] {
+            for (int n = 0; n < 20; ++n) failed_writes += !test::write_reference_cache(file, 1, values);
+            ++writers_done;
+        });
+    threads.emplace_back([&] {
+        bool seen = false;
+        while (writers_done < 3 || (!seen && failed_writes == 0)) {
+            // Once there, the file stays there (writers only rename over it): then it must read whole.
+            const bool there = std::filesystem::exists(file);
+            const std::optional<std::vector<double>> read = test::read_reference_cache(file, 1, values.size());
+            if (read) {
+                seen = true;
+                ++whole;
+                part += bits(*read) != bits(values);
+            } else {
+                part += there;
+            }
+        }
+    });
+    for (std::thread& t : threads) t.join();
+    EXPECT_EQ(failed_writes, 0);
+    EXPECT_GT(whole, 0);
+    EXPECT_EQ(part, 0);
 }
 
 // Run by ctest with no EGL vendor (gpu.no_context): the constructor fails with one clear line.

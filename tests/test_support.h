@@ -146,6 +146,10 @@ struct SceneOptions {
     /// The caster holds the surface as far sideways as a ray of this polar angle travels from the top
     /// plane down to the floor (plus two texels): every such ray finds its first hit.
     double max_ray_angle = radians(85);
+    /// Whether to build the caster: its AABB tree over the tiled surface is much of a small scene's
+    /// cost, and a scene whose exact hits come from elsewhere (a cache) needs none. Without it, caster
+    /// is null and exact() throws; Scene::reach is what a caster would be built with.
+    bool exact_caster = true;
 };
 
 /// A test map as the tracer and bake tests see it: its height field, the exact ray caster over it
@@ -154,20 +158,24 @@ struct Scene {
     std::string name;
     double depth;  ///< R, texels
     std::unique_ptr<HeightField> field;      ///< on the heap: the caster refers to it, and scenes move
-    std::unique_ptr<ExactRayCaster> caster;
+    double reach;  ///< the caster's (ExactRayCaster's constructor), texels: from SceneOptions::max_ray_angle
+    std::unique_ptr<ExactRayCaster> caster;  ///< null unless SceneOptions::exact_caster
     Volume volume;  ///< shape (0 slices without a bake) and wrap; the grids SceneOptions asked for
 
     Scene(const TestMap& map, WrapMode wrap, double depth_texels, const SceneOptions& options = {})
-        : name(map.name), depth(depth_texels) {
+        : name(map.name), depth(depth_texels), reach(depth_texels * std::tan(options.max_ray_angle) + 2) {
         field = std::make_unique<HeightField>(make_field(map, wrap, depth_texels));
-        caster = std::make_unique<ExactRayCaster>(*field, depth_texels * std::tan(options.max_ray_angle) + 2);
+        if (options.exact_caster) caster = std::make_unique<ExactRayCaster>(*field, reach);
         volume.shape = {map.width, map.height, options.slices, depth_texels};
         volume.wrap = wrap;
         if (options.slices > 0) bake(options);
     }
 
     /// The distance along d from the top-plane entry at texel (x, y) to the first hit.
-    double exact(double x, double y, const Direction& d) const { return caster->first_hit(Ray{x, y, 0, d}); }
+    double exact(double x, double y, const Direction& d) const {
+        if (!caster) throw std::logic_error("scene " + name + " was built without an exact caster");
+        return caster->first_hit(Ray{x, y, 0, d});
+    }
 
     /// The values of grid `grid_name`; throws when the scene did not bake it.
     const std::vector<float>& values(const std::string& grid_name) const {
