@@ -1,23 +1,44 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs the whole test suite: the release build and the Python package's tests
-# against it, then the same tests built with
-# AddressSanitizer + UndefinedBehaviorSanitizer (skip with RELIEFDF_SKIP_SANITIZERS=1), then every
-# libFuzzer target for RELIEFDF_FUZZ_SECONDS (default 60) each (skip with RELIEFDF_SKIP_FUZZ=1).
+# Sets up, builds and tests reliefdf. Usage: bash scripts/test.sh [--full]
+#   (no flag)  the fast tier, a newcomer's check: the release build in build/, the tests labelled
+#              unit and cli, and the Python package's tests against that build.
+#   --full     everything CI runs (.ci/run): the fast tier, then the release build's gpu (GLSL under
+#              Mesa llvmpipe), slow (brute-force references, the bit-flip sweep), consumer (the
+#              installed and add_subdirectory projects) and fuzz (fixed mutations of the seeds) tests,
+#              then every test but consumer again in build-asan/, with ASan + UBSan.
+# Every test carries one of those labels (the full tier fails on one that does not), a label that
+# selects no test fails, and a test whose tool is missing fails instead of skipping.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+case "${1:-}" in
+  "") full=0 ;;
+  --full) full=1 ;;
+  *) echo "usage: bash scripts/test.sh [--full]" >&2; exit 2 ;;
+esac
+export RELIEFDF_REQUIRE_TOOLS=1
+jobs="$(nproc)"
+# A test's label must select at least one test: a renamed label fails instead of running nothing.
+run_label() {  # BUILD_DIR LABEL_REGEX
+  ctest --test-dir "$1" --output-on-failure --parallel "$jobs" --no-tests=error -L "$2"
+}
 
 bash "$root/scripts/build.sh" "$root/build"
-ctest --test-dir "$root/build" --output-on-failure --parallel "$(nproc)"
+run_label "$root/build" '^(unit|cli)$'
 # The Python package (pip install ., pytest) against the release build's CLI: release only.
 bash "$root/scripts/test_python.sh" "$root/build"
+echo "test.sh: the fast tier passed in $SECONDS s" >&2
+[ "$full" = 1 ] || exit 0
 
-if [ "${RELIEFDF_SKIP_SANITIZERS:-0}" != 1 ]; then
-  CMAKE_BUILD_TYPE=RelWithDebInfo bash "$root/scripts/build.sh" "$root/build-asan" -DRELIEFDF_SANITIZE=ON
-  # TBB's worker threads outlive main(); their allocations are not leaks of ours.
-  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir "$root/build-asan" --output-on-failure --parallel "$(nproc)"
+unlabelled="$(ctest --test-dir "$root/build" -N -LE '^(unit|cli|gpu|slow|consumer|fuzz)$' | sed -n 's/^Total Tests: //p')"
+if [ "$unlabelled" != 0 ]; then
+  echo "test.sh: $unlabelled tests carry no tier label:" >&2
+  ctest --test-dir "$root/build" -N -LE '^(unit|cli|gpu|slow|consumer|fuzz)$' >&2
+  exit 1
 fi
+run_label "$root/build" '^(gpu|slow|consumer|fuzz)$'
 
-if [ "${RELIEFDF_SKIP_FUZZ:-0}" != 1 ]; then
-  bash "$root/scripts/fuzz.sh" "${RELIEFDF_FUZZ_SECONDS:-60}" "$root/build-fuzz"
-fi
+CMAKE_BUILD_TYPE=RelWithDebInfo bash "$root/scripts/build.sh" "$root/build-asan" -DRELIEFDF_SANITIZE=ON
+# TBB's worker threads outlive main(); their allocations are not leaks of ours.
+ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  run_label "$root/build-asan" '^(unit|cli|gpu|slow|fuzz)$'
+echo "test.sh: the full tier passed in $SECONDS s" >&2

@@ -1,6 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Tests that need a tool or an optional library are left out where it is missing; scripts/test.sh sets
+# RELIEFDF_REQUIRE_TOOLS=1 (its scripts install them all), and there a left-out test is an error.
+function(reliefdf_missing_test_tool what)
+  if("$ENV{RELIEFDF_REQUIRE_TOOLS}" STREQUAL "1")
+    message(FATAL_ERROR "${what} is missing, so its tests would be left out (RELIEFDF_REQUIRE_TOOLS=1)")
+  endif()
+  message(STATUS "${what} is missing: its tests are left out")
+endfunction()
+
 # test_maps.h and test_support.h. test_support.h uses the bake and runtime API in inline code only, so
 # the headers suffice where only its file helpers are used: test_cli runs the binary and links none of
 # the library.
@@ -11,7 +20,7 @@ target_include_directories(reliefdf_test_support INTERFACE ${CMAKE_CURRENT_SOURC
 
 add_executable(test_donnelly test_donnelly.cpp)
 target_link_libraries(test_donnelly PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
-gtest_discover_tests(test_donnelly DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_donnelly DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/volume_io_tests.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/volume_io_tests.cmake)
@@ -30,7 +39,13 @@ target_link_libraries(test_refined PRIVATE reliefdf_bake reliefdf_bake_exact rel
 if(RELIEFDF_SANITIZE)
   target_compile_definitions(test_refined PRIVATE RELIEFDF_SANITIZER_BUILD=1)  # coarser brute-force directions
 endif()
-gtest_discover_tests(test_refined DISCOVERY_TIMEOUT 60)
+# The five brute-force comparisons over every voxel take minutes each: the slow label (full tier).
+set(reliefdf_slow_refined_tests
+  "Refined.NeverAboveBruteForceAndNeverBelowDonnellyMinusM:ConeMaps.NeverAboveTheBruteForceOfTheirBin:Refined.NearestMapNeverAboveTheBruteForceOverEachVoxelsCellNorBelowDonnellyMinusM:ConeMaps.NearestBinsAreSafeAlongRandomRaysAndNeverAboveTheirBruteForceOverEachCell:RefinedExact.NoFartherThanTheToleranceAboveADenseBruteForceAndNeverBelowTheDistance")
+gtest_discover_tests(test_refined TEST_FILTER "-${reliefdf_slow_refined_tests}" TEST_LIST test_refined_unit
+  DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+gtest_discover_tests(test_refined TEST_FILTER "${reliefdf_slow_refined_tests}" TEST_LIST test_refined_slow
+  DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 1500)
 
 # The runtime as another CMake project uses it (not in the sanitizer build: the consumer is not
 # instrumented and cannot load instrumented libraries).
@@ -45,46 +60,49 @@ endif()
 
 add_executable(test_tracer test_tracer.cpp)
 target_link_libraries(test_tracer PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
-gtest_discover_tests(test_tracer DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_tracer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_texture_filter test_texture_filter.cpp)
 target_link_libraries(test_texture_filter PRIVATE reliefdf_runtime GTest::gtest_main)
-gtest_discover_tests(test_texture_filter DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_texture_filter DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # Perspective-correct texture coordinates (runtime headers only). The prefix puts "mapping" in every
 # test name, so that ctest -R mapping selects them.
 add_executable(test_texture_mapping test_texture_mapping.cpp)
 target_link_libraries(test_texture_mapping PRIVATE reliefdf_runtime GTest::gtest_main)
-gtest_discover_tests(test_texture_mapping TEST_PREFIX "texture_mapping." DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_texture_mapping TEST_PREFIX "texture_mapping." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_relief_renderer test_relief_renderer.cpp)
 target_link_libraries(test_relief_renderer PRIVATE reliefdf_bake reliefdf_bake_exact GTest::gtest_main)
-gtest_discover_tests(test_relief_renderer DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_relief_renderer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_horizon_map test_horizon_map.cpp)
 target_link_libraries(test_horizon_map PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main)
-gtest_discover_tests(test_horizon_map DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_horizon_map DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_bake_volume test_bake_volume.cpp)
 target_link_libraries(test_bake_volume PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
-gtest_discover_tests(test_bake_volume DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_bake_volume DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # bake_file against the steps it is made of; OpenSSL's one-shot SHA256 is the reference for its hashes.
 add_executable(test_bake_file test_bake_file.cpp)
 target_link_libraries(test_bake_file PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_volume_io reliefdf_test_support
   OpenSSL::Crypto GTest::gtest_main)
 target_compile_definitions(test_bake_file PRIVATE RELIEFDF_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-gtest_discover_tests(test_bake_file DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_bake_file DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_baselines test_baselines.cpp)
 target_link_libraries(test_baselines PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
-gtest_discover_tests(test_baselines DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_baselines DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # Only the run-time-dispatched AVX2 kernel may use AVX registers in the runtime library.
 find_program(RELIEFDF_OBJDUMP objdump)
 if(RELIEFDF_OBJDUMP AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_test(NAME runtime.avx2_isolated
     COMMAND ${RELIEFDF_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_avx2_isolation.py $<TARGET_FILE:reliefdf_runtime>)
+  set_tests_properties(runtime.avx2_isolated PROPERTIES LABELS unit)
+elseif(NOT RELIEFDF_OBJDUMP)
+  reliefdf_missing_test_tool("objdump (binutils)")
 endif()
 
 # Every bake output stays byte-identical (EXR bytes of small sample bakes, one per variant and wrap).
@@ -95,7 +113,7 @@ if(NOT RELIEFDF_SANITIZE)
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/pinned-bakes -DLIST=${CMAKE_CURRENT_SOURCE_DIR}/pinned_bakes.txt
             -DPYTHON=${RELIEFDF_SYSTEM_PYTHON} -DDIGEST=${CMAKE_CURRENT_SOURCE_DIR}/vdb_digest.py
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pinned_bakes.cmake)
-  set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600)
+  set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600 LABELS cli)
 endif()
 
 # The committed sample data is reproducible from its generator.
@@ -105,6 +123,9 @@ if(RELIEFDF_DATA_OIIOTOOL)
     COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:reliefdf_make_samples> -DOIIOTOOL=${RELIEFDF_DATA_OIIOTOOL}
             -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/generated-data
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_sample_data.cmake)
+  set_tests_properties(data.generated PROPERTIES LABELS cli)
+else()
+  reliefdf_missing_test_tool("oiiotool (openimageio-tools)")
 endif()
 
 # Bit-flip sweep of a sample .vdb (tests/bitflip_sweep.py; docs/reliability.md has the full sweep):
@@ -116,7 +137,7 @@ if(RELIEFDF_GNU_TIME)
   add_test(NAME reliability.bake_sweep_sample
     COMMAND reliefdf bake ${PROJECT_SOURCE_DIR}/data/bricks.png -o ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb
             --variant both --slices 8 --resize 64x64 --quiet)
-  set_tests_properties(reliability.bake_sweep_sample PROPERTIES FIXTURES_SETUP sweep_sample)
+  set_tests_properties(reliability.bake_sweep_sample PROPERTIES FIXTURES_SETUP sweep_sample LABELS slow)
   # Under the sanitizers, resident memory is mostly ASan's shadow and quarantine: not judged there.
   if(RELIEFDF_SANITIZE)
     set(sweep_memory_factor 0)
@@ -127,7 +148,9 @@ if(RELIEFDF_GNU_TIME)
     COMMAND ${RELIEFDF_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bitflip_sweep.py $<TARGET_FILE:reliefdf>
             ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb --stride 16 --random 200 --jobs 1
             --memory-factor ${sweep_memory_factor})
-  set_tests_properties(reliability.bitflip_sweep PROPERTIES FIXTURES_REQUIRED sweep_sample TIMEOUT 900)
+  set_tests_properties(reliability.bitflip_sweep PROPERTIES FIXTURES_REQUIRED sweep_sample TIMEOUT 900 LABELS slow)
+else()
+  reliefdf_missing_test_tool("GNU time (/usr/bin/time)")
 endif()
 
 # The GLSL tracer against ReliefTracer under EGL (llvmpipe without a GPU); only where reliefdf_gl is built.
@@ -135,22 +158,27 @@ if(TARGET reliefdf_gl)
   add_executable(test_gpu_tracer test_gpu_tracer.cpp)
   target_link_libraries(test_gpu_tracer PRIVATE reliefdf_gl reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps
     reliefdf_test_support GTest::gtest_main TBB::tbb)
-  gtest_discover_tests(test_gpu_tracer DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(test_gpu_tracer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gpu TIMEOUT 600)
   # The documented fragment-shader example, drawn with GL (it includes reliefdf_gl's internal headers).
   add_executable(test_gpu_fragment_example test_gpu_fragment_example.cpp)
   target_link_libraries(test_gpu_fragment_example PRIVATE reliefdf_gl PkgConfig::RELIEFDF_EGL reliefdf_bake reliefdf_bake_exact
     reliefdf_sample_maps reliefdf_test_support GTest::gtest_main TBB::tbb)
-  gtest_discover_tests(test_gpu_fragment_example DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(test_gpu_fragment_example DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gpu TIMEOUT 300)
   # Without an EGL vendor (libglvnd finds none at that path) the tracer refuses with one line.
   add_test(NAME gpu.no_context COMMAND test_gpu_tracer --gtest_also_run_disabled_tests --gtest_filter=GpuTracerWithoutGl.*)
-  set_tests_properties(gpu.no_context PROPERTIES ENVIRONMENT "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json")
+  # FAIL_REGULAR_EXPRESSION: a filter that matches no test (a renamed suite) fails instead of passing empty.
+  set_tests_properties(gpu.no_context PROPERTIES LABELS gpu FAIL_REGULAR_EXPRESSION "Running 0 tests"
+    ENVIRONMENT "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json")
   # compare --gpu and render --gpu (oiiotool --diff measures the render's PSNR).
   find_program(RELIEFDF_OIIOTOOL_DIFF oiiotool)
   if(RELIEFDF_OIIOTOOL_DIFF)
     add_test(NAME cli.gpu
       COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DDATA=${PROJECT_SOURCE_DIR}/data -DOIIOTOOL=${RELIEFDF_OIIOTOOL_DIFF}
               -DWORK=${CMAKE_CURRENT_BINARY_DIR}/gpu-cli -P ${CMAKE_CURRENT_SOURCE_DIR}/check_gpu_cli.cmake)
+    set_tests_properties(cli.gpu PROPERTIES LABELS gpu)
   endif()
+else()
+  reliefdf_missing_test_tool("reliefdf_gl (EGL and libepoxy)")
 endif()
 
 # The shaders through glslang (Vulkan and OpenGL SPIR-V, GLSL ES 3.00 and 4.30), spirv-val and the
@@ -161,5 +189,8 @@ if(TARGET reliefdf_shaders AND RELIEFDF_SPIRV_VAL)
     COMMAND ${CMAKE_COMMAND} -DSHADERS=${PROJECT_SOURCE_DIR}/runtime/shaders -DGENERATED=${CMAKE_BINARY_DIR}/runtime/shaders
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/shaders-toolchain -DGLSLANG=${RELIEFDF_GLSLANG} -DSPIRV_VAL=${RELIEFDF_SPIRV_VAL}
             -DSPIRV_CROSS=${RELIEFDF_SPIRV_CROSS} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_shaders.cmake)
+  set_tests_properties(shaders.toolchain PROPERTIES LABELS gpu)
+else()
+  reliefdf_missing_test_tool("spirv-val and glslang (reliefdf_shaders)")
 endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/docs_tests.cmake)

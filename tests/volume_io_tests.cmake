@@ -12,4 +12,4 @@ target_link_libraries(test_volume_io PRIVATE reliefdf_volume_io OpenVDB::openvdb
 target_compile_definitions(test_volume_io PRIVATE
   RELIEFDF_CHECK_VDB_SCRIPT="${CMAKE_CURRENT_LIST_DIR}/check_vdb.py"
   RELIEFDF_SYSTEM_PYTHON="${RELIEFDF_SYSTEM_PYTHON}")
-gtest_discover_tests(test_volume_io DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_volume_io DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

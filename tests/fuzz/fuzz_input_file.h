@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstddef>
+#include <cstdio>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -15,7 +16,12 @@ namespace reliefdf::fuzz {
 /// Writes `size` bytes to <tmp>/reliefdf-fuzz-<pid>/input<extension> and returns that path.
 inline std::filesystem::path write_input_file(const std::uint8_t* data, std::size_t size, const std::string& extension) {
     static const std::filesystem::path dir = [] {
-        std::filesystem::path d = std::filesystem::temp_directory_path() / ("reliefdf-fuzz-" + std::to_string(::getpid()));
+        // The pid in ten digits: a path of one length in every run, so that no code path (a message's
+        // length, a string's small-buffer storage) differs between two runs of the same inputs, and the
+        // fuzz gate's fixed-seed run is the same on every machine.
+        char pid[16];
+        std::snprintf(pid, sizeof pid, "%010ld", static_cast<long>(::getpid()));
+        std::filesystem::path d = std::filesystem::temp_directory_path() / (std::string("reliefdf-fuzz-") + pid);
         std::filesystem::create_directories(d);
         return d;
     }();

@@ -3,6 +3,10 @@
 CLI, the sample maps in every image format the height-map target picks, and command lines.
 
 usage: make_seeds.py RELIEFDF DATA_DIR OUT_DIR      (OUT_DIR/<target>/ per target in fuzz/CMakeLists.txt)
+
+The seeds are committed in tests/fuzz/seeds/ (python3 tests/fuzz/make_seeds.py build/cli/reliefdf data
+tests/fuzz/seeds), so that the fuzz gate (scripts/fuzz.sh) mutates the same bytes on every machine:
+regenerate them when a file format changes, and commit the result.
 """
 
 import pathlib
@@ -37,8 +41,8 @@ COMMAND_LINES = [
 
 
 # The images carry no build path, command line or clock time (EXR and TIFF write DateTime), so the
-# height-map seeds are the same bytes on every machine and scripts/fuzz.sh's fixed libFuzzer seed
-# replays a CI run. (The .vdb seeds still differ: OpenVDB gives each written grid a random UUID.)
+# height-map seeds are the same bytes from every machine. (The .vdb seeds are not: OpenVDB gives each
+# written grid a random UUID. Committing them is what makes the gate's input fixed.)
 OIIOTOOL = ["oiiotool", "--nosoftwareattrib"]
 FIXED_DATE = ["--attrib", "DateTime", "2000:01:01 00:00:00"]
 
