@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <exception>
 #include <new>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -207,6 +208,19 @@ std::vector<std::string> split_names(const std::string& list) {
     }
 }
 
+// Why channel `name` of `header` cannot hold a full-resolution float grid (FLOAT, or HALF where
+// `half_allowed`), or nullopt; `missing` names the channel's role when it is absent.
+std::optional<std::string> channel_problem(const Imf::Header& header, const std::string& name, bool half_allowed,
+                                           const std::string& missing) {
+    const Imf::Channel* channel = header.channels().findChannel(name);
+    if (channel == nullptr) return missing;
+    if (half_allowed && channel->type != Imf::FLOAT && channel->type != Imf::HALF)
+        return "channel '" + name + "' holds unsigned ints, expected float or half";
+    if (!half_allowed && channel->type != Imf::FLOAT) return "channel '" + name + "' is not FLOAT";
+    if (channel->xSampling != 1 || channel->ySampling != 1) return "channel '" + name + "' is subsampled";
+    return std::nullopt;
+}
+
 Volume read_exr_file(const fs::path& path) {
     bool tiled = false, deep = false, multi_part = false;
     if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multi_part))
@@ -259,10 +273,8 @@ Volume read_exr_file(const fs::path& path) {
     bool has_surface = false;
     if (const auto* flag = header.findTypedAttribute<Imf::IntAttribute>(kAttrSurface)) {
         if (flag->value() != 1) throw_invalid(path, "attribute '" + kAttrSurface + "' is " + std::to_string(flag->value()) + ", expected 1");
-        const Imf::Channel* channel = header.channels().findChannel(std::string(kSurfaceName));
-        if (channel == nullptr) throw_invalid(path, "the surface has no channel");
-        if (channel->type != Imf::FLOAT) throw_invalid(path, "channel 'surface' is not FLOAT");
-        if (channel->xSampling != 1 || channel->ySampling != 1) throw_invalid(path, "channel 'surface' is subsampled");
+        if (auto problem = channel_problem(header, std::string(kSurfaceName), false, "the surface has no channel"))
+            throw_invalid(path, *problem);
         has_surface = true;
     } else if (header.find(kAttrSurface) != header.end()) {
         throw_invalid(path, "attribute '" + kAttrSurface + "' is not an int");
@@ -274,10 +286,8 @@ Volume read_exr_file(const fs::path& path) {
         if (auto problem = horizon_size_problem(shape, horizon->sectors)) throw_invalid(path, *problem);
         for (int c = 0; c < horizon_channels(atlas, horizon->sectors); ++c) {
             const std::string name = horizon_channel(c);
-            const Imf::Channel* channel = header.channels().findChannel(name);
-            if (channel == nullptr) throw_invalid(path, "the horizon map has no channel '" + name + "'");
-            if (channel->type != Imf::FLOAT) throw_invalid(path, "channel '" + name + "' is not FLOAT");
-            if (channel->xSampling != 1 || channel->ySampling != 1) throw_invalid(path, "channel '" + name + "' is subsampled");
+            if (auto problem = channel_problem(header, name, false, "the horizon map has no channel '" + name + "'"))
+                throw_invalid(path, *problem);
         }
     }
     for (const std::string& name : split_names(read.text(kAttrVariants))) {
@@ -285,12 +295,8 @@ Volume read_exr_file(const fs::path& path) {
             throw_invalid(path, "attribute '" + kAttrVariants + "' lists the reserved name '" + name + "'");
         if (volume.find(name) != nullptr)
             throw_invalid(path, "attribute '" + kAttrVariants + "' lists '" + name + "' twice");
-        const Imf::Channel* channel = header.channels().findChannel(name);
-        if (channel == nullptr) throw_invalid(path, "variant '" + name + "' has no channel");
-        if (channel->type != Imf::FLOAT && channel->type != Imf::HALF)
-            throw_invalid(path, "channel '" + name + "' holds unsigned ints, expected float or half");
-        if (channel->xSampling != 1 || channel->ySampling != 1)
-            throw_invalid(path, "channel '" + name + "' is subsampled");
+        if (auto problem = channel_problem(header, name, true, "variant '" + name + "' has no channel"))
+            throw_invalid(path, *problem);
         volume.grids.emplace_back().name = name;
     }
     volume.bake = read.parameters(kAttrBakePrefix);
