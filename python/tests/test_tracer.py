@@ -84,54 +84,9 @@ def test_a_tracer_keeps_its_volume_alive():
     np.testing.assert_array_equal(tracer.trace(entries, directions)["t"], first)
 
 
-def best_time(run, rounds=3):
-    times = []
-    for _ in range(rounds):
-        t0 = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - t0)
-    return min(times)
-
-
-def test_two_python_threads_tracing_at_once_are_faster_than_one_after_the_other(baked):
-    """Each call is held to one worker thread, so only a released GIL lets two run at once."""
-    tracer = reliefdf.Tracer(reliefdf.read(baked))
-    entries, directions = random_rays(400000, 256, 80, seed=6)
-
-    def trace():
-        tracer.trace(entries, directions, variant="refined", threads=1)
-
-    def sequential():
-        t0 = time.perf_counter()
-        trace()
-        trace()
-        return time.perf_counter() - t0
-
-    def concurrent():
-        threads = [threading.Thread(target=trace) for _ in range(2)]
-        t0 = time.perf_counter()
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        return time.perf_counter() - t0
-
-    trace()  # warm up
-    # What two cores give one call (TBB inside, no GIL involved) is what two Python threads can gain:
-    # on a machine whose second core is taken by other work there is nothing to show.
-    one_core = best_time(lambda: tracer.trace(entries, directions, variant="refined", threads=1))
-    two_cores = best_time(lambda: tracer.trace(entries, directions, variant="refined", threads=2))
-    if two_cores > 0.8 * one_core:
-        pytest.skip(f"no second core free: one call takes {two_cores:.2f} s on 2 threads, {one_core:.2f} s on 1")
-    # The best of several rounds each, against the noise of a shared machine; a round that shows
-    # the gain ends the test.
-    one_after_the_other, at_once = float("inf"), float("inf")
-    for _ in range(6):
-        one_after_the_other = min(one_after_the_other, sequential())
-        at_once = min(at_once, concurrent())
-        if at_once < 0.8 * one_after_the_other:
-            break
-    assert at_once < 0.8 * one_after_the_other, (at_once, one_after_the_other)
+# That the GIL is released is held by the next test without a clock: Python code runs while a trace
+# does. What two Python threads gain in speed is a benchmark's question (bench/run_python_bench.py),
+# not a test's: on a shared 2-core machine a timed assertion passes or skips by the load.
 
 
 def test_python_code_runs_while_a_trace_runs(baked):
