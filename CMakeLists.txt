@@ -20,11 +20,15 @@ else()
 endif()
 option(RELIEFDF_RUNTIME_ONLY "Build only the runtime libraries (no baker, CLI, tests, benchmarks)" ${reliefdf_runtime_only_default})
 option(RELIEFDF_BUILD_TESTS "Build the test suite" ${reliefdf_full_default})
+option(RELIEFDF_BUILD_BENCHMARKS "Build the benchmarks (bench/)" ${reliefdf_full_default})
 option(RELIEFDF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RELIEFDF_FUZZ "Build the libFuzzer targets (clang; implies RELIEFDF_SANITIZE; see scripts/fuzz.sh)" OFF)
 # The Python package (python/, built by scikit-build-core from pyproject.toml): only the libraries
 # the extension module links, and the module; no CLI, tests or benchmarks.
 option(RELIEFDF_PYTHON "Build only the Python extension module and the libraries it links" OFF)
+# The extension module inside a full build, against its shared libraries: the fast test tier tests the
+# Python package from build/python/package/ without building a wheel (scripts/test_python.sh).
+option(RELIEFDF_PYTHON_MODULE "Also build the Python extension module (needs nanobind on Python_EXECUTABLE)" OFF)
 # Shared by default (FindOpenVDB would force it anyway); the installed package relies on it.
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 
@@ -67,8 +71,13 @@ if(NOT RELIEFDF_RUNTIME_ONLY)
   add_subdirectory(bake)
   add_subdirectory(runtime/gl)  # optional: only where EGL and libepoxy are found
   add_subdirectory(cli)
+  if(RELIEFDF_PYTHON_MODULE)
+    add_subdirectory(python)
+  endif()
   add_subdirectory(data)
-  add_subdirectory(bench)
+  if(RELIEFDF_BUILD_BENCHMARKS)
+    add_subdirectory(bench)
+  endif()
   if(RELIEFDF_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)

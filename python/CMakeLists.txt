@@ -12,9 +12,21 @@ nanobind_add_module(_reliefdf NB_STATIC
 target_link_libraries(_reliefdf PRIVATE reliefdf_bake_exact reliefdf_bake reliefdf_volume_io reliefdf_runtime TBB::tbb)
 target_compile_definitions(_reliefdf PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")
 
-# The stubs (reliefdf/_reliefdf.pyi) are made from the built module by nanobind's stubgen.
-nanobind_add_stub(_reliefdf_stub MODULE _reliefdf OUTPUT reliefdf/_reliefdf.pyi
-  PYTHON_PATH $<TARGET_FILE_DIR:_reliefdf> DEPENDS _reliefdf)
+if(RELIEFDF_PYTHON)
+  # The stubs (reliefdf/_reliefdf.pyi) are made from the built module by nanobind's stubgen.
+  nanobind_add_stub(_reliefdf_stub MODULE _reliefdf OUTPUT reliefdf/_reliefdf.pyi
+    PYTHON_PATH $<TARGET_FILE_DIR:_reliefdf> DEPENDS _reliefdf)
 
-install(TARGETS _reliefdf LIBRARY DESTINATION reliefdf COMPONENT python)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/reliefdf/_reliefdf.pyi DESTINATION reliefdf COMPONENT python)
+  install(TARGETS _reliefdf LIBRARY DESTINATION reliefdf COMPONENT python)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/reliefdf/_reliefdf.pyi DESTINATION reliefdf COMPONENT python)
+else()
+  # RELIEFDF_PYTHON_MODULE: the package as it would be installed, in the build tree: the module beside
+  # links to the sources' Python files, so that PYTHONPATH=<build>/python/package imports it.
+  set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/package/reliefdf)
+  file(MAKE_DIRECTORY ${package_dir})
+  file(GLOB package_sources RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/reliefdf ${CMAKE_CURRENT_SOURCE_DIR}/reliefdf/*)
+  foreach(source ${package_sources})
+    file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/reliefdf/${source} ${package_dir}/${source} SYMBOLIC)
+  endforeach()
+  set_target_properties(_reliefdf PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
+endif()

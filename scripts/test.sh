@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Sets up, builds and tests reliefdf. Usage: bash scripts/test.sh [--full]
-#   (no flag)  the fast tier, a newcomer's check: the release build in build/, the tests labelled
-#              unit and cli, and the Python package's tests against that build.
+#   (no flag)  the fast tier, a newcomer's check: the release build in build/ (with the Python
+#              extension module), the tests labelled unit and cli, and the Python package's tests.
 #   --full     everything CI runs (.ci/run): the fast tier, then the release build's gpu (GLSL under
 #              Mesa llvmpipe), slow (brute-force references, the bit-flip sweep), consumer (the
 #              installed and add_subdirectory projects) and fuzz (fixed mutations of the seeds) tests,
-#              then every test but consumer again in build-asan/, with ASan + UBSan.
+#              the Python tests again against `pip install .`, then every test but consumer again in
+#              build-asan/, with ASan + UBSan.
 # Every test carries one of those labels (the full tier fails on one that does not), a label that
 # selects no test fails, and a test whose tool is missing fails instead of skipping.
 set -euo pipefail
@@ -22,9 +23,13 @@ run_label() {  # BUILD_DIR LABEL_REGEX
   ctest --test-dir "$1" --output-on-failure --parallel "$jobs" --no-tests=error -L "$2"
 }
 
-bash "$root/scripts/build.sh" "$root/build"
+# The Python package's venv first: the release build makes its extension module with the venv's nanobind.
+bash "$root/scripts/install-deps.sh"
+bash "$root/scripts/python_venv.sh" "$root/build/python-venv"
+# The benchmarks are no test's: the fast tier leaves them out, and --full builds them.
+python_module=(-DRELIEFDF_PYTHON_MODULE=ON -DPython_EXECUTABLE="$root/build/python-venv/bin/python")
+bash "$root/scripts/build.sh" "$root/build" "${python_module[@]}" -DRELIEFDF_BUILD_BENCHMARKS="$([ "$full" = 1 ] && echo ON || echo OFF)"
 run_label "$root/build" '^(unit|cli)$'
-# The Python package (pip install ., pytest) against the release build's CLI: release only.
 bash "$root/scripts/test_python.sh" "$root/build"
 echo "test.sh: the fast tier passed in $SECONDS s" >&2
 [ "$full" = 1 ] || exit 0
@@ -36,8 +41,10 @@ if [ "$unlabelled" != 0 ]; then
   exit 1
 fi
 run_label "$root/build" '^(gpu|slow|consumer|fuzz)$'
+# The package as users install it: `pip install .` builds its own static libraries.
+bash "$root/scripts/test_python.sh" "$root/build" --wheel
 
-CMAKE_BUILD_TYPE=RelWithDebInfo bash "$root/scripts/build.sh" "$root/build-asan" -DRELIEFDF_SANITIZE=ON
+CMAKE_BUILD_TYPE=RelWithDebInfo bash "$root/scripts/build.sh" "$root/build-asan" -DRELIEFDF_SANITIZE=ON -DRELIEFDF_BUILD_BENCHMARKS=OFF
 # TBB's worker threads outlive main(); their allocations are not leaks of ours.
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   run_label "$root/build-asan" '^(unit|cli|gpu|slow|fuzz)$'
