@@ -15,8 +15,9 @@ target_include_directories(reliefdf_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 if(RELIEFDF_FUZZ)
   target_compile_definitions(reliefdf_bake PRIVATE RELIEFDF_FUZZ)
 endif()
-# reliefdf_volume_io for exr_file_check.h: EXR height maps are checked before OpenImageIO opens them.
-target_link_libraries(reliefdf_bake PUBLIC reliefdf_runtime PRIVATE reliefdf_volume_io OpenImageIO::OpenImageIO TBB::tbb)
+# reliefdf_volume_io for the checks of io/internal/reliefdf/io/exr_file_check.h (reliefdf_io_internal):
+# EXR height maps are checked before OpenImageIO opens them.
+target_link_libraries(reliefdf_bake PUBLIC reliefdf_runtime PRIVATE reliefdf_volume_io reliefdf_io_internal OpenImageIO::OpenImageIO TBB::tbb)
 
 # CGAL stays in this one target: the exact (verification) distance path.
 # bake_volume() lives here too: its exact Donnelly method needs the CGAL path.

@@ -9,7 +9,7 @@
 #include <system_error>
 
 #include "commands.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {
 namespace {

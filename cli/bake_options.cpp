@@ -3,7 +3,7 @@
 #include "commands.h"
 #include "number_flag.h"
 #include "reliefdf/horizon_map.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {
 

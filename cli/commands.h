@@ -10,7 +10,7 @@
 
 #include "reliefdf/bake/image_readers.h"
 #include "reliefdf/error.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {
 

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "reliefdf/atomic_file.h"
+#include "reliefdf/io/atomic_file.h"
 
 namespace reliefdf::cli {
 

@@ -4,7 +4,7 @@
 
 #include "command_line.h"
 #include "commands.h"
-#include "reliefdf/atomic_file.h"
+#include "reliefdf/io/atomic_file.h"
 #include "reliefdf/error.h"
 
 int main(int argc, char** argv) {

@@ -20,7 +20,7 @@
 #include "image_output.h"
 #include "number_flag.h"
 #include "progress_bar.h"
-#include "reliefdf/atomic_file.h"
+#include "reliefdf/io/atomic_file.h"
 #include "reliefdf/bake/color_image_loader.h"
 #include "reliefdf/bake/horizon_bake.h"
 #include "reliefdf/error.h"

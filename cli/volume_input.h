@@ -6,7 +6,7 @@
 #include "reliefdf/height_field.h"
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/volume.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {
 

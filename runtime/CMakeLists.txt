@@ -16,16 +16,8 @@ endif()
 target_include_directories(reliefdf_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# reliefdf_volume_io: .vdb (OpenVDB) and .exr (OpenEXR) readers and writers.
-add_library(reliefdf_volume_io src/volume_io.cpp src/metadata_reader.cpp src/vdb_format.cpp src/vdb_trailer.cpp src/exr_format.cpp src/exr_file_check.cpp src/file_bytes.cpp src/atomic_file.cpp)
-add_library(reliefdf::volume_io ALIAS reliefdf_volume_io)
-target_link_libraries(reliefdf_volume_io PUBLIC reliefdf_runtime PRIVATE OpenVDB::openvdb OpenEXR::OpenEXR OpenEXR::OpenEXRCore OpenSSL::Crypto)
-
 set_target_properties(reliefdf_runtime PROPERTIES EXPORT_NAME runtime)
-set_target_properties(reliefdf_volume_io PROPERTIES EXPORT_NAME volume_io)
-target_include_directories(reliefdf_volume_io PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-install(TARGETS reliefdf_runtime reliefdf_volume_io EXPORT reliefdfTargets
+install(TARGETS reliefdf_runtime EXPORT reliefdfTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

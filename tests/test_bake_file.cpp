@@ -11,7 +11,7 @@
 #include "reliefdf/bake/bake_file.h"
 #include "reliefdf/bake/height_map_loader.h"
 #include "reliefdf/error.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 #include "reliefdf/volume_schema.h"
 #include "test_support.h"
 

@@ -1,4 +1,4 @@
-// Tests of reliefdf/volume_io.h: round trips through .vdb and .exr, atomic writes, malformed inputs.
+// Tests of reliefdf/io/volume_io.h: round trips through .vdb and .exr, atomic writes, malformed inputs.
 #include <gtest/gtest.h>
 
 #include <Imath/half.h>
@@ -34,9 +34,9 @@
 #include <tuple>
 #include <vector>
 
-#include "reliefdf/atomic_file.h"
+#include "reliefdf/io/atomic_file.h"
 #include "reliefdf/error.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 #include "test_support.h"
 
 namespace {

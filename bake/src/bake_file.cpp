@@ -9,12 +9,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "reliefdf/atomic_file.h"
+#include "reliefdf/io/atomic_file.h"
 #include "reliefdf/bake/height_map_loader.h"
 #include "reliefdf/error.h"
 #include "reliefdf/height_field.h"
 #include "reliefdf/horizon_map.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 #include "reliefdf/volume_schema.h"
 #include "sha256.h"
 

@@ -17,8 +17,8 @@
 #include "image_signature.h"
 #include "png_file_check.h"
 #include "reliefdf/error.h"
-#include "reliefdf/compression_limit.h"
-#include "reliefdf/exr_file_check.h"
+#include "reliefdf/io/compression_limit.h"
+#include "reliefdf/io/exr_file_check.h"
 
 namespace reliefdf {
 namespace {

@@ -22,7 +22,7 @@
 #include "reliefdf/error.h"
 #include "reliefdf/height_field.h"
 #include "reliefdf/horizon_map.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 #include "reliefdf/volume_sampler.h"
 #include "reliefdf/volume_schema.h"
 

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "reliefdf/error.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::python {
 

@@ -14,7 +14,7 @@
 
 #include "reliefdf/height_field.h"
 #include "reliefdf/relief_tracer.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 
 int main(int argc, char** argv) {
     using namespace reliefdf;

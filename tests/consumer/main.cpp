@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "reliefdf/sphere_trace.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 #include "reliefdf/volume_sampler.h"
 
 int main(int argc, char** argv) {

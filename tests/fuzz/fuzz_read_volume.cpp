@@ -6,7 +6,7 @@
 
 #include "fuzz_input_file.h"
 #include "reliefdf/error.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::filesystem::path path = reliefdf::fuzz::write_input_file(data, size, RELIEFDF_FUZZ_EXTENSION);

@@ -9,7 +9,7 @@
 #include "reliefdf/error.h"
 #include "reliefdf/height_field.h"
 #include "reliefdf/relief_tracer.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 #include "reliefdf/volume_schema.h"
 
 namespace reliefdf::gl {

@@ -1,5 +1,5 @@
 // Format dispatch, the atlas layout, and the checks every format shares.
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 
 #include <Imath/half.h>
 
@@ -14,7 +14,7 @@
 #include <system_error>
 
 #include "reliefdf/angles.h"
-#include "reliefdf/atomic_file.h"
+#include "reliefdf/io/atomic_file.h"
 #include "formats.h"
 #include "reliefdf/error.h"
 

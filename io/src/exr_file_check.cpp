@@ -1,5 +1,5 @@
 // The pre-check of OpenEXR files (exr_file_check.h), on OpenEXRCore.
-#include "reliefdf/exr_file_check.h"
+#include "reliefdf/io/exr_file_check.h"
 
 #include <openexr.h>
 
@@ -12,7 +12,7 @@
 #include <set>
 #include <system_error>
 
-#include "reliefdf/compression_limit.h"
+#include "reliefdf/io/compression_limit.h"
 
 #include "file_bytes.h"
 

@@ -1,4 +1,4 @@
-#include "reliefdf/atomic_file.h"
+#include "reliefdf/io/atomic_file.h"
 
 #include <fcntl.h>
 #include <signal.h>

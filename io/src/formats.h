@@ -11,7 +11,7 @@
 
 #include "reliefdf/error.h"
 #include "reliefdf/volume.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/io/volume_io.h"
 #include "reliefdf/volume_schema.h"
 
 namespace reliefdf::detail {

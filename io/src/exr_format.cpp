@@ -23,7 +23,7 @@
 #include "formats.h"
 #include "metadata_reader.h"
 #include "reliefdf/error.h"
-#include "reliefdf/exr_file_check.h"
+#include "reliefdf/io/exr_file_check.h"
 
 namespace reliefdf::detail {
 namespace {
