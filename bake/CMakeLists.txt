@@ -1,29 +1,19 @@
-# reliefdf_bake: height map -> distance volumes.
+# reliefdf_bake: height map -> distance volumes (the height maps are decoded by reliefdf_image, image/).
 add_library(reliefdf_bake
-  src/height_map_loader.cpp
-  src/png_file_check.cpp
-  src/image_input.cpp
-  src/image_signature.cpp
-  src/color_image_loader.cpp
   src/horizon_bake.cpp
   src/donnelly_distance.cpp
   src/refined_distance.cpp
   src/refined_exact.cpp
   src/relaxed_cone_map.cpp)
 target_include_directories(reliefdf_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Fuzz builds keep stderr around OpenImageIO calls, where a finding's report is printed (image_input.cpp).
-if(RELIEFDF_FUZZ)
-  target_compile_definitions(reliefdf_bake PRIVATE RELIEFDF_FUZZ)
-endif()
-# reliefdf_volume_io for the checks of io/internal/reliefdf/io/exr_file_check.h (reliefdf_io_internal):
-# EXR height maps are checked before OpenImageIO opens them.
-target_link_libraries(reliefdf_bake PUBLIC reliefdf_runtime PRIVATE reliefdf_volume_io reliefdf_io_internal OpenImageIO::OpenImageIO TBB::tbb)
+target_link_libraries(reliefdf_bake PUBLIC reliefdf_runtime PRIVATE TBB::tbb)
 
 # CGAL stays in this one target: the exact (verification) distance path.
 # bake_volume() lives here too: its exact Donnelly method needs the CGAL path.
 # bake_file() (a file in, a file out, incremental) is built on bake_volume() and the volume writer.
 add_library(reliefdf_bake_exact src/exact_distance.cpp src/exact_ray.cpp src/bake_volume.cpp src/bake_file.cpp src/sha256.cpp)
-target_link_libraries(reliefdf_bake_exact PUBLIC reliefdf_bake
+# reliefdf_image: bake_file.h names the image readers (image_readers.h) and bake_file() loads the height map.
+target_link_libraries(reliefdf_bake_exact PUBLIC reliefdf_bake reliefdf_image
   PRIVATE reliefdf_volume_io CGAL::CGAL TBB::tbb OpenSSL::Crypto nlohmann_json::nlohmann_json)
 target_compile_definitions(reliefdf_bake_exact PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")
 

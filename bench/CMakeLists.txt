@@ -1,7 +1,7 @@
 # Benchmark of the Donnelly bake; bench/run_donnelly_bench.py drives it and times a public EDT
 # on the same solid (see bench/README.md).
 add_executable(reliefdf_bench_donnelly bench_donnelly.cpp)
-target_link_libraries(reliefdf_bench_donnelly PRIVATE reliefdf_bake reliefdf_sample_maps
+target_link_libraries(reliefdf_bench_donnelly PRIVATE reliefdf_bake reliefdf_image reliefdf_sample_maps
   CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 
 # Accuracy of the fast bake against the CGAL exact path on the sample maps (docs/benchmarks.md "Bake accuracy").
@@ -20,7 +20,7 @@ target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake_exact reliefdf
 # Perspective-correct texture coordinates and their screen differences over a frame: three evaluations
 # per pixel against the scanline walker's iterative form (runtime headers; bench_support.h's median).
 add_executable(reliefdf_bench_texture_derivatives bench_texture_derivatives.cpp)
-target_link_libraries(reliefdf_bench_texture_derivatives PRIVATE reliefdf_runtime reliefdf_bake reliefdf_sample_maps CLI11::CLI11)
+target_link_libraries(reliefdf_bench_texture_derivatives PRIVATE reliefdf_runtime reliefdf_image reliefdf_sample_maps CLI11::CLI11)
 
 # The visibility test of visibility-aware EWA: the exact trace against the horizon map (docs/texturing.md "Visibility test").
 add_executable(reliefdf_bench_visibility bench_visibility.cpp)
@@ -29,7 +29,7 @@ target_link_libraries(reliefdf_bench_visibility PRIVATE reliefdf_bake reliefdf_b
 # Texture filters on the flat tiled plane: weight evaluations, lookups/s against OpenImageIO's TextureSystem on the
 # same texture and derivatives, PSNR/SSIM against a supersampled reference (bench/README.md "Texture filters").
 add_executable(reliefdf_bench_texture bench_texture.cpp)
-target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb OpenImageIO::OpenImageIO)
+target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_image reliefdf_sample_maps CLI11::CLI11 TBB::tbb OpenImageIO::OpenImageIO)
 
 # The GLSL tracer under EGL against trace_batch: rays/s, steps and fetches of manual and hardware
 # trilinear (docs/gpu.md); only where reliefdf_gl is built.

@@ -13,7 +13,7 @@
 
 #include "reliefdf/bake/donnelly_distance.h"
 #include "reliefdf/bake/exact_distance.h"
-#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/image/height_map_loader.h"
 
 int main(int argc, char** argv) {
     using namespace reliefdf;

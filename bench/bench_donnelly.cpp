@@ -25,7 +25,7 @@
 
 #include "reliefdf/bake/donnelly_distance.h"
 #include "reliefdf/height_field.h"
-#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/image/height_map_loader.h"
 #include "reliefdf/error.h"
 #include "bench_support.h"
 

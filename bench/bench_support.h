@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/image/height_map_loader.h"
 #include "sample_maps.h"
 
 namespace reliefdf::bench {

@@ -41,7 +41,7 @@
 
 #include "bench_support.h"
 #include "reliefdf/angles.h"
-#include "reliefdf/bake/color_image_loader.h"
+#include "reliefdf/image/color_image_loader.h"
 #include "reliefdf/texture/mip_pyramid.h"
 #include "reliefdf/texture/pixel_weight.h"
 #include "reliefdf/texture/texture_filter.h"

@@ -8,7 +8,7 @@
 #include <functional>
 #include <string>
 
-#include "reliefdf/bake/image_readers.h"
+#include "reliefdf/image/image_readers.h"
 #include "reliefdf/error.h"
 #include "reliefdf/io/volume_io.h"
 

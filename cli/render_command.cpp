@@ -21,7 +21,7 @@
 #include "number_flag.h"
 #include "progress_bar.h"
 #include "reliefdf/io/atomic_file.h"
-#include "reliefdf/bake/color_image_loader.h"
+#include "reliefdf/image/color_image_loader.h"
 #include "reliefdf/bake/horizon_bake.h"
 #include "reliefdf/error.h"
 #include "reliefdf/relief_renderer.h"

@@ -10,12 +10,13 @@ function(reliefdf_missing_test_tool what)
   message(STATUS "${what} is missing: its tests are left out")
 endfunction()
 
-# test_maps.h and test_support.h. test_support.h uses the bake and runtime API in inline code only, so
+# test_maps.h and test_support.h. test_support.h uses the bake, image and runtime API in inline code only, so
 # the headers suffice where only its file helpers are used: test_cli runs the binary and links none of
 # the library.
 add_library(reliefdf_test_support INTERFACE)
 target_include_directories(reliefdf_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
   $<TARGET_PROPERTY:reliefdf_bake,INTERFACE_INCLUDE_DIRECTORIES>
+  $<TARGET_PROPERTY:reliefdf_image,INTERFACE_INCLUDE_DIRECTORIES>
   $<TARGET_PROPERTY:reliefdf_runtime,INTERFACE_INCLUDE_DIRECTORIES>)
 
 add_executable(test_donnelly test_donnelly.cpp)

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "reliefdf/bake/bake_file.h"
-#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/image/height_map_loader.h"
 #include "reliefdf/error.h"
 #include "reliefdf/io/volume_io.h"
 #include "reliefdf/volume_schema.h"

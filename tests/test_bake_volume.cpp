@@ -9,7 +9,7 @@
 
 #include "reliefdf/angles.h"
 #include "reliefdf/bake/bake_volume.h"
-#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/image/height_map_loader.h"
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/volume_schema.h"
 #include "test_maps.h"

@@ -29,7 +29,7 @@
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/volume_schema.h"
 #include "reliefdf/bake/exact_ray.h"
-#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/image/height_map_loader.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/height_field.h"
 #include "reliefdf/volume.h"

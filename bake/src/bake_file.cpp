@@ -10,7 +10,7 @@
 #include <string>
 
 #include "reliefdf/io/atomic_file.h"
-#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/image/height_map_loader.h"
 #include "reliefdf/error.h"
 #include "reliefdf/height_field.h"
 #include "reliefdf/horizon_map.h"

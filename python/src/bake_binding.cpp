@@ -17,7 +17,7 @@
 #include "numpy_arrays.h"
 #include "reliefdf/bake/bake_file.h"
 #include "reliefdf/bake/bake_volume.h"
-#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/image/height_map_loader.h"
 #include "reliefdf/direction_bins.h"
 #include "reliefdf/error.h"
 #include "reliefdf/height_field.h"

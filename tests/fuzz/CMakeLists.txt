@@ -51,5 +51,5 @@ endif()
 
 reliefdf_fuzz_target(read_vdb fuzz_read_volume.cpp reliefdf_volume_io)
 reliefdf_fuzz_target(read_exr fuzz_read_volume.cpp reliefdf_volume_io)
-reliefdf_fuzz_target(height_map fuzz_height_map.cpp reliefdf_bake)
+reliefdf_fuzz_target(height_map fuzz_height_map.cpp reliefdf_image)
 reliefdf_fuzz_target(command_line fuzz_command_line.cpp reliefdf_cli)

@@ -7,7 +7,7 @@
 #include <cstdint>
 
 #include "fuzz_input_file.h"
-#include "reliefdf/bake/height_map_loader.h"
+#include "reliefdf/image/height_map_loader.h"
 #include "reliefdf/error.h"
 
 namespace {

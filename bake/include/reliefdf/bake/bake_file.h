@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "reliefdf/bake/bake_volume.h"
-#include "reliefdf/bake/image_readers.h"
+#include "reliefdf/image/image_readers.h"
 #include "reliefdf/volume.h"
 #include "reliefdf/wrap.h"
 

@@ -5,7 +5,7 @@
 /// files as the height-map loader.
 #include <filesystem>
 
-#include "reliefdf/bake/image_readers.h"
+#include "reliefdf/image/image_readers.h"
 #include "reliefdf/texture/color_image.h"
 
 namespace reliefdf {

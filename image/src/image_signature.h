@@ -13,7 +13,7 @@
 #include <optional>
 #include <string>
 
-#include "reliefdf/bake/image_readers.h"
+#include "reliefdf/image/image_readers.h"
 
 namespace reliefdf {
 

@@ -1,5 +1,5 @@
 // The colour-texture loader (color_image_loader.h).
-#include "reliefdf/bake/color_image_loader.h"
+#include "reliefdf/image/color_image_loader.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>

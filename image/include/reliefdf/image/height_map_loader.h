@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "reliefdf/bake/image_readers.h"
+#include "reliefdf/image/image_readers.h"
 #include "reliefdf/volume.h"
 
 namespace reliefdf {
