@@ -6,16 +6,16 @@ target_link_libraries(reliefdf_bench_donnelly PRIVATE reliefdf_bake reliefdf_ima
 
 # Accuracy of the fast bake against the CGAL exact path on the sample maps (docs/benchmarks.md "Bake accuracy").
 add_executable(reliefdf_bench_accuracy bench_accuracy.cpp)
-target_link_libraries(reliefdf_bench_accuracy PRIVATE reliefdf_bake reliefdf_bake_exact CLI11::CLI11 TBB::tbb)
+target_link_libraries(reliefdf_bench_accuracy PRIVATE reliefdf_bake reliefdf_reference CLI11::CLI11 TBB::tbb)
 
 # Refined and directional cone maps: bake time against the Donnelly bake (docs/benchmarks.md "Refined and cone maps: bake time").
 add_executable(reliefdf_bench_refined bench_refined.cpp)
-target_link_libraries(reliefdf_bench_refined PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps
+target_link_libraries(reliefdf_bench_refined PRIVATE reliefdf_bake reliefdf_reference reliefdf_sample_maps
   CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 
 # Throughput of the runtime tracer: rays/s per variant, one thread and all (docs/benchmarks.md "Tracer throughput").
 add_executable(reliefdf_bench_tracer bench_tracer.cpp)
-target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake_exact reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
+target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
 
 # Perspective-correct texture coordinates and their screen differences over a frame: three evaluations
 # per pixel against the scanline walker's iterative form (runtime headers; bench_support.h's median).
@@ -24,7 +24,7 @@ target_link_libraries(reliefdf_bench_texture_derivatives PRIVATE reliefdf_runtim
 
 # The visibility test of visibility-aware EWA: the exact trace against the horizon map (docs/texturing.md "Visibility test").
 add_executable(reliefdf_bench_visibility bench_visibility.cpp)
-target_link_libraries(reliefdf_bench_visibility PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
+target_link_libraries(reliefdf_bench_visibility PRIVATE reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
 
 # Texture filters on the flat tiled plane: weight evaluations, lookups/s against OpenImageIO's TextureSystem on the
 # same texture and derivatives, PSNR/SSIM against a supersampled reference (bench/README.md "Texture filters").
@@ -35,5 +35,5 @@ target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_i
 # trilinear (docs/gpu.md); only where reliefdf_gl is built.
 if(TARGET reliefdf_gl)
   add_executable(reliefdf_bench_gpu bench_gpu.cpp)
-  target_link_libraries(reliefdf_bench_gpu PRIVATE reliefdf_gl reliefdf_bake_exact reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
+  target_link_libraries(reliefdf_bench_gpu PRIVATE reliefdf_gl reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
 endif()

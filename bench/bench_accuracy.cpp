@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "reliefdf/bake/donnelly_distance.h"
-#include "reliefdf/bake/exact_distance.h"
+#include "reliefdf/reference/exact_distance.h"
 #include "reliefdf/image/height_map_loader.h"
 
 int main(int argc, char** argv) {

@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "bench_support.h"
-#include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/sphere_trace.h"
 #include "reliefdf/bake/donnelly_distance.h"
 #include "reliefdf/height_field.h"

@@ -27,7 +27,7 @@
 #include "number_flag.h"
 #include "volume_input.h"
 #include "reliefdf/io/atomic_file.h"
-#include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/bake/relaxed_cone_map.h"
 #include "reliefdf/pom_trace.h"
 #include "reliefdf/relaxed_cone_trace.h"

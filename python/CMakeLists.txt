@@ -9,7 +9,7 @@ find_package(nanobind CONFIG REQUIRED)
 
 nanobind_add_module(_reliefdf NB_STATIC
   src/module.cpp src/errors.cpp src/numpy_arrays.cpp src/volume_binding.cpp src/bake_binding.cpp src/tracer_binding.cpp)
-target_link_libraries(_reliefdf PRIVATE reliefdf_bake_exact reliefdf_bake reliefdf_image reliefdf_volume_io reliefdf_runtime TBB::tbb)
+target_link_libraries(_reliefdf PRIVATE reliefdf_bake reliefdf_image reliefdf_volume_io reliefdf_runtime TBB::tbb)
 target_compile_definitions(_reliefdf PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")
 
 # The stubs (reliefdf/_reliefdf.pyi) are made from the built module by nanobind's stubgen.

@@ -10,17 +10,18 @@ function(reliefdf_missing_test_tool what)
   message(STATUS "${what} is missing: its tests are left out")
 endfunction()
 
-# test_maps.h and test_support.h. test_support.h uses the bake, image and runtime API in inline code only, so
+# test_maps.h and test_support.h. test_support.h uses the bake, image, reference and runtime API in inline code only, so
 # the headers suffice where only its file helpers are used: test_cli runs the binary and links none of
 # the library.
 add_library(reliefdf_test_support INTERFACE)
 target_include_directories(reliefdf_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
   $<TARGET_PROPERTY:reliefdf_bake,INTERFACE_INCLUDE_DIRECTORIES>
   $<TARGET_PROPERTY:reliefdf_image,INTERFACE_INCLUDE_DIRECTORIES>
+  $<TARGET_PROPERTY:reliefdf_reference,INTERFACE_INCLUDE_DIRECTORIES>
   $<TARGET_PROPERTY:reliefdf_runtime,INTERFACE_INCLUDE_DIRECTORIES>)
 
 add_executable(test_donnelly test_donnelly.cpp)
-target_link_libraries(test_donnelly PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
+target_link_libraries(test_donnelly PRIVATE reliefdf_bake reliefdf_reference reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_donnelly DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/volume_io_tests.cmake)
@@ -36,7 +37,7 @@ add_executable(trace_batch_reference ${PROJECT_SOURCE_DIR}/python/tests/trace_ba
 target_link_libraries(trace_batch_reference PRIVATE reliefdf_volume_io reliefdf_runtime)
 
 add_executable(test_refined test_refined.cpp)
-target_link_libraries(test_refined PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
+target_link_libraries(test_refined PRIVATE reliefdf_bake reliefdf_reference reliefdf_test_support GTest::gtest_main TBB::tbb)
 if(RELIEFDF_SANITIZE)
   target_compile_definitions(test_refined PRIVATE RELIEFDF_SANITIZER_BUILD=1)  # coarser brute-force directions
 endif()
@@ -60,7 +61,7 @@ if(NOT RELIEFDF_SANITIZE)
 endif()
 
 add_executable(test_tracer test_tracer.cpp)
-target_link_libraries(test_tracer PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
+target_link_libraries(test_tracer PRIVATE reliefdf_bake reliefdf_reference reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_tracer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_texture_filter test_texture_filter.cpp)
@@ -74,26 +75,26 @@ target_link_libraries(test_texture_mapping PRIVATE reliefdf_runtime GTest::gtest
 gtest_discover_tests(test_texture_mapping TEST_PREFIX "texture_mapping." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_relief_renderer test_relief_renderer.cpp)
-target_link_libraries(test_relief_renderer PRIVATE reliefdf_bake reliefdf_bake_exact GTest::gtest_main)
+target_link_libraries(test_relief_renderer PRIVATE reliefdf_bake GTest::gtest_main)
 gtest_discover_tests(test_relief_renderer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_horizon_map test_horizon_map.cpp)
-target_link_libraries(test_horizon_map PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main)
+target_link_libraries(test_horizon_map PRIVATE reliefdf_bake reliefdf_reference reliefdf_test_support GTest::gtest_main)
 gtest_discover_tests(test_horizon_map DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_bake_volume test_bake_volume.cpp)
-target_link_libraries(test_bake_volume PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
+target_link_libraries(test_bake_volume PRIVATE reliefdf_bake reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_bake_volume DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # bake_file against the steps it is made of; OpenSSL's one-shot SHA256 is the reference for its hashes.
 add_executable(test_bake_file test_bake_file.cpp)
-target_link_libraries(test_bake_file PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_volume_io reliefdf_test_support
+target_link_libraries(test_bake_file PRIVATE reliefdf_bake reliefdf_reference reliefdf_volume_io reliefdf_test_support
   OpenSSL::Crypto GTest::gtest_main)
 target_compile_definitions(test_bake_file PRIVATE RELIEFDF_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 gtest_discover_tests(test_bake_file DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 add_executable(test_baselines test_baselines.cpp)
-target_link_libraries(test_baselines PRIVATE reliefdf_bake reliefdf_bake_exact reliefdf_test_support GTest::gtest_main TBB::tbb)
+target_link_libraries(test_baselines PRIVATE reliefdf_bake reliefdf_reference reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_baselines DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
 # Only the run-time-dispatched AVX2 kernel may use AVX registers in the runtime library.
@@ -157,12 +158,12 @@ endif()
 # The GLSL tracer against ReliefTracer under EGL (llvmpipe without a GPU); only where reliefdf_gl is built.
 if(TARGET reliefdf_gl)
   add_executable(test_gpu_tracer test_gpu_tracer.cpp)
-  target_link_libraries(test_gpu_tracer PRIVATE reliefdf_gl reliefdf_bake reliefdf_bake_exact reliefdf_sample_maps
+  target_link_libraries(test_gpu_tracer PRIVATE reliefdf_gl reliefdf_bake reliefdf_reference reliefdf_sample_maps
     reliefdf_test_support GTest::gtest_main TBB::tbb)
   gtest_discover_tests(test_gpu_tracer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gpu TIMEOUT 600)
   # The documented fragment-shader example, drawn with GL (it includes reliefdf_gl's internal headers).
   add_executable(test_gpu_fragment_example test_gpu_fragment_example.cpp)
-  target_link_libraries(test_gpu_fragment_example PRIVATE reliefdf_gl PkgConfig::RELIEFDF_EGL reliefdf_bake reliefdf_bake_exact
+  target_link_libraries(test_gpu_fragment_example PRIVATE reliefdf_gl PkgConfig::RELIEFDF_EGL reliefdf_bake reliefdf_reference
     reliefdf_sample_maps reliefdf_test_support GTest::gtest_main TBB::tbb)
   gtest_discover_tests(test_gpu_fragment_example DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gpu TIMEOUT 300)
   # Without an EGL vendor (libglvnd finds none at that path) the tracer refuses with one line.

@@ -72,7 +72,7 @@ inline std::optional<std::filesystem::path> reference_cache_directory() {
 }
 
 /// A hash of the code this process runs: the bytes of the executable and of every libreliefdf shared
-/// library it loaded (the exact caster is in libreliefdf_bake_exact; in a static build it is in the
+/// library it loaded (the exact caster is in libreliefdf_reference; in a static build it is in the
 /// executable). With this in a key, a cache cannot outlive the code that computed it: a rebuilt test
 /// or library computes once more, with no version constant anyone must remember to bump.
 inline std::uint64_t loaded_code_fingerprint() {

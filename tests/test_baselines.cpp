@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/bake/relaxed_cone_map.h"
 #include "reliefdf/pom_trace.h"
 #include "reliefdf/relaxed_cone_trace.h"

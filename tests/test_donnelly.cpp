@@ -8,7 +8,7 @@
 #include <random>
 
 #include "reliefdf/bake/donnelly_distance.h"
-#include "reliefdf/bake/exact_distance.h"
+#include "reliefdf/reference/exact_distance.h"
 #include "../bake/src/cell_distance.h"
 #include "test_support.h"
 

@@ -11,8 +11,8 @@
 #include <random>
 #include <array>
 
-#include "reliefdf/bake/exact_distance.h"
-#include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/reference/exact_distance.h"
+#include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/bake/refined_exact.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/direction_bins.h"

@@ -28,7 +28,7 @@
 #include "reliefdf/angles.h"
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/volume_schema.h"
-#include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/image/height_map_loader.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/height_field.h"

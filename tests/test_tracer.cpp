@@ -8,7 +8,7 @@
 #include <numbers>
 #include <random>
 
-#include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/relief_tracer.h"
 #include "reliefdf/height_pyramid.h"

@@ -9,7 +9,7 @@
 #include <utility>
 
 #include "reliefdf/angles.h"
-#include "reliefdf/bake/exact_distance.h"
+#include "reliefdf/reference/exact_distance.h"
 #include "reliefdf/bake/refined_exact.h"
 #include "reliefdf/volume_schema.h"
 

@@ -1,4 +1,4 @@
-#include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/reference/exact_ray.h"
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>

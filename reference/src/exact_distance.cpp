@@ -1,4 +1,4 @@
-#include "reliefdf/bake/exact_distance.h"
+#include "reliefdf/reference/exact_distance.h"
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
