@@ -24,9 +24,9 @@
 #include <vector>
 
 #include "reliefdf/bake/donnelly_distance.h"
-#include "reliefdf/height_field.h"
+#include "reliefdf/runtime/height_field.h"
 #include "reliefdf/image/height_map_loader.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 #include "bench_support.h"
 
 namespace {

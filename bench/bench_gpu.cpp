@@ -19,7 +19,7 @@
 #include "bench_support.h"
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/gl/gpu_tracer.h"
-#include "reliefdf/relief_tracer.h"
+#include "reliefdf/runtime/relief_tracer.h"
 
 namespace {
 

@@ -28,9 +28,9 @@
 
 #include "bench_support.h"
 #include "reliefdf/reference/exact_ray.h"
-#include "reliefdf/sphere_trace.h"
+#include "reliefdf/runtime/sphere_trace.h"
 #include "reliefdf/bake/donnelly_distance.h"
-#include "reliefdf/height_field.h"
+#include "reliefdf/runtime/height_field.h"
 #include "reliefdf/bake/refined_distance.h"
 
 namespace {

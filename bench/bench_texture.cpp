@@ -40,12 +40,12 @@
 #include <vector>
 
 #include "bench_support.h"
-#include "reliefdf/angles.h"
+#include "reliefdf/runtime/angles.h"
 #include "reliefdf/image/color_image_loader.h"
-#include "reliefdf/texture/mip_pyramid.h"
-#include "reliefdf/texture/pixel_weight.h"
-#include "reliefdf/texture/texture_filter.h"
-#include "reliefdf/tile_camera.h"
+#include "reliefdf/runtime/texture/mip_pyramid.h"
+#include "reliefdf/runtime/texture/pixel_weight.h"
+#include "reliefdf/runtime/texture/texture_filter.h"
+#include "reliefdf/runtime/tile_camera.h"
 
 namespace {
 

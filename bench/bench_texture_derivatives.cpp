@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "bench_support.h"
-#include "reliefdf/angles.h"
-#include "reliefdf/texture/rational_linear_map.h"
-#include "reliefdf/tile_camera.h"
+#include "reliefdf/runtime/angles.h"
+#include "reliefdf/runtime/texture/rational_linear_map.h"
+#include "reliefdf/runtime/tile_camera.h"
 
 namespace {
 

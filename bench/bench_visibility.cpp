@@ -17,8 +17,8 @@
 #include "bench_support.h"
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/bake/horizon_bake.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/tile_camera.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/tile_camera.h"
 
 namespace {
 

@@ -2,7 +2,7 @@
 
 #include "commands.h"
 #include "number_flag.h"
-#include "reliefdf/horizon_map.h"
+#include "reliefdf/runtime/horizon_map.h"
 #include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf::cli {
 

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "reliefdf/image/image_readers.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 #include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {

@@ -29,12 +29,12 @@
 #include "reliefdf/io/atomic_file.h"
 #include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/bake/relaxed_cone_map.h"
-#include "reliefdf/pom_trace.h"
-#include "reliefdf/relaxed_cone_trace.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/tile_camera.h"
+#include "reliefdf/runtime/pom_trace.h"
+#include "reliefdf/runtime/relaxed_cone_trace.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/tile_camera.h"
 #include "reliefdf/io/volume_io.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 #if RELIEFDF_HAVE_GL
 #include "reliefdf/gl/gpu_tracer.h"
 #endif

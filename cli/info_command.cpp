@@ -8,7 +8,7 @@
 #include <memory>
 
 #include "commands.h"
-#include "reliefdf/angles.h"
+#include "reliefdf/runtime/angles.h"
 #include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {

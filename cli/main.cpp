@@ -5,7 +5,7 @@
 #include "command_line.h"
 #include "commands.h"
 #include "reliefdf/io/atomic_file.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 int main(int argc, char** argv) {
     using namespace reliefdf;

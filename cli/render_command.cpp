@@ -23,8 +23,8 @@
 #include "reliefdf/io/atomic_file.h"
 #include "reliefdf/image/color_image_loader.h"
 #include "reliefdf/bake/horizon_bake.h"
-#include "reliefdf/error.h"
-#include "reliefdf/relief_renderer.h"
+#include "reliefdf/runtime/error.h"
+#include "reliefdf/runtime/relief_renderer.h"
 #include "volume_input.h"
 #if RELIEFDF_HAVE_GL
 #include "reliefdf/gl/gpu_tracer.h"

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf::cli {
 

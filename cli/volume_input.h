@@ -3,9 +3,9 @@
 // reported as the file's, in one line.
 #include <string>
 
-#include "reliefdf/height_field.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/volume.h"
 #include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {

@@ -10,9 +10,9 @@
 
 #include "reliefdf/bake/bake_file.h"
 #include "reliefdf/image/height_map_loader.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 #include "reliefdf/io/volume_io.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 #include "test_support.h"
 
 namespace {

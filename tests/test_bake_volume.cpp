@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "reliefdf/angles.h"
+#include "reliefdf/runtime/angles.h"
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/image/height_map_loader.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/volume_schema.h"
 #include "test_maps.h"
 
 namespace reliefdf {

@@ -15,8 +15,8 @@
 
 #include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/bake/relaxed_cone_map.h"
-#include "reliefdf/pom_trace.h"
-#include "reliefdf/relaxed_cone_trace.h"
+#include "reliefdf/runtime/pom_trace.h"
+#include "reliefdf/runtime/relaxed_cone_trace.h"
 #include "test_support.h"
 
 namespace reliefdf {

@@ -39,7 +39,7 @@
 #include <string>
 #include <vector>
 
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 #include "test_support.h"
 
 extern char** environ;

@@ -14,7 +14,7 @@
 #include "../runtime/gl/src/egl_context.h"
 #include "../runtime/gl/src/embedded_shaders.h"
 #include "../runtime/gl/src/volume_textures.h"
-#include "reliefdf/relief_tracer.h"
+#include "reliefdf/runtime/relief_tracer.h"
 #include "sample_maps.h"
 #include "test_support.h"
 

@@ -19,11 +19,11 @@
 #include <thread>
 #include <vector>
 
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 #include "reliefdf/gl/gpu_tracer.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/surface_hit.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/surface_hit.h"
+#include "reliefdf/runtime/volume_schema.h"
 #include "reference_cache.h"
 #include "sample_maps.h"
 #include "test_support.h"

@@ -8,8 +8,8 @@
 
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/bake/horizon_bake.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/surface_hit.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/surface_hit.h"
 #include "test_support.h"
 
 namespace reliefdf {

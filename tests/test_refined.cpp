@@ -15,8 +15,8 @@
 #include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/bake/refined_exact.h"
 #include "reliefdf/bake/refined_distance.h"
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/volume_sampler.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/volume_sampler.h"
 #include "test_support.h"
 
 namespace reliefdf {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "reliefdf/bake/bake_volume.h"
-#include "reliefdf/relief_renderer.h"
+#include "reliefdf/runtime/relief_renderer.h"
 
 namespace reliefdf {
 namespace {

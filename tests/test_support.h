@@ -25,14 +25,14 @@
 #include <variant>
 #include <vector>
 
-#include "reliefdf/angles.h"
+#include "reliefdf/runtime/angles.h"
 #include "reliefdf/bake/bake_volume.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 #include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/image/height_map_loader.h"
 #include "reliefdf/bake/refined_distance.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/volume.h"
 #include "test_maps.h"
 
 namespace reliefdf::test {

@@ -1,4 +1,4 @@
-// The texture filters (runtime/include/reliefdf/texture/): each against a brute-force evaluation of
+// The texture filters (runtime/include/reliefdf/runtime/texture/): each against a brute-force evaluation of
 // its own definition over every texel of the infinite tiled plane (the mip pyramid against block
 // means of level 0, bilinear against the tent-weighted sum, EWA against a direct sum of exp() weights
 // over Heckbert's ellipse built from the A, B, C, F formulas), plus the level selection, the weight
@@ -9,8 +9,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "reliefdf/texture/mip_pyramid.h"
-#include "reliefdf/texture/texture_filter.h"
+#include "reliefdf/runtime/texture/mip_pyramid.h"
+#include "reliefdf/runtime/texture/texture_filter.h"
 
 namespace reliefdf {
 namespace {

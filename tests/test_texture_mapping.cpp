@@ -13,9 +13,9 @@
 #include <utility>
 #include <vector>
 
-#include "reliefdf/angles.h"
-#include "reliefdf/texture/rational_linear_map.h"
-#include "reliefdf/tile_camera.h"
+#include "reliefdf/runtime/angles.h"
+#include "reliefdf/runtime/texture/rational_linear_map.h"
+#include "reliefdf/runtime/tile_camera.h"
 
 namespace reliefdf {
 namespace {

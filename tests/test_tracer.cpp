@@ -10,10 +10,10 @@
 
 #include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/bake/refined_distance.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/height_pyramid.h"
-#include "reliefdf/surface_hit.h"
-#include "reliefdf/tile_camera.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/height_pyramid.h"
+#include "reliefdf/runtime/surface_hit.h"
+#include "reliefdf/runtime/tile_camera.h"
 #include "../runtime/src/ray_lanes.h"
 #include "test_support.h"
 

@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "reliefdf/io/atomic_file.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 #include "reliefdf/io/volume_io.h"
 #include "test_support.h"
 

@@ -11,11 +11,11 @@
 
 #include "reliefdf/io/atomic_file.h"
 #include "reliefdf/image/height_map_loader.h"
-#include "reliefdf/error.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/horizon_map.h"
+#include "reliefdf/runtime/error.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/horizon_map.h"
 #include "reliefdf/io/volume_io.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 #include "sha256.h"
 
 namespace reliefdf {

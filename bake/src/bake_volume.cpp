@@ -8,10 +8,10 @@
 #include <string>
 #include <utility>
 
-#include "reliefdf/angles.h"
+#include "reliefdf/runtime/angles.h"
 #include "reliefdf/reference/exact_distance.h"
 #include "reliefdf/bake/refined_exact.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 
 namespace reliefdf {
 namespace {

@@ -10,9 +10,9 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/height_pyramid.h"
-#include "reliefdf/surface_hit.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/height_pyramid.h"
+#include "reliefdf/runtime/surface_hit.h"
 
 namespace reliefdf {
 namespace {

@@ -9,7 +9,7 @@
 #include <memory>
 #include <vector>
 
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf::detail {
 namespace {

@@ -9,7 +9,7 @@
 #include <cmath>
 
 #include "image_input.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf {
 namespace {

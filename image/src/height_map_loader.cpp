@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <system_error>
 
-#include "reliefdf/error.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/error.h"
+#include "reliefdf/runtime/volume_schema.h"
 #include "image_input.h"
 
 namespace reliefdf {

@@ -16,7 +16,7 @@
 
 #include "image_signature.h"
 #include "png_file_check.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 #include "reliefdf/io/compression_limit.h"
 #include "reliefdf/io/exr_file_check.h"
 

@@ -16,7 +16,7 @@
 #include <string_view>
 #include <system_error>
 
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf {
 namespace {

@@ -22,7 +22,7 @@
 
 #include "formats.h"
 #include "metadata_reader.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 #include "reliefdf/io/exr_file_check.h"
 
 namespace reliefdf::detail {

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <system_error>
 
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf::detail {
 

@@ -9,10 +9,10 @@
 #include <string>
 #include <string_view>
 
-#include "reliefdf/error.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/error.h"
+#include "reliefdf/runtime/volume.h"
 #include "reliefdf/io/volume_io.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 
 namespace reliefdf::detail {
 

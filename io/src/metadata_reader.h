@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf::detail {
 

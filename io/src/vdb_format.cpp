@@ -20,7 +20,7 @@
 #include "metadata_reader.h"
 #include "vdb_trailer.h"
 #include "zero_padded_input.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf::detail {
 namespace {

@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "formats.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf::detail {
 namespace {

@@ -25,7 +25,7 @@
 #include <string>
 #include <string_view>
 
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf::detail {
 

@@ -13,10 +13,10 @@
 #include <string>
 #include <system_error>
 
-#include "reliefdf/angles.h"
+#include "reliefdf/runtime/angles.h"
 #include "reliefdf/io/atomic_file.h"
 #include "formats.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf {
 

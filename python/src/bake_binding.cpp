@@ -18,13 +18,13 @@
 #include "reliefdf/bake/bake_file.h"
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/image/height_map_loader.h"
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/error.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/horizon_map.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/error.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/horizon_map.h"
 #include "reliefdf/io/volume_io.h"
-#include "reliefdf/volume_sampler.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_sampler.h"
+#include "reliefdf/runtime/volume_schema.h"
 
 namespace reliefdf::python {
 

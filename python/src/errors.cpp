@@ -1,6 +1,6 @@
 #include "errors.h"
 
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf::python {
 

@@ -14,9 +14,9 @@
 
 #include "errors.h"
 #include "numpy_arrays.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf::python {
 

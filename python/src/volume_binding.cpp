@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 #include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::python {

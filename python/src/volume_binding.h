@@ -2,7 +2,7 @@
 // reliefdf.Volume, reliefdf.read and Volume.write: a baked volume as numpy views.
 #include <nanobind/nanobind.h>
 
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf::python {
 

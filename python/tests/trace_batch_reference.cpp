@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "reliefdf/height_field.h"
-#include "reliefdf/relief_tracer.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/relief_tracer.h"
 #include "reliefdf/io/volume_io.h"
 
 int main(int argc, char** argv) {

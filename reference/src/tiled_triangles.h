@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "reliefdf/height_field.h"
+#include "reliefdf/runtime/height_field.h"
 
 namespace reliefdf::detail {
 

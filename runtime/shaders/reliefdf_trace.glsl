@@ -1,6 +1,6 @@
 // reliefdf_trace.glsl: sphere tracing of a reliefdf distance volume, and the exact finish against the
 // height samples, for fragment and compute shaders. The same semantics as ReliefTracer
-// (runtime/include/reliefdf/relief_tracer.h), in 32-bit floats.
+// (runtime/include/reliefdf/runtime/relief_tracer.h), in 32-bit floats.
 //
 // Written in the subset GLSL 4.30 and GLSL ES 3.00 share. It has no #version and no #include of its
 // own: declare the #version (and, optionally, RELIEFDF_TRILINEAR) and paste or include this text.

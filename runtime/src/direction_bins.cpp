@@ -1,4 +1,4 @@
-#include "reliefdf/direction_bins.h"
+#include "reliefdf/runtime/direction_bins.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "reliefdf/height_field.h"
+#include "reliefdf/runtime/height_field.h"
 
 #include <algorithm>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "reliefdf/height_pyramid.h"
+#include "reliefdf/runtime/height_pyramid.h"
 
 #include <algorithm>
 

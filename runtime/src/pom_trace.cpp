@@ -1,7 +1,7 @@
 /// @file pom_trace.cpp
 /// @brief Parallax occlusion mapping (Tatarchuk 2006, DirectX SDK ParallaxOcclusionMapping) on the
 /// triangulated height field; see pom_trace.h.
-#include "reliefdf/pom_trace.h"
+#include "reliefdf/runtime/pom_trace.h"
 
 #include <algorithm>
 #include <cmath>

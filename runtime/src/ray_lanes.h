@@ -8,8 +8,8 @@
 /// steps step_ray() takes, in the same double arithmetic, so the results are identical.
 #include <cstddef>
 
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/volume_sampler.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/volume_sampler.h"
 
 namespace reliefdf::detail {
 

@@ -1,7 +1,7 @@
 /// @file relaxed_cone_trace.cpp
 /// @brief Relaxed cone stepping (Policarpo & Oliveira, GPU Gems 3 ch. 18) on the triangulated height
 /// field; see relaxed_cone_trace.h.
-#include "reliefdf/relaxed_cone_trace.h"
+#include "reliefdf/runtime/relaxed_cone_trace.h"
 
 #include <algorithm>
 #include <cmath>

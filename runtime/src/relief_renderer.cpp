@@ -1,5 +1,5 @@
 // The relief renderer (relief_renderer.h).
-#include "reliefdf/relief_renderer.h"
+#include "reliefdf/runtime/relief_renderer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "reliefdf/angles.h"
+#include "reliefdf/runtime/angles.h"
 
 namespace reliefdf {
 namespace {

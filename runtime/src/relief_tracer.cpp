@@ -1,4 +1,4 @@
-#include "reliefdf/relief_tracer.h"
+#include "reliefdf/runtime/relief_tracer.h"
 
 #include <algorithm>
 #include <array>
@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "reliefdf/angles.h"
-#include "reliefdf/surface_hit.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/angles.h"
+#include "reliefdf/runtime/surface_hit.h"
+#include "reliefdf/runtime/volume_schema.h"
 #include "ray_lanes.h"
 
 namespace reliefdf {

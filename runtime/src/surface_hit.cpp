@@ -1,4 +1,4 @@
-#include "reliefdf/surface_hit.h"
+#include "reliefdf/runtime/surface_hit.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,10 +1,10 @@
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/volume.h"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 
 namespace reliefdf {
 

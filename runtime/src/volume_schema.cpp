@@ -1,8 +1,8 @@
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 
 #include <charconv>
 
-#include "reliefdf/volume_sampler.h"
+#include "reliefdf/runtime/volume_sampler.h"
 
 namespace reliefdf {
 

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "reliefdf/sphere_trace.h"
+#include "reliefdf/runtime/sphere_trace.h"
 #include "reliefdf/io/volume_io.h"
-#include "reliefdf/volume_sampler.h"
+#include "reliefdf/runtime/volume_sampler.h"
 
 int main(int argc, char** argv) {
     if (argc != 2) {

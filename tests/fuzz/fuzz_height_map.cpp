@@ -8,7 +8,7 @@
 
 #include "fuzz_input_file.h"
 #include "reliefdf/image/height_map_loader.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace {
 constexpr std::array<const char*, 10> kExtensions = {".png", ".tga", ".exr", ".tif", ".jpg",

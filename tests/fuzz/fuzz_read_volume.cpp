@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "fuzz_input_file.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 #include "reliefdf/io/volume_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <string>
 
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf::gl {
 namespace {

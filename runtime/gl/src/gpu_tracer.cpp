@@ -11,7 +11,7 @@
 #include "egl_context.h"
 #include "embedded_shaders.h"
 #include "volume_textures.h"
-#include "reliefdf/error.h"
+#include "reliefdf/runtime/error.h"
 
 namespace reliefdf::gl {
 namespace {

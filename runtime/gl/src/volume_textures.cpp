@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
-#include "reliefdf/error.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/relief_tracer.h"
+#include "reliefdf/runtime/error.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/relief_tracer.h"
 #include "reliefdf/io/volume_io.h"
-#include "reliefdf/volume_schema.h"
+#include "reliefdf/runtime/volume_schema.h"
 
 namespace reliefdf::gl {
 namespace {

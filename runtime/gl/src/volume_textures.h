@@ -8,7 +8,7 @@
 #include <cstdint>
 
 #include "reliefdf/gl/gpu_tracer.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf::gl {
 

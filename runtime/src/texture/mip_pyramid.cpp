@@ -1,5 +1,5 @@
 // The mip pyramid (mip_pyramid.h).
-#include "reliefdf/texture/mip_pyramid.h"
+#include "reliefdf/runtime/texture/mip_pyramid.h"
 
 #include <bit>
 #include <cmath>

@@ -1,5 +1,5 @@
 // The Gaussian pixel weight's tables (pixel_weight.h).
-#include "reliefdf/texture/pixel_weight.h"
+#include "reliefdf/runtime/texture/pixel_weight.h"
 
 #include <algorithm>
 

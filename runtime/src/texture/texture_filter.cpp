@@ -1,5 +1,5 @@
 // Filtered texture lookups (texture_filter.h).
-#include "reliefdf/texture/texture_filter.h"
+#include "reliefdf/runtime/texture/texture_filter.h"
 
 #include <algorithm>
 #include <cmath>

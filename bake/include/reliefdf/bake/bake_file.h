@@ -17,8 +17,8 @@
 
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/image/image_readers.h"
-#include "reliefdf/volume.h"
-#include "reliefdf/wrap.h"
+#include "reliefdf/runtime/volume.h"
+#include "reliefdf/runtime/wrap.h"
 
 namespace reliefdf {
 

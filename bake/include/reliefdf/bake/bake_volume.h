@@ -11,9 +11,9 @@
 #include "reliefdf/bake/donnelly_distance.h"
 #include "reliefdf/bake/horizon_bake.h"
 #include "reliefdf/bake/refined_distance.h"
-#include "reliefdf/angles.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/angles.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf {
 

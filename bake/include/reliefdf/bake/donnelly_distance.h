@@ -22,8 +22,8 @@
 #include <functional>
 #include <vector>
 
-#include "reliefdf/height_field.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf {
 

@@ -1,12 +1,12 @@
 #pragma once
 /// @file horizon_bake.h
-/// @brief Bakes a horizon map (reliefdf/horizon_map.h) from a height field: for every sample and
+/// @brief Bakes a horizon map (reliefdf/runtime/horizon_map.h) from a height field: for every sample and
 /// stored azimuth, the exact horizon of the triangulated surface along that azimuth.
 #include <functional>
 
-#include "reliefdf/angles.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/horizon_map.h"
+#include "reliefdf/runtime/angles.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/horizon_map.h"
 
 namespace reliefdf {
 

@@ -61,10 +61,10 @@
 #include <functional>
 #include <vector>
 
-#include "reliefdf/height_field.h"
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/volume.h"
-#include "reliefdf/volume_sampler.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/volume.h"
+#include "reliefdf/runtime/volume_sampler.h"
 
 namespace reliefdf {
 

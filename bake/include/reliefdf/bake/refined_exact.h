@@ -24,9 +24,9 @@
 #include <functional>
 #include <vector>
 
-#include "reliefdf/angles.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/angles.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf {
 

@@ -49,7 +49,7 @@
 /// a cap of 16 (`max_ratio`).
 #include <vector>
 
-#include "reliefdf/height_field.h"
+#include "reliefdf/runtime/height_field.h"
 
 namespace reliefdf {
 

@@ -1,12 +1,12 @@
 #pragma once
 /// @file color_image_loader.h
 /// @brief Reads a colour texture with OpenImageIO (the formats of image_readers.h) into the linear RGB image
-/// the texture filters take (reliefdf/texture/), with the same guards against damaged and hostile
+/// the texture filters take (reliefdf/runtime/texture/), with the same guards against damaged and hostile
 /// files as the height-map loader.
 #include <filesystem>
 
 #include "reliefdf/image/image_readers.h"
-#include "reliefdf/texture/color_image.h"
+#include "reliefdf/runtime/texture/color_image.h"
 
 namespace reliefdf {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "reliefdf/image/image_readers.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf {
 

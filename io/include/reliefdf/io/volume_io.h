@@ -17,8 +17,8 @@
 #include <optional>
 #include <string_view>
 
-#include "reliefdf/volume.h"
-#include "reliefdf/volume_schema.h"  // the metadata names both formats store
+#include "reliefdf/runtime/volume.h"
+#include "reliefdf/runtime/volume_schema.h"  // the metadata names both formats store
 
 namespace reliefdf {
 

@@ -7,8 +7,8 @@
 #include <memory>
 #include <vector>
 
-#include "reliefdf/height_field.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf {
 

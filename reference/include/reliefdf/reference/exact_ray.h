@@ -5,9 +5,9 @@
 #include <limits>
 #include <memory>
 
-#include "reliefdf/height_field.h"
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/ray.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/ray.h"
 
 namespace reliefdf {
 

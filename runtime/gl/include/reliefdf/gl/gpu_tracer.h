@@ -11,9 +11,9 @@
 #include <string>
 #include <utility>
 
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf::gl {
 

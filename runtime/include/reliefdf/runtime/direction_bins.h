@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-#include "reliefdf/angles.h"
+#include "reliefdf/runtime/angles.h"
 
 namespace reliefdf {
 

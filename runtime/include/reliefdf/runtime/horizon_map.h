@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/wrap.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/wrap.h"
 
 namespace reliefdf {
 

@@ -4,8 +4,8 @@
 /// through one baked grid, as Donnelly's shader does (GPU Gems 2, ch. 8): step along the ray by the
 /// trilinearly sampled distance until it falls below a stop distance. The exact final approach to
 /// the surface is the caller's (ReliefTracer finishes exactly against the height samples).
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/volume_sampler.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/volume_sampler.h"
 
 namespace reliefdf {
 

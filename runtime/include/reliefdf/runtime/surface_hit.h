@@ -5,10 +5,10 @@
 /// Tracing", Eurographics 1987) and intersecting their two triangles in closed form. It is the
 /// runtime's final approach after sphere tracing (no CGAL; the tests hold it against the CGAL
 /// ray caster), cheap when it starts close to the surface.
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/height_pyramid.h"
-#include "reliefdf/ray.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/height_pyramid.h"
+#include "reliefdf/runtime/ray.h"
 
 namespace reliefdf {
 

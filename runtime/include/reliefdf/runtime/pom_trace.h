@@ -21,9 +21,9 @@
 ///    own refinement, which needs no further fetch; exact when the surface is linear there).
 ///  - If the first such k is the floor and no bisection sample finds the surface either, no crossing
 ///    was found: the hit is the floor point (t = R / d.z) and `converged` is false.
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/relief_tracer.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/relief_tracer.h"
 
 namespace reliefdf {
 

@@ -20,16 +20,16 @@
 #include <string_view>
 #include <vector>
 
-#include "reliefdf/height_field.h"
-#include "reliefdf/horizon_map.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/horizon_map.h"
 #include <functional>
 #include <span>
 #include <utility>
 
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/texture/rational_linear_map.h"
-#include "reliefdf/texture/texture_filter.h"
-#include "reliefdf/tile_camera.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/texture/rational_linear_map.h"
+#include "reliefdf/runtime/texture/texture_filter.h"
+#include "reliefdf/runtime/tile_camera.h"
 
 namespace reliefdf {
 

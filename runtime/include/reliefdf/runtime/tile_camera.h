@@ -9,8 +9,8 @@
 #include <numbers>
 #include <optional>
 
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/texture/rational_linear_map.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/texture/rational_linear_map.h"
 
 namespace reliefdf {
 

@@ -12,7 +12,7 @@
 /// Functions taking lattice coordinates say so in their names; everything else is texel space.
 #include <limits>
 
-#include "reliefdf/direction_bins.h"
+#include "reliefdf/runtime/direction_bins.h"
 
 namespace reliefdf {
 

@@ -19,9 +19,9 @@
 /// that moved, the one that crossed the surface if any did, which is finer for the same fetches.
 #include <vector>
 
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/relief_tracer.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/relief_tracer.h"
 
 namespace reliefdf {
 

@@ -8,7 +8,7 @@
 /// fetch. About a third of the height field in memory.
 #include <vector>
 
-#include "reliefdf/height_field.h"
+#include "reliefdf/runtime/height_field.h"
 
 namespace reliefdf {
 

@@ -12,8 +12,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "reliefdf/ray.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/ray.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf {
 

@@ -14,8 +14,8 @@
 #include <optional>
 #include <string_view>
 
-#include "reliefdf/texture/mip_pyramid.h"
-#include "reliefdf/texture/pixel_weight.h"
+#include "reliefdf/runtime/texture/mip_pyramid.h"
+#include "reliefdf/runtime/texture/pixel_weight.h"
 
 namespace reliefdf {
 

@@ -8,8 +8,8 @@
 /// texture space. Texture coordinates beyond [0, 1) repeat or clamp by the pyramid's wrap mode.
 #include <vector>
 
-#include "reliefdf/texture/color_image.h"
-#include "reliefdf/wrap.h"
+#include "reliefdf/runtime/texture/color_image.h"
+#include "reliefdf/runtime/wrap.h"
 
 namespace reliefdf {
 

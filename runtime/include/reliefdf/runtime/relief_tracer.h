@@ -10,11 +10,11 @@
 #include <string_view>
 #include <vector>
 
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/height_field.h"
-#include "reliefdf/height_pyramid.h"
-#include "reliefdf/volume.h"
-#include "reliefdf/volume_sampler.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/height_pyramid.h"
+#include "reliefdf/runtime/volume.h"
+#include "reliefdf/runtime/volume_sampler.h"
 
 namespace reliefdf {
 namespace detail {

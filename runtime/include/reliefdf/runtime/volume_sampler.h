@@ -8,8 +8,8 @@
 #include <optional>
 #include <string_view>
 
-#include "reliefdf/ray.h"
-#include "reliefdf/volume.h"
+#include "reliefdf/runtime/ray.h"
+#include "reliefdf/runtime/volume.h"
 
 namespace reliefdf {
 

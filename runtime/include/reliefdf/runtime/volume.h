@@ -17,8 +17,8 @@
 #include <variant>
 #include <vector>
 
-#include "reliefdf/horizon_map.h"
-#include "reliefdf/wrap.h"
+#include "reliefdf/runtime/horizon_map.h"
+#include "reliefdf/runtime/wrap.h"
 
 namespace reliefdf {
 
