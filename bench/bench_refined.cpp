@@ -27,10 +27,10 @@
 #include <vector>
 
 #include "bench_support.h"
-#include "reliefdf/bake/exact_ray.h"
-#include "reliefdf/sphere_trace.h"
+#include "reliefdf/reference/exact_ray.h"
+#include "reliefdf/runtime/sphere_trace.h"
 #include "reliefdf/bake/donnelly_distance.h"
-#include "reliefdf/height_field.h"
+#include "reliefdf/runtime/height_field.h"
 #include "reliefdf/bake/refined_distance.h"
 
 namespace {

@@ -8,9 +8,9 @@
 #include <functional>
 #include <string>
 
-#include "reliefdf/bake/image_readers.h"
-#include "reliefdf/error.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/image/image_readers.h"
+#include "reliefdf/runtime/error.h"
+#include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {
 

@@ -8,8 +8,8 @@
 #include <memory>
 
 #include "commands.h"
-#include "reliefdf/angles.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/runtime/angles.h"
+#include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {
 namespace {

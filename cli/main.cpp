@@ -4,8 +4,8 @@
 
 #include "command_line.h"
 #include "commands.h"
-#include "reliefdf/atomic_file.h"
-#include "reliefdf/error.h"
+#include "reliefdf/io/atomic_file.h"
+#include "reliefdf/runtime/error.h"
 
 int main(int argc, char** argv) {
     using namespace reliefdf;

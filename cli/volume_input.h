@@ -3,10 +3,10 @@
 // reported as the file's, in one line.
 #include <string>
 
-#include "reliefdf/height_field.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/volume.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/runtime/volume.h"
+#include "reliefdf/io/volume_io.h"
 
 namespace reliefdf::cli {
 

@@ -11,12 +11,12 @@
 #include <random>
 #include <array>
 
-#include "reliefdf/bake/exact_distance.h"
-#include "reliefdf/bake/exact_ray.h"
+#include "reliefdf/reference/exact_distance.h"
+#include "reliefdf/reference/exact_ray.h"
 #include "reliefdf/bake/refined_exact.h"
 #include "reliefdf/bake/refined_distance.h"
-#include "reliefdf/direction_bins.h"
-#include "reliefdf/volume_sampler.h"
+#include "reliefdf/runtime/direction_bins.h"
+#include "reliefdf/runtime/volume_sampler.h"
 #include "test_support.h"
 
 namespace reliefdf {

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "reliefdf/height_field.h"
-#include "reliefdf/relief_tracer.h"
-#include "reliefdf/volume_io.h"
+#include "reliefdf/runtime/height_field.h"
+#include "reliefdf/runtime/relief_tracer.h"
+#include "reliefdf/io/volume_io.h"
 
 int main(int argc, char** argv) {
     using namespace reliefdf;

@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "reliefdf/bake/bake_volume.h"
-#include "reliefdf/bake/image_readers.h"
-#include "reliefdf/volume.h"
-#include "reliefdf/wrap.h"
+#include "reliefdf/image/image_readers.h"
+#include "reliefdf/runtime/volume.h"
+#include "reliefdf/runtime/wrap.h"
 
 namespace reliefdf {
 

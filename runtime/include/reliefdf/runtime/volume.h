@@ -1,0 +1,103 @@
+#pragma once
+/// @file volume.h
+/// @brief The baked distance volume: shape, wrap mode, one grid per map variant, and metadata.
+///
+/// Geometry convention (shared by every tool; README "Geometry (shared by every tool)", ray.h for the coordinate spaces):
+///  - x, y in texels; z = depth below the top plane in texels, 0 at the top, depth_texels at the floor.
+///  - Voxel (i, j, k) has its centre at (i + 0.5, j + 0.5, (k + 0.5) * depth_texels / slices).
+///  - Values are Euclidean distances in texels (the metric is not assumed cubic).
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "reliefdf/runtime/horizon_map.h"
+#include "reliefdf/runtime/wrap.h"
+
+namespace reliefdf {
+
+/// Version of the on-disk layout written by this library (VDB metadata / EXR attributes). Version 2
+/// adds the surface samples; readers accept 1 and 2.
+inline constexpr int kFormatVersion = 2;
+inline constexpr int kOldestReadableFormatVersion = 1;
+
+/// The deepest relief a volume may span, texels: far beyond any real map (a 16384-texel tile as deep
+/// as it is wide is 1.6e4). `bake --depth` and both readers hold volumes to it.
+inline constexpr double kMaxDepthTexels = 1e6;
+
+/// Voxel grid dimensions and the relief depth they span.
+struct VolumeShape {
+    int width = 0;
+    int height = 0;
+    int slices = 0;
+    double depth_texels = 0.0;  ///< R: depth of the relief (and of the volume) in texels.
+
+    /// Δz: the thickness of one slice, texels.
+    double slice_thickness() const { return depth_texels / slices; }
+    /// m = ½√(2 + Δz²): half the diagonal of a voxel (1 × 1 × Δz texels). A trilinear lookup at Q
+    /// weights its eight voxel centres at a mean distance of at most m from Q (Jensen), so a
+    /// 1-Lipschitz lower bound minus m stays a lower bound under trilinear lookups (docs/algorithms.md).
+    double half_voxel_diagonal() const { return 0.5 * std::sqrt(2.0 + slice_thickness() * slice_thickness()); }
+    /// Depth of the centre of slice k, in texels.
+    double slice_depth(int k) const { return (k + 0.5) * depth_texels / slices; }
+    std::size_t voxel_count() const {
+        return std::size_t(width) * std::size_t(height) * std::size_t(slices);
+    }
+    std::size_t index(int i, int j, int k) const {
+        return (std::size_t(k) * std::size_t(height) + std::size_t(j)) * std::size_t(width) + std::size_t(i);
+    }
+    bool operator==(const VolumeShape&) const = default;
+};
+
+/// A typed metadata value; maps onto VDB Int64/Double/String metadata and EXR attributes.
+using ParameterValue = std::variant<std::int64_t, double, std::string>;
+using Parameters = std::map<std::string, ParameterValue>;
+std::string to_string(const ParameterValue& value);
+/// The value as a number, whichever of int64 and double it is stored as; nullopt for a string.
+std::optional<double> as_number(const ParameterValue& value);
+
+/// One map variant (named as in volume_schema.h): a dense x-fastest array of shape.voxel_count().
+struct Grid {
+    std::string name;
+    Parameters parameters;  ///< Parameters of the variant (how it was baked).
+    std::vector<float> values;
+};
+
+/// Whether a sphere tracer stepping `grid` as documented can never pass the first hit: false only
+/// for grids marked kParamSafe = 0 (the unsafe variants, volume_schema.h).
+bool is_safe(const Grid& grid);
+
+struct Volume {
+    /// The layout version of the file this volume was read from; write_volume always writes
+    /// kFormatVersion.
+    int format_version = kFormatVersion;
+    VolumeShape shape;
+    WrapMode wrap = WrapMode::Repeat;
+    std::string source;     ///< File name of the height map it was baked from.
+    Parameters bake;        ///< Source-side parameters shared by all grids (invert, channel, ...).
+    std::vector<Grid> grids;
+    /// Depth (texels) of the height samples the grids were baked from, width x height, row-major
+    /// (HeightField's depths): what an exact final approach intersects. Empty in format 1 files.
+    std::vector<float> surface_depth;
+    /// The horizon map baked from the same samples (`bake --horizon S`), with the volume's width,
+    /// height and wrap; absent unless asked for.
+    std::optional<HorizonMap> horizon;
+
+    const Grid* find(std::string_view name) const;
+    Grid* find(std::string_view name);
+    float at(const Grid& grid, int i, int j, int k) const { return grid.values[shape.index(i, j, k)]; }
+};
+
+/// Summary statistics of a grid, as `reliefdf info` prints them.
+struct GridStats {
+    double min = 0, max = 0, mean = 0;
+};
+GridStats compute_stats(const Grid& grid);
+
+}  // namespace reliefdf
