@@ -21,4 +21,5 @@ install(TARGETS reliefdf_volume_io EXPORT reliefdfTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/reliefdf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The public headers only: include/reliefdf/io/ (internal/ and src/ are not installed).
+install(DIRECTORY include/reliefdf/io DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/reliefdf)

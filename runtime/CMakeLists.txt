@@ -22,4 +22,5 @@ install(TARGETS reliefdf_runtime EXPORT reliefdfTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/reliefdf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The public headers: include/reliefdf/runtime/ holds no other (ray_lanes.h stays in src/).
+install(DIRECTORY include/reliefdf/runtime DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/reliefdf)

@@ -58,6 +58,12 @@ if(NOT RELIEFDF_SANITIZE)
               -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-${mode} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
     set_tests_properties(consumer.${mode} PROPERTIES TIMEOUT 900 LABELS consumer)
   endforeach()
+  # Every installed header compiles on its own against the installed tree, and only the public
+  # headers are installed (tests/consumer/run_installed_headers.cmake).
+  add_test(NAME consumer.installed_headers
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-installed-headers -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_installed_headers.cmake)
+  set_tests_properties(consumer.installed_headers PROPERTIES TIMEOUT 900 LABELS consumer)
 endif()
 
 add_executable(test_tracer test_tracer.cpp)
