@@ -124,12 +124,13 @@ std::vector<BakeJob> input_jobs(const BakeArgs& args, const FileBakeOptions& opt
                              names + "); use --output-dir DIR");
         }
         jobs.push_back({args.inputs.front(), args.output, options});
+        check_bake_jobs(jobs, [&](std::size_t) { return reliefdf::quoted(args.inputs.front()); });
         return jobs;
     }
     const std::string extension = "." + (args.format.empty() ? std::string("vdb") : args.format);
     for (const std::string& input : args.inputs)
         jobs.push_back({input, fs::path(args.output_dir) / (fs::path(input).stem().string() + extension), options});
-    check_distinct_outputs(jobs, [&](std::size_t i) { return reliefdf::quoted(args.inputs[i]); });
+    check_bake_jobs(jobs, [&](std::size_t i) { return reliefdf::quoted(args.inputs[i]); });
     std::error_code ec;
     if (!fs::is_directory(args.output_dir, ec))
         throw Error("cannot write into " + reliefdf::quoted(args.output_dir) + ": " +

@@ -126,23 +126,11 @@ std::vector<BakeJob> read_bake_manifest(const fs::path& path, const BakeFlags& d
         names.push_back(name);
     }
     try {
-        check_distinct_outputs(jobs, [&](std::size_t i) { return names[i]; });
+        check_bake_jobs(jobs, [&](std::size_t i) { return names[i]; });
     } catch (const UsageError& e) {
         throw UsageError(where + ": " + e.what());
     }
     return jobs;
-}
-
-void check_distinct_outputs(const std::vector<BakeJob>& jobs, const std::function<std::string(std::size_t)>& name) {
-    std::map<fs::path, std::size_t> seen;
-    for (std::size_t i = 0; i < jobs.size(); ++i) {
-        std::error_code ec;
-        fs::path key = fs::weakly_canonical(fs::absolute(jobs[i].output, ec), ec);
-        if (ec) key = fs::absolute(jobs[i].output).lexically_normal();
-        const auto [it, added] = seen.emplace(key, i);
-        if (!added)
-            throw UsageError(name(it->second) + " and " + name(i) + " both write " + quoted(jobs[i].output));
-    }
 }
 
 }  // namespace reliefdf::cli

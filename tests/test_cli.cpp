@@ -1120,6 +1120,44 @@ std::vector<FailureCase> batch_failures() {
          },
          .args = {"bake", "a.png", "sub/a.tif", "--output-dir", "out"}, .exit_code = kExitUsage,
          .mentions = {"'a.png' and 'sub/a.tif' both write 'out/a.vdb'"}, .never_written = {"out/a.vdb"}},
+        // An output that is an input: the atomic write would replace the height map by the volume baked
+        // from it (a float .exr is both). Files are compared by identity, so links are caught too.
+        {.name = "RefusesAnOutputThatIsItsOwnInput", .setup = float_with("h.exr", 0.5f),
+         .args = {"bake", "h.exr", "-o", "h.exr"}, .exit_code = kExitUsage, .mentions = {"'h.exr'", "own input"}},
+        {.name = "RefusesAnOutputThatIsAHardLinkToItsInput",
+         .setup = [](const CliTest& t) {
+             t.write_float_with("h.exr", 0.5f);
+             fs::create_hard_link(t.path("h.exr"), t.path("link.exr"));
+         },
+         .args = {"bake", "h.exr", "-o", "link.exr"}, .exit_code = kExitUsage, .mentions = {"'link.exr'", "own input"}},
+        {.name = "RefusesAnOutputThatASymlinkedInputPointsAt",
+         .setup = [](const CliTest& t) {
+             t.write_float_with("h.exr", 0.5f);
+             fs::create_symlink("h.exr", t.path("alias.exr"));
+         },
+         .args = {"bake", "alias.exr", "-o", "h.exr"}, .exit_code = kExitUsage, .mentions = {"'alias.exr'", "own input"}},
+        {.name = "RefusesAnOutputDirWhereAnInputsOwnOutputIsTheInput",
+         .setup = [](const CliTest& t) {
+             fs::create_directory(t.path("out"));
+             t.write_float_with("out/h.exr", 0.5f);
+         },
+         .args = {"bake", "out/h.exr", "--output-dir", "out", "--format", "exr"}, .exit_code = kExitUsage,
+         .mentions = {"'out/h.exr' would overwrite its own input"}},
+        {.name = "RefusesAManifestEntryWhoseOutputIsItsOwnInput",
+         .setup = [](const CliTest& t) {
+             manifest_with(R"({"input": "h.exr", "output": "./h.exr"})")(t);
+             t.write_float_with("h.exr", 0.5f);
+         },
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[1] (h.exr) would overwrite its own input"}, .never_written = {"good.vdb"}},
+        {.name = "RefusesAManifestEntryWhoseOutputIsAnotherEntrysInput",
+         .setup = [](const CliTest& t) {
+             manifest_with(R"({"input": "h.exr", "output": "b.vdb"}, {"input": "in.png", "output": "h.exr"})")(t);
+             t.write_float_with("h.exr", 0.5f);
+         },
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[2] (in.png) would overwrite the input of bakes[1] (h.exr)"},
+         .never_written = {"good.vdb", "b.vdb"}},
         {.name = "RejectsAnOutputDirThatDoesNotExist", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "--output-dir", "nodir"},
          .mentions = {"nodir", "does not exist"}, .never_written = {"nodir"}},
         {.name = "RejectsAMissingManifest", .args = {"bake", "--manifest", "nope.json"}, .mentions = {"nope.json"}},
