@@ -786,21 +786,27 @@ TEST_F(VolumeIo, AnExrAttributeClaimingMoreBytesThanTheFileHoldsIsRefusedBeforeO
     expect_read_error(path, "without its NUL");
 }
 
-// OpenEXRCore and the C++ reader disagree on which of two same-named attributes counts: a second
-// dataWindow of 12255264 x 7937 behind a valid 32 x 32 one made the C++ reader allocate 1.5 GB for
-// a 2.8 KB file (tests/fuzz/corpus/read_exr/second-data-window-claims-12-million-columns.exr).
-TEST_F(VolumeIo, AnExrHeaderNamingOneAttributeTwiceIsRefusedBeforeOpenExrReadsIt) {
-    const fs::path path = dir_ / "v.exr";
+// Writes a small volume to `path` with `inserted` spliced into its header right after the
+// dataWindow attribute (its name, type name, size and 16 bytes of box2i).
+void write_volume_inserting_after_data_window(const fs::path& path, const std::string& inserted) {
     write_volume(make_volume(4, 3, 2), path);
     std::string bytes = read_bytes(path);
     const std::string window = std::string("dataWindow") + '\0' + "box2i" + '\0';
     const std::size_t at = bytes.find(window);
     ASSERT_NE(at, std::string::npos);
-    std::string second = window;
+    bytes.insert(at + window.size() + 4 + 16, inserted);
+    write_bytes(path, bytes);
+}
+
+// OpenEXRCore and the C++ reader disagree on which of two same-named attributes counts: a second
+// dataWindow of 12255264 x 7937 behind a valid 32 x 32 one made the C++ reader allocate 1.5 GB for
+// a 2.8 KB file (tests/fuzz/corpus/read_exr/second-data-window-claims-12-million-columns.exr).
+TEST_F(VolumeIo, AnExrHeaderNamingOneAttributeTwiceIsRefusedBeforeOpenExrReadsIt) {
+    const fs::path path = dir_ / "v.exr";
+    std::string second = std::string("dataWindow") + '\0' + "box2i" + '\0';
     for (const std::int32_t v : {16, 0, 0, 12255263, 7936})
         for (int b = 0; b < 4; ++b) second += static_cast<char>(std::uint32_t(v) >> (8 * b));
-    bytes.insert(at + window.size() + 4 + 16, second);
-    write_bytes(path, bytes);
+    write_volume_inserting_after_data_window(path, second);
     expect_read_error(path, "header 0 has two attributes named 'dataWindow'");
 }
 
@@ -810,13 +816,7 @@ TEST_F(VolumeIo, AnExrHeaderNamingOneAttributeTwiceIsRefusedBeforeOpenExrReadsIt
 // (tests/fuzz/corpus/read_exr/empty-type-name-then-data-window-of-12-million-columns.exr).
 TEST_F(VolumeIo, AnExrAttributeWithAnEmptyTypeNameIsRefusedBeforeOpenExrReadsIt) {
     const fs::path path = dir_ / "v.exr";
-    write_volume(make_volume(4, 3, 2), path);
-    std::string bytes = read_bytes(path);
-    const std::string window = std::string("dataWindow") + '\0' + "box2i" + '\0';
-    const std::size_t at = bytes.find(window);
-    ASSERT_NE(at, std::string::npos);
-    bytes.insert(at + window.size() + 4 + 16, std::string("di") + '\0' + '\0' + std::string("\x02\0\0\0re", 6));
-    write_bytes(path, bytes);
+    write_volume_inserting_after_data_window(path, std::string("di") + '\0' + '\0' + std::string("\x02\0\0\0re", 6));
     expect_read_error(path, "attribute 'di' has an empty type name");
 }
 
