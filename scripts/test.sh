@@ -3,10 +3,10 @@
 #   (no flag)  the fast tier, a newcomer's check: the release build in build/ (with the Python
 #              extension module), the tests labelled unit and cli, and the Python package's tests.
 #   --full     everything CI runs (.ci/run): the fast tier, then the release build's gpu (GLSL under
-#              Mesa llvmpipe), slow (brute-force references, the bit-flip sweep), consumer (the
-#              installed and add_subdirectory projects) and fuzz (fixed mutations of the seeds) tests,
-#              the Python tests again against `pip install .`, then every test but consumer again in
-#              build-asan/, with ASan + UBSan.
+#              Mesa llvmpipe), slow (the brute-force references), consumer (the installed and
+#              add_subdirectory projects) and fuzz (fixed mutations of the seeds, the bit-flip sweep)
+#              tests, the Python tests again against `pip install .`, then the unit, cli, gpu and
+#              fuzz tests again in build-asan/, with ASan + UBSan.
 # Every test carries one of those labels (the full tier fails on one that does not), a label that
 # selects no test fails, and a test whose tool is missing fails instead of skipping.
 set -euo pipefail
@@ -46,6 +46,8 @@ bash "$root/scripts/test_python.sh" "$root/build" --wheel
 
 CMAKE_BUILD_TYPE=RelWithDebInfo bash "$root/scripts/build.sh" "$root/build-asan" -DRELIEFDF_SANITIZE=ON -DRELIEFDF_BUILD_BENCHMARKS=OFF
 # TBB's worker threads outlive main(); their allocations are not leaks of ours.
+# The slow brute-force references are left out there: they run the code the unit tests run under the
+# sanitizers, on larger maps, and check numbers the sanitizers do not change.
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  run_label "$root/build-asan" '^(unit|cli|gpu|slow|fuzz)$'
+  run_label "$root/build-asan" '^(unit|cli|gpu|fuzz)$'
 echo "test.sh: the full tier passed in $SECONDS s" >&2
