@@ -44,7 +44,10 @@ run_label "$root/build" '^(gpu|slow|consumer|fuzz)$'
 # The package as users install it: `pip install .` builds its own static libraries.
 bash "$root/scripts/test_python.sh" "$root/build" --wheel
 
-CMAKE_BUILD_TYPE=RelWithDebInfo bash "$root/scripts/build.sh" "$root/build-asan" -DRELIEFDF_SANITIZE=ON -DRELIEFDF_BUILD_BENCHMARKS=OFF
+# -O1 -g1, as the sanitizers' documentation advises: line tables are all a report needs, and the
+# build takes about half the compiler time of -O2 -g.
+CMAKE_BUILD_TYPE=RelWithDebInfo bash "$root/scripts/build.sh" "$root/build-asan" -DRELIEFDF_SANITIZE=ON -DRELIEFDF_BUILD_BENCHMARKS=OFF \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 # TBB's worker threads outlive main(); their allocations are not leaks of ours.
 # The slow brute-force references are left out there: they run the code the unit tests run under the
 # sanitizers, on larger maps, and check numbers the sanitizers do not change.
