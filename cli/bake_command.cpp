@@ -48,10 +48,10 @@ FileBakeResult bake_one(const BakeJob& job) {
 }
 
 std::string summary(const BakeJob& job, const FileBakeResult& result) {
-    if (result.up_to_date) return "up to date: " + job.output.string();
+    if (result.up_to_date) return "up to date: " + printable(job.output.string());
     const VolumeShape& shape = result.shape;
     std::ostringstream text;
-    text << "wrote " << job.output.string() << ": " << shape.width << "x" << shape.height << "x" << shape.slices
+    text << "wrote " << printable(job.output.string()) << ": " << shape.width << "x" << shape.height << "x" << shape.slices
          << " voxels, depth " << shape.depth_texels << " texels, variant " << to_string(BakeVariants{job.options.bake.variant, job.options.bake.unsafe}) << " ("
          << result.seconds << " s)";
     return text.str();
@@ -103,7 +103,7 @@ int run_batch(const std::vector<BakeJob>& jobs, bool quiet) {
     }
     std::cerr << "reliefdf: error: " << failed << " of " << jobs.size() << " bakes failed:\n";
     for (std::size_t i = 0; i < jobs.size(); ++i)
-        if (failures[i]) std::cerr << jobs[i].input.string() << ": " << *failures[i] << "\n";
+        if (failures[i]) std::cerr << printable(jobs[i].input.string()) << ": " << *failures[i] << "\n";
     return kExitFailure;
 }
 

@@ -4,6 +4,8 @@
 
 #include <fstream>
 #include <map>
+#include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -28,6 +30,39 @@ const char* json_type(const json& value) {
     if (value.is_array()) return "an array";
     if (value.is_object()) return "an object";
     return "null";
+}
+
+/// nlohmann's message without its "[json.exception.parse_error.101] " identifier.
+std::string json_message(const json::exception& e) {
+    const std::string text = e.what();
+    const auto end = text.find("] ");
+    return text.starts_with("[json.exception.") && end != std::string::npos ? text.substr(end + 2) : text;
+}
+
+/// The manifest's JSON. nlohmann's parser keeps the last of two equal keys in one object, so that
+/// `"slices": 0, "slices": 8` would bake 8 slices silently: its callback collects each object's keys,
+/// and a repeated one is refused. A number beyond a double's range is refused too, as a usage error.
+json parse_manifest(std::istream& in, const std::string& where) {
+    std::vector<std::set<std::string>> open_objects;  // the keys of each object being parsed, innermost last
+    std::optional<std::string> repeated;
+    const json::parser_callback_t collect_keys = [&](int, json::parse_event_t event, json& parsed) {
+        if (event == json::parse_event_t::object_start) open_objects.emplace_back();
+        else if (event == json::parse_event_t::object_end) open_objects.pop_back();
+        else if (event == json::parse_event_t::key && !open_objects.back().insert(parsed.get<std::string>()).second &&
+                 !repeated)
+            repeated = parsed.get<std::string>();
+        return true;
+    };
+    json manifest;
+    try {
+        manifest = json::parse(in, collect_keys);
+    } catch (const json::parse_error& e) {
+        throw UsageError(where + " is not JSON: " + json_message(e));
+    } catch (const json::exception& e) {  // out_of_range.406: a number beyond a double's range
+        throw UsageError(where + ": " + json_message(e));
+    }
+    if (repeated) throw UsageError(where + ": key '" + *repeated + "' appears twice in one object");
+    return manifest;
 }
 
 /// A flag's value as the command line would spell it.
@@ -64,6 +99,8 @@ fs::path entry_path(const json& entry, const char* key, const fs::path& base, co
     if (!it->is_string() || it->get<std::string>().empty())
         throw UsageError(where + ": '" + std::string(key) + "' is " + (it->is_string() ? "empty" : json_type(*it)) +
                          ", expected a file name");
+    if (it->get<std::string>().find('\0') != std::string::npos)
+        throw UsageError(where + ": '" + std::string(key) + "' holds a NUL character, which no file name can");
     const fs::path path(it->get<std::string>());
     return path.is_absolute() ? path : base / path;
 }
@@ -74,7 +111,7 @@ BakeJob read_entry(const json& entry, const fs::path& base, const BakeFlags& def
     job.input = entry_path(entry, kInputKey, base, where);
     job.output = entry_path(entry, kOutputKey, base, where);
     if (!volume_format_from_path(job.output))
-        throw UsageError(where + ": unknown output extension '" + job.output.extension().string() + "' (use .vdb or .exr)");
+        throw UsageError(where + ": unknown output extension '" + printable(job.output.extension().string()) + "' (use .vdb or .exr)");
     BakeFlags flags = defaults;
     CLI::App parser;
     std::vector<std::string> words = entry_words(entry, add_bake_flags(&parser, flags), where);
@@ -102,12 +139,7 @@ std::vector<BakeJob> read_bake_manifest(const fs::path& path, const BakeFlags& d
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error("cannot read manifest " + quoted(path));
     const std::string where = "manifest " + quoted(path);
-    json manifest;
-    try {
-        manifest = json::parse(in);
-    } catch (const json::parse_error& e) {
-        throw UsageError(where + " is not JSON: " + e.what());
-    }
+    const json manifest = parse_manifest(in, where);
     if (!manifest.is_object()) throw UsageError(where + " is " + std::string(json_type(manifest)) + ", expected an object");
     for (const auto& [key, value] : manifest.items())
         if (key != kBakesKey) throw UsageError(where + ": unknown key '" + key + "' (expected bakes)");
@@ -121,7 +153,7 @@ std::vector<BakeJob> read_bake_manifest(const fs::path& path, const BakeFlags& d
         const json& entry = (*bakes)[i];
         std::string name = "bakes[" + std::to_string(i) + "]";
         if (entry.is_object() && entry.contains(kInputKey) && entry[kInputKey].is_string())
-            name += " (" + entry[kInputKey].get<std::string>() + ")";
+            name += " (" + printable(entry[kInputKey].get<std::string>()) + ")";
         jobs.push_back(read_entry(entry, base, defaults, where + " " + name));
         names.push_back(name);
     }

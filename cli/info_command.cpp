@@ -85,11 +85,11 @@ int run_info(const InfoArgs& args) {
         return 0;
     }
 
-    std::cout << "file:    " << path.string() << " (" << format << ", " << (ec ? 0 : file_bytes) << " bytes)\n"
+    std::cout << "file:    " << printable(path.string()) << " (" << format << ", " << (ec ? 0 : file_bytes) << " bytes)\n"
               << "volume:  " << s.width << " x " << s.height << " x " << s.slices << " voxels, depth "
               << s.depth_texels << " texels (slice " << s.slice_thickness() << " texels), wrap "
               << to_string(volume.wrap) << "\n"
-              << "source:  " << volume.source << " (" << format_parameters(volume.bake) << ")\n"
+              << "source:  " << printable(volume.source) << " (" << format_parameters(volume.bake) << ")\n"
               << "memory:  " << mebibytes(double(memory_bytes)) << " as dense float32\n";
     if (volume.surface_depth.empty()) {
         std::cout << "surface: none (a format 1 file: no exact final hits)\n";

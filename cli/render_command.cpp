@@ -62,7 +62,7 @@ std::string image_format(const fs::path& out) {
     const std::string ext = out.extension().string();
     if (ext == ".png") return "png";
     if (ext == ".exr") return "openexr";
-    throw UsageError("unknown output extension '" + ext + "' for '" + out.string() + "' (use .png or .exr)");
+    throw UsageError("unknown output extension '" + printable(ext) + "' for " + quoted(out) + " (use .png or .exr)");
 }
 
 /// Pass 1 of `render --gpu`: every view ray through the GLSL tracer (manual trilinear lookups) in

@@ -1163,6 +1163,29 @@ std::vector<FailureCase> batch_failures() {
         {.name = "RejectsAMissingManifest", .args = {"bake", "--manifest", "nope.json"}, .mentions = {"nope.json"}},
         {.name = "RejectsAManifestThatIsNotJson", .setup = bytes("m.json", "{\"bakes\": ["), .args = {"bake", "--manifest", "m.json"},
          .exit_code = kExitUsage, .mentions = {"m.json", "not JSON"}},
+        {.name = "RejectsAManifestNumberBeyondTheRangeOfADouble",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 1e400})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "number overflow", "1e400"},
+         .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAKeyGivenTwiceInAManifestEntry",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 0, "slices": 8})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "key 'slices' appears twice"},
+         .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAnInputGivenTwiceInAManifestEntry",
+         .setup = manifest_with(R"({"input": "nope.png", "input": "in.png", "output": "b.vdb"})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"key 'input' appears twice"},
+         .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAManifestWithTwoBakesKeys",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             write_bytes(t.path("m.json"), R"({"bakes": [], "bakes": [{"input": "in.png", "output": "good.vdb"}]})");
+         },
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"key 'bakes' appears twice"},
+         .never_written = {"good.vdb"}},
+        {.name = "RejectsAManifestFileNameHoldingANul",
+         .setup = manifest_with(R"({"input": "in.png\u0000zzz", "output": "b.vdb"})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "'input' holds a NUL"},
+         .never_written = {"good.vdb", "b.vdb"}},
         {.name = "RejectsAManifestWithoutBakes", .setup = bytes("m.json", "{\"bake\": []}"), .args = {"bake", "--manifest", "m.json"},
          .exit_code = kExitUsage, .mentions = {"m.json", "unknown key 'bake'"}},
         {.name = "RejectsAnUnknownKeyInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slice": 4})"),
@@ -1481,6 +1504,22 @@ TEST_F(CliRoundTrip, FloatExrInput) {
     const auto reference = reference_stats();
     write_image("float.exr", 16, 16, 1, OIIO::TypeDesc::FLOAT, checker(16, 16, 1));
     expect_stats_near(bake_both("float.exr", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0), reference, 1e-6);
+}
+
+// The stored source name is the input's file name, which may hold any byte but '/' and NUL: info's
+// text escapes its control characters, and its JSON holds it as it is (JSON escapes them itself).
+TEST_F(CliRoundTrip, InfoEscapesControlCharactersOfTheStoredSourceName) {
+    const std::string name = "in\x1b]0;title\x07\n.png";
+    write_default_png(name);
+    ASSERT_EQ(run({"bake", name, "-o", "out.vdb", "-q"}).exit_code, 0);
+    const RunResult text = run({"info", "out.vdb"});
+    ASSERT_EQ(text.exit_code, 0) << text.err;
+    EXPECT_EQ(text.out.find('\x1b'), std::string::npos);
+    EXPECT_EQ(text.out.find('\x07'), std::string::npos);
+    EXPECT_NE(text.out.find("in\\x1b]0;title\\x07\\n.png"), std::string::npos) << text.out;
+    const RunResult json = run({"info", "out.vdb", "--json"});
+    ASSERT_EQ(json.exit_code, 0) << json.err;
+    EXPECT_NE(json.out.find("in\\u001b]0;title\\u0007\\n.png"), std::string::npos) << json.out;
 }
 
 TEST_F(CliRoundTrip, InfoJsonMatchesBakeFlags) {
@@ -2078,6 +2117,17 @@ TEST_F(CliBatch, AManifestBakesEachEntryWithItsFlagsOverTheCommandLinesFromTheMa
     EXPECT_EQ(read_bytes(path("job/a-plain.exr")), single_bake("a.png", "a-plain.exr", {"--slices", "4"}));
     const RunResult again = run({"bake", "--manifest", "job/m.json", "--slices", "4", "--invert"});
     EXPECT_NE(again.err.find("baked 0 of 3 files, 3 up to date"), std::string::npos) << again.err;
+}
+
+// A failure is one line per file even when the file's name holds a line break or an escape sequence:
+// names reach the terminal with their control characters escaped.
+TEST_F(CliBatch, AFailingFileWhoseNameHoldsControlCharactersStillTakesOneLine) {
+    write_bytes(path("bad\nname\x1b[31m.png"), "not an image");
+    const RunResult r = run({"bake", "a.png", "bad\nname\x1b[31m.png", "--output-dir", "out", "-q"});
+    EXPECT_EQ(r.exit_code, kExitFailure);
+    ASSERT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;
+    EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << r.err;
+    EXPECT_TRUE(r.err.find("\nbad\\nname\\x1b[31m.png: ") != std::string::npos) << r.err;
 }
 
 TEST_F(CliBatch, AManifestEntryWhoseInputIsMissingFailsAloneWithExitOne) {
