@@ -2,7 +2,7 @@
 add_library(reliefdf_cli STATIC command_line.cpp bake_command.cpp bake_options.cpp bake_manifest.cpp info_command.cpp compare_command.cpp compare_plot.cpp render_command.cpp
   image_output.cpp volume_input.cpp progress_bar.cpp)
 target_include_directories(reliefdf_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(reliefdf_cli PUBLIC reliefdf_bake reliefdf_reference reliefdf_image reliefdf_volume_io
+target_link_libraries(reliefdf_cli PUBLIC reliefdf_eval reliefdf_bake reliefdf_image reliefdf_volume_io
   CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb OpenImageIO::OpenImageIO)
 target_compile_definitions(reliefdf_cli PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")
 

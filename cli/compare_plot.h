@@ -4,17 +4,11 @@
 #include <string>
 #include <vector>
 
+#include "reliefdf/eval/budget_curve.h"
+
 namespace reliefdf::cli {
 
-/// One point of a method's fetch/error curve: a budget of k steps (POM: linear samples; relaxed
-/// cones: cone steps), then the method's own finish (ours: the exact cell walk; POM: its bisection;
-/// relaxed cones: its binary search).
-struct BudgetPoint {
-    int k = 0;
-    double mean_fetches = 0;
-    double mean_error = 0;  ///< |t - t_exact|, texels
-    double p99_error = 0;
-};
+using eval::BudgetPoint;
 
 /// What the plot shows of one method.
 struct PlotSeries {
