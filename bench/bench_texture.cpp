@@ -419,6 +419,352 @@ std::string format_number(double x, const char* format = "%.2f") {
 
 std::string rate(double lookups, double seconds) { return format_number(lookups / seconds * 1e-6, "%.2f M/s"); }
 
+// ---------------------------------------------------------------------------------------------
+// The run: what the tables share
+
+/// The system's memory, its per-thread data and the two option sets of the OpenImageIO lookups.
+void set_up(Oiio& oiio) {
+    oiio.system->attribute("max_memory_MB", 4096.0f);
+    oiio.thread = oiio.system->get_perthread_info();
+    for (OIIO::TextureOpt* opt : {&oiio.trilinear, &oiio.aniso}) {
+        opt->swrap = opt->twrap = OIIO::TextureOpt::WrapPeriodic;
+        opt->interpmode = OIIO::TextureOpt::InterpBilinear;
+    }
+    oiio.trilinear.mipmode = OIIO::TextureOpt::MipModeTrilinear;
+    oiio.aniso.mipmode = OIIO::TextureOpt::MipModeAniso;
+    oiio.aniso.anisotropic = 16;
+}
+
+/// The three colour textures of `data_dir`: our pyramids, and OpenImageIO's .tx files of them in
+/// `tmp_dir` with their handles; `worst_level_difference` is raised to make_tx's largest difference.
+/// Throws std::runtime_error (or the loader's reliefdf::Error) for a texture it cannot use.
+std::vector<Texture> load_textures(const std::string& data_dir, const std::filesystem::path& tmp_dir, Oiio& oiio,
+                                   double& worst_level_difference) {
+    std::vector<Texture> textures;
+    for (const char* name : kTextures) {
+        const std::filesystem::path png = std::filesystem::path(data_dir) / (std::string(name) + "_color.png");
+        MipPyramid pyramid(reliefdf::load_color_image(png), reliefdf::WrapMode::Repeat);
+        if (pyramid.level(0).width() != kTileTexels || pyramid.level(0).height() != kTileTexels)
+            throw std::runtime_error(png.string() + " is not 256x256");
+        const std::string tx = (tmp_dir / (std::string(name) + ".tx")).string();
+        worst_level_difference = std::max(worst_level_difference, make_tx(pyramid, tx));
+        Texture t{name, std::move(pyramid), OIIO::ustring(tx), nullptr};
+        t.handle = oiio.system->get_texture_handle(t.tx_path, oiio.thread);
+        if (t.handle == nullptr) throw std::runtime_error("OpenImageIO get_texture_handle " + tx + ": " + oiio.system->geterror());
+        textures.push_back(std::move(t));
+    }
+    return textures;
+}
+
+/// What every table's header says: the command line, the machine, the load average at the start
+/// and now.
+struct RunInfo {
+    std::string command, machine, load_at_start;
+    void table_header(const char* title) const {
+        std::printf("\n### %s\n\nCommand: `%s`  \nMachine: %s; load average %s at start, %s now\n\n", title, command.c_str(),
+                    machine.c_str(), load_at_start.c_str(), reliefdf::bench::load_average().c_str());
+    }
+};
+
+std::vector<Frame> new_frames(const std::vector<View>& views, int size) {
+    return std::vector<Frame>(views.size(), Frame(std::size_t(size) * std::size_t(size)));
+}
+
+std::size_t method_index(Method m) { return std::size_t(std::find(kAllMethods.begin(), kAllMethods.end(), m) - kAllMethods.begin()); }
+
+/// The timed passes: the fastest of `repeat` passes of each method over the speed texture.
+struct Timings {
+    std::string texture;  ///< the speed texture's name
+    int repeat = 0;
+    double lookups_per_pass = 0;  ///< the ground pixels of the three views
+    std::array<double, kAllMethods.size()> best{};
+    double seconds = 0;  ///< the run's time up to the end of the timed passes
+    double best_of(Method m) const { return best[method_index(m)]; }
+};
+
+/// Every method alternately, one thread, on the speed texture, after one warm-up pass each (OIIO's
+/// tiles, our tables).
+Timings time_lookups(const Texture& timed, Oiio& oiio, const std::vector<View>& views, int size, int repeat,
+                     std::chrono::steady_clock::time_point started) {
+    Timings t;
+    t.texture = timed.name;
+    t.repeat = repeat;
+    for (const View& v : views) t.lookups_per_pass += double(v.lookups.size());
+    std::vector<Frame> scratch = new_frames(views, size);
+    for (const Method m : kAllMethods) render(m, timed, oiio, views, scratch);  // warm-up: OIIO's tiles, our tables
+    t.best.fill(std::numeric_limits<double>::infinity());
+    for (int k = 0; k < repeat; ++k)
+        for (std::size_t m = 0; m < kAllMethods.size(); ++m) t.best[m] = std::min(t.best[m], render(kAllMethods[m], timed, oiio, views, scratch));
+    t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return t;
+}
+
+/// Every method's frames of every texture, and the references.
+struct Frames {
+    std::vector<std::vector<std::vector<Frame>>> filtered;  ///< [texture][method][view]
+    std::vector<std::vector<Frame>> references;             ///< [texture][view]
+    const std::vector<Frame>& of(std::size_t t, Method m) const { return filtered[t][method_index(m)]; }
+};
+
+Frames render_all(const std::vector<Texture>& textures, Oiio& oiio, const std::vector<View>& views, int size, int spp,
+                  std::uint64_t seed) {
+    Frames f;
+    f.filtered.resize(textures.size());
+    f.references.resize(textures.size());
+    for (std::size_t t = 0; t < textures.size(); ++t) {
+        for (const Method m : kAllMethods) {
+            f.filtered[t].push_back(new_frames(views, size));
+            render(m, textures[t], oiio, views, f.filtered[t].back());
+        }
+    }
+    std::vector<const MipPyramid*> pyramids;
+    for (const Texture& t : textures) pyramids.push_back(&t.pyramid);
+    for (const View& v : views) {
+        std::vector<Frame> per_texture = reference_frames(pyramids, v, size, spp, seed);
+        for (std::size_t t = 0; t < textures.size(); ++t) f.references[t].push_back(std::move(per_texture[t]));
+    }
+    return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The tables
+
+/// The views and how every filter is fed, before the tables.
+void print_setup(int size, const std::vector<View>& views, double worst_level_difference) {
+    std::printf("# reliefdf_bench_texture\n\n");
+    std::printf("Views: the flat tiled plane (no relief) under TileCamera over a %dx%d-texel tile, %dx%d frame, field of view "
+                "%g°, distance %g tiles, azimuth %g°, elevations 15°, 30°, 60° (",
+                kTileTexels, kTileTexels, size, size, kFovDeg, kDistanceTiles, kAzimuthDeg);
+    for (std::size_t v = 0; v < views.size(); ++v)
+        std::printf("%s%zu", v ? ", " : "", views[v].lookups.size());
+    std::printf(" ground pixels; sky pixels are skipped). Per pixel: st = evaluate(px + 0.5, py + 0.5) / 256 reduced to "
+                "[0, 1), derivatives = jacobian / 256; the same values go to every filter. OpenImageIO: TextureSystem "
+                "texture() with a texture handle, float .tx made by make_texture from our level 0, its MIP levels within %.2g "
+                "of ours, WrapPeriodic, InterpBilinear, conservative_filter at its default (on).\n",
+                worst_level_difference);
+    std::fflush(stdout);
+}
+
+/// Table 1: the four evaluations of the Gaussian pixel weight: their error against exp(-2 Q), EWA
+/// lookups per second with each, and the PSNR of each one's frames against EWA with the exact weight.
+void print_pixel_weight_table(const RunInfo& run, const std::vector<Texture>& textures, const std::vector<View>& views,
+                              const Frames& frames, const Timings& timings) {
+    const double lookups_per_pass = timings.lookups_per_pass;
+    const auto best_of = [&](Method m) { return timings.best_of(m); };
+    run.table_header("1. The Gaussian pixel weight, four ways (EWA)");
+    std::printf("| weight | max abs error vs exp(-2Q) | EWA lookups/s (1 thread, %s) | PSNR vs EWA exp, dB: checker | bricks | text |\n",
+                timings.texture.c_str());
+    std::printf("|---|---|---|---|---|---|\n");
+    const std::array<std::pair<PixelWeight, Method>, 4> weights{{{PixelWeight::Exp, Method::EwaExp},
+                                                                 {PixelWeight::Power8, Method::EwaPower8},
+                                                                 {PixelWeight::QuadraticFormTable, Method::EwaTable},
+                                                                 {PixelWeight::WeightMap2D, Method::EwaWeightMap}}};
+    std::array<double, weights.size()> errors{}, worst_psnr{};
+    for (std::size_t w = 0; w < weights.size(); ++w) {
+        const auto& [weight, method] = weights[w];
+        errors[w] = weight_error(weight);
+        worst_psnr[w] = std::numeric_limits<double>::infinity();
+        std::printf("| %s | %s | %s |", std::string(reliefdf::to_string(weight)).c_str(), format_number(errors[w], "%.2e").c_str(),
+                    rate(lookups_per_pass, best_of(method)).c_str());
+        for (std::size_t t = 0; t < textures.size(); ++t) {
+            ErrorSum e;
+            for (std::size_t v = 0; v < views.size(); ++v) e.add(views[v], frames.of(t, method)[v], frames.of(t, Method::EwaExp)[v]);
+            std::printf(" %s |", format_number(e.psnr()).c_str());
+            worst_psnr[w] = std::min(worst_psnr[w], e.psnr());
+        }
+        std::printf("\n");
+    }
+    std::printf("\nError: Q swept over [0, 1) in 2^22 steps; weight-map over a 4096² grid of the unit disc in (p, q). "
+                "Lookups/s: all %.0f ground pixels of the three views, min of %d passes. PSNR: pooled over the three views, "
+                "linear RGB clamped to [0, 1].\n",
+                lookups_per_pass, timings.repeat);
+    std::array<std::size_t, weights.size()> by_speed{};
+    std::iota(by_speed.begin(), by_speed.end(), 0);
+    std::sort(by_speed.begin(), by_speed.end(), [&](std::size_t a, std::size_t b) { return best_of(weights[a].second) < best_of(weights[b].second); });
+    std::printf("\nFastest first:");
+    for (std::size_t k = 0; k < by_speed.size(); ++k) {
+        const std::size_t w = by_speed[k];
+        std::printf("%s %s %s (%.2f× exp", k ? ";" : "", std::string(reliefdf::to_string(weights[w].first)).c_str(),
+                    rate(lookups_per_pass, best_of(weights[w].second)).c_str(), best_of(Method::EwaExp) / best_of(weights[w].second));
+        if (weights[w].first != PixelWeight::Exp) std::printf("; error %.1e, PSNR vs exp ≥ %.1f dB", errors[w], worst_psnr[w]);
+        std::printf(")");
+    }
+    std::printf(".\n");
+}
+
+/// Table 2: filtered lookups per second, one thread, ours against OpenImageIO's.
+void print_lookup_speed_table(const RunInfo& run, const Timings& timings) {
+    const double lookups_per_pass = timings.lookups_per_pass;
+    const auto best_of = [&](Method m) { return timings.best_of(m); };
+    run.table_header("2. Filtered lookups per second, one thread");
+    std::printf("| filter | lookups/s | ns/lookup |\n|---|---|---|\n");
+    for (const Method m : {Method::Nearest, Method::Bilinear, Method::Trilinear, Method::EwaTable, Method::OiioTrilinear, Method::OiioAniso})
+        std::printf("| %s | %s | %.1f |\n", method_name(m), rate(lookups_per_pass, best_of(m)).c_str(), best_of(m) / lookups_per_pass * 1e9);
+    std::printf("\nRatios ours/OIIO (lookups/s): trilinear %.2f, EWA (default weight, table) vs OIIO aniso %.2f, EWA vs OIIO "
+                "trilinear %.2f. Texture %s, the %.0f ground pixels of the three views per pass, min of %d passes, all methods "
+                "alternating in the same run after one warm-up pass each (%.1f s).\n",
+                best_of(Method::OiioTrilinear) / best_of(Method::Trilinear), best_of(Method::OiioAniso) / best_of(Method::EwaTable),
+                best_of(Method::OiioTrilinear) / best_of(Method::EwaTable), timings.texture.c_str(), lookups_per_pass, timings.repeat,
+                timings.seconds);
+}
+
+/// The filters tables 3a and 3b compare with the reference.
+constexpr std::array<Method, 6> kCompared{Method::Nearest, Method::Bilinear, Method::Trilinear, Method::EwaTable, Method::OiioTrilinear,
+                                          Method::OiioAniso};
+
+/// Table 3a: every filter's PSNR against the supersampled reference, per view and texture.
+void print_psnr_table(const RunInfo& run, const std::vector<Texture>& textures, const std::vector<View>& views, const Frames& frames,
+                      double lookups_per_pass, int spp, std::uint64_t seed) {
+    const auto& compared = kCompared;
+    run.table_header("3a. PSNR (dB) against the supersampled reference");
+    std::printf("| elevation | texture | nearest | bilinear | trilinear | EWA | OIIO trilinear | OIIO aniso | EWA − trilinear | EWA − OIIO aniso |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    int met_trilinear = 0, met_oiio = 0, cases = 0;
+    std::array<std::size_t, compared.size()> non_finite{};
+    for (std::size_t v = 0; v < views.size(); ++v)
+        for (std::size_t t = 0; t < textures.size(); ++t) {
+            std::array<double, compared.size()> p{};
+            for (std::size_t c = 0; c < compared.size(); ++c) {
+                p[c] = psnr(views[v], frames.of(t, compared[c])[v], frames.references[t][v]);
+                non_finite[c] += non_finite_pixels(views[v], frames.of(t, compared[c])[v]);
+            }
+            std::printf("| %g° | %s |", views[v].elevation_deg, textures[t].name.c_str());
+            for (const double x : p) std::printf(" %s |", format_number(x).c_str());
+            const double vs_tri = p[3] - p[2], vs_oiio = p[3] - p[5];
+            std::printf(" %+.2f |  %+.2f |\n", vs_tri, vs_oiio);
+            ++cases, met_trilinear += vs_tri >= 1, met_oiio += vs_oiio >= 0;
+        }
+    std::printf("\nEWA ≥ trilinear + 1 dB in %d of %d views; EWA ≥ OIIO anisotropic in %d of %d.\n\n", met_trilinear,
+                cases, met_oiio, cases);
+    std::printf("Non-finite filtered pixels over the nine frames (counted as black):");
+    for (std::size_t c = 0; c < compared.size(); ++c) std::printf("%s %s %zu", c ? "," : "", method_name(compared[c]), non_finite[c]);
+    std::printf(" (of %.0f).\n\nPSNR over the ground pixels, linear RGB clamped to [0, 1]. Reference: %d "
+                "N-rooks samples per pixel (x strata k/%d, y strata a random permutation, jittered; seed %llu), each mapped by "
+                "evaluate() and looked up with pyramid.bilinear(0, st), box-averaged over the samples below the horizon. EWA "
+                "is the default weight (table).\n",
+                lookups_per_pass * double(textures.size()), spp, spp, static_cast<unsigned long long>(seed));
+}
+
+/// Table 3b: every filter's SSIM against the supersampled reference, per view and texture.
+void print_ssim_table(const RunInfo& run, const std::vector<Texture>& textures, const std::vector<View>& views, const Frames& frames,
+                      int size) {
+    run.table_header("3b. SSIM against the supersampled reference");
+    std::printf("| elevation | texture | nearest | bilinear | trilinear | EWA | OIIO trilinear | OIIO aniso |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
+    for (std::size_t v = 0; v < views.size(); ++v)
+        for (std::size_t t = 0; t < textures.size(); ++t) {
+            std::printf("| %g° | %s |", views[v].elevation_deg, textures[t].name.c_str());
+            for (const Method m : kCompared) std::printf(" %.4f |", ssim(views[v], frames.of(t, m)[v], frames.references[t][v], size));
+            std::printf("\n");
+        }
+    std::printf("\nSSIM: Gaussian window (σ 1.5 px, radius 5), K1 0.01, K2 0.03, on the sRGB-encoded Rec. 709 luminance of the "
+                "clamped linear colour; window statistics over ground pixels only (weights renormalised), mean over the ground "
+                "pixels.\n");
+}
+
+/// Table 3c, a diagnostic: the PSNR of EWA with its footprint scaled, to see how much of EWA's error
+/// is its blur.
+void print_scaled_footprint_table(const RunInfo& run, const std::vector<Texture>& textures, const std::vector<View>& views,
+                                  const Frames& frames, int size) {
+    run.table_header("3c. Diagnostic: PSNR (dB) of EWA with the footprint scaled");
+    constexpr std::array<double, 4> kScales{0.5, 0.58, 0.71, 1.0};
+    std::printf("| elevation | texture |");
+    for (const double k : kScales) std::printf(" EWA ×%g |", k);
+    std::printf(" trilinear | OIIO aniso |\n|---|---|");
+    for (std::size_t k = 0; k < kScales.size() + 2; ++k) std::printf("---|");
+    std::printf("\n");
+    for (std::size_t t = 0; t < textures.size(); ++t) {
+        std::vector<std::vector<Frame>> scaled;
+        for (const double k : kScales) {
+            scaled.push_back(new_frames(views, size));
+            render_ewa_scaled(textures[t], k, views, scaled.back());
+        }
+        for (std::size_t v = 0; v < views.size(); ++v) {
+            std::printf("| %g° | %s |", views[v].elevation_deg, textures[t].name.c_str());
+            for (const auto& f : scaled) std::printf(" %.2f |", psnr(views[v], f[v], frames.references[t][v]));
+            std::printf(" %.2f | %.2f |\n", psnr(views[v], frames.of(t, Method::Trilinear)[v], frames.references[t][v]),
+                        psnr(views[v], frames.of(t, Method::OiioAniso)[v], frames.references[t][v]));
+        }
+    }
+    std::printf("\nBoth derivatives multiplied by the scale before filter_texture (default weight, anisotropy 16): the pixel "
+                "model's Gaussian (σ ½ pixel at ×1) narrowed. ×0.58 gives it the variance of the reference's 1-pixel box "
+                "(1/12 px²), before the level's unit reconstruction variance is added. Non-finite pixels count as black.\n");
+}
+
+/// The checks: OpenImageIO's conventions against ours where both must be level-0 bilinear, its
+/// derivative order, and the PSNR without the non-finite EWA pixels where there are any.
+void print_checks(const std::vector<Texture>& textures, Oiio& oiio, const std::vector<View>& views, const Frames& frames, int size) {
+    std::printf("\n### Checks\n\n");
+    {
+        // Where our trilinear's level of detail is 0 (longest derivative ≤ 1 texel), OIIO's trilinear
+        // must read level 0 as well (its filter width is at most ours); both are then the bilinear
+        // interpolation of level 0, and differ only in float rounding if s, t and the image's
+        // orientation agree.
+        double worst = 0, squared = 0;
+        std::size_t count = 0;
+        for (std::size_t t = 0; t < textures.size(); ++t)
+            for (std::size_t v = 0; v < views.size(); ++v)
+                for (const Lookup& l : views[v].lookups) {
+                    const double rho = std::max(std::hypot(l.dx.s, l.dx.t), std::hypot(l.dy.s, l.dy.t)) * kTileTexels;
+                    if (rho > 1) continue;
+                    const Rgb &a = frames.of(t, Method::Trilinear)[v][l.pixel], &b = frames.of(t, Method::OiioTrilinear)[v][l.pixel];
+                    for (const double d : {a.r - b.r, a.g - b.g, a.b - b.b}) worst = std::max(worst, std::abs(d)), squared += d * d;
+                    ++count;
+                }
+        std::printf("- Magnified pixels (longest derivative ≤ 1 texel; %zu over the three views and textures): OIIO trilinear vs "
+                    "our trilinear, max abs difference %.3g, PSNR %s dB.\n",
+                    count, worst, count ? format_number(10 * std::log10(3.0 * double(count) / squared)).c_str() : "n/a");
+        // The derivative convention: OIIO takes (dsdx, dtdx, dsdy, dtdy). Passing the Jacobian
+        // transposed (dsdx, dsdy, dtdx, dtdy) gives another footprint; the right order must win.
+        const std::size_t t = 2, v = 0;  // text at 15°: the most anisotropic footprints
+        std::vector<Frame> swapped = new_frames(views, size);
+        oiio.transposed = true;
+        render(Method::OiioAniso, textures[t], oiio, views, swapped);
+        oiio.transposed = false;
+        std::printf("- Derivative order (%s, %g°): OIIO aniso with (dsdx, dtdx, dsdy, dtdy) = (ux, vx, uy, vy)/256 %.2f dB, with "
+                    "the derivatives transposed %.2f dB.\n",
+                    textures[t].name.c_str(), views[v].elevation_deg, psnr(views[v], frames.of(t, Method::OiioAniso)[v], frames.references[t][v]),
+                    psnr(views[v], swapped[v], frames.references[t][v]));
+    }
+    for (std::size_t v = 0; v < views.size(); ++v)
+        for (std::size_t t = 0; t < textures.size(); ++t) {
+            const Frame& ewa = frames.of(t, Method::EwaTable)[v];
+            const Frame& reference = frames.references[t][v];
+            if (const std::size_t bad = non_finite_pixels(views[v], ewa); bad > 0)
+                std::printf("- Non-finite EWA pixels, %g° %s: %zu; over the other pixels EWA %.2f dB, trilinear %.2f dB, OIIO aniso "
+                            "%.2f dB.\n",
+                            views[v].elevation_deg, textures[t].name.c_str(), bad, psnr(views[v], ewa, reference, &ewa),
+                            psnr(views[v], frames.of(t, Method::Trilinear)[v], reference, &ewa),
+                            psnr(views[v], frames.of(t, Method::OiioAniso)[v], reference, &ewa));
+        }
+}
+
+/// --write-frames DIR (which must exist): every frame and reference as float EXR,
+/// <texture>_<elevation>_<method>.exr.
+void write_frames(const std::string& frames_dir, const std::vector<Texture>& textures, const std::vector<View>& views,
+                  const Frames& frames, int size) {
+    auto write = [&](const Frame& f, const std::string& name) {
+        OIIO::ImageSpec spec(size, size, 3, OIIO::TypeDesc::FLOAT);
+        OIIO::ImageBuf buf(spec);
+        buf.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, f.data());
+        const std::string path = (std::filesystem::path(frames_dir) / (name + ".exr")).string();
+        if (!buf.write(path)) throw std::runtime_error("writing " + path + ": " + buf.geterror());
+    };
+    for (std::size_t t = 0; t < textures.size(); ++t)
+        for (std::size_t v = 0; v < views.size(); ++v) {
+            const std::string stem = textures[t].name + "_" + format_number(views[v].elevation_deg, "%g");
+            write(frames.references[t][v], stem + "_reference");
+            for (std::size_t m = 0; m < kAllMethods.size(); ++m) {
+                std::string name;  // "EWA (weight-map)" -> "ewa_weight_map"
+                for (const char c : std::string(method_name(kAllMethods[m])))
+                    if (std::isalnum(static_cast<unsigned char>(c))) name += char(std::tolower(static_cast<unsigned char>(c)));
+                    else if (!name.empty() && name.back() != '_') name += '_';
+                if (!name.empty() && name.back() == '_') name.pop_back();
+                write(frames.filtered[t][m][v], stem + "_" + name);
+            }
+        }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -439,16 +785,13 @@ int main(int argc, char** argv) {
     app.add_option("--write-frames", frames_dir, "Also write every frame and reference as float EXR into this directory");
     CLI11_PARSE(app, argc, argv);
 
-    std::string command = argv[0];
-    for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
-    const std::string machine = reliefdf::bench::cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " + compiler() +
-                                ", OpenImageIO " OIIO_VERSION_STRING;
+    RunInfo run;
+    run.command = argv[0];
+    for (int i = 1; i < argc; ++i) run.command += std::string(" ") + argv[i];
+    run.machine = reliefdf::bench::cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " + compiler() +
+                  ", OpenImageIO " OIIO_VERSION_STRING;
     const auto started = std::chrono::steady_clock::now();
-    const std::string load_at_start = reliefdf::bench::load_average();
-    auto table_header = [&](const char* title) {
-        std::printf("\n### %s\n\nCommand: `%s`  \nMachine: %s; load average %s at start, %s now\n\n", title, command.c_str(),
-                    machine.c_str(), load_at_start.c_str(), reliefdf::bench::load_average().c_str());
-    };
+    run.load_at_start = reliefdf::bench::load_average();
 
     // Temporary directory for the .tx files.
     std::string tmp_template = (std::filesystem::temp_directory_path() / "reliefdf_bench_texture.XXXXXX").string();
@@ -471,280 +814,41 @@ int main(int argc, char** argv) {
         OIIO::TextureSystem* ts;
         ~DestroySystem() { OIIO::TextureSystem::destroy(ts); }
     } destroy_system{oiio.system};
-    oiio.system->attribute("max_memory_MB", 4096.0f);
-    oiio.thread = oiio.system->get_perthread_info();
-    for (OIIO::TextureOpt* opt : {&oiio.trilinear, &oiio.aniso}) {
-        opt->swrap = opt->twrap = OIIO::TextureOpt::WrapPeriodic;
-        opt->interpmode = OIIO::TextureOpt::InterpBilinear;
-    }
-    oiio.trilinear.mipmode = OIIO::TextureOpt::MipModeTrilinear;
-    oiio.aniso.mipmode = OIIO::TextureOpt::MipModeAniso;
-    oiio.aniso.anisotropic = 16;
+    set_up(oiio);
 
     std::vector<Texture> textures;
     double worst_level_difference = 0;
     try {
-        for (const char* name : kTextures) {
-            const std::filesystem::path png = std::filesystem::path(data_dir) / (std::string(name) + "_color.png");
-            MipPyramid pyramid(reliefdf::load_color_image(png), reliefdf::WrapMode::Repeat);
-            if (pyramid.level(0).width() != kTileTexels || pyramid.level(0).height() != kTileTexels)
-                throw std::runtime_error(png.string() + " is not 256x256");
-            const std::string tx = (tmp_dir / (std::string(name) + ".tx")).string();
-            worst_level_difference = std::max(worst_level_difference, make_tx(pyramid, tx));
-            Texture t{name, std::move(pyramid), OIIO::ustring(tx), nullptr};
-            t.handle = oiio.system->get_texture_handle(t.tx_path, oiio.thread);
-            if (t.handle == nullptr) throw std::runtime_error("OpenImageIO get_texture_handle " + tx + ": " + oiio.system->geterror());
-            textures.push_back(std::move(t));
-        }
+        textures = load_textures(data_dir, tmp_dir, oiio, worst_level_difference);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "reliefdf_bench_texture: %s\n", e.what());
         return 1;
     }
     const std::vector<View> views = make_views(size);
-    const auto new_frames = [&] { return std::vector<Frame>(views.size(), Frame(std::size_t(size) * std::size_t(size))); };
-    double lookups_per_pass = 0;
-    for (const View& v : views) lookups_per_pass += double(v.lookups.size());
+    print_setup(size, views, worst_level_difference);
 
-    std::printf("# reliefdf_bench_texture\n\n");
-    std::printf("Views: the flat tiled plane (no relief) under TileCamera over a %dx%d-texel tile, %dx%d frame, field of view "
-                "%g°, distance %g tiles, azimuth %g°, elevations 15°, 30°, 60° (",
-                kTileTexels, kTileTexels, size, size, kFovDeg, kDistanceTiles, kAzimuthDeg);
-    for (std::size_t v = 0; v < views.size(); ++v)
-        std::printf("%s%zu", v ? ", " : "", views[v].lookups.size());
-    std::printf(" ground pixels; sky pixels are skipped). Per pixel: st = evaluate(px + 0.5, py + 0.5) / 256 reduced to "
-                "[0, 1), derivatives = jacobian / 256; the same values go to every filter. OpenImageIO: TextureSystem "
-                "texture() with a texture handle, float .tx made by make_texture from our level 0, its MIP levels within %.2g "
-                "of ours, WrapPeriodic, InterpBilinear, conservative_filter at its default (on).\n",
-                worst_level_difference);
-    std::fflush(stdout);
-
-    // --- Timed passes: every method alternately, one thread, on the speed texture --------------
     const Texture& timed = *std::find_if(textures.begin(), textures.end(), [&](const Texture& t) { return t.name == speed_texture; });
-    std::vector<Frame> scratch = new_frames();
-    for (const Method m : kAllMethods) render(m, timed, oiio, views, scratch);  // warm-up: OIIO's tiles, our tables
-    std::array<double, kAllMethods.size()> best;
-    best.fill(std::numeric_limits<double>::infinity());
-    for (int k = 0; k < repeat; ++k)
-        for (std::size_t m = 0; m < kAllMethods.size(); ++m) best[m] = std::min(best[m], render(kAllMethods[m], timed, oiio, views, scratch));
-    const auto best_of = [&](Method m) { return best[std::size_t(std::find(kAllMethods.begin(), kAllMethods.end(), m) - kAllMethods.begin())]; };
-    const double timing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-
-    // --- Frames of every method and texture, and the references -------------------------------
-    // frames[texture][method][view]
-    std::vector<std::vector<std::vector<Frame>>> frames(textures.size());
-    std::vector<std::vector<Frame>> references(textures.size());
-    for (std::size_t t = 0; t < textures.size(); ++t) {
-        for (const Method m : kAllMethods) {
-            frames[t].push_back(new_frames());
-            render(m, textures[t], oiio, views, frames[t].back());
-        }
-    }
-    std::vector<const MipPyramid*> pyramids;
-    for (const Texture& t : textures) pyramids.push_back(&t.pyramid);
-    for (const View& v : views) {
-        std::vector<Frame> per_texture = reference_frames(pyramids, v, size, spp, seed);
-        for (std::size_t t = 0; t < textures.size(); ++t) references[t].push_back(std::move(per_texture[t]));
-    }
-    if (oiio.failed) {
-        std::fprintf(stderr, "reliefdf_bench_texture: an OpenImageIO texture() call failed: %s\n", oiio.system->geterror().c_str());
-        return 1;
-    }
-    const auto frame_of = [&](std::size_t t, Method m) -> const std::vector<Frame>& {
-        return frames[t][std::size_t(std::find(kAllMethods.begin(), kAllMethods.end(), m) - kAllMethods.begin())];
-    };
-
-    // --- Table 1: weights -----------------------------------------------------------------------
-    table_header("1. The Gaussian pixel weight, four ways (EWA)");
-    std::printf("| weight | max abs error vs exp(-2Q) | EWA lookups/s (1 thread, %s) | PSNR vs EWA exp, dB: checker | bricks | text |\n",
-                timed.name.c_str());
-    std::printf("|---|---|---|---|---|---|\n");
-    const std::array<std::pair<PixelWeight, Method>, 4> weights{{{PixelWeight::Exp, Method::EwaExp},
-                                                                 {PixelWeight::Power8, Method::EwaPower8},
-                                                                 {PixelWeight::QuadraticFormTable, Method::EwaTable},
-                                                                 {PixelWeight::WeightMap2D, Method::EwaWeightMap}}};
-    std::array<double, weights.size()> errors{}, worst_psnr{};
-    for (std::size_t w = 0; w < weights.size(); ++w) {
-        const auto& [weight, method] = weights[w];
-        errors[w] = weight_error(weight);
-        worst_psnr[w] = std::numeric_limits<double>::infinity();
-        std::printf("| %s | %s | %s |", std::string(reliefdf::to_string(weight)).c_str(), format_number(errors[w], "%.2e").c_str(),
-                    rate(lookups_per_pass, best_of(method)).c_str());
-        for (std::size_t t = 0; t < textures.size(); ++t) {
-            ErrorSum e;
-            for (std::size_t v = 0; v < views.size(); ++v) e.add(views[v], frame_of(t, method)[v], frame_of(t, Method::EwaExp)[v]);
-            std::printf(" %s |", format_number(e.psnr()).c_str());
-            worst_psnr[w] = std::min(worst_psnr[w], e.psnr());
-        }
-        std::printf("\n");
-    }
-    std::printf("\nError: Q swept over [0, 1) in 2^22 steps; weight-map over a 4096² grid of the unit disc in (p, q). "
-                "Lookups/s: all %.0f ground pixels of the three views, min of %d passes. PSNR: pooled over the three views, "
-                "linear RGB clamped to [0, 1].\n",
-                lookups_per_pass, repeat);
-    std::array<std::size_t, weights.size()> by_speed{};
-    std::iota(by_speed.begin(), by_speed.end(), 0);
-    std::sort(by_speed.begin(), by_speed.end(), [&](std::size_t a, std::size_t b) { return best_of(weights[a].second) < best_of(weights[b].second); });
-    std::printf("\nFastest first:");
-    for (std::size_t k = 0; k < by_speed.size(); ++k) {
-        const std::size_t w = by_speed[k];
-        std::printf("%s %s %s (%.2f× exp", k ? ";" : "", std::string(reliefdf::to_string(weights[w].first)).c_str(),
-                    rate(lookups_per_pass, best_of(weights[w].second)).c_str(), best_of(Method::EwaExp) / best_of(weights[w].second));
-        if (weights[w].first != PixelWeight::Exp) std::printf("; error %.1e, PSNR vs exp ≥ %.1f dB", errors[w], worst_psnr[w]);
-        std::printf(")");
-    }
-    std::printf(".\n");
-
-    // --- Table 2: speed ------------------------------------------------------------------------
-    table_header("2. Filtered lookups per second, one thread");
-    std::printf("| filter | lookups/s | ns/lookup |\n|---|---|---|\n");
-    for (const Method m : {Method::Nearest, Method::Bilinear, Method::Trilinear, Method::EwaTable, Method::OiioTrilinear, Method::OiioAniso})
-        std::printf("| %s | %s | %.1f |\n", method_name(m), rate(lookups_per_pass, best_of(m)).c_str(), best_of(m) / lookups_per_pass * 1e9);
-    std::printf("\nRatios ours/OIIO (lookups/s): trilinear %.2f, EWA (default weight, table) vs OIIO aniso %.2f, EWA vs OIIO "
-                "trilinear %.2f. Texture %s, the %.0f ground pixels of the three views per pass, min of %d passes, all methods "
-                "alternating in the same run after one warm-up pass each (%.1f s).\n",
-                best_of(Method::OiioTrilinear) / best_of(Method::Trilinear), best_of(Method::OiioAniso) / best_of(Method::EwaTable),
-                best_of(Method::OiioTrilinear) / best_of(Method::EwaTable), timed.name.c_str(), lookups_per_pass, repeat, timing_s);
-
-    // --- Table 3: quality ----------------------------------------------------------------------
-    const std::array<Method, 6> compared{Method::Nearest, Method::Bilinear, Method::Trilinear, Method::EwaTable, Method::OiioTrilinear,
-                                         Method::OiioAniso};
-    table_header("3a. PSNR (dB) against the supersampled reference");
-    std::printf("| elevation | texture | nearest | bilinear | trilinear | EWA | OIIO trilinear | OIIO aniso | EWA − trilinear | EWA − OIIO aniso |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
-    int met_trilinear = 0, met_oiio = 0, cases = 0;
-    std::array<std::size_t, compared.size()> non_finite{};
-    for (std::size_t v = 0; v < views.size(); ++v)
-        for (std::size_t t = 0; t < textures.size(); ++t) {
-            std::array<double, compared.size()> p{};
-            for (std::size_t c = 0; c < compared.size(); ++c) {
-                p[c] = psnr(views[v], frame_of(t, compared[c])[v], references[t][v]);
-                non_finite[c] += non_finite_pixels(views[v], frame_of(t, compared[c])[v]);
-            }
-            std::printf("| %g° | %s |", views[v].elevation_deg, textures[t].name.c_str());
-            for (const double x : p) std::printf(" %s |", format_number(x).c_str());
-            const double vs_tri = p[3] - p[2], vs_oiio = p[3] - p[5];
-            std::printf(" %+.2f |  %+.2f |\n", vs_tri, vs_oiio);
-            ++cases, met_trilinear += vs_tri >= 1, met_oiio += vs_oiio >= 0;
-        }
-    std::printf("\nEWA ≥ trilinear + 1 dB in %d of %d views; EWA ≥ OIIO anisotropic in %d of %d.\n\n", met_trilinear,
-                cases, met_oiio, cases);
-    std::printf("Non-finite filtered pixels over the nine frames (counted as black):");
-    for (std::size_t c = 0; c < compared.size(); ++c) std::printf("%s %s %zu", c ? "," : "", method_name(compared[c]), non_finite[c]);
-    std::printf(" (of %.0f).\n\nPSNR over the ground pixels, linear RGB clamped to [0, 1]. Reference: %d "
-                "N-rooks samples per pixel (x strata k/%d, y strata a random permutation, jittered; seed %llu), each mapped by "
-                "evaluate() and looked up with pyramid.bilinear(0, st), box-averaged over the samples below the horizon. EWA "
-                "is the default weight (table).\n",
-                lookups_per_pass * double(textures.size()), spp, spp, static_cast<unsigned long long>(seed));
-
-    table_header("3b. SSIM against the supersampled reference");
-    std::printf("| elevation | texture | nearest | bilinear | trilinear | EWA | OIIO trilinear | OIIO aniso |\n");
-    std::printf("|---|---|---|---|---|---|---|---|\n");
-    for (std::size_t v = 0; v < views.size(); ++v)
-        for (std::size_t t = 0; t < textures.size(); ++t) {
-            std::printf("| %g° | %s |", views[v].elevation_deg, textures[t].name.c_str());
-            for (const Method m : compared) std::printf(" %.4f |", ssim(views[v], frame_of(t, m)[v], references[t][v], size));
-            std::printf("\n");
-        }
-    std::printf("\nSSIM: Gaussian window (σ 1.5 px, radius 5), K1 0.01, K2 0.03, on the sRGB-encoded Rec. 709 luminance of the "
-                "clamped linear colour; window statistics over ground pixels only (weights renormalised), mean over the ground "
-                "pixels.\n");
-
-    // --- Diagnostic: EWA's blur -------------------------------------------------------------------
-    table_header("3c. Diagnostic: PSNR (dB) of EWA with the footprint scaled");
-    constexpr std::array<double, 4> kScales{0.5, 0.58, 0.71, 1.0};
-    std::printf("| elevation | texture |");
-    for (const double k : kScales) std::printf(" EWA ×%g |", k);
-    std::printf(" trilinear | OIIO aniso |\n|---|---|");
-    for (std::size_t k = 0; k < kScales.size() + 2; ++k) std::printf("---|");
-    std::printf("\n");
-    for (std::size_t t = 0; t < textures.size(); ++t) {
-        std::vector<std::vector<Frame>> scaled;
-        for (const double k : kScales) {
-            scaled.push_back(new_frames());
-            render_ewa_scaled(textures[t], k, views, scaled.back());
-        }
-        for (std::size_t v = 0; v < views.size(); ++v) {
-            std::printf("| %g° | %s |", views[v].elevation_deg, textures[t].name.c_str());
-            for (const auto& f : scaled) std::printf(" %.2f |", psnr(views[v], f[v], references[t][v]));
-            std::printf(" %.2f | %.2f |\n", psnr(views[v], frame_of(t, Method::Trilinear)[v], references[t][v]),
-                        psnr(views[v], frame_of(t, Method::OiioAniso)[v], references[t][v]));
-        }
-    }
-    std::printf("\nBoth derivatives multiplied by the scale before filter_texture (default weight, anisotropy 16): the pixel "
-                "model's Gaussian (σ ½ pixel at ×1) narrowed. ×0.58 gives it the variance of the reference's 1-pixel box "
-                "(1/12 px²), before the level's unit reconstruction variance is added. Non-finite pixels count as black.\n");
-
-    // --- Conventions check: OIIO against ours where both must be level-0 bilinear ----------------
-    std::printf("\n### Checks\n\n");
-    {
-        // Where our trilinear's level of detail is 0 (longest derivative ≤ 1 texel), OIIO's trilinear
-        // must read level 0 as well (its filter width is at most ours); both are then the bilinear
-        // interpolation of level 0, and differ only in float rounding if s, t and the image's
-        // orientation agree.
-        double worst = 0, squared = 0;
-        std::size_t count = 0;
-        for (std::size_t t = 0; t < textures.size(); ++t)
-            for (std::size_t v = 0; v < views.size(); ++v)
-                for (const Lookup& l : views[v].lookups) {
-                    const double rho = std::max(std::hypot(l.dx.s, l.dx.t), std::hypot(l.dy.s, l.dy.t)) * kTileTexels;
-                    if (rho > 1) continue;
-                    const Rgb &a = frame_of(t, Method::Trilinear)[v][l.pixel], &b = frame_of(t, Method::OiioTrilinear)[v][l.pixel];
-                    for (const double d : {a.r - b.r, a.g - b.g, a.b - b.b}) worst = std::max(worst, std::abs(d)), squared += d * d;
-                    ++count;
-                }
-        std::printf("- Magnified pixels (longest derivative ≤ 1 texel; %zu over the three views and textures): OIIO trilinear vs "
-                    "our trilinear, max abs difference %.3g, PSNR %s dB.\n",
-                    count, worst, count ? format_number(10 * std::log10(3.0 * double(count) / squared)).c_str() : "n/a");
-        // The derivative convention: OIIO takes (dsdx, dtdx, dsdy, dtdy). Passing the Jacobian
-        // transposed (dsdx, dsdy, dtdx, dtdy) gives another footprint; the right order must win.
-        const std::size_t t = 2, v = 0;  // text at 15°: the most anisotropic footprints
-        std::vector<Frame> swapped = new_frames();
-        oiio.transposed = true;
-        render(Method::OiioAniso, textures[t], oiio, views, swapped);
-        oiio.transposed = false;
-        std::printf("- Derivative order (%s, %g°): OIIO aniso with (dsdx, dtdx, dsdy, dtdy) = (ux, vx, uy, vy)/256 %.2f dB, with "
-                    "the derivatives transposed %.2f dB.\n",
-                    textures[t].name.c_str(), views[v].elevation_deg, psnr(views[v], frame_of(t, Method::OiioAniso)[v], references[t][v]),
-                    psnr(views[v], swapped[v], references[t][v]));
-    }
-    for (std::size_t v = 0; v < views.size(); ++v)
-        for (std::size_t t = 0; t < textures.size(); ++t) {
-            const Frame& ewa = frame_of(t, Method::EwaTable)[v];
-            if (const std::size_t bad = non_finite_pixels(views[v], ewa); bad > 0)
-                std::printf("- Non-finite EWA pixels, %g° %s: %zu; over the other pixels EWA %.2f dB, trilinear %.2f dB, OIIO aniso "
-                            "%.2f dB.\n",
-                            views[v].elevation_deg, textures[t].name.c_str(), bad, psnr(views[v], ewa, references[t][v], &ewa),
-                            psnr(views[v], frame_of(t, Method::Trilinear)[v], references[t][v], &ewa),
-                            psnr(views[v], frame_of(t, Method::OiioAniso)[v], references[t][v], &ewa));
-        }
+    const Timings timings = time_lookups(timed, oiio, views, size, repeat, started);
+    const Frames frames = render_all(textures, oiio, views, size, spp, seed);
     if (oiio.failed) {
         std::fprintf(stderr, "reliefdf_bench_texture: an OpenImageIO texture() call failed: %s\n", oiio.system->geterror().c_str());
         return 1;
     }
 
+    print_pixel_weight_table(run, textures, views, frames, timings);
+    print_lookup_speed_table(run, timings);
+    print_psnr_table(run, textures, views, frames, timings.lookups_per_pass, spp, seed);
+    print_ssim_table(run, textures, views, frames, size);
+    print_scaled_footprint_table(run, textures, views, frames, size);
+    print_checks(textures, oiio, views, frames, size);
+    if (oiio.failed) {
+        std::fprintf(stderr, "reliefdf_bench_texture: an OpenImageIO texture() call failed: %s\n", oiio.system->geterror().c_str());
+        return 1;
+    }
     if (!frames_dir.empty()) {
         std::filesystem::create_directories(frames_dir);
-        auto write = [&](const Frame& f, const std::string& name) {
-            OIIO::ImageSpec spec(size, size, 3, OIIO::TypeDesc::FLOAT);
-            OIIO::ImageBuf buf(spec);
-            buf.set_pixels(OIIO::ROI::All(), OIIO::TypeDesc::FLOAT, f.data());
-            const std::string path = (std::filesystem::path(frames_dir) / (name + ".exr")).string();
-            if (!buf.write(path)) throw std::runtime_error("writing " + path + ": " + buf.geterror());
-        };
         try {
-            for (std::size_t t = 0; t < textures.size(); ++t)
-                for (std::size_t v = 0; v < views.size(); ++v) {
-                    const std::string stem = textures[t].name + "_" + format_number(views[v].elevation_deg, "%g");
-                    write(references[t][v], stem + "_reference");
-                    for (std::size_t m = 0; m < kAllMethods.size(); ++m) {
-                        std::string name;  // "EWA (weight-map)" -> "ewa_weight_map"
-                        for (const char c : std::string(method_name(kAllMethods[m])))
-                            if (std::isalnum(static_cast<unsigned char>(c))) name += char(std::tolower(static_cast<unsigned char>(c)));
-                            else if (!name.empty() && name.back() != '_') name += '_';
-                        if (!name.empty() && name.back() == '_') name.pop_back();
-                        write(frames[t][m][v], stem + "_" + name);
-                    }
-                }
+            write_frames(frames_dir, textures, views, frames, size);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "reliefdf_bench_texture: %s\n", e.what());
             return 1;
