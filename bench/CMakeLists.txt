@@ -27,9 +27,11 @@ add_executable(reliefdf_bench_visibility bench_visibility.cpp)
 target_link_libraries(reliefdf_bench_visibility PRIVATE reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
 
 # Texture filters on the flat tiled plane: weight evaluations, lookups/s against OpenImageIO's TextureSystem on the
-# same texture and derivatives, PSNR/SSIM against a supersampled reference (bench/README.md "Texture filters").
+# same texture and derivatives, PSNR/SSIM (reliefdf_eval's image metrics) against a supersampled reference
+# (bench/README.md "Texture filters").
 add_executable(reliefdf_bench_texture bench_texture.cpp)
-target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_image reliefdf_sample_maps CLI11::CLI11 TBB::tbb OpenImageIO::OpenImageIO)
+target_link_libraries(reliefdf_bench_texture PRIVATE reliefdf_runtime reliefdf_image reliefdf_eval reliefdf_sample_maps CLI11::CLI11 TBB::tbb
+  OpenImageIO::OpenImageIO)
 
 # The GLSL tracer under EGL against trace_batch: rays/s, steps and fetches of manual and hardware
 # trilinear (docs/gpu.md); only where reliefdf_gl is built.

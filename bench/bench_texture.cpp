@@ -34,12 +34,14 @@
 #include <limits>
 #include <numeric>
 #include <random>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "bench_support.h"
+#include "reliefdf/eval/image_metrics.h"
 #include "reliefdf/runtime/angles.h"
 #include "reliefdf/image/color_image_loader.h"
 #include "reliefdf/runtime/texture/mip_pyramid.h"
@@ -75,6 +77,7 @@ struct Lookup {
 
 struct View {
     double elevation_deg = 0;
+    int size = 0;  // the frame's side, pixels
     reliefdf::RationalLinearMap map;
     std::vector<Lookup> lookups;   // the ground pixels in raster order
     std::vector<std::uint8_t> ground;  // size * size, 1 where the pixel centre sees the plane
@@ -85,6 +88,7 @@ std::vector<View> make_views(int size) {
     for (const double elevation : kElevationsDeg) {
         View v;
         v.elevation_deg = elevation;
+        v.size = size;
         const reliefdf::TileCamera camera(kTileTexels, kTileTexels, reliefdf::radians(elevation), reliefdf::radians(kAzimuthDeg),
                                           reliefdf::radians(kFovDeg), kDistanceTiles);
         v.map = camera.screen_to_top_plane(size, size);
@@ -247,81 +251,48 @@ void render_ewa_scaled(const Texture& tex, double scale, const std::vector<View>
 // ---------------------------------------------------------------------------------------------
 // Metrics
 
-float clamp01(float x) { return std::isfinite(x) ? std::clamp(x, 0.0f, 1.0f) : 0.0f; }
 bool finite(const Rgb& c) { return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b); }
 
-/// Mean squared error over the ground pixels and the three channels, values clamped to [0, 1]
-/// (a non-finite value counts as 0).
-struct ErrorSum {
-    double squared = 0;
-    std::size_t samples = 0;
-    /// `skip_where_non_finite`, if given: leave out the pixels where that frame is not finite.
-    void add(const View& view, const Frame& a, const Frame& b, const Frame* skip_where_non_finite = nullptr) {
-        for (const Lookup& l : view.lookups) {
-            if (skip_where_non_finite && !finite((*skip_where_non_finite)[l.pixel])) continue;
-            const Rgb &p = a[l.pixel], &q = b[l.pixel];
-            const double dr = clamp01(p.r) - clamp01(q.r), dg = clamp01(p.g) - clamp01(q.g), db = clamp01(p.b) - clamp01(q.b);
-            squared += dr * dr + dg * dg + db * db;
-            samples += 3;
-        }
-    }
-    double psnr() const { return squared == 0 ? std::numeric_limits<double>::infinity() : 10 * std::log10(double(samples) / squared); }
-};
+/// A frame as the image metrics take it: linear RGB, three doubles a pixel.
+std::vector<double> metric_values(const Frame& f) {
+    std::vector<double> values;
+    values.reserve(3 * f.size());
+    for (const Rgb& c : f) values.insert(values.end(), {double(c.r), double(c.g), double(c.b)});
+    return values;
+}
+
+/// How the bench compares two frames of `view` (reliefdf/eval/image_metrics.h): over the ground pixels
+/// (`mask`), a non-finite value as 0, SSIM on the sRGB-encoded luminance with the windows clipped at
+/// the frame's edges and the sky (Gaussian window sigma 1.5, truncated at radius 5, K1 0.01, K2 0.03).
+reliefdf::eval::ImageMetricOptions ground_options(std::span<const std::uint8_t> mask) {
+    return {.mask = mask,
+            .non_finite = reliefdf::eval::NonFinite::Zero,
+            .luminance = reliefdf::eval::SsimLuminance::Srgb,
+            .windows = reliefdf::eval::SsimWindows::Clipped};
+}
+
+/// The squared errors over the ground pixels and the three channels, values clamped to [0, 1] (a
+/// non-finite value counts as 0). `skip_where_non_finite`, if given: leave out the pixels where that
+/// frame is not finite.
+reliefdf::eval::SquaredError squared_error(const View& view, const Frame& a, const Frame& b,
+                                           const Frame* skip_where_non_finite = nullptr) {
+    std::vector<std::uint8_t> mask = view.ground;
+    if (skip_where_non_finite)
+        for (const Lookup& l : view.lookups) mask[l.pixel] = finite((*skip_where_non_finite)[l.pixel]);
+    const std::vector<double> x = metric_values(a), y = metric_values(b);
+    return reliefdf::eval::squared_error({view.size, view.size, 3, x}, {view.size, view.size, 3, y}, ground_options(mask));
+}
 
 double psnr(const View& view, const Frame& a, const Frame& b, const Frame* skip_where_non_finite = nullptr) {
-    ErrorSum e;
-    e.add(view, a, b, skip_where_non_finite);
-    return e.psnr();
+    return squared_error(view, a, b, skip_where_non_finite).psnr();
 }
 
-/// sRGB-encoded Rec. 709 luminance of the clamped linear colour.
-float display_luma(const Rgb& c) {
-    const double y = 0.2126 * clamp01(c.r) + 0.7152 * clamp01(c.g) + 0.0722 * clamp01(c.b);
-    return float(y <= 0.0031308 ? 12.92 * y : 1.055 * std::pow(y, 1 / 2.4) - 0.055);
-}
-
-/// Gaussian-window SSIM (Wang et al. 2004: sigma 1.5, truncated at radius 5, K1 0.01, K2 0.03, L 1)
-/// on display_luma, masked: the window's statistics use the ground pixels only (weights
+/// Gaussian-window SSIM (Wang et al. 2004) on the sRGB-encoded Rec. 709 luminance of the clamped
+/// linear colour, masked: the window's statistics use the ground pixels only (weights
 /// renormalised), and the mean is over the ground pixels.
-double ssim(const View& view, const Frame& a, const Frame& b, int size) {
-    constexpr int kRadius = 5;
-    std::array<double, 2 * kRadius + 1> g{};
-    for (int k = -kRadius; k <= kRadius; ++k) g[std::size_t(k + kRadius)] = std::exp(-k * k / (2 * 1.5 * 1.5));
-    const std::size_t n = std::size_t(size) * std::size_t(size);
-    // Planes: mask, m·x, m·y, m·x², m·y², m·xy; blurred separably.
-    std::array<std::vector<double>, 6> planes;
-    for (auto& p : planes) p.assign(n, 0);
-    for (const Lookup& l : view.lookups) {
-        const double x = display_luma(a[l.pixel]), y = display_luma(b[l.pixel]);
-        planes[0][l.pixel] = 1, planes[1][l.pixel] = x, planes[2][l.pixel] = y;
-        planes[3][l.pixel] = x * x, planes[4][l.pixel] = y * y, planes[5][l.pixel] = x * y;
-    }
-    // One pass of the window along i (step 1) or j (step size) from `src` into `dst`; zero outside.
-    auto blur_pass = [&](const std::vector<double>& src, std::vector<double>& dst, bool along_j) {
-        const std::ptrdiff_t step = along_j ? size : 1;
-        for (int j = 0; j < size; ++j)
-            for (int i = 0; i < size; ++i) {
-                const int at = along_j ? j : i;
-                const std::ptrdiff_t centre = std::ptrdiff_t(j) * size + i;
-                double s = 0;
-                for (int k = std::max(-kRadius, -at); k <= std::min(kRadius, size - 1 - at); ++k)
-                    s += g[std::size_t(k + kRadius)] * src[std::size_t(centre + k * step)];
-                dst[std::size_t(centre)] = s;
-            }
-    };
-    std::vector<double> tmp(n);
-    for (auto& p : planes) blur_pass(p, tmp, false), blur_pass(tmp, p, true);
-    constexpr double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
-    double sum = 0;
-    for (const Lookup& l : view.lookups) {
-        const std::size_t i = l.pixel;
-        const double w = planes[0][i];
-        const double mx = planes[1][i] / w, my = planes[2][i] / w;
-        const double vx = std::max(0.0, planes[3][i] / w - mx * mx), vy = std::max(0.0, planes[4][i] / w - my * my);
-        const double cxy = planes[5][i] / w - mx * my;
-        sum += (2 * mx * my + c1) * (2 * cxy + c2) / ((mx * mx + my * my + c1) * (vx + vy + c2));
-    }
-    return sum / double(view.lookups.size());
+double ssim(const View& view, const Frame& a, const Frame& b) {
+    const std::vector<double> x = metric_values(a), y = metric_values(b);
+    return reliefdf::eval::ssim({view.size, view.size, 3, x}, {view.size, view.size, 3, y}, ground_options(view.ground));
 }
 
 std::size_t non_finite_pixels(const View& view, const Frame& f) {
@@ -567,8 +538,8 @@ void print_pixel_weight_table(const RunInfo& run, const std::vector<Texture>& te
         std::printf("| %s | %s | %s |", std::string(reliefdf::to_string(weight)).c_str(), format_number(errors[w], "%.2e").c_str(),
                     rate(lookups_per_pass, best_of(method)).c_str());
         for (std::size_t t = 0; t < textures.size(); ++t) {
-            ErrorSum e;
-            for (std::size_t v = 0; v < views.size(); ++v) e.add(views[v], frames.of(t, method)[v], frames.of(t, Method::EwaExp)[v]);
+            reliefdf::eval::SquaredError e;
+            for (std::size_t v = 0; v < views.size(); ++v) e += squared_error(views[v], frames.of(t, method)[v], frames.of(t, Method::EwaExp)[v]);
             std::printf(" %s |", format_number(e.psnr()).c_str());
             worst_psnr[w] = std::min(worst_psnr[w], e.psnr());
         }
@@ -646,15 +617,14 @@ void print_psnr_table(const RunInfo& run, const std::vector<Texture>& textures, 
 }
 
 /// Table 3b: every filter's SSIM against the supersampled reference, per view and texture.
-void print_ssim_table(const RunInfo& run, const std::vector<Texture>& textures, const std::vector<View>& views, const Frames& frames,
-                      int size) {
+void print_ssim_table(const RunInfo& run, const std::vector<Texture>& textures, const std::vector<View>& views, const Frames& frames) {
     run.table_header("3b. SSIM against the supersampled reference");
     std::printf("| elevation | texture | nearest | bilinear | trilinear | EWA | OIIO trilinear | OIIO aniso |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (std::size_t v = 0; v < views.size(); ++v)
         for (std::size_t t = 0; t < textures.size(); ++t) {
             std::printf("| %g° | %s |", views[v].elevation_deg, textures[t].name.c_str());
-            for (const Method m : kCompared) std::printf(" %.4f |", ssim(views[v], frames.of(t, m)[v], frames.references[t][v], size));
+            for (const Method m : kCompared) std::printf(" %.4f |", ssim(views[v], frames.of(t, m)[v], frames.references[t][v]));
             std::printf("\n");
         }
     std::printf("\nSSIM: Gaussian window (σ 1.5 px, radius 5), K1 0.01, K2 0.03, on the sRGB-encoded Rec. 709 luminance of the "
@@ -838,7 +808,7 @@ int main(int argc, char** argv) {
     print_pixel_weight_table(run, textures, views, frames, timings);
     print_lookup_speed_table(run, timings);
     print_psnr_table(run, textures, views, frames, timings.lookups_per_pass, spp, seed);
-    print_ssim_table(run, textures, views, frames, size);
+    print_ssim_table(run, textures, views, frames);
     print_scaled_footprint_table(run, textures, views, frames, size);
     print_checks(textures, oiio, views, frames, size);
     if (oiio.failed) {

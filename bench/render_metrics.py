@@ -2,7 +2,10 @@
 PSNR and SSIM against a reference, and the machine header (machine_info.py).
 
 Images are read with `oiiotool --dumpdata` (OpenImageIO's command-line tool prints every pixel value as
-text), so only numpy is needed on the Python side: no OpenImageIO Python bindings, no EXR module.
+text), so only numpy is needed for them: no OpenImageIO Python bindings, no EXR module. PSNR and SSIM
+are the reliefdf package's (reliefdf.psnr, reliefdf.ssim: the C++ implementation bench_texture uses
+too): the installed package, else the one a build configured with -DRELIEFDF_PYTHON_MODULE=ON holds in
+build/python/package.
 """
 from __future__ import annotations
 
@@ -38,52 +41,39 @@ def read_image(path: Path | str, oiiotool: str = "oiiotool") -> np.ndarray:
     return values.reshape(height, width, channels)
 
 
-def clamped(image: np.ndarray) -> np.ndarray:
-    """Linear RGB clamped to [0, 1]; NaN counts as 0 (count those pixels with nonfinite_pixels)."""
-    return np.clip(np.nan_to_num(image[..., :3], nan=0.0, posinf=1.0, neginf=0.0), 0.0, 1.0)
-
-
 def nonfinite_pixels(image: np.ndarray) -> int:
     """Pixels with a NaN or infinite channel."""
     return int((~np.isfinite(image[..., :3])).any(axis=-1).sum())
 
 
+def _reliefdf():
+    """The reliefdf package: the installed one, else build/python/package of this tree."""
+    try:
+        import reliefdf
+    except ImportError:
+        package = ROOT / "build" / "python" / "package"
+        if str(package) not in sys.path:
+            sys.path.insert(0, str(package))
+        try:
+            import reliefdf
+        except ImportError as error:
+            raise ImportError("the PSNR and SSIM of the render benches are the reliefdf package's: install it "
+                              "(docs/python.md), or configure build/ with -DRELIEFDF_PYTHON_MODULE=ON "
+                              f"(docs/developing.md) so that {package} holds it") from error
+    return reliefdf
+
+
 def psnr(image: np.ndarray, reference: np.ndarray) -> float:
-    """PSNR in dB of linear RGB clamped to [0, 1] (peak 1), mean squared error over all pixels and
-    channels; inf for identical images."""
-    a = clamped(image)
-    b = clamped(reference)
-    mse = float(np.mean((a - b) ** 2))
-    return float("inf") if mse == 0 else 10.0 * np.log10(1.0 / mse)
-
-
-def luminance(image: np.ndarray) -> np.ndarray:
-    """Rec. 709 luminance of linear RGB clamped to [0, 1] (as clamped())."""
-    return clamped(image) @ np.array([0.2126, 0.7152, 0.0722])
-
-
-def _gaussian_valid(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
-    """Separable 2D filtering, 'valid' region only (no padding): each output sees a full window."""
-    k = kernel.size
-    rows = np.lib.stride_tricks.sliding_window_view(image, k, axis=1) @ kernel
-    return np.lib.stride_tricks.sliding_window_view(rows, k, axis=0) @ kernel
+    """PSNR in dB of linear RGB clamped to [0, 1] (peak 1; NaN counts as 0, +inf and -inf clamp to 1
+    and 0), mean squared error over all pixels and channels; inf for identical images."""
+    return _reliefdf().psnr(image, reference)
 
 
 def ssim(image: np.ndarray, reference: np.ndarray, sigma: float = 1.5, radius: int = 5) -> float:
-    """Mean SSIM (Wang, Bovik, Sheikh, Simoncelli 2004) of the luminance of two linear RGB images:
-    Gaussian window sigma 1.5 truncated to 11x11 and normalised, K1 = 0.01, K2 = 0.03, dynamic range 1,
-    averaged over the positions where the window lies inside the image."""
-    x, y = luminance(image), luminance(reference)
-    t = np.arange(-radius, radius + 1, dtype=np.float64)
-    kernel = np.exp(-0.5 * (t / sigma) ** 2)
-    kernel /= kernel.sum()
-    c1, c2 = (0.01 * 1.0) ** 2, (0.03 * 1.0) ** 2
-    mx, my = _gaussian_valid(x, kernel), _gaussian_valid(y, kernel)
-    sxx = _gaussian_valid(x * x, kernel) - mx * mx
-    syy = _gaussian_valid(y * y, kernel) - my * my
-    sxy = _gaussian_valid(x * y, kernel) - mx * my
-    s = ((2 * mx * my + c1) * (2 * sxy + c2)) / ((mx * mx + my * my + c1) * (sxx + syy + c2))
-    return float(s.mean())
+    """Mean SSIM (Wang, Bovik, Sheikh, Simoncelli 2004) of the Rec. 709 luminance of two linear RGB images
+    clamped as for psnr(): Gaussian window sigma 1.5 truncated to 11x11, K1 = 0.01, K2 = 0.03, dynamic
+    range 1, averaged over the positions where the window lies inside the image."""
+    return _reliefdf().ssim(image, reference, sigma=sigma, radius=radius)
 
 
 def stale_binary(exe: Path) -> bool:

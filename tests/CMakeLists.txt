@@ -70,6 +70,11 @@ add_executable(test_tracer test_tracer.cpp)
 target_link_libraries(test_tracer PRIVATE reliefdf_bake reliefdf_reference reliefdf_test_support GTest::gtest_main TBB::tbb)
 gtest_discover_tests(test_tracer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 
+# The image metrics of the benches (reliefdf_eval) against window-by-window computations from the definitions.
+add_executable(test_image_metrics test_image_metrics.cpp)
+target_link_libraries(test_image_metrics PRIVATE reliefdf_eval GTest::gtest_main)
+gtest_discover_tests(test_image_metrics DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+
 add_executable(test_texture_filter test_texture_filter.cpp)
 target_link_libraries(test_texture_filter PRIVATE reliefdf_runtime GTest::gtest_main)
 gtest_discover_tests(test_texture_filter DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)

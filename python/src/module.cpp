@@ -3,6 +3,7 @@
 
 #include "bake_binding.h"
 #include "errors.h"
+#include "metrics_binding.h"
 #include "tracer_binding.h"
 #include "volume_binding.h"
 
@@ -13,4 +14,5 @@ NB_MODULE(_reliefdf, m) {
     reliefdf::python::bind_volume(m);
     reliefdf::python::bind_bake(m);
     reliefdf::python::bind_tracer(m);
+    reliefdf::python::bind_image_metrics(m);
 }
