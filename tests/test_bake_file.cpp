@@ -192,6 +192,20 @@ TEST_F(BakeFileTest, ARerunSkipsAnUpToDateOutputWithoutRewritingItAndForceRebake
     EXPECT_EQ(read_bytes(output), bytes) << "the bake is not deterministic";
 }
 
+// A writer killed with -9 leaves its temporary; a rerun that finds the output up to date writes
+// nothing, and still removes it.
+TEST_F(BakeFileTest, ARerunThatFindsTheOutputUpToDateRemovesTemporariesOfDeadWriters) {
+    const fs::path output = dir_ / "out.vdb";
+    ASSERT_FALSE(bake_file(input_, output, options_).up_to_date);
+    const fs::path dead = dir_ / (".out.vdb.tmp-" + std::to_string(test::dead_pid()) + "-0");
+    const fs::path live = dir_ / (".out.vdb.tmp-" + std::to_string(::getppid()) + "-0");  // our parent runs
+    test::write_bytes(dead, "left by a killed bake");
+    test::write_bytes(live, "being written");
+    EXPECT_TRUE(bake_file(input_, output, options_).up_to_date);
+    EXPECT_FALSE(fs::exists(dead));
+    EXPECT_TRUE(fs::exists(live));
+}
+
 TEST_F(BakeFileTest, AChangedInputOptionOrFileNameOrADamagedOutputIsRebaked) {
     const fs::path output = dir_ / "out.exr";
     bake_file(input_, output, options_);

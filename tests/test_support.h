@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 #include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -47,6 +49,15 @@ inline std::string read_bytes(const std::filesystem::path& path) {
 }
 
 /// Creates or truncates `path` and writes exactly `bytes` to it.
+/// A pid no process has: a child's, after it has exited and been reaped.
+inline pid_t dead_pid() {
+    const pid_t child = ::fork();
+    if (child == 0) ::_exit(0);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    return child;
+}
+
 inline void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), std::streamsize(bytes.size()));

@@ -295,14 +295,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, RoundTrip,
 
 // --- temporaries ---
 
-/// A pid no process has: a child's, after it has exited and been reaped.
-pid_t dead_pid() {
-    const pid_t child = ::fork();
-    if (child == 0) ::_exit(0);
-    int status = 0;
-    ::waitpid(child, &status, 0);
-    return child;
-}
+using test::dead_pid;
 
 TEST_F(VolumeIo, AWriteRemovesTemporariesDeadWritersLeftAndNoOthers) {
     const fs::path target = dir_ / "out.vdb";
@@ -316,6 +309,25 @@ TEST_F(VolumeIo, AWriteRemovesTemporariesDeadWritersLeftAndNoOthers) {
     EXPECT_EQ(std::count(left.begin(), left.end(), dead), 0);
     for (const std::string& kept : {live, other_target, not_a_temporary, std::string("out.vdb")})
         EXPECT_EQ(std::count(left.begin(), left.end(), kept), 1) << kept;
+}
+
+// A render and its heat map: a failure writing the second leaves the first target as it was.
+TEST_F(VolumeIo, FilesWrittenTogetherAreAllReplacedOrNoneIs) {
+    test::write_bytes(dir_ / "a.bin", "old a");
+    test::write_bytes(dir_ / "b.bin", "old b");
+    const auto write_text = [](const std::string& text) { return [text](std::ofstream& out) { out << text; }; };
+    EXPECT_THROW(write_files_atomically({{dir_ / "a.bin", write_text("new a")},
+                                         {dir_ / "b.bin", [](std::ofstream&) { throw std::runtime_error("disk full"); }}}),
+                 Error);
+    EXPECT_EQ(test::read_bytes(dir_ / "a.bin"), "old a");
+    EXPECT_EQ(test::read_bytes(dir_ / "b.bin"), "old b");
+    EXPECT_THROW(write_files_atomically({{dir_ / "a.bin", write_text("new a")}, {dir_ / "no" / "b.bin", write_text("b")}}),
+                 Error);
+    EXPECT_EQ(test::read_bytes(dir_ / "a.bin"), "old a");
+    EXPECT_EQ(directory_entries(), (std::vector<std::string>{"a.bin", "b.bin"}));  // no temporary left
+    write_files_atomically({{dir_ / "a.bin", write_text("new a")}, {dir_ / "b.bin", write_text("new b")}});
+    EXPECT_EQ(test::read_bytes(dir_ / "a.bin"), "new a");
+    EXPECT_EQ(test::read_bytes(dir_ / "b.bin"), "new b");
 }
 
 TEST_F(VolumeIo, AWriteThroughASymbolicLinkReplacesTheFileItNamesAndKeepsTheLink) {

@@ -176,8 +176,11 @@ FileBakeResult bake_file(const fs::path& input, const fs::path& output, const Fi
     const std::string input_sha = detail::sha256_hex_of_file(input);
     const std::string options_sha = detail::sha256_hex(canonical_bake_options(options));
     if (!options.force)
-        if (const std::optional<Volume> existing = up_to_date_output(output, source, input_sha, options_sha))
+        if (const std::optional<Volume> existing = up_to_date_output(output, source, input_sha, options_sha)) {
+            // Nothing is written, so no write sweeps: a killed writer's temporaries go here.
+            remove_stale_temporaries(output);
             return finish(describe(*existing, true));
+        }
 
     HeightMapOptions load;
     load.channel = options.channel;

@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -74,7 +75,7 @@ std::optional<pid_t> writer_of(std::string_view name, std::string_view prefix) {
 // Temporaries of `target` whose writer is gone: kill(pid, 0) fails with ESRCH only when no process
 // has that pid. A pid that was reused by an unrelated process keeps its file (it is left, never
 // wrongly removed). Best effort: a file that cannot be removed stays.
-void remove_stale_temporaries(const fs::path& target) {
+void remove_stale_temporaries_of(const fs::path& target) {
     const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
     const std::string prefix = temporary_prefix(target);
     std::error_code ec;
@@ -177,25 +178,32 @@ int sync_to_disk(const fs::path& file) {
     return error;
 }
 
+// The file a symlink `target` names, or `target` itself when it is no link; `ec` set when the link
+// cannot be resolved (a loop).
+fs::path linked_file(const fs::path& target, std::error_code& ec) {
+    if (!fs::is_symlink(fs::symlink_status(target, ec))) {
+        ec.clear();  // not a link, or not there: the writer reports that itself
+        return target;
+    }
+    return fs::weakly_canonical(target, ec);
+}
+
 // A target that is a symbolic link is written through, as cp does: the link stays and the file it
 // names is replaced (atomically, in that file's directory). A dangling link is refused, as GNU cp
 // refuses it: writing would create a file somewhere the user never named.
 fs::path resolve_symlinks(const fs::path& target) {
     std::error_code ec;
     if (!fs::is_symlink(fs::symlink_status(target, ec))) return target;
-    const fs::path resolved = fs::weakly_canonical(target, ec);
+    const fs::path resolved = linked_file(target, ec);
     if (ec) fail(target, ec.message());
     if (!fs::exists(resolved, ec)) fail(target, "it is a symbolic link to '" + resolved.string() + "', which does not exist");
     return resolved;
 }
 
-}  // namespace
-
-void write_file_atomically(const fs::path& requested, const std::function<void(std::ofstream&)>& write) {
-    const fs::path target = resolve_symlinks(requested);
-    check_destination(target);
-    TemporaryFile temporary(temporary_path_for(target));
-
+// Writes `write`'s bytes into `temporary` (beside `target`, symlinks resolved) and syncs them;
+// failures throw the one-line Error naming `target`.
+void write_temporary(const fs::path& target, const std::function<void(std::ofstream&)>& write,
+                     const TemporaryFile& temporary) {
     std::ofstream out;
     errno = 0;
     out.open(temporary.path(), std::ios::out | std::ios::binary | std::ios::trunc);
@@ -214,12 +222,38 @@ void write_file_atomically(const fs::path& requested, const std::function<void(s
     out.close();
     if (!out) fail(target, errno_message(errno, "write error"));
     if (const int error = sync_to_disk(temporary.path()); error != 0) fail(target, errno_message(error, "sync error"));
+}
 
+}  // namespace
+
+void write_files_atomically(const std::vector<FileWrite>& files) {
+    std::vector<fs::path> targets;
+    std::vector<std::unique_ptr<TemporaryFile>> temporaries;  // owned from before they exist
+    for (const FileWrite& file : files) {
+        targets.push_back(resolve_symlinks(file.target));
+        check_destination(targets.back());
+    }
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        temporaries.push_back(std::make_unique<TemporaryFile>(temporary_path_for(targets[i])));
+        write_temporary(targets[i], files[i].write, *temporaries.back());
+    }
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        std::error_code ec;
+        fs::rename(temporaries[i]->path(), targets[i], ec);
+        if (ec) fail(targets[i], ec.message());
+        temporaries[i]->mark_committed();
+    }
+    for (const fs::path& target : targets) remove_stale_temporaries_of(target);
+}
+
+void write_file_atomically(const fs::path& target, const std::function<void(std::ofstream&)>& write) {
+    write_files_atomically({{target, write}});
+}
+
+void remove_stale_temporaries(const fs::path& target) {
     std::error_code ec;
-    fs::rename(temporary.path(), target, ec);
-    if (ec) fail(target, ec.message());
-    temporary.mark_committed();
-    remove_stale_temporaries(target);
+    const fs::path file = linked_file(target, ec);
+    remove_stale_temporaries_of(ec ? target : file);
 }
 
 void remove_temporaries_on_termination_signals() {
