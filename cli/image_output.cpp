@@ -22,15 +22,20 @@ void ramp(double t, float rgb[3]) {
     for (int c = 0; c < 3; ++c) rgb[c] = float(stops[i][c] + f * (stops[i + 1][c] - stops[i][c]));
 }
 
+std::vector<unsigned char> encode_image(OIIO::ImageBuf& image, const std::string& path, const std::string& format_name) {
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput proxy(bytes);
+    image.set_write_ioproxy(&proxy);
+    // `format_name` picks the encoder; `path` is only a name to it, as the bytes go to the proxy.
+    const bool encoded = image.write(path, OIIO::TypeUnknown, format_name);
+    image.set_write_ioproxy(nullptr);  // the proxy dies with this scope
+    if (!encoded) throw std::runtime_error(image.geterror());
+    return bytes;
+}
+
 void write_image(OIIO::ImageBuf& image, const std::string& path, const std::string& format_name) {
     write_file_atomically(path, [&](std::ofstream& out) {
-        std::vector<unsigned char> bytes;
-        OIIO::Filesystem::IOVecOutput proxy(bytes);
-        image.set_write_ioproxy(&proxy);
-        // `format_name` picks the encoder; `path` is only a name to it, as the bytes go to the proxy.
-        const bool encoded = image.write(path, OIIO::TypeUnknown, format_name);
-        image.set_write_ioproxy(nullptr);  // the proxy dies with this scope
-        if (!encoded) throw std::runtime_error(image.geterror());
+        const std::vector<unsigned char> bytes = encode_image(image, path, format_name);
         out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
     });
 }
@@ -92,9 +97,8 @@ OIIO::ImageBuf fetch_heatmap(const std::vector<int>& fetches, int width, int hei
     return image;
 }
 
-void write_fetch_heatmap(const std::vector<int>& fetches, int width, int height, const std::string& path) {
-    OIIO::ImageBuf image = fetch_heatmap(fetches, width, height, heatmap_scale(fetches));
-    write_png(image, path);
+OIIO::ImageBuf view_fetch_heatmap(const std::vector<int>& fetches, int width, int height) {
+    return fetch_heatmap(fetches, width, height, heatmap_scale(fetches));
 }
 
 OIIO::ImageBuf side_by_side(const std::vector<OIIO::ImageBuf>& images) {

@@ -10,10 +10,14 @@ namespace reliefdf::cli {
 /// Maps t in [0, 1] to a perceptually ordered ramp (dark blue -> teal -> yellow), for heat maps.
 void ramp(double t, float rgb[3]);
 
-/// Writes `image` through write_file_atomically, the one path every file reliefdf writes takes, in
-/// the format `format_name` names ("png", "openexr"). OIIO encodes into memory: ImageBuf::write with
-/// a write proxy is the same encoder and the same settings as ImageBuf::write to a file, so the bytes
-/// do not depend on where they go.
+/// `image` encoded in the format `format_name` names ("png", "openexr"), as the file `path` would hold
+/// it. OIIO encodes into memory: ImageBuf::write with a write proxy is the same encoder and the same
+/// settings as ImageBuf::write to a file, so the bytes do not depend on where they go. Throws
+/// std::runtime_error with OIIO's message.
+std::vector<unsigned char> encode_image(OIIO::ImageBuf& image, const std::string& path, const std::string& format_name);
+
+/// Writes encode_image's bytes through write_file_atomically, the one path every file reliefdf
+/// writes takes.
 void write_image(OIIO::ImageBuf& image, const std::string& path, const std::string& format_name);
 
 /// The top of a heat map's ramp for per-pixel fetch counts (row-major, -1 for pixels without a ray):
@@ -25,9 +29,9 @@ int heatmap_scale(const std::vector<int>& fetches);
 /// numbers and the label.
 OIIO::ImageBuf fetch_heatmap(const std::vector<int>& fetches, int width, int height, int scale, const std::string& label = "");
 
-/// fetch_heatmap on the view's own heatmap_scale and without a bar, written as a PNG (the same size
-/// as the render it belongs to).
-void write_fetch_heatmap(const std::vector<int>& fetches, int width, int height, const std::string& path);
+/// fetch_heatmap on the view's own heatmap_scale and without a bar (the same size as the render it
+/// belongs to).
+OIIO::ImageBuf view_fetch_heatmap(const std::vector<int>& fetches, int width, int height);
 
 /// Images side by side on a white sheet, in order, top-aligned, 8 pixels apart.
 OIIO::ImageBuf side_by_side(const std::vector<OIIO::ImageBuf>& images);

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
     } catch (const Error& e) {
         std::cerr << "reliefdf: error: " << one_line(e.what()) << "\n";
     } catch (const std::bad_alloc&) {
-        std::cerr << "reliefdf: error: out of memory (lower --max-voxels or the volume size)\n";
+        std::cerr << "reliefdf: error: out of memory (a smaller volume, frame or texture needs less)\n";
     } catch (const std::exception& e) {
         std::cerr << "reliefdf: error: " << one_line(e.what()) << "\n";
     }

@@ -17,11 +17,13 @@
 #include <vector>
 
 #include "commands.h"
+#include "file_identity.h"
 #include "image_output.h"
 #include "number_flag.h"
 #include "progress_bar.h"
 #include "reliefdf/io/atomic_file.h"
 #include "reliefdf/image/color_image_loader.h"
+#include "reliefdf/bake/bake_file.h"
 #include "reliefdf/bake/horizon_bake.h"
 #include "reliefdf/runtime/error.h"
 #include "reliefdf/runtime/relief_renderer.h"
@@ -41,6 +43,7 @@ struct RenderArgs {
     std::vector<double> light = {50, 120};      ///< elevation, azimuth (degrees)
     double distance = 1.2;
     int threads = 0;
+    std::uint64_t max_memory_mib = physical_memory_bytes() >> 20;
     bool quiet = false;
     bool gpu = false;  ///< the view rays through the GLSL tracer (reliefdf_gl)
     std::string visibility = "auto";
@@ -79,21 +82,78 @@ void trace_on_gpu(ReliefRenderer&, const Volume&) {
 }
 #endif
 
-void write_render(const ReliefRenderer& renderer, const std::string& path, const std::string& format) {
+/// The frame as `format` encodes it: linear float EXR, or 8-bit sRGB PNG.
+std::vector<unsigned char> encode_render(const ReliefRenderer& renderer, const std::string& path, const std::string& format) {
     const int w = renderer.width(), h = renderer.height();
     OIIO::ImageBuf linear(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT),
                           const_cast<Rgb*>(renderer.colours().data()));  // read only: ImageBuf wraps without copying
     if (format == "openexr") {
         OIIO::ImageBuf copy;
         copy.copy(linear);
-        write_image(copy, path, format);
-        return;
+        return encode_image(copy, path, format);
     }
     OIIO::ImageBuf srgb;
     if (!OIIO::ImageBufAlgo::colorconvert(srgb, linear, "linear", "sRGB")) throw Error("cannot encode sRGB: " + srgb.geterror());
     OIIO::ImageBuf bytes;
     if (!bytes.copy(srgb, OIIO::TypeDesc::UINT8)) throw Error("cannot encode sRGB: " + bytes.geterror());
-    write_image(bytes, path, format);
+    return encode_image(bytes, path, format);
+}
+
+/// The render and its heat map are written together: a failure writing either leaves neither.
+void write_render(const ReliefRenderer& renderer, const RenderArgs& args, const std::string& format) {
+    std::vector<std::vector<unsigned char>> encoded;
+    std::vector<FileWrite> files;
+    const auto add = [&](const std::string& path, std::vector<unsigned char> bytes) {
+        encoded.push_back(std::move(bytes));
+        files.push_back({path, [bytes = &encoded.back()](std::ofstream& out) {
+                             out.write(reinterpret_cast<const char*>(bytes->data()), std::streamsize(bytes->size()));
+                         }});
+    };
+    encoded.reserve(2);  // the writers point into it
+    add(args.output, encode_render(renderer, args.output, format));
+    if (!args.steps_out.empty()) {
+        OIIO::ImageBuf heatmap = view_fetch_heatmap(renderer.fetches(), renderer.width(), renderer.height());
+        add(args.steps_out, encode_image(heatmap, args.steps_out, "png"));
+    }
+    write_files_atomically(files);
+}
+
+/// What the render holds besides the colour texture, by upper estimates: the volume as read (with
+/// the surface and a horizon map), the horizon map it bakes at start, the frame, and the encoded
+/// outputs. Throws Error when that exceeds --max-memory; returns what is left for the texture, which
+/// load_color_image checks from the image's header before it reads a pixel.
+std::uint64_t memory_left(const RenderArgs& args, const Volume& volume) {
+    const std::uint64_t cells = std::uint64_t(volume.shape.width) * std::uint64_t(volume.shape.height);
+    std::uint64_t volume_bytes = volume.surface_depth.size() * sizeof(float);
+    for (const Grid& grid : volume.grids) volume_bytes += grid.values.size() * sizeof(float);
+    if (volume.horizon) volume_bytes += cells * std::uint64_t(volume.horizon->sectors()) * sizeof(float);
+    const std::uint64_t horizon_bytes = cells * std::uint64_t(args.horizon_sectors.value_or(HorizonOptions{}.sectors)) * sizeof(float);
+    const std::uint64_t pixels = std::uint64_t(args.render.width) * std::uint64_t(args.render.height);
+    // The float copy, the sRGB conversion and 8-bit copy, and the encoded bytes of the render and heat map.
+    const std::uint64_t output_bytes = pixels * (3 * sizeof(float) * 2 + 3 + 3 * 2);
+    const std::uint64_t needed = volume_bytes + horizon_bytes + ReliefRenderer::frame_bytes(args.render.width, args.render.height) +
+                                 output_bytes;
+    const std::uint64_t limit = args.max_memory_mib << 20;
+    if (needed > limit)
+        throw Error("this render (the volume, a " + std::to_string(args.render.width) + "x" + std::to_string(args.render.height) +
+                    " frame and its outputs) needs about " + std::to_string((needed >> 20) + 1) + " MiB, more than --max-memory " +
+                    std::to_string(args.max_memory_mib) + " MiB");
+    return limit - needed;
+}
+
+/// An output that is an input, or both outputs in one file, would replace what the render reads or
+/// the render itself: refused before any work, however the paths name the files (file_identity.h).
+void check_render_files(const RenderArgs& args) {
+    const FileIdentity output = file_identity(args.output);
+    if (!args.steps_out.empty() && file_identity(args.steps_out) == output)
+        throw UsageError("--steps-out and -o name the same file, " + reliefdf::quoted(args.output));
+    for (const std::string& input : {args.map, args.color}) {
+        if (input.empty()) continue;
+        const FileIdentity read = file_identity(input);
+        for (const std::string& written : {args.output, args.steps_out})
+            if (!written.empty() && file_identity(written) == read)
+                throw UsageError(reliefdf::quoted(written) + " is the input " + reliefdf::quoted(input) + ": a render never overwrites its inputs");
+    }
 }
 
 int run_render(RenderArgs& args) {
@@ -104,6 +164,7 @@ int run_render(RenderArgs& args) {
         if (fs::path(args.steps_out).extension() != ".png") throw UsageError("--steps-out must name a .png file");
         check_output_location(args.steps_out);
     }
+    check_render_files(args);
     const std::optional<std::pair<int, int>> size = parse_size(args.size);
     args.render.width = size->first;
     args.render.height = size->second;
@@ -113,17 +174,25 @@ int run_render(RenderArgs& args) {
     args.render.distance_tiles = args.distance;
     args.render.light_elevation_deg = args.light[0];
     args.render.light_azimuth_deg = args.light[1];
-    if (!(args.render.elevation_deg > 0)) throw UsageError("--camera: the elevation must be above 0 degrees");
+    if (!(args.render.elevation_deg > 0 && args.render.elevation_deg <= 90))
+        throw UsageError("--camera: the elevation must be in (0, 90] degrees, from above the plane to straight down");
     if (!(args.render.fov_deg > 0 && args.render.fov_deg < 180)) throw UsageError("--camera: the field of view must be in (0, 180)");
     if (args.gpu && args.render.spp > 0) throw UsageError("--gpu traces a frame's view rays, not the reference's (--spp)");
     if (double(args.render.width) * args.render.height > double(1 << 26))
         throw UsageError("--size " + args.size + " has more than 2^26 pixels");
+    // The reference intersects every sub-pixel ray exactly, at about 1-3 M rays/s on 2 cores: 2^32
+    // rays are about half an hour to an hour.
+    if (double(args.render.width) * args.render.height * args.render.spp > double(std::uint64_t(1) << 32))
+        throw UsageError("--size " + args.size + " with --spp " + std::to_string(args.render.spp) +
+                         " is more than 2^32 reference rays; lower either");
 
     const Volume volume = read_volume_with_surface(args.map, args.read, "render");
+    const std::uint64_t left = memory_left(args, volume);
     const HeightField field(volume.shape.width, volume.shape.height, volume.surface_depth, volume.wrap);
     const ReliefTracer tracer = tracer_for(volume, field, args.map);
     std::optional<MipPyramid> pyramid;
-    if (!args.color.empty()) pyramid.emplace(load_color_image(args.color, {.readers = args.color_readers}), volume.wrap);
+    if (!args.color.empty())
+        pyramid.emplace(load_color_image(args.color, {.readers = args.color_readers, .max_bytes = left}), volume.wrap);
 
     std::optional<tbb::global_control> thread_limit;
     if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
@@ -163,8 +232,7 @@ int run_render(RenderArgs& args) {
             });
         }
     }
-    write_render(renderer, args.output, format);
-    if (!args.steps_out.empty()) write_fetch_heatmap(renderer.fetches(), renderer.width(), renderer.height(), args.steps_out);
+    write_render(renderer, args, format);
     if (!args.quiet) {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::cerr << "wrote " << args.output << ": " << renderer.width() << "x" << renderer.height() << ", "
@@ -246,6 +314,9 @@ std::function<int()> add_render_command(CLI::App& app) {
                     "Texture footprint under parallax: plane (the top plane's Jacobian) or neighbours (differences of neighbouring hits)")
         ->check(one_of(parse_footprint_source, "plane or neighbours"))
         ->default_str(std::string(to_string(args->render.footprint)));
+    add_number(cmd, "--max-memory", args->max_memory_mib, std::uint64_t(1), std::uint64_t(1) << 40,
+               "Refuse renders whose estimated peak memory (volume, colour texture, frame and outputs) exceeds this many MiB "
+               "(default: this machine's physical memory)");
     add_number(cmd, "--threads", args->threads, 0, 1024, "Worker threads, 0 = all cores (the image does not depend on it)")
         ->capture_default_str();
     add_number(cmd, "--seed", args->render.seed, std::uint64_t(0), std::uint64_t(-1), "Seed of the reference's sub-pixel positions")

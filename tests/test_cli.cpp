@@ -1052,6 +1052,46 @@ std::vector<FailureCase> render_failures() {
         {.name = "RejectsStepsOutThatIsNoPng", .setup = default_map(),
          .args = {"render", "map.vdb", "-o", "out.png", "--steps-out", "steps.exr"}, .exit_code = kExitUsage,
          .mentions = {"--steps-out"}, .never_written = {"out.png", "steps.exr"}},
+        {.name = "RejectsACameraBeyondStraightDown", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--camera", "135,0,60"}, .exit_code = kExitUsage,
+         .mentions = {"--camera", "(0, 90]"}, .never_written = none_written},
+        {.name = "RejectsStepsOutNamingTheSameFileAsTheRender", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--steps-out", "./out.png"}, .exit_code = kExitUsage,
+         .mentions = {"--steps-out and -o name the same file"}, .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsARenderOverItsOwnMap",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             t.expect_bake({"in.png", "--slices", "4"}, "map.exr");
+         },
+         .args = {"render", "map.exr", "-o", "map.exr"}, .exit_code = kExitUsage,
+         .mentions = {"'map.exr' is the input 'map.exr'"}},
+        {.name = "RejectsAHeatMapOverTheColourImage", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--color", "in.png", "--steps-out", "in.png"},
+         .exit_code = kExitUsage, .mentions = {"'in.png' is the input 'in.png'"}, .never_written = {"out.png"}},
+        // The heat map cannot be written after the frame is rendered: neither file is left.
+        {.name = "LeavesNeitherFileWhenTheHeatMapCannotBeWritten",
+         .setup = [](const CliTest& t) {
+             default_map()(t);
+             fs::create_directory(t.path("ro"));
+             fs::permissions(t.path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
+         },
+         .args = {"render", "map.vdb", "-o", "out.png", "--size", "32x32", "--steps-out", "ro/steps.png"},
+         .mentions = {"ro/steps.png"}, .never_written = {"out.png", "ro/steps.png"}, .existing_output = "out.png",
+         .unprivileged = true},
+        {.name = "RejectsAFrameBeyondMaxMemoryBeforeRendering", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--size", "4096x4096", "--max-memory", "64"},
+         .mentions = {"4096x4096", "--max-memory 64 MiB"}, .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsAColourImageBeyondMaxMemoryFromItsHeader",
+         .setup = [](const CliTest& t) {
+             default_map()(t);
+             t.write_image("big.png", 1024, 1024, 3, OIIO::TypeDesc::UINT8, std::vector<float>(1024 * 1024 * 3, 0.5f));
+         },
+         .args = {"render", "map.vdb", "-o", "out.png", "--size", "16x16", "--color", "big.png", "--max-memory", "8"},
+         .mentions = {"decoding 'big.png' (1024x1024, 3 channels)", "--max-memory"}, .never_written = none_written,
+         .existing_output = "out.png"},
+        {.name = "RejectsMoreThan2To32ReferenceRays", .setup = default_map(),
+         .args = {"render", "map.vdb", "-o", "out.png", "--spp", "65536"}, .exit_code = kExitUsage,
+         .mentions = {"--spp 65536", "2^32"}, .never_written = none_written},
         {.name = "RejectsACameraBelowThePlane", .setup = default_map(),
          .args = {"render", "map.vdb", "-o", "out.png", "--camera", "0,30,60"}, .exit_code = kExitUsage,
          .mentions = {"--camera"}, .never_written = none_written},

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
+#include <utility>
 
 #include "image_input.h"
 #include "reliefdf/runtime/error.h"
@@ -22,12 +24,31 @@ bool is_srgb_encoded(const OIIO::ImageSpec& spec) {
     return !spec.format.is_floating_point();
 }
 
+/// The sides load_color_image resamples a w × h image to.
+std::pair<int, int> texture_sides(int w, int h, bool power_of_two) {
+    if (!power_of_two) return {w, h};
+    return {int(std::min(8192u, std::bit_ceil(unsigned(w)))), int(std::min(8192u, std::bit_ceil(unsigned(h))))};
+}
+
 }  // namespace
+
+std::uint64_t color_image_peak_bytes(int width, int height, int channels, bool power_of_two) {
+    const auto [tw, th] = texture_sides(width, height, power_of_two);
+    const std::uint64_t source = std::uint64_t(width) * std::uint64_t(height), texels = std::uint64_t(tw) * std::uint64_t(th);
+    const std::uint64_t per_source = 2 * std::uint64_t(std::max(channels, 1)) * sizeof(float) + 2 * 3 * sizeof(float);
+    const std::uint64_t per_texel = 3 * 3 * sizeof(float) + (4 * sizeof(Rgb) + 2) / 3;
+    return source * per_source + texels * per_texel;
+}
 
 ColorImage load_color_image(const std::filesystem::path& path, const ColorImageOptions& options) {
     auto in = open_image_checked(path, options.readers);
     const OIIO::ImageSpec spec = in->spec();
     check_claimed_size(path, spec, options.max_pixels);
+    if (const std::uint64_t peak = color_image_peak_bytes(spec.width, spec.height, spec.nchannels, options.power_of_two);
+        peak > options.max_bytes)
+        throw Error("decoding " + quoted(path) + " (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) + ", " +
+                    std::to_string(spec.nchannels) + " channels) needs about " + std::to_string((peak >> 20) + 1) +
+                    " MiB, more than the " + std::to_string(options.max_bytes >> 20) + " MiB left under --max-memory");
     const std::vector<float> samples = read_all_channels(path, *in);
     const int nc = spec.nchannels, w = spec.width, h = spec.height;
     std::vector<float> rgb(std::size_t(w) * std::size_t(h) * 3);
@@ -49,11 +70,7 @@ ColorImage load_color_image(const std::filesystem::path& path, const ColorImageO
             throw Error("cannot convert " + quoted(path) + " to linear RGB: " + first_line(linear.geterror()));
         image = std::move(linear);
     }
-    int tw = w, th = h;
-    if (options.power_of_two) {
-        tw = int(std::min(8192u, std::bit_ceil(unsigned(w))));
-        th = int(std::min(8192u, std::bit_ceil(unsigned(h))));
-    }
+    const auto [tw, th] = texture_sides(w, h, options.power_of_two);
     if (tw != w || th != h) {
         OIIO::ImageBuf resized;
         if (!OIIO::ImageBufAlgo::resize(resized, image, "", 0.0f, OIIO::ROI(0, tw, 0, th, 0, 1, 0, 3)))

@@ -207,6 +207,10 @@ Rgb ReliefRenderer::reference_pixel(int px, int py, int& fetches) const {
     return {float(r / n), float(g / n), float(b / n)};
 }
 
+std::uint64_t ReliefRenderer::frame_bytes(int width, int height) {
+    return std::uint64_t(std::max(width, 0)) * std::uint64_t(std::max(height, 0)) * (sizeof(PixelHit) + sizeof(Rgb) + sizeof(int));
+}
+
 void ReliefRenderer::trace_rows(int first, int last) {
     if (options_.spp > 0) return;
     for (int py = first; py < last; ++py)

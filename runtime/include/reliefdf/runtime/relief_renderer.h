@@ -73,6 +73,10 @@ public:
     /// a camera that does not look down at the tile, or spp outside [0, 65536].
     ReliefRenderer(const ReliefTracer& tracer, const HeightField& surface, const MipPyramid* colour, RenderOptions options);
 
+    /// The bytes a renderer of a width × height frame holds: its per-pixel hits, colours and fetch
+    /// counts (what a caller adds to the volume, texture and output for a memory guard).
+    static std::uint64_t frame_bytes(int width, int height);
+
     int width() const { return options_.width; }
     int height() const { return options_.height; }
 
