@@ -221,24 +221,24 @@ std::optional<std::string> channel_problem(const Imf::Header& header, const std:
     return std::nullopt;
 }
 
-Volume read_exr_file(const fs::path& path) {
-    bool tiled = false, deep = false, multi_part = false;
-    if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multi_part))
-        throw Error(quoted(path) + " is not a readable EXR file: not an OpenEXR image");
-    // OpenEXR's C++ reader allocates what the headers declare before reading it (exr_file_check.h).
-    if (auto problem = exr_file_problem(path)) throw Error(quoted(path) + " is not a readable EXR file: " + one_line(*problem));
-    if (tiled || deep || multi_part)
-        throw_invalid(path, std::string("it is a ") + (multi_part ? "multi-part" : deep ? "deep" : "tiled") +
-                                " image, expected single-part scanline");
+/// What the header of a volume atlas says: the atlas, the volume without its values (shape, wrap,
+/// source, bake parameters, grid names and parameters), and which optional channels it holds. Every
+/// field is checked, and every channel the rows will read (channel_problem).
+struct ExrVolumeHeader {
+    Atlas atlas;
+    Volume volume;
+    bool has_surface = false;
+    std::optional<HorizonHeader> horizon;
+};
 
-    Imf::InputFile file(path.c_str());
-    const Imf::Header& header = file.header();
-
+ExrVolumeHeader read_volume_header(const Imf::Header& header, const fs::path& path) {
     const HeaderAttributes attributes(header);
     const MetadataReader read(attributes, path);
-    const int version = read.format_version(kAttrFormatVersion);
+    ExrVolumeHeader out;
+    Volume& volume = out.volume;
+    volume.format_version = read.format_version(kAttrFormatVersion);
 
-    Atlas atlas;
+    Atlas& atlas = out.atlas;
     VolumeShape& shape = atlas.shape;
     shape.width = read.dimension(kAttrWidth);
     shape.height = read.dimension(kAttrHeight);
@@ -264,27 +264,23 @@ Volume read_exr_file(const fs::path& path) {
     atlas.width = static_cast<int>(atlas_width);  // equal to a window coordinate + 1, so it fits
     atlas.height = static_cast<int>(atlas_height);
 
-    Volume volume;
-    volume.format_version = version;
     volume.shape = shape;
     volume.wrap = read.wrap(kAttrWrap);
     volume.source = read.text(kAttrSource);
 
-    bool has_surface = false;
     if (const auto* flag = header.findTypedAttribute<Imf::IntAttribute>(kAttrSurface)) {
         if (flag->value() != 1) throw_invalid(path, "attribute '" + kAttrSurface + "' is " + std::to_string(flag->value()) + ", expected 1");
         if (auto problem = channel_problem(header, std::string(kSurfaceName), false, "the surface has no channel"))
             throw_invalid(path, *problem);
-        has_surface = true;
+        out.has_surface = true;
     } else if (header.find(kAttrSurface) != header.end()) {
         throw_invalid(path, "attribute '" + kAttrSurface + "' is not an int");
     }
     // The horizon map: present when its sector count is.
-    std::optional<HorizonHeader> horizon;
     if (header.find(variant_prefix(kHorizonName) + kParamHorizonSectors) != header.end()) {
-        horizon = read.horizon(variant_prefix(kHorizonName));
-        if (auto problem = horizon_size_problem(shape, horizon->sectors)) throw_invalid(path, *problem);
-        for (int c = 0; c < horizon_channels(atlas, horizon->sectors); ++c) {
+        out.horizon = read.horizon(variant_prefix(kHorizonName));
+        if (auto problem = horizon_size_problem(shape, out.horizon->sectors)) throw_invalid(path, *problem);
+        for (int c = 0; c < horizon_channels(atlas, out.horizon->sectors); ++c) {
             const std::string name = horizon_channel(c);
             if (auto problem = channel_problem(header, name, false, "the horizon map has no channel '" + name + "'"))
                 throw_invalid(path, *problem);
@@ -301,6 +297,16 @@ Volume read_exr_file(const fs::path& path) {
     }
     volume.bake = read.parameters(kAttrBakePrefix);
     for (Grid& grid : volume.grids) grid.parameters = read.parameters(variant_prefix(grid.name));
+    return out;
+}
+
+/// The values of every channel the header named, one band of tiles (H scanlines) at a time, into
+/// the grids, the surface samples and the horizon map of `header.volume`.
+Volume read_volume_rows(Imf::InputFile& file, ExrVolumeHeader header, const fs::path& path) {
+    const Atlas& atlas = header.atlas;
+    const VolumeShape& shape = atlas.shape;
+    Volume& volume = header.volume;
+    const std::optional<HorizonHeader>& horizon = header.horizon;
     std::vector<std::vector<float>> horizon_bands(horizon ? std::size_t(horizon_channels(atlas, horizon->sectors)) : 0,
                                                   std::vector<float>(atlas.band_size()));
     std::vector<float> horizon_values(horizon ? std::size_t(shape.width) * std::size_t(shape.height) *
@@ -310,17 +316,17 @@ Volume read_exr_file(const fs::path& path) {
     // The library converts HALF channels into these FLOAT slices.
     std::vector<std::vector<float>> bands(volume.grids.size(), std::vector<float>(atlas.band_size()));
     for (Grid& grid : volume.grids) grid.values.resize(shape.voxel_count());
-    std::vector<float> surface(has_surface ? atlas.band_size() : 0);
+    std::vector<float> surface(header.has_surface ? atlas.band_size() : 0);
     for (int row = 0; row < atlas.layout.rows; ++row) {
         Imf::FrameBuffer frame;
         for (std::size_t g = 0; g < bands.size(); ++g)
             frame.insert(volume.grids[g].name, atlas.band_slice(bands[g], row));
-        if (has_surface && row == 0) frame.insert(std::string(kSurfaceName), atlas.band_slice(surface, 0));
+        if (header.has_surface && row == 0) frame.insert(std::string(kSurfaceName), atlas.band_slice(surface, 0));
         for (std::size_t c = 0; c < horizon_bands.size(); ++c)
             frame.insert(horizon_channel(int(c)), atlas.band_slice(horizon_bands[c], row));
         file.setFrameBuffer(frame);
         file.readPixels(row * shape.height, (row + 1) * shape.height - 1);
-        if (has_surface && row == 0) {
+        if (header.has_surface && row == 0) {
             volume.surface_depth.resize(std::size_t(shape.width) * std::size_t(shape.height));
             for (int j = 0; j < shape.height; ++j)
                 std::copy_n(surface.begin() + std::ptrdiff_t(std::size_t(j) * std::size_t(atlas.width)), shape.width,
@@ -341,7 +347,22 @@ Volume read_exr_file(const fs::path& path) {
     if (horizon)
         volume.horizon = make_horizon(shape, volume.wrap, horizon->sectors, horizon->min_elevation_deg,
                                       std::move(horizon_values), path);
-    return volume;  // values are checked for finiteness by the caller
+    return std::move(volume);  // values are checked for finiteness by the caller
+}
+
+/// A volume atlas: the file's kind and OpenEXR's header bounded first (exr_file_check.h), then
+/// the header, then the rows.
+Volume read_exr_file(const fs::path& path) {
+    bool tiled = false, deep = false, multi_part = false;
+    if (!Imf::isOpenExrFile(path.c_str(), tiled, deep, multi_part))
+        throw Error(quoted(path) + " is not a readable EXR file: not an OpenEXR image");
+    // OpenEXR's C++ reader allocates what the headers declare before reading it (exr_file_check.h).
+    if (auto problem = exr_file_problem(path)) throw Error(quoted(path) + " is not a readable EXR file: " + one_line(*problem));
+    if (tiled || deep || multi_part)
+        throw_invalid(path, std::string("it is a ") + (multi_part ? "multi-part" : deep ? "deep" : "tiled") +
+                                " image, expected single-part scanline");
+    Imf::InputFile file(path.c_str());
+    return read_volume_rows(file, read_volume_header(file.header(), path), path);
 }
 
 }  // namespace

@@ -285,10 +285,13 @@ void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOption
     out.write(trailer.data(), static_cast<std::streamsize>(trailer.size()));
 }
 
-Volume read_vdb(const fs::path& path, const VolumeReadOptions& options) {
-    openvdb::initialize();
-    // The bytes are read once and both verified and parsed from memory, so what OpenVDB parses is what
-    // was verified even if the file changes meanwhile.
+namespace {
+
+/// The grids of the file at `path` as OpenVDB parses them, from bytes read once and verified against
+/// the integrity trailer first (so what OpenVDB parses is what was verified, even if the file changes
+/// meanwhile), with the trailer; no grid, or two of one name, is refused.
+std::pair<openvdb::GridPtrVecPtr, std::optional<VdbTrailer>> parse_vdb_file(const fs::path& path,
+                                                                            const VolumeReadOptions& options) {
     std::string bytes = read_file_bytes(path);
     const std::optional<VdbTrailer> trailer = verify_vdb_trailer(bytes, path);
     if (trailer) {
@@ -304,6 +307,36 @@ Volume read_vdb(const fs::path& path, const VolumeReadOptions& options) {
         if (std::any_of(grids->begin(), grid, same_name))
             throw_invalid(path, "two grids are named '" + (*grid)->getName() + "'");
     }
+    return {grids, trailer};
+}
+
+/// The active voxels of `grid`, which must lie inside `bbox`, with a finite background (inactive
+/// voxels read as the background, so it must be a valid value as well).
+openvdb::CoordBBox checked_active_box(const openvdb::FloatGrid& grid, const openvdb::CoordBBox& bbox, const fs::path& path) {
+    const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
+    if (!active.empty() && !bbox.isInside(active))
+        throw_invalid(path, grid_label(grid) + " has active voxels outside the volume (" +
+                                std::to_string(active.min().x()) + ".." + std::to_string(active.max().x()) + ", " +
+                                std::to_string(active.min().y()) + ".." + std::to_string(active.max().y()) + ", " +
+                                std::to_string(active.min().z()) + ".." + std::to_string(active.max().z()) + ")");
+    if (!std::isfinite(grid.background())) throw_invalid(path, grid_label(grid) + " has a non-finite background value");
+    return active;
+}
+
+/// The values of `grid` over `bbox`, x fastest, into `out` (bbox.volume() floats); the grid's tree is
+/// cleared after, as the dense copy replaces it.
+void copy_values_and_clear(openvdb::GridBase& base, const openvdb::CoordBBox& bbox, float* out) {
+    auto& grid = static_cast<openvdb::FloatGrid&>(base);
+    DenseXyz dense(bbox, out);
+    openvdb::tools::copyToDense(grid, dense);
+    grid.clear();
+}
+
+}  // namespace
+
+Volume read_vdb(const fs::path& path, const VolumeReadOptions& options) {
+    openvdb::initialize();
+    const auto [grids, trailer] = parse_vdb_file(path, options);
 
     Volume volume;
     GridHeader first;
@@ -326,51 +359,33 @@ Volume read_vdb(const fs::path& path, const VolumeReadOptions& options) {
         }
         check_transform(*grid, volume.shape, path);
 
-        std::optional<HorizonHeader> horizon;
-        if (grid->getName() == kHorizonName) {
-            const GridMetadata meta(*grid);
-            horizon = MetadataReader(meta, path).horizon(kMetaParamPrefix);
-            if (auto problem = horizon_size_problem(volume.shape, horizon->sectors)) throw_invalid(path, *problem);
-        }
-        const openvdb::CoordBBox bbox =
-            horizon ? horizon_bbox(volume.shape, horizon->sectors) : index_bbox(volume.shape);
-        const openvdb::CoordBBox active = grid->evalActiveVoxelBoundingBox();
-        if (!active.empty() && !bbox.isInside(active))
-            throw_invalid(path, grid_label(*grid) + " has active voxels outside the volume (" +
-                                    std::to_string(active.min().x()) + ".." + std::to_string(active.max().x()) + ", " +
-                                    std::to_string(active.min().y()) + ".." + std::to_string(active.max().y()) + ", " +
-                                    std::to_string(active.min().z()) + ".." + std::to_string(active.max().z()) + ")");
-        // Inactive voxels read as the background, so it must be a valid value as well.
-        if (!std::isfinite(grid->background()))
-            throw_invalid(path, grid_label(*grid) + " has a non-finite background value");
-
         if (grid->getName() == kSurfaceName) {
+            const openvdb::CoordBBox active = checked_active_box(*grid, index_bbox(volume.shape), path);
             if (!active.empty() && active.max().z() > 0)
                 throw_invalid(path, grid_label(*grid) + " has active voxels beyond its single slice");
             const openvdb::CoordBBox plane(openvdb::Coord(0, 0, 0),
                                            openvdb::Coord(volume.shape.width - 1, volume.shape.height - 1, 0));
             volume.surface_depth.resize(std::size_t(volume.shape.width) * std::size_t(volume.shape.height));
-            DenseXyz dense(plane, volume.surface_depth.data());
-            openvdb::tools::copyToDense(*grid, dense);
-            (*grids)[g]->clear();  // its tree is no longer needed beside the dense copy
-            continue;
-        }
-        if (horizon) {
+            copy_values_and_clear(*(*grids)[g], plane, volume.surface_depth.data());
+        } else if (grid->getName() == kHorizonName) {
+            const GridMetadata meta(*grid);
+            const HorizonHeader horizon = MetadataReader(meta, path).horizon(kMetaParamPrefix);
+            if (auto problem = horizon_size_problem(volume.shape, horizon.sectors)) throw_invalid(path, *problem);
+            const openvdb::CoordBBox bbox = horizon_bbox(volume.shape, horizon.sectors);
+            checked_active_box(*grid, bbox, path);
             std::vector<float> values(std::size_t(bbox.volume()));
-            DenseXyz dense(bbox, values.data());
-            openvdb::tools::copyToDense(*grid, dense);
-            (*grids)[g]->clear();
-            volume.horizon = make_horizon(volume.shape, volume.wrap, horizon->sectors, horizon->min_elevation_deg,
+            copy_values_and_clear(*(*grids)[g], bbox, values.data());
+            volume.horizon = make_horizon(volume.shape, volume.wrap, horizon.sectors, horizon.min_elevation_deg,
                                           std::move(values), path);
-            continue;
+        } else {
+            const openvdb::CoordBBox bbox = index_bbox(volume.shape);
+            checked_active_box(*grid, bbox, path);
+            Grid& out = volume.grids.emplace_back();
+            out.name = grid->getName();
+            out.parameters = std::move(header.parameters);
+            out.values.resize(volume.shape.voxel_count());
+            copy_values_and_clear(*(*grids)[g], bbox, out.values.data());
         }
-        Grid& out = volume.grids.emplace_back();
-        out.name = grid->getName();
-        out.parameters = std::move(header.parameters);
-        out.values.resize(volume.shape.voxel_count());
-        DenseXyz dense(bbox, out.values.data());
-        openvdb::tools::copyToDense(*grid, dense);
-        (*grids)[g]->clear();
     }
     if (trailer) check_against_trailer(volume, grids->size(), *trailer, path);
     return volume;  // values are checked for finiteness by the caller
