@@ -5,7 +5,7 @@ add_library(reliefdf_bake
   src/horizon_bake.cpp
   src/donnelly_distance.cpp
   src/refined_distance.cpp
-  src/refined_exact.cpp
+  src/refined_unsafe.cpp
   src/relaxed_cone_map.cpp
   src/bake_volume.cpp
   src/bake_file.cpp

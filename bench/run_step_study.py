@@ -15,7 +15,7 @@ Storage (the `storage` column):
   trilinear    the safe maps read by trilinear lookups: donnelly (stepped with -m), refined, cones
   nearest      the safe cell-min maps read by nearest lookups (`bake --lookup nearest`), when the
                reliefdf under test has that flag
-  unsafe       the paper's storage: donnelly_exact and refined_exact (they can tunnel)
+  unsafe       the paper's storage: donnelly_unsafe and refined_unsafe (they can tunnel)
 
 usage: bench/run_step_study.py [--rays N] [--reliefdf PATH] [--out PREFIX] [--maps a,b]
                                [--only base,depth,angle,resolution] [--storage trilinear,nearest,unsafe]
@@ -88,7 +88,7 @@ def settings(maps, only, nearest):
             if nearest and label in ("1x1", "grazing 4x2"):
                 add(group, m, resize, depth, angle, "nearest", label, ["--variant", "both", "--lookup", "nearest"] + flags)
         if unsafe:
-            add(group, m, resize, depth, angle, "unsafe", "1x1", ["--variant", "donnelly,donnelly_exact,refined_exact"])
+            add(group, m, resize, depth, angle, "unsafe", "1x1", ["--variant", "donnelly,donnelly_unsafe,refined_unsafe"])
 
     sweep_maps = [m for m in maps if m in ("rocks", "favour")]
     few = [b for b in BINNINGS if b[0] in ("1x1", "grazing 4x2")]
@@ -155,7 +155,7 @@ def main():
                     continue
                 # The grids a variant steps: cones need the cone maps and the refined map (the shaders'
                 # border fallback); every variant falls back to donnelly outside the cone.
-                stepped = {"donnelly": 1, "refined": 2, "donnelly_exact": 1, "refined_exact": 2,
+                stepped = {"donnelly": 1, "refined": 2, "donnelly_unsafe": 1, "refined_unsafe": 2,
                            "cones": 2 + sum(1 for g in grids if g.startswith("cone"))}[variant]
                 f = fixed[variant]
                 rows.append(dict(s, flags=" ".join(s["flags"]), variant=variant, grids=stepped,
@@ -184,7 +184,7 @@ def name(r):
     if r["variant"] == "donnelly":
         return "donnelly − m"
     if r["storage"] == "unsafe":
-        return r["variant"] + " (unsafe)"
+        return r["variant"]
     what = "refined" if r["variant"] == "refined" else "cones " + r["binning"]
     return what + (" nearest" if r["storage"] == "nearest" else "")
 
@@ -258,7 +258,7 @@ def breakdown_tables(rows):
     """Where the steps go (base setting): mean steps per ray by the height of their sample point above
     the surface, and mean steps by the ray's polar angle, for donnelly, the best safe cones and the
     paper's storage."""
-    chosen = ["donnelly − m", "cones grazing 4x2", "cones grazing 4x2 nearest", "refined_exact (unsafe)"]
+    chosen = ["donnelly − m", "cones grazing 4x2", "cones grazing 4x2 nearest", "refined_unsafe"]
     base = [r for r in rows if r["group"] == "base" and name(r) in chosen and r.get("steps_by_height")]
     if not base:
         return []
@@ -291,7 +291,7 @@ def svg_plot(rows):
     families = {"trilinear, equal bands": ["refined", "cones 2x4", "cones 3x8"],
                 "trilinear, grazing bands": ["refined", "cones grazing 4x1", "cones grazing 3x2", "cones grazing 4x2"],
                 "nearest (cell-min)": ["refined nearest", "cones grazing 4x2 nearest"],
-                "unsafe (paper storage)": ["donnelly_exact (unsafe)", "refined_exact (unsafe)"]}
+                "unsafe (paper storage)": ["donnelly_unsafe", "refined_unsafe"]}
     colours = ["#1f77b4", "#2ca02c", "#9467bd", "#d62728"]
     points = {}
     for fam, names in families.items():

@@ -20,13 +20,13 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
                       flags.file.bake.variant = v.safe;
                       flags.file.bake.unsafe = v.unsafe;
                   },
-                  "Map variants to bake, comma-separated: donnelly, refined or both, and the unsafe donnelly_exact and "
-                  "refined_exact")
+                  "Map variants to bake, comma-separated: donnelly, refined or both, plus donnelly_unsafe and "
+                  "refined_unsafe")
                ->check(CLI::Validator(
                    [](const std::string& text) {
                        return parse_bake_variants(text) ? std::string()
-                                                        : "expected donnelly, refined or both, and/or donnelly_exact, "
-                                                          "refined_exact, comma-separated, each once";
+                                                        : "expected donnelly, refined or both, and/or donnelly_unsafe, "
+                                                          "refined_unsafe, comma-separated, each once";
                    },
                    "LIST"))
                ->default_str(std::string(to_string(flags.file.bake.variant))));

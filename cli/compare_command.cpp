@@ -106,9 +106,9 @@ std::vector<TracerVariant> tracer_variants(const Volume& volume, const ReliefTra
     if (volume.find(kDonnellyGrid)) add(TraceVariant::Donnelly);
     if (volume.find(kRefinedGrid)) add(TraceVariant::Refined);
     if (tracer.binning()) add(TraceVariant::Cones);
-    if (volume.find(kDonnellyExactGrid)) add(TraceVariant::DonnellyExact);
-    if (volume.find(kRefinedExactGrid)) add(TraceVariant::RefinedExact);
-    if (methods.empty()) throw Error("'" + map + "' has no donnelly, refined, donnelly_exact or refined_exact grid");
+    if (volume.find(kDonnellyUnsafeGrid)) add(TraceVariant::DonnellyUnsafe);
+    if (volume.find(kRefinedUnsafeGrid)) add(TraceVariant::RefinedUnsafe);
+    if (methods.empty()) throw Error("'" + map + "' has no donnelly, refined, donnelly_unsafe or refined_unsafe grid");
     return methods;
 }
 

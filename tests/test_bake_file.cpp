@@ -238,9 +238,9 @@ TEST(CanonicalBakeOptions, ChangesWithEveryOptionThatChangesTheBytesAndWithNoOth
     EXPECT_TRUE(differs([](FileBakeOptions& o) { o.bake.cone_bins = 8; }));
     EXPECT_TRUE(differs([](FileBakeOptions& o) { o.bake.cone_sectors = 2; }));
     EXPECT_TRUE(differs([](FileBakeOptions& o) { o.bake.cone_band_spacing = BandSpacing::Grazing; }));
-    EXPECT_TRUE(differs([](FileBakeOptions& o) { o.bake.unsafe.donnelly_exact = true; }));
+    EXPECT_TRUE(differs([](FileBakeOptions& o) { o.bake.unsafe.donnelly_unsafe = true; }));
     EXPECT_TRUE(differs([](FileBakeOptions& o) { o.bake.lookup = Lookup::Nearest; }));
-    EXPECT_TRUE(differs([](FileBakeOptions& o) { o.bake.unsafe.refined_exact = true; }));
+    EXPECT_TRUE(differs([](FileBakeOptions& o) { o.bake.unsafe.refined_unsafe = true; }));
     EXPECT_TRUE(differs([](FileBakeOptions& o) { o.bake.horizon = HorizonOptions{}; }));
     EXPECT_TRUE(differs([](FileBakeOptions& o) { o.depth = 1.5; }));
     EXPECT_TRUE(differs([](FileBakeOptions& o) { o.resize = std::pair{8, 8}; }));

@@ -152,43 +152,53 @@ TEST(BakeVolume, ParsesAndNamesItsVariants) {
 }
 
 TEST(BakeVolume, ParsesVariantListsWithTheUnsafeVariantsEachOnce) {
-    const std::optional<BakeVariants> all = parse_bake_variants("both,donnelly_exact,refined_exact");
+    const std::optional<BakeVariants> all = parse_bake_variants("both,donnelly_unsafe,refined_unsafe");
     ASSERT_TRUE(all);
     EXPECT_EQ(all->safe, BakeVariant::Both);
-    EXPECT_TRUE(all->unsafe.donnelly_exact && all->unsafe.refined_exact);
-    EXPECT_EQ(to_string(*all), "both,donnelly_exact,refined_exact");
+    EXPECT_TRUE(all->unsafe.donnelly_unsafe && all->unsafe.refined_unsafe);
+    EXPECT_EQ(to_string(*all), "both,donnelly_unsafe,refined_unsafe");
     EXPECT_EQ(parse_bake_variants("refined,donnelly")->safe, BakeVariant::Both);
-    const std::optional<BakeVariants> unsafe_only = parse_bake_variants("refined_exact");
+    const std::optional<BakeVariants> unsafe_only = parse_bake_variants("refined_unsafe");
     ASSERT_TRUE(unsafe_only);
     EXPECT_EQ(unsafe_only->safe, BakeVariant::None);
-    EXPECT_EQ(to_string(*unsafe_only), "refined_exact");
-    for (const char* text : {"donnelly", "refined", "both", "donnelly,refined_exact"})
+    EXPECT_EQ(to_string(*unsafe_only), "refined_unsafe");
+    for (const char* text : {"donnelly", "refined", "both", "donnelly,refined_unsafe"})
         EXPECT_EQ(to_string(*parse_bake_variants(text)), text);
-    for (const char* bad : {"", ",", "donnelly,", "both,refined", "refined_exact,refined_exact", "cones", "donnelly exact",
+    for (const char* bad : {"", ",", "donnelly,", "both,refined", "refined_unsafe,refined_unsafe", "cones", "donnelly exact",
                             "Donnelly"})
         EXPECT_EQ(parse_bake_variants(bad), std::nullopt) << "'" << bad << "'";
+}
+
+TEST(BakeVolume, TakesTheUnsafeVariantsUnderTheNamesOfEarlierFilesAndGivesTheirCurrentNames) {
+    const std::optional<BakeVariants> earlier = parse_bake_variants("donnelly,donnelly_exact,refined_exact");
+    ASSERT_TRUE(earlier);
+    EXPECT_EQ(earlier->safe, BakeVariant::Donnelly);
+    EXPECT_TRUE(earlier->unsafe.donnelly_unsafe && earlier->unsafe.refined_unsafe);
+    EXPECT_EQ(to_string(*earlier), "donnelly,donnelly_unsafe,refined_unsafe");
+    // Two spellings of one variant name it twice.
+    EXPECT_EQ(parse_bake_variants("refined_exact,refined_unsafe"), std::nullopt);
 }
 
 TEST(BakeVolume, AddsTheUnsafeVariantsMarkedUnsafeAfterTheSafeGrids) {
     const HeightField field = field_of(test::random_map(9, 7, 3));
     BakeOptions o = options_for(BakeVariant::Both, 2);
-    o.unsafe = {.donnelly_exact = true, .refined_exact = true};
+    o.unsafe = {.donnelly_unsafe = true, .refined_unsafe = true};
     EXPECT_EQ(grid_count(o), 6);
     const Volume v = bake_volume(field, o);
-    EXPECT_EQ(names(v), (std::vector<std::string>{"donnelly", "refined", "cone0", "cone1", "donnelly_exact", "refined_exact"}));
+    EXPECT_EQ(names(v), (std::vector<std::string>{"donnelly", "refined", "cone0", "cone1", "donnelly_unsafe", "refined_unsafe"}));
     for (const Grid& g : v.grids)
-        EXPECT_EQ(is_safe(g), g.name != kDonnellyExactGrid && g.name != kRefinedExactGrid) << g.name;
-    // donnelly_exact is the Donnelly map itself (stepped without -m); refined_exact is r, never below it.
-    EXPECT_EQ(v.find(kDonnellyExactGrid)->values, v.find(kDonnellyGrid)->values);
-    EXPECT_EQ(number(*v.find(kRefinedExactGrid), kParamMaxAngleDeg), o.max_angle_deg);
-    const std::vector<float>& exact = v.find(kRefinedExactGrid)->values;
+        EXPECT_EQ(is_safe(g), g.name != kDonnellyUnsafeGrid && g.name != kRefinedUnsafeGrid) << g.name;
+    // donnelly_unsafe is the Donnelly map itself (stepped without -m); refined_unsafe is r, never below it.
+    EXPECT_EQ(v.find(kDonnellyUnsafeGrid)->values, v.find(kDonnellyGrid)->values);
+    EXPECT_EQ(number(*v.find(kRefinedUnsafeGrid), kParamMaxAngleDeg), o.max_angle_deg);
+    const std::vector<float>& r = v.find(kRefinedUnsafeGrid)->values;
     const std::vector<float>& donnelly = v.find(kDonnellyGrid)->values;
-    for (std::size_t i = 0; i < exact.size(); ++i) ASSERT_GE(exact[i], donnelly[i] - 1e-5f) << i;
+    for (std::size_t i = 0; i < r.size(); ++i) ASSERT_GE(r[i], donnelly[i] - 1e-5f) << i;
     // The unsafe grids alone are a volume too, and the tracer steps it.
     BakeOptions only = options_for(BakeVariant::None);
-    only.unsafe.refined_exact = true;
+    only.unsafe.refined_unsafe = true;
     const Volume alone = bake_volume(field, only);
-    EXPECT_EQ(names(alone), std::vector<std::string>{kRefinedExactGrid});
+    EXPECT_EQ(names(alone), std::vector<std::string>{kRefinedUnsafeGrid});
     EXPECT_NO_THROW(ReliefTracer(alone, field));
     EXPECT_THROW(bake_volume(field, options_for(BakeVariant::None)), std::invalid_argument);  // no grid at all
 }

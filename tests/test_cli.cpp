@@ -1255,10 +1255,10 @@ INSTANTIATE_TEST_SUITE_P(
                       std::vector<std::string>{"--variant", "nope", "--variant"},
                       std::vector<std::string>{"--variant", "refined", "--lookup", "bilinear", "--lookup"},
                       std::vector<std::string>{"--variant", "both,refined", "--variant"},
-                      std::vector<std::string>{"--variant", "refined_exact,refined_exact", "--variant"},
+                      std::vector<std::string>{"--variant", "refined_unsafe,refined_unsafe", "--variant"},
                       std::vector<std::string>{"--variant", "donnelly,", "--variant"},
                       std::vector<std::string>{"--variant", "refined", "--cone-band-spacing", "log", "--cone-band-spacing"},
-                      std::vector<std::string>{"--variant", "refined_exact", "--cones", "4", "--cones"},  // cones need refined
+                      std::vector<std::string>{"--variant", "refined_unsafe", "--cones", "4", "--cones"},  // cones need refined
                       std::vector<std::string>{"--channel", "-1", "--channel"},
                       std::vector<std::string>{"--channel", "red", "--channel"},
                       std::vector<std::string>{"--max-voxels", "0", "--max-voxels"},
@@ -1593,12 +1593,12 @@ TEST_F(CliRoundTrip, UnsafeVariantsAreMarkedUnsafeInBothFormatsAndCompared) {
     write_default_png();
     for (const std::string output : {"unsafe.vdb", "unsafe.exr"}) {
         SCOPED_TRACE(output);
-        expect_bake({"in.png", "--slices", "4", "--depth", "3", "--variant", "donnelly,donnelly_exact,refined_exact", "--max-angle",
+        expect_bake({"in.png", "--slices", "4", "--depth", "3", "--variant", "donnelly,donnelly_unsafe,refined_unsafe", "--max-angle",
                      "70"},
                     output);
         const json j = info_json(output);
         ASSERT_EQ(j["grids"].size(), 3u) << j.dump(2);
-        const std::vector<std::string> names{"donnelly", "donnelly_exact", "refined_exact"};
+        const std::vector<std::string> names{"donnelly", "donnelly_unsafe", "refined_unsafe"};
         for (std::size_t g = 0; g < names.size(); ++g) {
             EXPECT_EQ(j["grids"][g]["name"], names[g]);
             EXPECT_EQ(j["grids"][g]["safe"].get<bool>(), g == 0) << names[g];
@@ -1612,7 +1612,7 @@ TEST_F(CliRoundTrip, UnsafeVariantsAreMarkedUnsafeInBothFormatsAndCompared) {
         const RunResult compared = run({"compare", output, "--rays", "300", "--max-angle", "70", "--json"});
         ASSERT_EQ(compared.exit_code, 0) << compared.err;
         const json c = json::parse(compared.out);
-        for (const char* variant : {"donnelly", "donnelly_exact", "refined_exact"}) EXPECT_TRUE(c["variants"].contains(variant)) << variant;
+        for (const char* variant : {"donnelly", "donnelly_unsafe", "refined_unsafe"}) EXPECT_TRUE(c["variants"].contains(variant)) << variant;
     }
 }
 
@@ -2040,6 +2040,26 @@ TEST_F(CliBatch, AManifestBakesEachEntryWithItsFlagsOverTheCommandLinesFromTheMa
     EXPECT_EQ(read_bytes(path("job/a-plain.exr")), single_bake("a.png", "a-plain.exr", {"--slices", "4"}));
     const RunResult again = run({"bake", "--manifest", "job/m.json", "--slices", "4", "--invert"});
     EXPECT_NE(again.err.find("baked 0 of 3 files, 3 up to date"), std::string::npos) << again.err;
+}
+
+TEST_F(CliBatch, TheUnsafeVariantsNamedAsEarlierFilesNamedThemBakeUnderTheirCurrentNames) {
+    const std::vector<std::string> flags{"--slices", "2", "--max-angle", "60"};
+    std::vector<std::string> current = flags, earlier = flags;
+    current.insert(current.end(), {"--variant", "donnelly,donnelly_unsafe,refined_unsafe"});
+    earlier.insert(earlier.end(), {"--variant", "refined_exact,donnelly,donnelly_exact"});
+    const std::string expected = single_bake("a.png", "current.exr", current);
+    const json j = info_json("ref/current.exr");
+    ASSERT_EQ(j["grids"].size(), 3u) << j.dump(2);
+    EXPECT_EQ(j["grids"][1]["name"], "donnelly_unsafe");
+    EXPECT_EQ(j["grids"][2]["name"], "refined_unsafe");
+    // The same bytes, options hash included, whichever spelling asked for them.
+    EXPECT_EQ(single_bake("a.png", "earlier.exr", earlier), expected);
+    write_bytes(path("m.json"), R"({"bakes": [{"input": "a.png", "output": "m.exr", "variant": "donnelly_exact,refined_exact,donnelly"}]})");
+    std::vector<std::string> manifest{"bake", "--manifest", "m.json", "-q"};
+    manifest.insert(manifest.end(), flags.begin(), flags.end());
+    const RunResult r = run(manifest);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(read_bytes(path("m.exr")), expected);
 }
 
 TEST_F(CliBatch, AManifestEntryWhoseInputIsMissingFailsAloneWithExitOne) {

@@ -13,7 +13,7 @@
 
 #include "reliefdf/reference/exact_distance.h"
 #include "reliefdf/reference/exact_ray.h"
-#include "reliefdf/bake/refined_exact.h"
+#include "reliefdf/bake/refined_unsafe.h"
 #include "reliefdf/bake/refined_distance.h"
 #include "reliefdf/runtime/direction_bins.h"
 #include "reliefdf/runtime/volume_sampler.h"
@@ -479,19 +479,19 @@ TEST(ConeMaps, TheGrazingSpacedLastBandStoresMoreOverFlatGroundThanTheEqualOne) 
     }
 }
 
-TEST(RefinedExact, NoFartherThanTheToleranceAboveADenseBruteForceAndNeverBelowTheDistance) {
-    const double tolerance = RefinedExactOptions{}.tolerance;
-    Gap above_brute;  // how far refined_exact lies below the brute force (it may: the brute force is sampled)
+TEST(RefinedUnsafe, NoFartherThanTheToleranceAboveADenseBruteForceAndNeverBelowTheDistance) {
+    const double tolerance = RefinedUnsafeOptions{}.tolerance;
+    Gap above_brute;  // how far refined_unsafe lies below the brute force (it may: the brute force is sampled)
     for (const Case& c : refined_cases()) {
         if (c.map.width * c.map.height > 100 && c.map.name.rfind("tall", 0) != 0) continue;  // keep the brute force small
         SCOPED_TRACE(c.map.name);
         const Scene b(c.map, c.wrap, c.depth,
-                      {.slices = c.slices, .unsafe = {.refined_exact = true}, .max_ray_angle = deg(80)});
-        const Grid* grid = b.volume.find(kRefinedExactGrid);
+                      {.slices = c.slices, .unsafe = {.refined_unsafe = true}, .max_ray_angle = deg(80)});
+        const Grid* grid = b.volume.find(kRefinedUnsafeGrid);
         ASSERT_NE(grid, nullptr);
         EXPECT_FALSE(is_safe(*grid));
         const VolumeShape& s = b.volume.shape;
-        const std::vector<float>& exact = grid->values;
+        const std::vector<float>& r = grid->values;
         const std::vector<Direction> dirs = dense_directions({0, deg(80), 0, 2 * std::numbers::pi, {}, 0}, deg(2) * kBruteForceStepScale);
         const ExactSurfaceDistance distance(*b.field, 2 * c.depth + 4);
         std::vector<double> brute(s.voxel_count()), nearest(s.voxel_count());
@@ -503,21 +503,21 @@ TEST(RefinedExact, NoFartherThanTheToleranceAboveADenseBruteForceAndNeverBelowTh
         int failures = 0;
         for (std::size_t v = 0; v < s.voxel_count() && failures < 5; ++v) {
             if (brute[v] == 0) {
-                EXPECT_EQ(exact[v], 0.0f) << "voxel " << v << " is in the solid";
+                EXPECT_EQ(r[v], 0.0f) << "voxel " << v << " is in the solid";
                 continue;
             }
-            const bool ok = exact[v] <= brute[v] + tolerance + 1e-5 && exact[v] >= nearest[v] - 1e-4;
+            const bool ok = r[v] <= brute[v] + tolerance + 1e-5 && r[v] >= nearest[v] - 1e-4;
             if (!ok) {
-                ADD_FAILURE() << "voxel " << v << ": refined_exact " << exact[v] << ", brute force " << brute[v]
+                ADD_FAILURE() << "voxel " << v << ": refined_unsafe " << r[v] << ", brute force " << brute[v]
                               << ", distance " << nearest[v];
                 ++failures;
             }
-            above_brute.sum += brute[v] - exact[v];
-            above_brute.max = std::max(above_brute.max, brute[v] - exact[v]);
+            above_brute.sum += brute[v] - r[v];
+            above_brute.max = std::max(above_brute.max, brute[v] - r[v]);
             ++above_brute.n;
         }
     }
-    std::cout << "refined_exact below the 2-degree brute force: mean " << above_brute.sum / double(above_brute.n) << ", max "
+    std::cout << "refined_unsafe below the 2-degree brute force: mean " << above_brute.sum / double(above_brute.n) << ", max "
               << above_brute.max << " texels over " << above_brute.n << " voxels\n";
 }
 

@@ -141,7 +141,7 @@ struct SceneOptions {
     /// With slices: also the refined map ("refined") and, when the binning has more than one bin, one
     /// cone map per bin ("cone0", "cone1", ...), with the parameters bake_volume gives them.
     std::optional<RefinedOptions> refined = {};
-    /// With slices: the unsafe grids to add (refined_exact over the refined options' cone, else 80°).
+    /// With slices: the unsafe grids to add (refined_unsafe over the refined options' cone, else 80°).
     UnsafeVariants unsafe = {};
     /// The caster holds the surface as far sideways as a ray of this polar angle travels from the top
     /// plane down to the floor (plus two texels): every such ray finds its first hit.

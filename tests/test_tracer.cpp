@@ -170,13 +170,13 @@ TEST(ReliefTracer, UnsafeVariantsEndInTheExactFinishAndFindTheExactHitWhenTheySt
     long stopped_past = 0, rays = 0;
     for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name);
-        const Scene s(map, wrap, 5, {.slices = 6, .unsafe = {.donnelly_exact = true, .refined_exact = true}});
+        const Scene s(map, wrap, 5, {.slices = 6, .unsafe = {.donnelly_unsafe = true, .refined_unsafe = true}});
         const ReliefTracer tracer(s.volume, *s.field);
         for (int n = 0; n < 300; ++n) {
             const Direction d = sample_cone_direction(radians(80), rng);
             const double x = u(rng) * map.width, y = u(rng) * map.height;
             const double exact = s.caster->first_hit(Ray{x, y, 0, d});
-            for (TraceVariant v : {TraceVariant::DonnellyExact, TraceVariant::RefinedExact})
+            for (TraceVariant v : {TraceVariant::DonnellyUnsafe, TraceVariant::RefinedUnsafe})
                 for (const double handoff : {0.0, 1.0}) {
                     TraceOptions o;
                     o.variant = v;
@@ -211,7 +211,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
     for (const auto& [map, wrap] : test::tracer_maps()) {
         SCOPED_TRACE(map.name + " " + std::string(to_string(lookup)));
         const Scene s(map, wrap, 5,
-                      {.slices = 6, .refined = refined_options(lookup), .unsafe = {.donnelly_exact = true, .refined_exact = true}});
+                      {.slices = 6, .refined = refined_options(lookup), .unsafe = {.donnelly_unsafe = true, .refined_unsafe = true}});
         const ReliefTracer tracer(s.volume, *s.field);
         const std::size_t n = 700;
         std::vector<std::pair<double, double>> entries(n);
@@ -227,8 +227,8 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             if (i % 50 == 6) dirs[i].y = 1e200;  // finite, but not a unit direction
         }
         auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
-        for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones, TraceVariant::DonnellyExact,
-                               TraceVariant::RefinedExact})
+        for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones, TraceVariant::DonnellyUnsafe,
+                               TraceVariant::RefinedUnsafe})
             for (int mode = 0; mode < 6; ++mode) {
                 TraceOptions o;
                 o.variant = v;
@@ -465,6 +465,13 @@ TEST(ReliefTracer, ParsesVariantNames) {
     EXPECT_EQ(parse_trace_variant("cones"), TraceVariant::Cones);
     EXPECT_EQ(parse_trace_variant("donnelly"), TraceVariant::Donnelly);
     EXPECT_EQ(parse_trace_variant("refined"), TraceVariant::Refined);
+    EXPECT_EQ(parse_trace_variant("donnelly_unsafe"), TraceVariant::DonnellyUnsafe);
+    EXPECT_EQ(parse_trace_variant("refined_unsafe"), TraceVariant::RefinedUnsafe);
+    // The unsafe variants also as earlier files named them; printed under their current names.
+    EXPECT_EQ(parse_trace_variant("donnelly_exact"), TraceVariant::DonnellyUnsafe);
+    EXPECT_EQ(parse_trace_variant("refined_exact"), TraceVariant::RefinedUnsafe);
+    EXPECT_EQ(to_string(TraceVariant::DonnellyUnsafe), "donnelly_unsafe");
+    EXPECT_EQ(to_string(TraceVariant::RefinedUnsafe), "refined_unsafe");
     EXPECT_FALSE(parse_trace_variant("pom"));
 }
 

@@ -30,8 +30,10 @@
 #include <numbers>
 #include <random>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "reliefdf/io/atomic_file.h"
@@ -1089,6 +1091,127 @@ TEST_F(VolumeIo, VdbProblemsAreNamed) {
         rewrite_vdb(good, path, c.edit);
         expect_read_error(path, c.fragment);
     }
+}
+
+// --- grid names of earlier files ---
+
+// The unsafe variants as earlier files named them, and their current names. Spelled out here rather
+// than taken from volume_schema.h: these are the names the files hold.
+const std::vector<std::pair<std::string, std::string>> kEarlierUnsafeNames = {{"donnelly_unsafe", "donnelly_exact"},
+                                                                              {"refined_unsafe", "refined_exact"}};
+
+// `name` as an earlier file spelled it (the name itself where earlier files spelled it the same).
+std::string earlier_name(const std::string& name) {
+    for (const auto& [current, earlier] : kEarlierUnsafeNames)
+        if (name == current) return earlier;
+    return name;
+}
+
+// Copies the .exr at `from` to `to` with plain OpenEXR, every channel, every "reliefdf:<grid>:<key>"
+// attribute and every entry of reliefdf:variants renamed by `rename`.
+void rewrite_exr_grid_names(const fs::path& from, const fs::path& to,
+                            const std::function<std::string(const std::string&)>& rename) {
+    Imf::InputFile in(from.c_str());
+    const Imf::Header& source = in.header();
+    const Imath::Box2i window = source.dataWindow();
+    const int width = window.max.x - window.min.x + 1, height = window.max.y - window.min.y + 1;
+    Imf::Header header(width, height);
+    const std::string prefix = "reliefdf:";
+    for (auto it = source.begin(); it != source.end(); ++it) {
+        const std::string name = it.name();
+        if (name == "channels") continue;
+        std::string renamed = name;
+        if (const std::size_t colon = name.find(':', prefix.size()); name.starts_with(prefix) && colon != std::string::npos)
+            renamed = prefix + rename(name.substr(prefix.size(), colon - prefix.size())) + name.substr(colon);
+        if (name == prefix + "variants") {
+            std::string list;
+            std::stringstream entries(source.typedAttribute<Imf::StringAttribute>(name).value());
+            for (std::string entry; std::getline(entries, entry, ',');) list += (list.empty() ? "" : ",") + rename(entry);
+            header.insert(name, Imf::StringAttribute(list));
+        } else {
+            header.insert(renamed, it.attribute());
+        }
+    }
+    std::vector<std::vector<float>> pixels;
+    Imf::FrameBuffer read, write;
+    for (auto channel = source.channels().begin(); channel != source.channels().end(); ++channel) {
+        header.channels().insert(rename(channel.name()), channel.channel());
+        // Copied in the channel's own type (OpenEXR writes no converted pixels), in 4-byte slots.
+        std::vector<float>& values = pixels.emplace_back(std::size_t(width) * std::size_t(height));
+        const Imf::Slice slice(channel.channel().type, reinterpret_cast<char*>(values.data()), sizeof(float),
+                               width * sizeof(float));
+        read.insert(channel.name(), slice);
+        write.insert(rename(channel.name()), slice);
+    }
+    in.setFrameBuffer(read);
+    in.readPixels(window.min.y, window.max.y);
+    Imf::OutputFile out(to.c_str(), header);
+    out.setFrameBuffer(write);
+    out.writePixels(height);
+}
+
+// The grid names `path` holds, as plain OpenVDB reads them.
+std::vector<std::string> vdb_grid_names(const fs::path& path) {
+    openvdb::io::File file(path.string());
+    file.open(false);
+    std::vector<std::string> names;
+    for (auto name = file.beginName(); name != file.endName(); ++name) names.push_back(name.gridName());
+    return names;
+}
+
+TEST_F(VolumeIo, FilesThatNameTheUnsafeVariantsAsEarlierFilesDidReadUnderTheirCurrentNames) {
+    Volume volume = make_volume(5, 3, 7, {"donnelly", "donnelly_unsafe", "refined_unsafe"});
+    volume.surface_depth.assign(15, 0.25f);
+    const std::vector<std::string> earlier = {"donnelly", "donnelly_exact", "refined_exact"};
+    {
+        const fs::path current = dir_ / "current.vdb", old = dir_ / "earlier.vdb";
+        write_volume(volume, current);
+        rewrite_vdb(current, old, [](openvdb::GridPtrVec& grids) {
+            for (auto& grid : grids)
+                if (const std::string name = earlier_name(grid->getName()); name != grid->getName()) {
+                    grid->setName(name);
+                    grid->insertMeta("variant", openvdb::StringMetadata(name));
+                }
+        });
+        std::vector<std::string> held = vdb_grid_names(old);
+        std::erase(held, "surface");
+        std::ranges::sort(held);
+        EXPECT_EQ(held, earlier);  // the crafted file really holds the earlier names
+        expect_same_volume(read_volume(old), volume);
+        EXPECT_EQ(read_volume(old).surface_depth, volume.surface_depth);
+    }
+    for (const bool half : {false, true}) {
+        SCOPED_TRACE(half ? "exr, half" : "exr");
+        const fs::path current = dir_ / "current.exr", old = dir_ / "earlier.exr";
+        write_volume(volume, current, {.half = half});
+        rewrite_exr_grid_names(current, old, earlier_name);
+        Imf::InputFile file(old.c_str());
+        EXPECT_EQ(file.header().typedAttribute<Imf::StringAttribute>("reliefdf:variants").value(),
+                  "donnelly,donnelly_exact,refined_exact");
+        EXPECT_NE(file.header().channels().findChannel("refined_exact"), nullptr);
+        EXPECT_EQ(file.header().channels().findChannel("refined_unsafe"), nullptr);
+        EXPECT_NE(file.header().findTypedAttribute<Imf::StringAttribute>("reliefdf:refined_exact:method"), nullptr);
+        const Volume read = read_volume(old);
+        expect_same_metadata(read, volume);
+        expect_same_volume(read, read_volume(current));  // the values, as --half rounded them
+        EXPECT_EQ(read.surface_depth, volume.surface_depth);
+    }
+}
+
+TEST_F(VolumeIo, AFileHoldingAnUnsafeVariantUnderBothItsNamesIsRefused) {
+    const fs::path current = dir_ / "current.exr", both = dir_ / "both.exr";
+    write_volume(make_volume(5, 3, 2, {"donnelly_unsafe", "refined"}), current);
+    rewrite_exr_grid_names(current, both, [](const std::string& name) { return name == "refined" ? "donnelly_exact" : name; });
+    expect_read_error(both, "two grids are named 'donnelly_unsafe'");
+}
+
+TEST(CanonicalGridName, IsTheCurrentNameOfAnEarlierSpellingAndAnyOtherNameItself) {
+    for (const auto& [current, earlier] : kEarlierUnsafeNames) {
+        EXPECT_EQ(canonical_grid_name(earlier), current);
+        EXPECT_EQ(canonical_grid_name(current), current);
+    }
+    for (const char* name : {"donnelly", "refined", "cone0", "surface", "horizon", "exact", "donnelly_exact2", "Refined_exact", ""})
+        EXPECT_EQ(canonical_grid_name(name), name);
 }
 
 TEST_F(VolumeIo, SurfaceProblemsAreRejected) {

@@ -10,7 +10,7 @@
 
 #include "reliefdf/runtime/angles.h"
 #include "reliefdf/reference/exact_distance.h"
-#include "reliefdf/bake/refined_exact.h"
+#include "reliefdf/bake/refined_unsafe.h"
 #include "reliefdf/runtime/volume_schema.h"
 
 namespace reliefdf {
@@ -34,7 +34,7 @@ void check_options(const HeightField& field, const BakeOptions& o) {
     if (o.cone_bins > 0 && !has_refined(o.variant))
         throw std::invalid_argument("bake_volume: cone maps need the refined variant");
     // The refined bakes check these too, but only after the Donnelly bake they are bounded from.
-    if ((has_refined(o.variant) || o.unsafe.refined_exact) && !(o.max_angle_deg > 0 && o.max_angle_deg < 90))
+    if ((has_refined(o.variant) || o.unsafe.refined_unsafe) && !(o.max_angle_deg > 0 && o.max_angle_deg < 90))
         throw std::invalid_argument("bake_volume: max_angle_deg must be in (0, 90)");
     if (has_refined(o.variant) && o.directions < 1)
         throw std::invalid_argument("bake_volume: directions must be at least 1");
@@ -119,13 +119,13 @@ std::vector<Grid> bake_refined_grids(const HeightField& field, const VolumeShape
 std::vector<Grid> bake_unsafe_grids(const HeightField& field, const VolumeShape& shape, const Grid& donnelly,
                                     const BakeOptions& o) {
     std::vector<Grid> grids;
-    if (o.unsafe.donnelly_exact) {
+    if (o.unsafe.donnelly_unsafe) {
         Parameters p = donnelly.parameters;
         p[kParamSafe] = std::int64_t(0);
-        grids.push_back({kDonnellyExactGrid, std::move(p), donnelly.values});
+        grids.push_back({kDonnellyUnsafeGrid, std::move(p), donnelly.values});
     }
-    if (o.unsafe.refined_exact) {
-        RefinedExactOptions options;
+    if (o.unsafe.refined_unsafe) {
+        RefinedUnsafeOptions options;
         options.max_angle = radians(o.max_angle_deg);
         options.progress = stage_progress(o, BakeStage::Refined);
         Parameters p = {{kParamMethod, kMethodDirectionSearch},
@@ -133,7 +133,7 @@ std::vector<Grid> bake_unsafe_grids(const HeightField& field, const VolumeShape&
                         {kParamMaxAngleDeg, o.max_angle_deg},
                         {kParamToleranceTexels, options.tolerance},
                         {kParamDonnellyMethod, donnelly.parameters.at(kParamMethod)}};
-        grids.push_back({kRefinedExactGrid, std::move(p), bake_refined_exact(field, shape, donnelly.values, options)});
+        grids.push_back({kRefinedUnsafeGrid, std::move(p), bake_refined_unsafe(field, shape, donnelly.values, options)});
     }
     return grids;
 }
@@ -146,13 +146,15 @@ std::optional<BakeVariants> parse_bake_variants(std::string_view list) {
     auto once = [](bool& seen) { return !std::exchange(seen, true); };
     for (std::size_t start = 0;;) {
         const std::size_t comma = list.find(',', start);
-        const std::string_view name = list.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+        // The unsafe variants also under the names earlier files gave them.
+        const std::string_view name =
+            canonical_grid_name(list.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
         bool ok = false;
         if (name == "donnelly") ok = once(donnelly);
         else if (name == "refined") ok = once(refined);
         else if (name == "both") ok = once(both);
-        else if (name == "donnelly_exact") ok = once(out.unsafe.donnelly_exact);
-        else if (name == "refined_exact") ok = once(out.unsafe.refined_exact);
+        else if (name == kDonnellyUnsafeGrid) ok = once(out.unsafe.donnelly_unsafe);
+        else if (name == kRefinedUnsafeGrid) ok = once(out.unsafe.refined_unsafe);
         if (!ok) return std::nullopt;
         if (comma == std::string_view::npos) break;
         start = comma + 1;
@@ -170,8 +172,8 @@ std::string to_string(const BakeVariants& v) {
     auto add = [&out](bool on, const std::string& name) {
         if (on) out += (out.empty() ? "" : ",") + name;
     };
-    add(v.unsafe.donnelly_exact, kDonnellyExactGrid);
-    add(v.unsafe.refined_exact, kRefinedExactGrid);
+    add(v.unsafe.donnelly_unsafe, kDonnellyUnsafeGrid);
+    add(v.unsafe.refined_unsafe, kRefinedUnsafeGrid);
     return out;
 }
 
@@ -204,7 +206,7 @@ std::string_view to_string(BakeStage stage) {
 int grid_count(const BakeOptions& options) {
     const int donnelly = has_donnelly(options.variant) ? 1 : 0;
     const int refined = has_refined(options.variant) ? 1 + options.cone_bins : 0;
-    return donnelly + refined + int(options.unsafe.donnelly_exact) + int(options.unsafe.refined_exact);
+    return donnelly + refined + int(options.unsafe.donnelly_unsafe) + int(options.unsafe.refined_unsafe);
 }
 
 std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options) {
@@ -212,7 +214,7 @@ std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options)
     // about 2.1 (its values, the writer's OpenVDB tree and the serialised stream), plus the working set:
     // about 1.3 for the Donnelly bake alone, about 4 once the refined passes run.
     const double per_grid = 2.5;
-    // refined_exact searches voxel by voxel and holds no working grids beyond the Donnelly map's.
+    // refined_unsafe searches voxel by voxel and holds no working grids beyond the Donnelly map's.
     const double working = has_refined(options.variant) ? 4.5 : 1.5;
     const double voxels = double(width) * double(height) * double(std::max(options.slices, 1));
     const double horizon = options.horizon ? double(width) * double(height) * double(options.horizon->sectors) : 0;

@@ -245,6 +245,8 @@ Volume read_volume(const fs::path& path, const VolumeReadOptions& options) {
     check_readable(path);
     try {
         Volume volume = format == VolumeFormat::Vdb ? detail::read_vdb(path, options) : detail::read_exr(path);
+        // Both formats: a grid named as earlier files named it reads under its current name.
+        for (Grid& grid : volume.grids) grid.name = std::string(canonical_grid_name(grid.name));
         if (auto problem = detail::volume_problem(volume, /*half=*/false)) detail::throw_invalid(path, *problem);
         return volume;
     } catch (const std::bad_alloc&) {

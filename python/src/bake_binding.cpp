@@ -77,7 +77,7 @@ FileBakeOptions file_bake_options(const BakeArguments& a) {
     const std::optional<BakeVariants> variants = parse_bake_variants(a.variant);
     if (!variants)
         throw nb::value_error(("variant: '" + a.variant +
-                               "' is not donnelly, refined or both and/or donnelly_exact, refined_exact, comma-separated")
+                               "' is not donnelly, refined or both and/or donnelly_unsafe, refined_unsafe, comma-separated")
                                   .c_str());
     o.variant = variants->safe;
     o.unsafe = variants->unsafe;

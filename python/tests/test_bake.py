@@ -1,7 +1,9 @@
 """bake() from numpy against `reliefdf bake` of the same image, and read()/write() against
 independent readers (pyopenvdb, `reliefdf info --json`)."""
 import gc
+import hashlib
 import json
+import struct
 
 import numpy as np
 import pyopenvdb
@@ -130,3 +132,48 @@ def test_bake_file_writes_the_bytes_of_the_cli_with_the_same_defaults_and_skips_
         assert not result["up_to_date"] and result["grids"] == list(reliefdf.read(ours).grids)
         assert reliefdf.bake_file(DATA / f"{name}.png", ours, **keywords)["up_to_date"]
         assert not reliefdf.bake_file(DATA / f"{name}.png", ours, force=True, **keywords)["up_to_date"]
+
+
+def seal_vdb(path, grid_count, width, height, slices, depth):
+    """Appends the integrity trailer of docs/file-format.md to the OpenVDB stream at `path`, built
+    from that text alone."""
+    payload = path.read_bytes()
+    fields = struct.pack("<IIQIIIId", 1, grid_count, len(payload), width, height, slices, 0, depth)
+    path.write_bytes(payload + fields + hashlib.sha256(payload + fields).digest() + b"RELIEFDF-TRAILER")
+
+
+def test_a_vdb_naming_the_unsafe_variants_as_earlier_files_did_reads_renders_and_compares_under_the_current_names(
+        cli, tmp_path):
+    current, earlier = tmp_path / "current.vdb", tmp_path / "earlier.vdb"
+    cli("bake", DATA / "studs.png", "-o", current, "--variant", "donnelly,donnelly_unsafe,refined_unsafe",
+        "--resize", "24x20", "--slices", "3", "--max-angle", "60", "-q")
+    # The names earlier files gave the unsafe variants, written into the file by pyopenvdb.
+    earlier_names = {"donnelly_unsafe": "donnelly_exact", "refined_unsafe": "refined_exact"}
+    grids, metadata = pyopenvdb.readAll(str(current))
+    for grid in grids:
+        if grid.name in earlier_names:
+            grid.name = grid["variant"] = earlier_names[grid.name]
+    pyopenvdb.write(str(earlier), grids, metadata)
+    seal_vdb(earlier, len(grids), 24, 20, 3, grids[0]["depth_texels"])
+    assert {g.name for g in pyopenvdb.readAllGridMetadata(str(earlier))} == {
+        "donnelly", "donnelly_exact", "refined_exact", "surface"}
+
+    names = ["donnelly", "donnelly_unsafe", "refined_unsafe"]
+    volume, expected = reliefdf.read(earlier), reliefdf.read(current)
+    assert sorted(volume.grids) == names
+    for name in names:
+        np.testing.assert_array_equal(volume.grids[name], expected.grids[name])
+        assert volume.grid_parameters[name] == expected.grid_parameters[name]
+    info = json.loads(cli("info", "--json", earlier).stdout)
+    assert sorted(g["name"] for g in info["grids"]) == names
+    assert {g["name"]: g["safe"] for g in info["grids"]} == {"donnelly": True, "donnelly_unsafe": False,
+                                                              "refined_unsafe": False}
+    compared = json.loads(cli("compare", earlier, "--rays", "100", "--max-angle", "60", "--json").stdout)
+    assert {"donnelly", "donnelly_unsafe", "refined_unsafe"} <= set(compared["variants"])
+    for variant in ["donnelly_unsafe", "refined_unsafe"]:
+        images = []
+        for path in [earlier, current]:
+            image = tmp_path / f"{path.stem}-{variant}.png"
+            cli("render", path, "-o", image, "--variant", variant, "--size", "32x24", "-q")
+            images.append(image.read_bytes())
+        assert images[0] == images[1], variant

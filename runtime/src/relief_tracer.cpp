@@ -80,23 +80,24 @@ std::optional<ExactWalk> parse_exact_walk(std::string_view text) {
 std::string_view to_string(ExactWalk walk) { return walk == ExactWalk::Cells ? "cells" : "pyramid"; }
 
 std::optional<TraceVariant> parse_trace_variant(std::string_view text) {
+    text = canonical_grid_name(text);  // the unsafe variants also as earlier files named them
     if (text == "donnelly") return TraceVariant::Donnelly;
     if (text == "refined") return TraceVariant::Refined;
     if (text == "cones") return TraceVariant::Cones;
-    if (text == kDonnellyExactGrid) return TraceVariant::DonnellyExact;
-    if (text == kRefinedExactGrid) return TraceVariant::RefinedExact;
+    if (text == kDonnellyUnsafeGrid) return TraceVariant::DonnellyUnsafe;
+    if (text == kRefinedUnsafeGrid) return TraceVariant::RefinedUnsafe;
     return std::nullopt;
 }
 
-bool is_unsafe(TraceVariant variant) { return variant == TraceVariant::DonnellyExact || variant == TraceVariant::RefinedExact; }
+bool is_unsafe(TraceVariant variant) { return variant == TraceVariant::DonnellyUnsafe || variant == TraceVariant::RefinedUnsafe; }
 
 std::string_view to_string(TraceVariant variant) {
     switch (variant) {
         case TraceVariant::Donnelly: return "donnelly";
         case TraceVariant::Refined: return "refined";
         case TraceVariant::Cones: return "cones";
-        case TraceVariant::DonnellyExact: return kDonnellyExactGrid;
-        case TraceVariant::RefinedExact: return kRefinedExactGrid;
+        case TraceVariant::DonnellyUnsafe: return kDonnellyUnsafeGrid;
+        case TraceVariant::RefinedUnsafe: return kRefinedUnsafeGrid;
     }
     return "?";
 }
@@ -138,18 +139,18 @@ ReliefTracer::ReliefTracer(const Volume& volume, const HeightField& surface)
                 cones_.emplace_back(s, volume.wrap, checked(*cone), lookup_);
             }
     }
-    if (const Grid* g = volume.find(kDonnellyExactGrid)) donnelly_exact_.emplace(s, volume.wrap, checked(*g));
-    if (const Grid* g = volume.find(kRefinedExactGrid)) {
-        refined_exact_.emplace(s, volume.wrap, checked(*g));
-        cos_max_angle_exact_ = std::cos(max_angle_of(*g));
+    if (const Grid* g = volume.find(kDonnellyUnsafeGrid)) donnelly_unsafe_.emplace(s, volume.wrap, checked(*g));
+    if (const Grid* g = volume.find(kRefinedUnsafeGrid)) {
+        refined_unsafe_.emplace(s, volume.wrap, checked(*g));
+        cos_max_angle_unsafe_ = std::cos(max_angle_of(*g));
     }
     // A cone grid the binning does not name would be silently ignored: the file is inconsistent.
     for (const Grid& g : volume.grids)
         if (const std::optional<int> bin = parse_cone_grid_name(g.name); bin && *bin >= int(cones_.size()))
             throw std::invalid_argument("ReliefTracer: grid '" + g.name + "' is not a bin of the refined grid's " +
                                         std::to_string(cones_.size()) + " cone bins");
-    if (!donnelly_ && !refined_ && !donnelly_exact_ && !refined_exact_)
-        throw std::invalid_argument("ReliefTracer: the volume has no donnelly, refined, donnelly_exact or refined_exact grid");
+    if (!donnelly_ && !refined_ && !donnelly_unsafe_ && !refined_unsafe_)
+        throw std::invalid_argument("ReliefTracer: the volume has no donnelly, refined, donnelly_unsafe or refined_unsafe grid");
 }
 
 const VolumeSampler* ReliefTracer::grid_for(const Direction& d, TraceVariant variant, double& offset) const {
@@ -157,10 +158,10 @@ const VolumeSampler* ReliefTracer::grid_for(const Direction& d, TraceVariant var
     if (variant == TraceVariant::Cones && !cones_.empty()) {
         const int bin = binning_.bin_of(d);
         if (bin >= 0) return &cones_[std::size_t(bin)];
-    } else if (variant == TraceVariant::DonnellyExact && donnelly_exact_) {
-        return &*donnelly_exact_;
-    } else if (variant == TraceVariant::RefinedExact && refined_exact_) {
-        if (d.z >= cos_max_angle_exact_) return &*refined_exact_;
+    } else if (variant == TraceVariant::DonnellyUnsafe && donnelly_unsafe_) {
+        return &*donnelly_unsafe_;
+    } else if (variant == TraceVariant::RefinedUnsafe && refined_unsafe_) {
+        if (d.z >= cos_max_angle_unsafe_) return &*refined_unsafe_;
     } else if ((variant == TraceVariant::Refined || variant == TraceVariant::Cones) && refined_ && d.z >= cos_max_angle_) {
         return &*refined_;
     }
@@ -168,7 +169,7 @@ const VolumeSampler* ReliefTracer::grid_for(const Direction& d, TraceVariant var
         offset = m_;
         return &*donnelly_;
     }
-    if (donnelly_exact_) return &*donnelly_exact_;
+    if (donnelly_unsafe_) return &*donnelly_unsafe_;
     return nullptr;  // only refined grids, and the ray is outside their cone
 }
 

@@ -11,6 +11,13 @@ bool is_reserved_name(std::string_view name) {
            (name.starts_with(kHorizonName) && name.size() > kHorizonName.size() && name[kHorizonName.size()] == '.');
 }
 
+std::string_view canonical_grid_name(std::string_view name) {
+    // The one table of earlier spellings: earlier files named the unsafe variants "..._exact".
+    if (name == "donnelly_exact") return kDonnellyUnsafeGrid;
+    if (name == "refined_exact") return kRefinedUnsafeGrid;
+    return name;
+}
+
 std::string cone_grid_name(int bin) { return std::string(kConeGridPrefix) + std::to_string(bin); }
 
 std::optional<int> parse_cone_grid_name(std::string_view name) {

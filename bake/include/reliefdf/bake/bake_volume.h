@@ -26,9 +26,9 @@ std::string_view to_string(BakeVariant variant);                        ///< the
 /// The unsafe variants (volume_schema.h, docs/algorithms.md "The unsafe variants"): the paper's
 /// storage, baked beside (or instead of) the safe grids to measure what it gains and costs.
 struct UnsafeVariants {
-    bool donnelly_exact = false;  ///< grid donnelly_exact: the Donnelly distances, stepped without −m
-    bool refined_exact = false;   ///< grid refined_exact: r(P) at the voxel centres (refined_exact.h)
-    bool any() const { return donnelly_exact || refined_exact; }
+    bool donnelly_unsafe = false;  ///< grid donnelly_unsafe: the Donnelly distances, stepped without −m
+    bool refined_unsafe = false;   ///< grid refined_unsafe: r(P) at the voxel centres (refined_unsafe.h)
+    bool any() const { return donnelly_unsafe || refined_unsafe; }
     bool operator==(const UnsafeVariants&) const = default;
 };
 
@@ -37,10 +37,11 @@ struct BakeVariants {
     BakeVariant safe = BakeVariant::Donnelly;
     UnsafeVariants unsafe;
 };
-/// A comma-separated list of donnelly, refined, both, donnelly_exact and refined_exact (each at most
-/// once, both not with donnelly or refined), or nullopt.
+/// A comma-separated list of donnelly, refined, both, donnelly_unsafe and refined_unsafe (each at most
+/// once, both not with donnelly or refined; the unsafe ones also as earlier files spelled them,
+/// canonical_grid_name() of volume_schema.h), or nullopt.
 std::optional<BakeVariants> parse_bake_variants(std::string_view list);
-std::string to_string(const BakeVariants& variants);  ///< the canonical list ("both,refined_exact")
+std::string to_string(const BakeVariants& variants);  ///< the canonical list ("both,refined_unsafe")
 
 /// How the Donnelly grid is computed.
 enum class DonnellyMethod {
@@ -58,7 +59,7 @@ struct BakeOptions {
     /// in [0, R]. No default: it belongs to the field.
     double depth_texels = 0;
     BakeVariant variant = BakeVariant::Donnelly;
-    UnsafeVariants unsafe;  ///< unsafe grids to add (refined_exact uses max_angle_deg)
+    UnsafeVariants unsafe;  ///< unsafe grids to add (refined_unsafe uses max_angle_deg)
     DonnellyMethod donnelly_method = DonnellyMethod::LowerEnvelope;
     int lateral_subdivision = DonnellyOptions{}.lateral_subdivision;         ///< LowerEnvelope only
     double interpolate_slices_up_to = DonnellyOptions{}.interpolate_slices_up_to;  ///< LowerEnvelope only
@@ -98,7 +99,7 @@ std::uint64_t bake_peak_bytes(int width, int height, const BakeOptions& options)
 /// Bakes `field` into a volume of field.width() × field.height() × options.slices voxels spanning
 /// options.depth_texels, with field.wrap(). Grids, in order:
 /// donnelly (for Donnelly and Both), refined and cone0 … cone<K-1> (for Refined and Both), then
-/// donnelly_exact and refined_exact if options.unsafe asks for them.
+/// donnelly_unsafe and refined_unsafe if options.unsafe asks for them.
 /// The result carries the surface samples, the horizon map if options.horizon asks for one, options.source and the bake metadata: the source's
 /// parameters and kBakeReliefdfVersion. Deterministic for any thread count. Throws
 /// std::invalid_argument on inconsistent options, before any work.

@@ -49,7 +49,8 @@ struct VolumeReadOptions {
 
 /// Reads a volume written by write_volume (format from the extension). Throws reliefdf::Error.
 /// A .vdb must end in the integrity trailer write_volume appends (unless options say otherwise); its
-/// SHA-256 is checked before OpenVDB parses a byte.
+/// SHA-256 is checked before OpenVDB parses a byte. Grids named as earlier files named them read under
+/// their current names (canonical_grid_name() of volume_schema.h).
 Volume read_volume(const std::filesystem::path& path, const VolumeReadOptions& options = {});
 
 /// Atlas layout of the EXR flipbook for D slices.

@@ -24,13 +24,15 @@ struct LaneOptions;
 
 /// Which grid steps the ray. Cones picks the bin of the ray's direction; rays outside the baked
 /// cone (and files without the grid asked for) fall back to the Donnelly map (stepped with −m; or,
-/// in a volume without it, donnelly_exact). DonnellyExact and RefinedExact step the unsafe variants
+/// in a volume without it, donnelly_unsafe). DonnellyUnsafe and RefinedUnsafe step the unsafe variants
 /// as stored (volume_schema.h): they can pass the first hit, and the exact finish then finds a
 /// later one.
-enum class TraceVariant { Donnelly, Refined, Cones, DonnellyExact, RefinedExact };
+enum class TraceVariant { Donnelly, Refined, Cones, DonnellyUnsafe, RefinedUnsafe };
+/// "donnelly", "refined", "cones", and the unsafe ones by their grid names (also as earlier files
+/// spelled them, canonical_grid_name() of volume_schema.h).
 std::optional<TraceVariant> parse_trace_variant(std::string_view text);
 std::string_view to_string(TraceVariant variant);
-/// True for the variants that step an unsafe grid (DonnellyExact, RefinedExact): they can step past a hit.
+/// True for the variants that step an unsafe grid (DonnellyUnsafe, RefinedUnsafe): they can step past a hit.
 bool is_unsafe(TraceVariant variant);
 
 enum class TraceMode {
@@ -130,12 +132,12 @@ private:
     const Volume& volume_;
     const HeightField& surface_;
     HeightPyramid pyramid_;  ///< of surface_, for ExactWalk::Pyramid and visible()
-    std::optional<VolumeSampler> donnelly_, refined_, donnelly_exact_, refined_exact_;
+    std::optional<VolumeSampler> donnelly_, refined_, donnelly_unsafe_, refined_unsafe_;
     std::vector<VolumeSampler> cones_;
     ConeBinning binning_;
     Lookup lookup_ = Lookup::Trilinear;  ///< of the refined and cone grids
     double cos_max_angle_ = 0;  ///< rays with d.z below it are outside the baked cone
-    double cos_max_angle_exact_ = 0;  ///< the same for refined_exact
+    double cos_max_angle_unsafe_ = 0;  ///< the same for refined_unsafe
     double m_ = 0;  ///< half the voxel diagonal: what makes the Donnelly map safe under trilinear lookups
 };
 

@@ -55,10 +55,16 @@ inline const std::string kRefinedGrid = "refined";
 /// ray through the relief; a tracer still ends in the exact finish, so what they cost shows as
 /// tunnelled rays and hit errors. Each carries kParamSafe = 0.
 /// The Donnelly distances stepped without the trilinear margin m, as Donnelly's shader did.
-inline const std::string kDonnellyExactGrid = "donnelly_exact";
-/// r(P) itself at the voxel centres (refined_exact.h), with the refined grid's cone parameter
+inline const std::string kDonnellyUnsafeGrid = "donnelly_unsafe";
+/// r(P) itself at the voxel centres (refined_unsafe.h), with the refined grid's cone parameter
 /// kParamMaxAngleDeg.
-inline const std::string kRefinedExactGrid = "refined_exact";
+inline const std::string kRefinedUnsafeGrid = "refined_unsafe";
+/// The name a grid read from a file goes by: kDonnellyUnsafeGrid for "donnelly_exact" and
+/// kRefinedUnsafeGrid for "refined_exact" (the spellings of earlier files), any other name as it
+/// is. The readers (read_volume) and the parsers of variant names (parse_bake_variants, for
+/// `bake --variant` and the manifest, and parse_trace_variant) take the earlier spellings through
+/// it; nothing writes them.
+std::string_view canonical_grid_name(std::string_view name);
 /// The reserved name of the surface depth samples in both formats (no grid may use it).
 inline const std::string kSurfaceName = "surface";
 /// The reserved name of the optional horizon map (horizon_map.h, `bake --horizon S`), with its
@@ -103,8 +109,8 @@ inline const std::string kParamMethod = "method";
 inline const std::string kMethodExactCgal = "exact_cgal_aabb";              ///< donnelly, --exact
 inline const std::string kMethodLowerEnvelope = "lower_envelope_bound";     ///< donnelly, fast bake
 inline const std::string kMethodConeSweep = "cone_sweep_bound";             ///< refined and cones
-inline const std::string kMethodDirectionSearch = "direction_search";       ///< refined_exact
-/// refined_exact: the search's stopping distance to the lower bound, texels (double).
+inline const std::string kMethodDirectionSearch = "direction_search";       ///< refined_unsafe
+/// refined_unsafe: the search's stopping distance to the lower bound, texels (double).
 inline const std::string kParamToleranceTexels = "tolerance_texels";
 
 // Donnelly, fast bake.

@@ -1,10 +1,10 @@
 #pragma once
-/// @file refined_exact.h
+/// @file refined_unsafe.h
 /// @brief The refined map as the paper stores it: r(P) itself, sampled at the voxel centres with no
 /// safety margin (O. N. Romanyuk, O. O. Dudnyk, "Development of texturing methods for photorealistic
 /// rendering", Vinnytsia National Technical University, 2017). r is not continuous and a trilinear
 /// blend of its samples can exceed it, so a sphere tracer stepping this grid can step through the
-/// relief: it is the unsafe variant `refined_exact`, kept to measure what the paper's storage gains
+/// relief: it is the unsafe variant `refined_unsafe`, kept to measure what the paper's storage gains
 /// and what it costs (docs/algorithms.md, "The unsafe variants").
 ///
 /// r(P) = inf over the admissible directions d (polar angle <= max_angle, the segment from the top
@@ -30,7 +30,7 @@
 
 namespace reliefdf {
 
-struct RefinedExactOptions {
+struct RefinedUnsafeOptions {
     double max_angle = radians(80);  ///< theta max, radians in (0, pi/2)
     double tolerance = 0.05;         ///< texels: the search stops once its value is this close to the lower bound
     double coarse_step = radians(4);  ///< radians between the coarse directions
@@ -43,7 +43,7 @@ struct RefinedExactOptions {
 /// and shape that never exceeds the true distance (bake_donnelly or bake_donnelly_exact); it only
 /// guides and ends the search. Multithreaded, the same values for any thread count. Throws
 /// std::invalid_argument on a mismatched field or grid or an out-of-range option.
-std::vector<float> bake_refined_exact(const HeightField& field, const VolumeShape& shape, const std::vector<float>& donnelly,
-                                      const RefinedExactOptions& options);
+std::vector<float> bake_refined_unsafe(const HeightField& field, const VolumeShape& shape, const std::vector<float>& donnelly,
+                                       const RefinedUnsafeOptions& options);
 
 }  // namespace reliefdf

@@ -1,4 +1,4 @@
-#include "reliefdf/bake/refined_exact.h"
+#include "reliefdf/bake/refined_unsafe.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -101,7 +101,7 @@ PolarDirection polar(double theta, double phi) {
 
 /// Step 4 of the header from one start: moves to the best admissible neighbour that shortens the
 /// free length, halving the step when none does.
-void pattern_search(VoxelSearch& search, VoxelSearch::Start at, double lower, const RefinedExactOptions& o) {
+void pattern_search(VoxelSearch& search, VoxelSearch::Start at, double lower, const RefinedUnsafeOptions& o) {
     double step = o.coarse_step / 2;
     for (int moves = 0; step >= o.fine_step && moves < 400; ++moves) {
         if (search.best() - lower <= o.tolerance) return;
@@ -137,16 +137,16 @@ Direction towards_nearest(const std::vector<float>& donnelly, const VolumeShape&
 
 }  // namespace
 
-std::vector<float> bake_refined_exact(const HeightField& field, const VolumeShape& shape, const std::vector<float>& donnelly,
-                                      const RefinedExactOptions& o) {
+std::vector<float> bake_refined_unsafe(const HeightField& field, const VolumeShape& shape, const std::vector<float>& donnelly,
+                                       const RefinedUnsafeOptions& o) {
     if (field.width() != shape.width || field.height() != shape.height)
-        throw std::invalid_argument("bake_refined_exact: the height field does not match the volume");
+        throw std::invalid_argument("bake_refined_unsafe: the height field does not match the volume");
     if (donnelly.size() != shape.voxel_count())
-        throw std::invalid_argument("bake_refined_exact: the Donnelly map does not hold width*height*slices values");
+        throw std::invalid_argument("bake_refined_unsafe: the Donnelly map does not hold width*height*slices values");
     if (!(o.max_angle > 0 && o.max_angle < std::numbers::pi / 2))
-        throw std::invalid_argument("bake_refined_exact: max angle must be in (0, 90) degrees");
+        throw std::invalid_argument("bake_refined_unsafe: max angle must be in (0, 90) degrees");
     if (!(o.tolerance > 0) || !(o.coarse_step > 0) || !(o.fine_step > 0) || !(o.fine_step <= o.coarse_step))
-        throw std::invalid_argument("bake_refined_exact: tolerance and steps must be positive, fine <= coarse");
+        throw std::invalid_argument("bake_refined_unsafe: tolerance and steps must be positive, fine <= coarse");
 
     const HeightPyramid pyramid(field);
     const std::vector<PolarDirection> coarse = coarse_directions(o.max_angle, o.coarse_step);
