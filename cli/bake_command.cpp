@@ -48,10 +48,10 @@ FileBakeResult bake_one(const BakeJob& job) {
 }
 
 std::string summary(const BakeJob& job, const FileBakeResult& result) {
-    if (result.up_to_date) return "up to date: " + job.output.string();
+    if (result.up_to_date) return "up to date: " + printable(job.output.string());
     const VolumeShape& shape = result.shape;
     std::ostringstream text;
-    text << "wrote " << job.output.string() << ": " << shape.width << "x" << shape.height << "x" << shape.slices
+    text << "wrote " << printable(job.output.string()) << ": " << shape.width << "x" << shape.height << "x" << shape.slices
          << " voxels, depth " << shape.depth_texels << " texels, variant " << to_string(BakeVariants{job.options.bake.variant, job.options.bake.unsafe}) << " ("
          << result.seconds << " s)";
     return text.str();
@@ -103,7 +103,7 @@ int run_batch(const std::vector<BakeJob>& jobs, bool quiet) {
     }
     std::cerr << "reliefdf: error: " << failed << " of " << jobs.size() << " bakes failed:\n";
     for (std::size_t i = 0; i < jobs.size(); ++i)
-        if (failures[i]) std::cerr << jobs[i].input.string() << ": " << *failures[i] << "\n";
+        if (failures[i]) std::cerr << printable(jobs[i].input.string()) << ": " << *failures[i] << "\n";
     return kExitFailure;
 }
 
@@ -124,12 +124,13 @@ std::vector<BakeJob> input_jobs(const BakeArgs& args, const FileBakeOptions& opt
                              names + "); use --output-dir DIR");
         }
         jobs.push_back({args.inputs.front(), args.output, options});
+        check_bake_jobs(jobs, [&](std::size_t) { return reliefdf::quoted(args.inputs.front()); });
         return jobs;
     }
     const std::string extension = "." + (args.format.empty() ? std::string("vdb") : args.format);
     for (const std::string& input : args.inputs)
         jobs.push_back({input, fs::path(args.output_dir) / (fs::path(input).stem().string() + extension), options});
-    check_distinct_outputs(jobs, [&](std::size_t i) { return reliefdf::quoted(args.inputs[i]); });
+    check_bake_jobs(jobs, [&](std::size_t i) { return reliefdf::quoted(args.inputs[i]); });
     std::error_code ec;
     if (!fs::is_directory(args.output_dir, ec))
         throw Error("cannot write into " + reliefdf::quoted(args.output_dir) + ": " +

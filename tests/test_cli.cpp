@@ -1120,11 +1120,72 @@ std::vector<FailureCase> batch_failures() {
          },
          .args = {"bake", "a.png", "sub/a.tif", "--output-dir", "out"}, .exit_code = kExitUsage,
          .mentions = {"'a.png' and 'sub/a.tif' both write 'out/a.vdb'"}, .never_written = {"out/a.vdb"}},
+        // An output that is an input: the atomic write would replace the height map by the volume baked
+        // from it (a float .exr is both). Files are compared by identity, so links are caught too.
+        {.name = "RefusesAnOutputThatIsItsOwnInput", .setup = float_with("h.exr", 0.5f),
+         .args = {"bake", "h.exr", "-o", "h.exr"}, .exit_code = kExitUsage, .mentions = {"'h.exr'", "own input"}},
+        {.name = "RefusesAnOutputThatIsAHardLinkToItsInput",
+         .setup = [](const CliTest& t) {
+             t.write_float_with("h.exr", 0.5f);
+             fs::create_hard_link(t.path("h.exr"), t.path("link.exr"));
+         },
+         .args = {"bake", "h.exr", "-o", "link.exr"}, .exit_code = kExitUsage, .mentions = {"'link.exr'", "own input"}},
+        {.name = "RefusesAnOutputThatASymlinkedInputPointsAt",
+         .setup = [](const CliTest& t) {
+             t.write_float_with("h.exr", 0.5f);
+             fs::create_symlink("h.exr", t.path("alias.exr"));
+         },
+         .args = {"bake", "alias.exr", "-o", "h.exr"}, .exit_code = kExitUsage, .mentions = {"'alias.exr'", "own input"}},
+        {.name = "RefusesAnOutputDirWhereAnInputsOwnOutputIsTheInput",
+         .setup = [](const CliTest& t) {
+             fs::create_directory(t.path("out"));
+             t.write_float_with("out/h.exr", 0.5f);
+         },
+         .args = {"bake", "out/h.exr", "--output-dir", "out", "--format", "exr"}, .exit_code = kExitUsage,
+         .mentions = {"'out/h.exr' would overwrite its own input"}},
+        {.name = "RefusesAManifestEntryWhoseOutputIsItsOwnInput",
+         .setup = [](const CliTest& t) {
+             manifest_with(R"({"input": "h.exr", "output": "./h.exr"})")(t);
+             t.write_float_with("h.exr", 0.5f);
+         },
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[1] (h.exr) would overwrite its own input"}, .never_written = {"good.vdb"}},
+        {.name = "RefusesAManifestEntryWhoseOutputIsAnotherEntrysInput",
+         .setup = [](const CliTest& t) {
+             manifest_with(R"({"input": "h.exr", "output": "b.vdb"}, {"input": "in.png", "output": "h.exr"})")(t);
+             t.write_float_with("h.exr", 0.5f);
+         },
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .mentions = {"bakes[2] (in.png) would overwrite the input of bakes[1] (h.exr)"},
+         .never_written = {"good.vdb", "b.vdb"}},
         {.name = "RejectsAnOutputDirThatDoesNotExist", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "--output-dir", "nodir"},
          .mentions = {"nodir", "does not exist"}, .never_written = {"nodir"}},
         {.name = "RejectsAMissingManifest", .args = {"bake", "--manifest", "nope.json"}, .mentions = {"nope.json"}},
         {.name = "RejectsAManifestThatIsNotJson", .setup = bytes("m.json", "{\"bakes\": ["), .args = {"bake", "--manifest", "m.json"},
          .exit_code = kExitUsage, .mentions = {"m.json", "not JSON"}},
+        {.name = "RejectsAManifestNumberBeyondTheRangeOfADouble",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 1e400})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "number overflow", "1e400"},
+         .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAKeyGivenTwiceInAManifestEntry",
+         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 0, "slices": 8})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "key 'slices' appears twice"},
+         .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAnInputGivenTwiceInAManifestEntry",
+         .setup = manifest_with(R"({"input": "nope.png", "input": "in.png", "output": "b.vdb"})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"key 'input' appears twice"},
+         .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAManifestWithTwoBakesKeys",
+         .setup = [](const CliTest& t) {
+             t.write_default_png();
+             write_bytes(t.path("m.json"), R"({"bakes": [], "bakes": [{"input": "in.png", "output": "good.vdb"}]})");
+         },
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"key 'bakes' appears twice"},
+         .never_written = {"good.vdb"}},
+        {.name = "RejectsAManifestFileNameHoldingANul",
+         .setup = manifest_with(R"({"input": "in.png\u0000zzz", "output": "b.vdb"})"),
+         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "'input' holds a NUL"},
+         .never_written = {"good.vdb", "b.vdb"}},
         {.name = "RejectsAManifestWithoutBakes", .setup = bytes("m.json", "{\"bake\": []}"), .args = {"bake", "--manifest", "m.json"},
          .exit_code = kExitUsage, .mentions = {"m.json", "unknown key 'bake'"}},
         {.name = "RejectsAnUnknownKeyInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slice": 4})"),
@@ -1443,6 +1504,22 @@ TEST_F(CliRoundTrip, FloatExrInput) {
     const auto reference = reference_stats();
     write_image("float.exr", 16, 16, 1, OIIO::TypeDesc::FLOAT, checker(16, 16, 1));
     expect_stats_near(bake_both("float.exr", {"--slices", "8", "--depth", "2"}, 16, 16, 8, 2.0), reference, 1e-6);
+}
+
+// The stored source name is the input's file name, which may hold any byte but '/' and NUL: info's
+// text escapes its control characters, and its JSON holds it as it is (JSON escapes them itself).
+TEST_F(CliRoundTrip, InfoEscapesControlCharactersOfTheStoredSourceName) {
+    const std::string name = "in\x1b]0;title\x07\n.png";
+    write_default_png(name);
+    ASSERT_EQ(run({"bake", name, "-o", "out.vdb", "-q"}).exit_code, 0);
+    const RunResult text = run({"info", "out.vdb"});
+    ASSERT_EQ(text.exit_code, 0) << text.err;
+    EXPECT_EQ(text.out.find('\x1b'), std::string::npos);
+    EXPECT_EQ(text.out.find('\x07'), std::string::npos);
+    EXPECT_NE(text.out.find("in\\x1b]0;title\\x07\\n.png"), std::string::npos) << text.out;
+    const RunResult json = run({"info", "out.vdb", "--json"});
+    ASSERT_EQ(json.exit_code, 0) << json.err;
+    EXPECT_NE(json.out.find("in\\u001b]0;title\\u0007\\n.png"), std::string::npos) << json.out;
 }
 
 TEST_F(CliRoundTrip, InfoJsonMatchesBakeFlags) {
@@ -2060,6 +2137,17 @@ TEST_F(CliBatch, TheUnsafeVariantsNamedAsEarlierFilesNamedThemBakeUnderTheirCurr
     const RunResult r = run(manifest);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(read_bytes(path("m.exr")), expected);
+}
+
+// A failure is one line per file even when the file's name holds a line break or an escape sequence:
+// names reach the terminal with their control characters escaped.
+TEST_F(CliBatch, AFailingFileWhoseNameHoldsControlCharactersStillTakesOneLine) {
+    write_bytes(path("bad\nname\x1b[31m.png"), "not an image");
+    const RunResult r = run({"bake", "a.png", "bad\nname\x1b[31m.png", "--output-dir", "out", "-q"});
+    EXPECT_EQ(r.exit_code, kExitFailure);
+    ASSERT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;
+    EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << r.err;
+    EXPECT_TRUE(r.err.find("\nbad\\nname\\x1b[31m.png: ") != std::string::npos) << r.err;
 }
 
 TEST_F(CliBatch, AManifestEntryWhoseInputIsMissingFailsAloneWithExitOne) {
