@@ -216,4 +216,18 @@ TEST(ImageMetrics, RejectsImagesOfDifferentSizesTooFewChannelsAndAMaskOfTheWrong
     EXPECT_THROW(reliefdf::eval::ssim(a.view(), grey.view(), bad_sigma), std::invalid_argument);
 }
 
+TEST(ImageMetrics, TakesWindowRadiiUpToTheLargestAndRefusesOthers) {
+    const Pixels a = pattern(12, 12, 3, 21), b = pattern(12, 12, 3, 22);
+    ImageMetricOptions options;
+    options.windows = SsimWindows::Clipped;
+    options.radius = 11;  // the window clipped at the frame: no pixel lies farther away
+    const double clipped = reliefdf::eval::ssim(a.view(), b.view(), options);
+    options.radius = reliefdf::eval::kMaxSsimRadius;
+    EXPECT_EQ(reliefdf::eval::ssim(a.view(), b.view(), options), clipped);
+    for (const int radius : {-1, reliefdf::eval::kMaxSsimRadius + 1}) {
+        options.radius = radius;
+        EXPECT_THROW(reliefdf::eval::ssim(a.view(), b.view(), options), std::invalid_argument) << radius;
+    }
+}
+
 }  // namespace

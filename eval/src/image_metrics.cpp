@@ -80,12 +80,13 @@ double psnr(const RgbImage& image, const RgbImage& reference, const ImageMetricO
 double ssim(const RgbImage& image, const RgbImage& reference, const ImageMetricOptions& options) {
     check_pair(image, reference, options);
     if (!(options.sigma > 0) || !std::isfinite(options.sigma)) throw std::invalid_argument("sigma must be positive and finite");
-    if (options.radius < 0) throw std::invalid_argument("radius must not be negative");
+    if (options.radius < 0 || options.radius > kMaxSsimRadius)
+        throw std::invalid_argument("radius must lie in [0, " + std::to_string(kMaxSsimRadius) + "]");
     if (!std::isfinite(options.k1) || !std::isfinite(options.k2)) throw std::invalid_argument("K1 and K2 must be finite");
     const int width = image.width, height = image.height, radius = options.radius;
     const std::size_t n = std::size_t(width) * std::size_t(height);
     std::vector<double> g(std::size_t(2 * radius + 1));
-    for (int k = -radius; k <= radius; ++k) g[std::size_t(k + radius)] = std::exp(-k * k / (2 * options.sigma * options.sigma));
+    for (int k = -radius; k <= radius; ++k) g[std::size_t(k + radius)] = std::exp(-double(k) * k / (2 * options.sigma * options.sigma));
 
     // The window's weighted sums, as planes blurred separably (zero outside the frame and the mask):
     // the weight itself, x, y, x², y², xy. Dividing by the first normalises the window over the

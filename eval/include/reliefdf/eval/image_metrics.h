@@ -45,6 +45,10 @@ enum class SsimWindows {
     Clipped,
 };
 
+/// The largest SSIM window radius, pixels: far wider than any window the metric is meant with, and
+/// small enough that the window's 2 radius + 1 weights are computed without overflow.
+inline constexpr int kMaxSsimRadius = 65536;
+
 struct ImageMetricOptions {
     /// Empty: every pixel is compared. Otherwise width * height flags (row-major), nonzero where a
     /// pixel is compared: PSNR sums the squared errors of those pixels, SSIM's window statistics use
@@ -57,7 +61,7 @@ struct ImageMetricOptions {
     SsimLuminance luminance = SsimLuminance::Linear;
     SsimWindows windows = SsimWindows::Inside;
     double sigma = 1.5;
-    int radius = 5;
+    int radius = 5;  ///< in [0, kMaxSsimRadius]
     double k1 = 0.01, k2 = 0.03;
 };
 
@@ -88,7 +92,8 @@ double psnr(const RgbImage& image, const RgbImage& reference, const ImageMetricO
 /// Mean SSIM of `image` against `reference` (see the file comment), on the luminance of the clamped
 /// linear RGB; NaN where no window position is compared (a frame smaller than the window with
 /// SsimWindows::Inside, or an empty mask). Throws std::invalid_argument as squared_error does, and
-/// for a sigma that is not positive and finite, a negative radius, or K1 or K2 not finite.
+/// for a sigma that is not positive and finite, a radius outside [0, kMaxSsimRadius], or K1 or K2 not
+/// finite.
 double ssim(const RgbImage& image, const RgbImage& reference, const ImageMetricOptions& options = {});
 
 }  // namespace reliefdf::eval
