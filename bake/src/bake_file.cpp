@@ -31,37 +31,6 @@ void check_output_path(const fs::path& out) {
                                     "' (use .vdb or .exr)");
 }
 
-/// The image's pixels and the volume's voxels, each against max_voxels, and the bake's estimated peak
-/// memory against max_memory_bytes, before anything is allocated (the loader allocates the whole
-/// source image before any resize).
-void check_sizes(const fs::path& input, const FileBakeOptions& o, const HeightMapInfo& info, int width, int height) {
-    const std::uint64_t source_pixels = std::uint64_t(info.width) * std::uint64_t(info.height);
-    if (source_pixels > o.max_voxels)
-        throw Error("image '" + input.string() + "' is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
-                    " = " + std::to_string(source_pixels) + " pixels, more than --max-voxels " +
-                    std::to_string(o.max_voxels));
-    // Every grid the file will hold counts: cone maps are a grid each, the horizon map's azimuths a slice each.
-    const BakeOptions& b = o.bake;
-    const int count = grid_count(b);
-    const std::uint64_t plane = std::uint64_t(width) * std::uint64_t(height);
-    const std::uint64_t horizon_values = b.horizon ? plane * std::uint64_t(b.horizon->sectors) : 0;
-    const std::uint64_t voxels = plane * std::uint64_t(b.slices) * std::uint64_t(count) + horizon_values;
-    if (voxels > o.max_voxels)
-        throw Error("volume " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(b.slices) +
-                    (count > 1 ? " in " + std::to_string(count) + " grids" : "") +
-                    (b.horizon ? " with a " + std::to_string(b.horizon->sectors) + "-sector horizon map" : "") +
-                    " has " + std::to_string(voxels) + " voxels, more than --max-voxels " + std::to_string(o.max_voxels));
-    // The decoded image (float samples, and a resized copy) and the bake itself.
-    const std::uint64_t image_bytes = source_pixels * std::uint64_t(std::max(info.channels, 1)) * sizeof(float) * 2;
-    const std::uint64_t peak_mib = (image_bytes + bake_peak_bytes(width, height, b)) >> 20;
-    const std::uint64_t max_memory_mib = o.max_memory_bytes >> 20;
-    if (peak_mib > max_memory_mib)
-        throw Error("baking " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(b.slices) +
-                    " (" + to_string(BakeVariants{b.variant, b.unsafe}) +
-                    (b.cone_bins > 0 ? ", " + std::to_string(b.cone_bins) + " cone maps" : "") + ") needs about " +
-                    std::to_string(peak_mib) + " MiB, more than --max-memory " + std::to_string(max_memory_mib) + " MiB");
-}
-
 /// The output at `output` when it reads back as a bake of these input bytes, file name and options;
 /// nullopt when it is missing, unreadable, damaged or baked from anything else.
 std::optional<Volume> up_to_date_output(const fs::path& output, const std::string& source, const std::string& input_sha,
@@ -125,6 +94,33 @@ void check_file_bake_options(const FileBakeOptions& o) {
             throw std::invalid_argument("--horizon: " + *problem);
 }
 
+void check_bake_sizes(const FileBakeOptions& o, int width, int height, const BakeSource& source, const SizeGuardNames& names) {
+    const std::string max_voxels = " more than " + std::string(names.max_voxels) + " " + std::to_string(o.max_voxels);
+    const std::uint64_t source_pixels = std::uint64_t(source.width) * std::uint64_t(source.height);
+    if (source_pixels > o.max_voxels)
+        throw Error(source.name + " is " + std::to_string(source.width) + "x" + std::to_string(source.height) + " = " +
+                    std::to_string(source_pixels) + " pixels," + max_voxels);
+    // Every grid the file will hold counts: cone maps are a grid each, the horizon map's azimuths a slice each.
+    const BakeOptions& b = o.bake;
+    const int count = grid_count(b);
+    const std::uint64_t plane = std::uint64_t(width) * std::uint64_t(height);
+    const std::uint64_t horizon_values = b.horizon ? plane * std::uint64_t(b.horizon->sectors) : 0;
+    const std::uint64_t voxels = plane * std::uint64_t(b.slices) * std::uint64_t(count) + horizon_values;
+    if (voxels > o.max_voxels)
+        throw Error("volume " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(b.slices) +
+                    (count > 1 ? " in " + std::to_string(count) + " grids" : "") +
+                    (b.horizon ? " with a " + std::to_string(b.horizon->sectors) + "-sector horizon map" : "") +
+                    " has " + std::to_string(voxels) + " voxels," + max_voxels);
+    const std::uint64_t peak_mib = (source.bytes + bake_peak_bytes(width, height, b)) >> 20;
+    const std::uint64_t max_memory_mib = o.max_memory_bytes >> 20;
+    if (peak_mib > max_memory_mib)
+        throw Error("baking " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(b.slices) +
+                    " (" + to_string(BakeVariants{b.variant, b.unsafe}) +
+                    (b.cone_bins > 0 ? ", " + std::to_string(b.cone_bins) + " cone maps" : "") + ") needs about " +
+                    std::to_string(peak_mib) + " MiB, more than " + std::string(names.max_memory) + " " +
+                    std::to_string(max_memory_mib) + " MiB");
+}
+
 std::uint64_t physical_memory_bytes() {
     const long pages = ::sysconf(_SC_PHYS_PAGES), page_bytes = ::sysconf(_SC_PAGE_SIZE);
     if (pages <= 0 || page_bytes <= 0) return std::uint64_t(1) << 60;
@@ -183,8 +179,12 @@ FileBakeResult bake_file(const fs::path& input, const fs::path& output, const Fi
     load.channel = options.channel;
     load.resize = options.resize;
     load.readers = options.readers;
-    check_sizes(input, options, info, load.resize ? load.resize->first : info.width,
-                load.resize ? load.resize->second : info.height);
+    // Before anything is allocated: the loader allocates the whole source image before any resize. Its
+    // decoded float samples, and a resized copy, count against the memory.
+    const std::uint64_t image_bytes = std::uint64_t(info.width) * std::uint64_t(info.height) *
+                                      std::uint64_t(std::max(info.channels, 1)) * sizeof(float) * 2;
+    check_bake_sizes(options, load.resize ? load.resize->first : info.width, load.resize ? load.resize->second : info.height,
+                     {"image '" + input.string() + "'", info.width, info.height, image_bytes});
     load.max_pixels = std::max<std::uint64_t>(options.max_voxels, 1);
     const HeightMap map = load_height_map(input, load);
     const double depth = options.depth.value_or(std::max(map.width, map.height) / 16.0);

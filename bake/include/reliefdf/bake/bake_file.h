@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -77,6 +78,27 @@ std::string canonical_bake_options(const FileBakeOptions& options);
 /// out of its range or a combination bake_file refuses; bake_file runs it first. Lets a caller check a
 /// batch's options before any work. (bake_volume's own checks, e.g. max_angle_deg, still follow.)
 void check_file_bake_options(const FileBakeOptions& options);
+
+/// The source of a bake, as the size guards count it.
+struct BakeSource {
+    std::string name;           ///< as their messages call it: "image 'rocks.png'", "heights"
+    int width = 0, height = 0;  ///< its samples, before any resize: held to max_voxels too
+    std::uint64_t bytes = 0;    ///< the memory its samples take while the bake runs (decoded, resized, copied)
+};
+
+/// How the size guards' messages name the two limits: the CLI's flags, or a caller's own keywords.
+struct SizeGuardNames {
+    std::string_view max_voxels = "--max-voxels";
+    std::string_view max_memory = "--max-memory";
+};
+
+/// bake_file's size guards, for a bake of width × height samples from any source: throws
+/// reliefdf::Error when the source's pixels or the volume's voxels (every grid, cone maps included,
+/// and a horizon map's values) exceed options.max_voxels, or when the estimated peak memory,
+/// source.bytes plus bake_peak_bytes(width, height, options.bake), exceeds options.max_memory_bytes.
+/// It counts from the sizes alone and allocates nothing, so a caller runs it before it allocates.
+void check_bake_sizes(const FileBakeOptions& options, int width, int height, const BakeSource& source,
+                      const SizeGuardNames& names = {});
 
 /// Bakes the height map `input` (a format of image_readers.h) into `output` (.vdb or .exr, by its
 /// extension), as `reliefdf bake input -o output` does: options checked, output location checked,
