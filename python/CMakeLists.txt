@@ -8,7 +8,7 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
 find_package(nanobind CONFIG REQUIRED)
 
 nanobind_add_module(_reliefdf NB_STATIC
-  src/module.cpp src/errors.cpp src/numpy_arrays.cpp src/volume_binding.cpp src/bake_binding.cpp src/tracer_binding.cpp
+  src/module.cpp src/errors.cpp src/arguments.cpp src/numpy_arrays.cpp src/volume_binding.cpp src/bake_binding.cpp src/tracer_binding.cpp
   src/metrics_binding.cpp)
 target_link_libraries(_reliefdf PRIVATE reliefdf_bake reliefdf_image reliefdf_volume_io reliefdf_runtime reliefdf_eval TBB::tbb)
 target_compile_definitions(_reliefdf PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")

@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "arguments.h"
 #include "errors.h"
 #include "numpy_arrays.h"
 #include "reliefdf/bake/bake_file.h"
@@ -32,10 +33,9 @@ namespace nb = nanobind;
 
 namespace {
 
-/// The keywords of bake() and bake_file(): the options of `reliefdf bake`, with its defaults.
-struct BakeArguments {
+/// The defaults of bake()'s and bake_file()'s keywords: those of `reliefdf bake`.
+struct BakeDefaults {
     int slices = 16;
-    std::optional<double> depth;
     std::string variant = "donnelly";
     std::string wrap = "repeat";
     double max_angle = 80;
@@ -46,34 +46,63 @@ struct BakeArguments {
     double interpolate_slices = BakeOptions{}.interpolate_slices_up_to;
     bool invert = false;
     bool exact = false;
-    std::optional<int> horizon;
-    std::optional<double> horizon_min_elevation;
     int threads = 0;
     std::string cone_band_spacing = "equal";
     std::string lookup = "trilinear";
+    std::uint64_t max_voxels = FileBakeOptions{}.max_voxels;
+    bool half = false;
+    bool force = false;
+    bool unverified = false;
+};
+
+/// The keywords of bake() and bake_file(), as given: file_bake_options converts each with its name
+/// and the CLI's range.
+struct BakeArguments {
+    IntArgument slices;
+    std::optional<RealArgument> depth;
+    std::string variant;
+    std::string wrap;
+    RealArgument max_angle;
+    IntArgument cones;
+    IntArgument cone_sectors;
+    IntArgument directions;
+    IntArgument lateral_subdivision;
+    RealArgument interpolate_slices;
+    bool invert;
+    bool exact;
+    std::optional<IntArgument> horizon;
+    std::optional<RealArgument> horizon_min_elevation;
+    IntArgument threads;
+    std::string cone_band_spacing;
+    std::string lookup;
 };
 
 /// bake_file's keywords beyond bake()'s: what only a file has (channel, resize) or needs (the
 /// guards, half floats, the incremental skip).
 struct FileArguments {
-    std::optional<int> channel;
-    std::optional<std::pair<int, int>> resize;
-    bool half = false;
-    std::uint64_t max_voxels = FileBakeOptions{}.max_voxels;
-    std::optional<std::uint64_t> max_memory;  ///< MiB, as --max-memory
-    bool force = false;
-    bool unverified = false;  ///< as --unverified: ImageReaders::Any
+    std::optional<IntArgument> channel;
+    std::optional<SizeArgument> resize;
+    bool half;
+    IntArgument max_voxels;
+    std::optional<IntArgument> max_memory;  ///< MiB, as --max-memory
+    bool force;
+    bool unverified;  ///< as --unverified: ImageReaders::Any
 };
 
-/// The checked options, or a ValueError naming the keyword, with the CLI's ranges. bake_file()
-/// checks them again (its messages name the CLI's flags); this names Python's keywords.
-FileBakeOptions file_bake_options(const BakeArguments& a) {
+/// The checked options and thread count.
+struct CheckedBake {
     FileBakeOptions file;
+    int threads = 0;
+};
+
+/// The checked options, or a ValueError (TypeError) naming the keyword, with the CLI's ranges.
+/// bake_file() checks them again (its messages name the CLI's flags); this names Python's keywords.
+CheckedBake file_bake_options(const BakeArguments& a) {
+    CheckedBake checked;
+    FileBakeOptions& file = checked.file;
     BakeOptions& o = file.bake;
-    check_range("slices", a.slices, 1, kMaxBakeSlices);
-    o.slices = a.slices;
-    if (a.depth) check_range("depth", *a.depth, 1e-6, kMaxDepthTexels);
-    file.depth = a.depth;
+    o.slices = integer_argument(a.slices, "slices", 1, kMaxBakeSlices);
+    if (a.depth) file.depth = real_argument(*a.depth, "depth", 1e-6, kMaxDepthTexels);
     const std::optional<BakeVariants> variants = parse_bake_variants(a.variant);
     if (!variants)
         throw nb::value_error(("variant: '" + a.variant +
@@ -84,57 +113,44 @@ FileBakeOptions file_bake_options(const BakeArguments& a) {
     const std::optional<WrapMode> wrap = parse_wrap_mode(a.wrap);
     if (!wrap) throw nb::value_error(("wrap: '" + a.wrap + "' is not repeat or clamp").c_str());
     file.wrap = *wrap;
-    check_range("max_angle", a.max_angle, 1.0, 89.0);
-    o.max_angle_deg = a.max_angle;
-    check_range("cones", a.cones, 0, 1024);
-    check_range("cone_sectors", a.cone_sectors, 1, 64);
-    if (a.cones > 0 && o.variant != BakeVariant::Refined && o.variant != BakeVariant::Both) throw nb::value_error("cones needs variant 'refined' or 'both'");
-    if (a.cones % a.cone_sectors != 0)
-        throw nb::value_error(("cones " + std::to_string(a.cones) + " is not a multiple of cone_sectors " +
-                               std::to_string(a.cone_sectors)).c_str());
-    o.cone_bins = a.cones;
-    o.cone_sectors = a.cone_sectors;
+    o.max_angle_deg = real_argument(a.max_angle, "max_angle", 1.0, 89.0);
+    o.cone_bins = integer_argument(a.cones, "cones", 0, 1024);
+    o.cone_sectors = integer_argument(a.cone_sectors, "cone_sectors", 1, 64);
+    if (o.cone_bins > 0 && o.variant != BakeVariant::Refined && o.variant != BakeVariant::Both)
+        throw nb::value_error("cones needs variant 'refined' or 'both'");
+    if (o.cone_bins % o.cone_sectors != 0)
+        throw nb::value_error(("cones " + std::to_string(o.cone_bins) + " is not a multiple of cone_sectors " +
+                               std::to_string(o.cone_sectors)).c_str());
     const std::optional<BandSpacing> spacing = parse_band_spacing(a.cone_band_spacing);
     if (!spacing) throw nb::value_error(("cone_band_spacing: '" + a.cone_band_spacing + "' is not equal or grazing").c_str());
     o.cone_band_spacing = *spacing;
     const std::optional<Lookup> lookup = parse_lookup(a.lookup);
     if (!lookup) throw nb::value_error(("lookup: '" + a.lookup + "' is not trilinear or nearest").c_str());
     o.lookup = *lookup;
-    check_range("directions", a.directions, 1, 65536);
-    o.directions = a.directions;
-    check_range("lateral_subdivision", a.lateral_subdivision, 1, 8);
-    o.lateral_subdivision = a.lateral_subdivision;
-    check_range("interpolate_slices", a.interpolate_slices, 0.0, 1e6);
-    o.interpolate_slices_up_to = a.interpolate_slices;
+    o.directions = integer_argument(a.directions, "directions", 1, 65536);
+    o.lateral_subdivision = integer_argument(a.lateral_subdivision, "lateral_subdivision", 1, 8);
+    o.interpolate_slices_up_to = real_argument(a.interpolate_slices, "interpolate_slices", 0.0, 1e6);
     o.donnelly_method = a.exact ? DonnellyMethod::ExactCgal : DonnellyMethod::LowerEnvelope;
     if (a.horizon) {
-        check_range("horizon", *a.horizon, kMinHorizonSectors, kMaxHorizonSectors);
-        const double elevation = a.horizon_min_elevation.value_or(HorizonOptions{}.min_elevation_deg);
-        check_range("horizon_min_elevation", elevation, 0.1, 89.0);
-        o.horizon = HorizonOptions{.sectors = *a.horizon, .min_elevation_deg = elevation};
+        const int sectors = integer_argument(*a.horizon, "horizon", kMinHorizonSectors, kMaxHorizonSectors);
+        const double elevation = a.horizon_min_elevation ? real_argument(*a.horizon_min_elevation, "horizon_min_elevation", 0.1, 89.0)
+                                                         : HorizonOptions{}.min_elevation_deg;
+        o.horizon = HorizonOptions{.sectors = sectors, .min_elevation_deg = elevation};
     } else if (a.horizon_min_elevation) {
         throw nb::value_error("horizon_min_elevation needs horizon");
     }
     file.invert = a.invert;
-    check_range("threads", a.threads, 0, 1024);
-    return file;
+    checked.threads = integer_argument(a.threads, "threads", 0, 1024);
+    return checked;
 }
 
 void add_file_arguments(FileBakeOptions& file, const FileArguments& a) {
-    if (a.channel) check_range("channel", *a.channel, 0, kMaxBakeChannel);
-    file.channel = a.channel;
-    if (a.resize) {
-        check_range("resize width", a.resize->first, 1, kMaxBakeResize);
-        check_range("resize height", a.resize->second, 1, kMaxBakeResize);
-    }
-    file.resize = a.resize;
+    if (a.channel) file.channel = integer_argument(*a.channel, "channel", 0, kMaxBakeChannel);
+    if (a.resize) file.resize = size_argument(*a.resize, "resize", kMaxBakeResize);
     file.half = a.half;
-    check_range("max_voxels", a.max_voxels, std::uint64_t(1), std::uint64_t(kMaxReadableVoxels));
-    file.max_voxels = a.max_voxels;
-    if (a.max_memory) {
-        check_range("max_memory", *a.max_memory, std::uint64_t(1), std::uint64_t(1) << 40);
-        file.max_memory_bytes = *a.max_memory << 20;
-    }
+    file.max_voxels = integer_argument(a.max_voxels, "max_voxels", std::uint64_t(1), std::uint64_t(kMaxReadableVoxels));
+    if (a.max_memory)
+        file.max_memory_bytes = integer_argument(*a.max_memory, "max_memory", std::uint64_t(1), std::uint64_t(1) << 40) << 20;
     file.force = a.force;
     file.readers = a.unverified ? ImageReaders::Any : ImageReaders::Checked;
 }
@@ -157,8 +173,8 @@ auto without_gil(int threads, Body&& body) {
 }
 
 Volume bake(nb::handle heights_object, const BakeArguments& arguments, const std::string& source) {
-    const FileBakeOptions file = file_bake_options(arguments);
-    BakeOptions options = file.bake;
+    const CheckedBake checked = file_bake_options(arguments);
+    BakeOptions options = checked.file.bake;
     const nb::object array = contiguous(heights_object, nullptr, "heights");
     const std::size_t ndim = nb::cast<std::size_t>(array.attr("ndim"));
     if (ndim != 2) throw nb::value_error(("heights must be a 2D array (height, width), not " + std::to_string(ndim) + "D").c_str());
@@ -169,32 +185,32 @@ Volume bake(nb::handle heights_object, const BakeArguments& arguments, const std
     if (width == 0 || height == 0 || width > 65536 || height > 65536)
         throw nb::value_error(("heights of " + std::to_string(width) + "x" + std::to_string(height) +
                                " samples: width and height must lie in [1, 65536]").c_str());
-    if (arguments.depth) check_range("depth", *arguments.depth, 1e-6, kMaxDepthTexels);
     // The CLI's default depth: a sixteenth of the larger side.
-    options.depth_texels = arguments.depth.value_or(double(std::max(width, height)) / 16.0);
+    options.depth_texels = checked.file.depth.value_or(double(std::max(width, height)) / 16.0);
     options.source = source;
-    options.source_parameters = {{kBakeInvert, std::int64_t(arguments.invert)},
+    options.source_parameters = {{kBakeInvert, std::int64_t(checked.file.invert)},
                                  {kBakeSourceWidth, std::int64_t(width)},
                                  {kBakeSourceHeight, std::int64_t(height)}};
-    const WrapMode wrap = file.wrap;
+    const WrapMode wrap = checked.file.wrap;
+    const bool invert = checked.file.invert;
     const void* samples = heights.data();
-    return without_gil(arguments.threads, [&] {
+    return without_gil(checked.threads, [&] {
         std::vector<float> normalised;
         try {
             normalised = normalised_heights(samples, width * height, type, int(width), "heights");
         } catch (const Error& e) {
             throw nb::value_error(e.what());
         }
-        const HeightField field(int(width), int(height), heights_to_depths(normalised, options.depth_texels, arguments.invert), wrap);
+        const HeightField field(int(width), int(height), heights_to_depths(normalised, options.depth_texels, invert), wrap);
         return bake_volume(field, options);
     });
 }
 
 nb::dict bake_file(const std::filesystem::path& input, const std::filesystem::path& output, const BakeArguments& arguments,
                    const FileArguments& file_arguments) {
-    FileBakeOptions options = file_bake_options(arguments);
-    add_file_arguments(options, file_arguments);
-    const FileBakeResult result = without_gil(arguments.threads, [&] { return reliefdf::bake_file(input, output, options); });
+    CheckedBake checked = file_bake_options(arguments);
+    add_file_arguments(checked.file, file_arguments);
+    const FileBakeResult result = without_gil(checked.threads, [&] { return reliefdf::bake_file(input, output, checked.file); });
     nb::dict out;
     out["up_to_date"] = result.up_to_date;
     out["shape"] = nb::make_tuple(result.shape.slices, result.shape.height, result.shape.width);
@@ -207,12 +223,13 @@ nb::dict bake_file(const std::filesystem::path& input, const std::filesystem::pa
 }  // namespace
 
 void bind_bake(nb::module_& m) {
-    const BakeArguments d;
+    const BakeDefaults d;
     m.def(
         "bake",
-        [](nb::handle heights, int slices, std::optional<double> depth, const std::string& variant, const std::string& wrap,
-           double max_angle, int cones, int cone_sectors, int directions, int lateral_subdivision, double interpolate_slices,
-           bool invert, bool exact, std::optional<int> horizon, std::optional<double> horizon_min_elevation, int threads,
+        [](nb::handle heights, IntArgument slices, std::optional<RealArgument> depth, const std::string& variant,
+           const std::string& wrap, RealArgument max_angle, IntArgument cones, IntArgument cone_sectors, IntArgument directions,
+           IntArgument lateral_subdivision, RealArgument interpolate_slices, bool invert, bool exact,
+           std::optional<IntArgument> horizon, std::optional<RealArgument> horizon_min_elevation, IntArgument threads,
            const std::string& cone_band_spacing, const std::string& lookup, const std::string& source) {
             return bake(heights,
                         {slices, depth, variant, wrap, max_angle, cones, cone_sectors, directions, lateral_subdivision,
@@ -234,21 +251,19 @@ void bind_bake(nb::module_& m) {
         "max_angle: the refined map's cone, degrees. cones: directional cone maps (bands x cone_sectors bins; needs "
         "'refined' or 'both'). directions, lateral_subdivision, interpolate_slices, exact, horizon, "
         "horizon_min_elevation, cone_band_spacing ('equal' or 'grazing'), lookup ('trilinear' or 'nearest'): as the "
-        "CLI's flags. threads: worker threads, 0 = all cores. source: stored as the "
-        "volume's source name.\n"
-        "Releases the GIL. Raises ValueError for a bad argument (dtype, shape, NaN, a value outside [0, 1], an option "
-        "out of range).");
+        "CLI's flags. threads: worker threads, 0 = all cores. source: stored as the volume's source name.\n"
+        "Releases the GIL. Raises TypeError for an argument of the wrong type (a bool for an integer) and "
+        "ValueError for a bad argument (dtype, shape, NaN, a value outside [0, 1], an option out of range).");
 
-    const FileArguments f;
     m.def(
         "bake_file",
-        [](const std::filesystem::path& input, const std::filesystem::path& output, int slices, std::optional<double> depth,
-           const std::string& variant, const std::string& wrap, double max_angle, int cones, int cone_sectors, int directions,
-           int lateral_subdivision, double interpolate_slices, bool invert, bool exact, std::optional<int> horizon,
-           std::optional<double> horizon_min_elevation, int threads, const std::string& cone_band_spacing,
-           const std::string& lookup, std::optional<int> channel,
-           std::optional<std::pair<int, int>> resize, bool half, std::uint64_t max_voxels, std::optional<std::uint64_t> max_memory,
-           bool force, bool unverified) {
+        [](const std::filesystem::path& input, const std::filesystem::path& output, IntArgument slices,
+           std::optional<RealArgument> depth, const std::string& variant, const std::string& wrap, RealArgument max_angle,
+           IntArgument cones, IntArgument cone_sectors, IntArgument directions, IntArgument lateral_subdivision,
+           RealArgument interpolate_slices, bool invert, bool exact, std::optional<IntArgument> horizon,
+           std::optional<RealArgument> horizon_min_elevation, IntArgument threads, const std::string& cone_band_spacing,
+           const std::string& lookup, std::optional<IntArgument> channel, std::optional<SizeArgument> resize, bool half,
+           IntArgument max_voxels, std::optional<IntArgument> max_memory, bool force, bool unverified) {
             return bake_file(input, output,
                              {slices, depth, variant, wrap, max_angle, cones, cone_sectors, directions, lateral_subdivision,
                               interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads, cone_band_spacing,
@@ -262,8 +277,8 @@ void bind_bake(nb::module_& m) {
         nb::arg("invert") = d.invert, nb::arg("exact") = d.exact, nb::arg("horizon") = nb::none(),
         nb::arg("horizon_min_elevation") = nb::none(), nb::arg("threads") = d.threads,
         nb::arg("cone_band_spacing") = d.cone_band_spacing, nb::arg("lookup") = d.lookup, nb::arg("channel") = nb::none(),
-        nb::arg("resize") = nb::none(), nb::arg("half") = f.half, nb::arg("max_voxels") = f.max_voxels,
-        nb::arg("max_memory") = nb::none(), nb::arg("force") = f.force, nb::arg("unverified") = f.unverified,
+        nb::arg("resize") = nb::none(), nb::arg("half") = d.half, nb::arg("max_voxels") = d.max_voxels,
+        nb::arg("max_memory") = nb::none(), nb::arg("force") = d.force, nb::arg("unverified") = d.unverified,
         "Bakes the height map file `input` (PNG, JPEG, TIFF, OpenEXR, PNM, BMP, Radiance HDR or Targa, by its content) into `output` (.vdb or .exr), exactly as "
         "`reliefdf bake input -o output` does, with the same options and defaults (keywords are the flags' names "
         "with _ for -).\n\n"
@@ -274,8 +289,9 @@ void bind_bake(nb::module_& m) {
         "file can then crash a reader).\n"
         "Returns a dict: up_to_date (bool: the output was already a bake of this input and these options, and was "
         "left as it was), shape (slices, height, width), depth, grids (names), seconds.\n"
-        "Releases the GIL. Raises ValueError for a bad option and reliefdf.Error for a missing, unreadable or invalid "
-        "input, an unwritable output or a size guard; the output is written atomically (never partly).");
+        "Releases the GIL. Raises TypeError for an argument of the wrong type (a bool for an integer), ValueError "
+        "for a bad option and reliefdf.Error for a missing, unreadable or invalid input, an unwritable output or a "
+        "size guard; the output is written atomically (never partly).");
 }
 
 }  // namespace reliefdf::python

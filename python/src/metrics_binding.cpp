@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "arguments.h"
 #include "numpy_arrays.h"
 #include "reliefdf/eval/image_metrics.h"
 
@@ -69,7 +70,8 @@ double psnr(nb::handle image_object, nb::handle reference_object, nb::handle mas
 }
 
 double ssim(nb::handle image_object, nb::handle reference_object, nb::handle mask, const std::string& nonfinite,
-            const std::string& luminance, const std::string& windows, double sigma, int radius, double k1, double k2) {
+            const std::string& luminance, const std::string& windows, const RealArgument& sigma, const IntArgument& radius,
+            const RealArgument& k1, const RealArgument& k2) {
     const ImageArgument image = image_argument(image_object, "image"), reference = image_argument(reference_object, "reference");
     nb::object mask_array;
     ImageMetricOptions options = metric_options(image.image, mask, nonfinite, mask_array);
@@ -79,10 +81,11 @@ double ssim(nb::handle image_object, nb::handle reference_object, nb::handle mas
     if (windows == "inside") options.windows = eval::SsimWindows::Inside;
     else if (windows == "clipped") options.windows = eval::SsimWindows::Clipped;
     else throw nb::value_error(("windows: '" + windows + "' is not inside or clipped").c_str());
-    options.sigma = sigma;
-    options.radius = radius;
-    options.k1 = k1;
-    options.k2 = k2;
+    // eval::ssim checks sigma, k1 and k2 itself (ValueError).
+    options.sigma = real_of(sigma, "sigma");
+    options.radius = integer_argument(radius, "radius", 0, eval::kMaxSsimRadius);
+    options.k1 = real_of(k1, "k1");
+    options.k2 = real_of(k2, "k2");
     nb::gil_scoped_release release;
     return eval::ssim(image.image, reference.image, options);
 }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "arguments.h"
 #include "errors.h"
 #include "numpy_arrays.h"
 #include "reliefdf/runtime/height_field.h"
@@ -52,33 +53,32 @@ struct Tracer {
     const ReliefTracer tracer;
 };
 
-TraceOptions trace_options(const std::string& variant, const std::string& mode, double epsilon, double handoff,
-                           const std::string& walk, int max_steps, int fixed_steps) {
+TraceOptions trace_options(const std::string& variant, const std::string& mode, const RealArgument& epsilon,
+                           const RealArgument& handoff, const std::string& walk, const IntArgument& max_steps,
+                           const IntArgument& fixed_steps) {
     TraceOptions o;
     const std::optional<TraceVariant> v = parse_trace_variant(variant);
     if (!v) throw nb::value_error(("variant: '" + variant + "' is not donnelly, refined or cones").c_str());
     o.variant = *v;
     if (mode != "converge" && mode != "fixed") throw nb::value_error(("mode: '" + mode + "' is not converge or fixed").c_str());
     o.mode = mode == "converge" ? TraceMode::Converge : TraceMode::FixedSteps;
-    check_range("epsilon", epsilon, 1e-6, 100.0);
-    o.epsilon = epsilon;
-    check_range("handoff", handoff, 0.0, 1e6);
-    o.handoff_cells = handoff;
+    o.epsilon = real_argument(epsilon, "epsilon", 1e-6, 100.0);
+    o.handoff_cells = real_argument(handoff, "handoff", 0.0, 1e6);
     const std::optional<ExactWalk> w = parse_exact_walk(walk);
     if (!w) throw nb::value_error(("walk: '" + walk + "' is not cells or pyramid").c_str());
     o.walk = *w;
-    check_range("max_steps", max_steps, 1, 1 << 20);
-    o.max_steps = max_steps;
-    check_range("fixed_steps", fixed_steps, 1, 4096);
-    o.fixed_steps = fixed_steps;
+    o.max_steps = integer_argument(max_steps, "max_steps", 1, 1 << 20);
+    o.fixed_steps = integer_argument(fixed_steps, "fixed_steps", 1, 4096);
     return o;
 }
+
+/// The threads keyword of trace() and visible(): 0 = all cores.
+int thread_count(const IntArgument& threads) { return integer_argument(threads, "threads", 0, 1024); }
 
 /// `body(begin, end)` over [0, n) in tasks of kRaysPerTask, on at most `threads` threads (0: all
 /// cores), without the GIL.
 template <class Body>
 void parallel_chunks(std::size_t n, int threads, const Body& body) {
-    check_range("threads", threads, 0, 1024);
     nb::gil_scoped_release release;
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     arena.execute([&] {
@@ -87,7 +87,9 @@ void parallel_chunks(std::size_t n, int threads, const Body& body) {
     });
 }
 
-nb::dict trace(const Tracer& self, nb::handle entries_object, nb::handle directions_object, const TraceOptions& options, int threads) {
+nb::dict trace(const Tracer& self, nb::handle entries_object, nb::handle directions_object, const TraceOptions& options,
+              const IntArgument& threads_argument) {
+    const int threads = thread_count(threads_argument);
     const auto entries = rows_of(entries_object, 2, "entries");
     const auto directions = rows_of(directions_object, 3, "directions");
     const std::size_t n = entries.shape(0);
@@ -136,7 +138,8 @@ nb::dict trace(const Tracer& self, nb::handle entries_object, nb::handle directi
 }
 
 nb::ndarray<nb::numpy, bool, nb::ndim<1>> visible(const Tracer& self, nb::handle points_object, nb::handle directions_object,
-                                                  const std::string& walk_name, int threads) {
+                                                  const std::string& walk_name, const IntArgument& threads_argument) {
+    const int threads = thread_count(threads_argument);
     const auto points = rows_of(points_object, 3, "points");
     const auto directions = rows_of(directions_object, 3, "directions");
     const std::size_t n = points.shape(0);
@@ -167,13 +170,21 @@ void bind_tracer(nb::module_& m) {
     nb::class_<Tracer>(m, "Tracer",
                        "Sphere-traces view rays through a Volume's grids and finishes them exactly on its surface samples "
                        "(the library's ReliefTracer). Keeps the volume alive; safe to use from several threads.")
-        .def("__init__", [](Tracer* self, nb::handle volume) { new (self) Tracer(volume, nb::cast<const Volume&>(volume)); },
-             nb::arg("volume"),
-             "A tracer over `volume`. Raises ValueError for a volume without surface samples or one it cannot step.")
+        .def(
+            "__init__",
+            [](Tracer* self, nb::handle volume) {
+                if (!nb::isinstance<Volume>(volume))
+                    raise_wrong_type("volume", "a reliefdf.Volume (from reliefdf.bake or reliefdf.read)", volume);
+                new (self) Tracer(volume, nb::cast<const Volume&>(volume));
+            },
+            nb::arg("volume").none(), nb::sig("def __init__(self, volume: Volume) -> None"),
+            "A tracer over `volume`. Raises TypeError for anything but a Volume, ValueError for a volume without "
+            "surface samples or one it cannot step.")
         .def(
             "trace",
             [](const Tracer& self, nb::handle entries, nb::handle directions, const std::string& variant, const std::string& mode,
-               double epsilon, double handoff, const std::string& walk, int max_steps, int fixed_steps, int threads) {
+               RealArgument epsilon, RealArgument handoff, const std::string& walk, IntArgument max_steps,
+               IntArgument fixed_steps, IntArgument threads) {
                 return trace(self, entries, directions, trace_options(variant, mode, epsilon, handoff, walk, max_steps, fixed_steps),
                              threads);
             },
