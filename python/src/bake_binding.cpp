@@ -77,14 +77,18 @@ struct BakeArguments {
     std::string lookup;
 };
 
-/// bake_file's keywords beyond bake()'s: what only a file has (channel, resize) or needs (the
-/// guards, half floats, the incremental skip).
+/// The size guards, keywords of both: max_voxels, and max_memory in MiB (unset: this machine's memory).
+struct GuardArguments {
+    IntArgument max_voxels;
+    std::optional<IntArgument> max_memory;
+};
+
+/// bake_file's keywords beyond bake()'s: what only a file has (channel, resize) or needs (half
+/// floats, the incremental skip, the readers).
 struct FileArguments {
     std::optional<IntArgument> channel;
     std::optional<SizeArgument> resize;
     bool half;
-    IntArgument max_voxels;
-    std::optional<IntArgument> max_memory;  ///< MiB, as --max-memory
     bool force;
     bool unverified;  ///< as --unverified: ImageReaders::Any
 };
@@ -97,7 +101,7 @@ struct CheckedBake {
 
 /// The checked options, or a ValueError (TypeError) naming the keyword, with the CLI's ranges.
 /// bake_file() checks them again (its messages name the CLI's flags); this names Python's keywords.
-CheckedBake file_bake_options(const BakeArguments& a) {
+CheckedBake file_bake_options(const BakeArguments& a, const GuardArguments& guards) {
     CheckedBake checked;
     FileBakeOptions& file = checked.file;
     BakeOptions& o = file.bake;
@@ -141,6 +145,9 @@ CheckedBake file_bake_options(const BakeArguments& a) {
     }
     file.invert = a.invert;
     checked.threads = integer_argument(a.threads, "threads", 0, 1024);
+    file.max_voxels = integer_argument(guards.max_voxels, "max_voxels", std::uint64_t(1), std::uint64_t(kMaxReadableVoxels));
+    if (guards.max_memory)
+        file.max_memory_bytes = integer_argument(*guards.max_memory, "max_memory", std::uint64_t(1), std::uint64_t(1) << 40) << 20;
     return checked;
 }
 
@@ -148,9 +155,6 @@ void add_file_arguments(FileBakeOptions& file, const FileArguments& a) {
     if (a.channel) file.channel = integer_argument(*a.channel, "channel", 0, kMaxBakeChannel);
     if (a.resize) file.resize = size_argument(*a.resize, "resize", kMaxBakeResize);
     file.half = a.half;
-    file.max_voxels = integer_argument(a.max_voxels, "max_voxels", std::uint64_t(1), std::uint64_t(kMaxReadableVoxels));
-    if (a.max_memory)
-        file.max_memory_bytes = integer_argument(*a.max_memory, "max_memory", std::uint64_t(1), std::uint64_t(1) << 40) << 20;
     file.force = a.force;
     file.readers = a.unverified ? ImageReaders::Any : ImageReaders::Checked;
 }
@@ -172,19 +176,64 @@ auto without_gil(int threads, Body&& body) {
     return arena.execute(body);
 }
 
-Volume bake(nb::handle heights_object, const BakeArguments& arguments, const std::string& source) {
-    const CheckedBake checked = file_bake_options(arguments);
-    BakeOptions options = checked.file.bake;
-    const nb::object array = contiguous(heights_object, nullptr, "heights");
-    const std::size_t ndim = nb::cast<std::size_t>(array.attr("ndim"));
-    if (ndim != 2) throw nb::value_error(("heights must be a 2D array (height, width), not " + std::to_string(ndim) + "D").c_str());
-    const nb::object dtype = array.attr("dtype");
-    const SampleType type = sample_type(nb::str(dtype).c_str());
-    const auto heights = nb::cast<nb::ndarray<nb::numpy, nb::ndim<2>, nb::c_contig, nb::device::cpu>>(array);
-    const std::size_t height = heights.shape(0), width = heights.shape(1);
+/// The shape an object declares (its `shape`, as numpy, Dask and xarray arrays have one), read
+/// without converting it; nullopt if it declares none that is a tuple of ints.
+std::optional<std::vector<std::size_t>> declared_shape(nb::handle object) {
+    if (!nb::hasattr(object, "shape")) return std::nullopt;
+    try {
+        std::vector<std::size_t> shape;
+        const nb::object sides = object.attr("shape");
+        for (nb::handle side : sides) shape.push_back(nb::cast<std::size_t>(side));
+        return shape;
+    } catch (const std::exception&) {
+        if (PyErr_Occurred()) PyErr_Clear();
+        return std::nullopt;
+    }
+}
+
+/// The (height, width) of heights of this shape, or a ValueError for any shape but 2D with sides in
+/// [1, 65536].
+std::pair<std::size_t, std::size_t> heights_size(const std::vector<std::size_t>& shape) {
+    if (shape.size() != 2)
+        throw nb::value_error(("heights must be a 2D array (height, width), not " + std::to_string(shape.size()) + "D").c_str());
+    const std::size_t height = shape[0], width = shape[1];
     if (width == 0 || height == 0 || width > 65536 || height > 65536)
         throw nb::value_error(("heights of " + std::to_string(width) + "x" + std::to_string(height) +
                                " samples: width and height must lie in [1, 65536]").c_str());
+    return {height, width};
+}
+
+/// The size guards (check_bake_sizes) for heights of this size, as a ValueError naming the keywords.
+/// Besides the volume the bake holds the contiguous copy, if one is made, and the samples as floats
+/// and as depths.
+void check_heights_guards(std::pair<std::size_t, std::size_t> size, std::size_t copy_bytes_per_sample, const FileBakeOptions& file) {
+    const int height = int(size.first), width = int(size.second);
+    const std::uint64_t samples = std::uint64_t(width) * std::uint64_t(height);
+    const BakeSource source{"heights", width, height, samples * (copy_bytes_per_sample + 2 * sizeof(float))};
+    try {
+        check_bake_sizes(file, width, height, source, {.max_voxels = "max_voxels", .max_memory = "max_memory"});
+    } catch (const Error& e) {
+        throw nb::value_error(e.what());
+    }
+}
+
+Volume bake(nb::handle heights_object, const BakeArguments& arguments, const GuardArguments& guards, const std::string& source) {
+    const CheckedBake checked = file_bake_options(arguments, guards);
+    BakeOptions options = checked.file.bake;
+    // Shape, type and guards before any copy: an object that declares its shape is checked by it
+    // before numpy converts it (a Dask array would be computed); numpy.asarray leaves an array as it
+    // is (a broadcast one stays a view of one element); the contiguous copy comes last.
+    if (!nb::isinstance(heights_object, nb::module_::import_("numpy").attr("ndarray")))
+        if (const auto shape = declared_shape(heights_object)) check_heights_guards(heights_size(*shape), 0, checked.file);
+    const nb::object array = array_of(heights_object, "heights");
+    const std::pair<std::size_t, std::size_t> size = heights_size(declared_shape(array).value_or(std::vector<std::size_t>{}));
+    const nb::object dtype = array.attr("dtype");
+    const SampleType type = sample_type(nb::str(dtype).c_str());
+    const bool copied = !nb::cast<bool>(array.attr("flags").attr("c_contiguous"));
+    check_heights_guards(size, copied ? nb::cast<std::size_t>(array.attr("itemsize")) : 0, checked.file);
+    const nb::object samples_array = contiguous(array, nullptr, "heights");
+    const auto heights = nb::cast<nb::ndarray<nb::numpy, nb::ndim<2>, nb::c_contig, nb::device::cpu>>(samples_array);
+    const std::size_t height = heights.shape(0), width = heights.shape(1);
     // The CLI's default depth: a sixteenth of the larger side.
     options.depth_texels = checked.file.depth.value_or(double(std::max(width, height)) / 16.0);
     options.source = source;
@@ -194,23 +243,28 @@ Volume bake(nb::handle heights_object, const BakeArguments& arguments, const std
     const WrapMode wrap = checked.file.wrap;
     const bool invert = checked.file.invert;
     const void* samples = heights.data();
-    return without_gil(checked.threads, [&] {
-        std::vector<float> normalised;
-        try {
-            normalised = normalised_heights(samples, width * height, type, int(width), "heights");
-        } catch (const Error& e) {
-            throw nb::value_error(e.what());
-        }
-        const HeightField field(int(width), int(height), heights_to_depths(normalised, options.depth_texels, invert), wrap);
-        return bake_volume(field, options);
+    const std::string what = "baking " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(options.slices);
+    return with_memory_error(what, [&] {
+        return without_gil(checked.threads, [&] {
+            std::vector<float> normalised;
+            try {
+                normalised = normalised_heights(samples, width * height, type, int(width), "heights");
+            } catch (const Error& e) {
+                throw nb::value_error(e.what());
+            }
+            const HeightField field(int(width), int(height), heights_to_depths(normalised, options.depth_texels, invert), wrap);
+            return bake_volume(field, options);
+        });
     });
 }
 
 nb::dict bake_file(const std::filesystem::path& input, const std::filesystem::path& output, const BakeArguments& arguments,
-                   const FileArguments& file_arguments) {
-    CheckedBake checked = file_bake_options(arguments);
+                   const GuardArguments& guards, const FileArguments& file_arguments) {
+    CheckedBake checked = file_bake_options(arguments, guards);
     add_file_arguments(checked.file, file_arguments);
-    const FileBakeResult result = without_gil(checked.threads, [&] { return reliefdf::bake_file(input, output, checked.file); });
+    const FileBakeResult result = with_memory_error("baking '" + input.string() + "'", [&] {
+        return without_gil(checked.threads, [&] { return reliefdf::bake_file(input, output, checked.file); });
+    });
     nb::dict out;
     out["up_to_date"] = result.up_to_date;
     out["shape"] = nb::make_tuple(result.shape.slices, result.shape.height, result.shape.width);
@@ -230,11 +284,12 @@ void bind_bake(nb::module_& m) {
            const std::string& wrap, RealArgument max_angle, IntArgument cones, IntArgument cone_sectors, IntArgument directions,
            IntArgument lateral_subdivision, RealArgument interpolate_slices, bool invert, bool exact,
            std::optional<IntArgument> horizon, std::optional<RealArgument> horizon_min_elevation, IntArgument threads,
-           const std::string& cone_band_spacing, const std::string& lookup, const std::string& source) {
+           const std::string& cone_band_spacing, const std::string& lookup, IntArgument max_voxels,
+           std::optional<IntArgument> max_memory, const std::string& source) {
             return bake(heights,
                         {slices, depth, variant, wrap, max_angle, cones, cone_sectors, directions, lateral_subdivision,
                          interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads, cone_band_spacing, lookup},
-                        source);
+                        {max_voxels, max_memory}, source);
         },
         nb::arg("heights"), nb::kw_only(), nb::arg("slices") = d.slices, nb::arg("depth") = nb::none(),
         nb::arg("variant") = d.variant, nb::arg("wrap") = d.wrap, nb::arg("max_angle") = d.max_angle, nb::arg("cones") = d.cones,
@@ -242,7 +297,8 @@ void bind_bake(nb::module_& m) {
         nb::arg("lateral_subdivision") = d.lateral_subdivision, nb::arg("interpolate_slices") = d.interpolate_slices,
         nb::arg("invert") = d.invert, nb::arg("exact") = d.exact, nb::arg("horizon") = nb::none(),
         nb::arg("horizon_min_elevation") = nb::none(), nb::arg("threads") = d.threads,
-        nb::arg("cone_band_spacing") = d.cone_band_spacing, nb::arg("lookup") = d.lookup, nb::arg("source") = "",
+        nb::arg("cone_band_spacing") = d.cone_band_spacing, nb::arg("lookup") = d.lookup, nb::arg("max_voxels") = d.max_voxels,
+        nb::arg("max_memory") = nb::none(), nb::arg("source") = "",
         "Bakes a height map into a distance volume, as `reliefdf bake` bakes an image.\n\n"
         "heights: 2D array (height, width); float32/float64 in [0, 1], or uint8/uint16 scaled to [0, 1] as an 8- or "
         "16-bit image is (v / 255, v / 65535). 1 is the top of the relief (0 with invert=True).\n"
@@ -251,9 +307,12 @@ void bind_bake(nb::module_& m) {
         "max_angle: the refined map's cone, degrees. cones: directional cone maps (bands x cone_sectors bins; needs "
         "'refined' or 'both'). directions, lateral_subdivision, interpolate_slices, exact, horizon, "
         "horizon_min_elevation, cone_band_spacing ('equal' or 'grazing'), lookup ('trilinear' or 'nearest'): as the "
-        "CLI's flags. threads: worker threads, 0 = all cores. source: stored as the volume's source name.\n"
-        "Releases the GIL. Raises TypeError for an argument of the wrong type (a bool for an integer) and "
-        "ValueError for a bad argument (dtype, shape, NaN, a value outside [0, 1], an option out of range).");
+        "CLI's flags. threads: worker threads, 0 = all cores. max_voxels, max_memory (MiB, default this machine's "
+        "memory): the CLI's size guards, checked from the array's shape before it is copied or anything is "
+        "allocated. source: stored as the volume's source name.\n"
+        "Releases the GIL. Raises TypeError for an argument of the wrong type (a bool for an integer), ValueError "
+        "for a bad argument (dtype, shape, NaN, a value outside [0, 1], an option out of range) and for a bake the "
+        "size guards refuse, MemoryError when memory runs out all the same.");
 
     m.def(
         "bake_file",
@@ -268,7 +327,7 @@ void bind_bake(nb::module_& m) {
                              {slices, depth, variant, wrap, max_angle, cones, cone_sectors, directions, lateral_subdivision,
                               interpolate_slices, invert, exact, horizon, horizon_min_elevation, threads, cone_band_spacing,
                               lookup},
-                             {channel, resize, half, max_voxels, max_memory, force, unverified});
+                             {max_voxels, max_memory}, {channel, resize, half, force, unverified});
         },
         nb::arg("input"), nb::arg("output"), nb::kw_only(), nb::arg("slices") = d.slices, nb::arg("depth") = nb::none(),
         nb::arg("variant") = d.variant, nb::arg("wrap") = d.wrap, nb::arg("max_angle") = d.max_angle, nb::arg("cones") = d.cones,
@@ -290,8 +349,9 @@ void bind_bake(nb::module_& m) {
         "Returns a dict: up_to_date (bool: the output was already a bake of this input and these options, and was "
         "left as it was), shape (slices, height, width), depth, grids (names), seconds.\n"
         "Releases the GIL. Raises TypeError for an argument of the wrong type (a bool for an integer), ValueError "
-        "for a bad option and reliefdf.Error for a missing, unreadable or invalid input, an unwritable output or a "
-        "size guard; the output is written atomically (never partly).");
+        "for a bad option, reliefdf.Error for a missing, unreadable or invalid input, an unwritable output or a "
+        "size guard, and MemoryError when memory runs out all the same; the output is written atomically (never "
+        "partly).");
 }
 
 }  // namespace reliefdf::python

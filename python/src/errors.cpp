@@ -11,4 +11,9 @@ void bind_errors(nanobind::module_& module) {
     nanobind::setattr(error, "__doc__", nanobind::str("An unreadable, damaged or invalid file (an OSError); str(e) is the CLI's one-line message."));
 }
 
+void raise_memory_error(const std::string& message) {
+    PyErr_SetString(PyExc_MemoryError, message.c_str());
+    throw nanobind::python_error();
+}
+
 }  // namespace reliefdf::python

@@ -10,9 +10,14 @@
 namespace reliefdf::python {
 
 /// `object` as a C-contiguous numpy array (numpy.ascontiguousarray: a copy only if it is not one
-/// already), or a ValueError "<name> must be an array of numbers".
+/// already), or a ValueError "<name> must be an array of numbers"; a MemoryError (no room for the
+/// copy) stays a MemoryError, its message starting "<name>: ".
 /// @param dtype the element type to convert to ("float64"), or none to keep the array's own.
 nanobind::object contiguous(nanobind::handle object, const char* dtype, const char* name);
+
+/// `object` as a numpy array as it is (numpy.asarray: an array is returned unchanged, however it is
+/// laid out, a broadcast one included), with contiguous()'s errors.
+nanobind::object array_of(nanobind::handle object, const char* name);
 
 /// `object` as a C-contiguous float64 array of shape (N, columns); a ValueError naming `name` for any
 /// other shape.

@@ -185,8 +185,8 @@ void bind_tracer(nb::module_& m) {
             [](const Tracer& self, nb::handle entries, nb::handle directions, const std::string& variant, const std::string& mode,
                RealArgument epsilon, RealArgument handoff, const std::string& walk, IntArgument max_steps,
                IntArgument fixed_steps, IntArgument threads) {
-                return trace(self, entries, directions, trace_options(variant, mode, epsilon, handoff, walk, max_steps, fixed_steps),
-                             threads);
+                const TraceOptions options = trace_options(variant, mode, epsilon, handoff, walk, max_steps, fixed_steps);
+                return with_memory_error("trace", [&] { return trace(self, entries, directions, options, threads); });
             },
             nb::arg("entries"), nb::arg("directions"), nb::kw_only(), nb::arg("variant") = std::string(to_string(d.variant)),
             nb::arg("mode") = "converge", nb::arg("epsilon") = d.epsilon, nb::arg("handoff") = d.handoff_cells,
@@ -200,7 +200,12 @@ void bind_tracer(nb::module_& m) {
             "Returns a dict of arrays of length N: hit, converged (bool); t, x, y, z (float64, texels); steps, "
             "fetches (int32). Rays that are not finite or do not go down give hit = False.\n"
             "Releases the GIL. Raises ValueError for bad shapes or options.")
-        .def("visible", &visible, nb::arg("points"), nb::arg("directions"), nb::kw_only(), nb::arg("walk") = "pyramid",
+        .def(
+            "visible",
+            [](const Tracer& self, nb::handle points, nb::handle directions, const std::string& walk, IntArgument threads) {
+                return with_memory_error("visible", [&] { return visible(self, points, directions, walk, threads); });
+            },
+            nb::arg("points"), nb::arg("directions"), nb::kw_only(), nb::arg("walk") = "pyramid",
              nb::arg("threads") = 0,
              "Whether each surface point (N, 3: texel x, y and depth z) sees the top plane along its direction "
              "(N, 3: unit vectors going up, z < 0) past the relief. Returns a bool array of length N.\n"

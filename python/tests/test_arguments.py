@@ -29,6 +29,8 @@ INTEGER_ARGUMENTS = {
     "bake lateral_subdivision": ("lateral_subdivision", lambda v: reliefdf.bake(GOOD, lateral_subdivision=v)),
     "bake horizon": ("horizon", lambda v: reliefdf.bake(GOOD, horizon=v)),
     "bake threads": ("threads", lambda v: reliefdf.bake(GOOD, threads=v)),
+    "bake max_voxels": ("max_voxels", lambda v: reliefdf.bake(GOOD, max_voxels=v)),
+    "bake max_memory": ("max_memory", lambda v: reliefdf.bake(GOOD, max_memory=v)),
     "bake_file slices": ("slices", lambda v: reliefdf.bake_file("in.png", "out.vdb", slices=v)),
     "bake_file channel": ("channel", lambda v: reliefdf.bake_file("in.png", "out.vdb", channel=v)),
     "bake_file resize width": ("resize width", lambda v: reliefdf.bake_file("in.png", "out.vdb", resize=(v, 4))),
@@ -82,7 +84,7 @@ def test_an_integer_argument_of_another_type_is_a_one_line_type_error(value):
 
 def test_integers_of_numpy_and_bounds_of_the_ranges_are_taken():
     assert reliefdf.bake(GOOD, slices=np.int64(3), threads=np.uint8(1)).shape == (3, 32, 32)
-    assert reliefdf.bake(GOOD, slices=1, cones=0).shape == (1, 32, 32)
+    assert reliefdf.bake(GOOD, slices=1, cones=0, max_voxels=2**32, max_memory=2**40).shape == (1, 32, 32)
 
 
 # --- other numbers, and other types --------------------------------------------------------------
