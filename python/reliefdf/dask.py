@@ -45,6 +45,12 @@ def _bake_one(input: str, output: str, options: dict) -> tuple:
         return None, f"{type(error).__name__}: {error}"
 
 
+def _paths(paths: Sequence[PathLike], name: str) -> list[str]:
+    if isinstance(paths, (str, bytes, os.PathLike)):
+        raise TypeError(f"{name} must be a sequence of paths, not {type(paths).__name__}")
+    return [os.fspath(p) for p in paths]
+
+
 def bake_many(
     inputs: Sequence[PathLike], outputs: Sequence[PathLike], client: Any = None, **options: Any
 ) -> list[BakeOutcome]:
@@ -53,12 +59,13 @@ def bake_many(
     distributed.default_client). Blocks until every task is done and returns one BakeOutcome per
     input, in order. A task that fails, even by losing its worker, fails only its own outcome.
 
-    Raises ValueError if the lists differ in length or name an output twice.
+    Raises TypeError if inputs or outputs is one path (a str is a sequence, of one-letter names) and
+    ValueError if the lists differ in length or name an output twice.
     """
     from distributed import default_client
 
-    inputs = [os.fspath(p) for p in inputs]
-    outputs = [os.fspath(p) for p in outputs]
+    inputs = _paths(inputs, "inputs")
+    outputs = _paths(outputs, "outputs")
     if len(inputs) != len(outputs):
         raise ValueError(f"{len(inputs)} inputs but {len(outputs)} outputs")
     if len(set(map(os.path.abspath, outputs))) != len(outputs):

@@ -49,3 +49,19 @@ def test_bake_many_reports_up_to_date_outputs_and_refuses_mismatched_lists(clien
         reliefdf.dask.bake_many(inputs, outputs[:1], client=client)
     with pytest.raises(ValueError, match="distinct"):
         reliefdf.dask.bake_many(inputs, [outputs[0], outputs[0]], client=client)
+
+
+@pytest.mark.parametrize(
+    "inputs, outputs, message",
+    [
+        ("rocks.png", ["rocks.exr"], "inputs must be a sequence of paths, not str"),
+        ([DATA / "rocks.png"], "rocks.exr", "outputs must be a sequence of paths, not str"),
+        (b"rocks.png", [b"rocks.exr"], "inputs must be a sequence of paths, not bytes"),
+        (DATA / "rocks.png", ["rocks.exr"], "inputs must be a sequence of paths, not PosixPath"),
+    ],
+)
+def test_bake_many_refuses_one_path_where_a_list_of_paths_belongs(client, inputs, outputs, message):
+    # A string is a sequence too: of one-letter file names.
+    with pytest.raises(TypeError) as error:
+        reliefdf.dask.bake_many(inputs, outputs, client=client)
+    assert str(error.value) == message
