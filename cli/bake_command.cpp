@@ -177,7 +177,7 @@ std::function<int()> add_bake_command(CLI::App& app) {
     cmd->add_option("--manifest", args->manifest,
                     "Bake the entries of this JSON file (input, output and flags each; docs/cli.md \"Batch and manifest\")");
     add_bake_flags(cmd, args->flags);
-    add_number(cmd, "--threads", args->threads, 0, 1024, "Worker threads, 0 = all cores")->capture_default_str();
+    add_number(cmd, "--threads", args->threads, kThreadsRange, "Worker threads, 0 = all cores")->capture_default_str();
     cmd->add_flag("--force", args->force, "Bake outputs that are already up to date too");
     cmd->add_flag("-q,--quiet", args->quiet, "No progress bar or summary");
     return [args] { return run_bake(*args); };

@@ -31,16 +31,16 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
                    "LIST"))
                ->default_str(std::string(to_string(flags.file.bake.variant))));
     record(FlagValue::Number,
-           add_number(command, "--slices", flags.file.bake.slices, 1, kMaxBakeSlices, "Number of depth slices D")->capture_default_str());
+           add_number(command, "--slices", flags.file.bake.slices, kSlicesRange, "Number of depth slices D")->capture_default_str());
     record(FlagValue::Number,
-           add_number(command, "--depth", flags.file.depth, 1e-6, kMaxDepthTexels, "Relief depth R in texels (default: max(width, height) / 16)"));
+           add_number(command, "--depth", flags.file.depth, kDepthRange, "Relief depth R in texels (default: max(width, height) / 16)"));
     record(FlagValue::Text,
            command->add_option("--resize", flags.resize, "Resample the height map to WxH first")
                ->check(CLI::Validator(
                    [](const std::string& s) { return parse_size(s) ? std::string() : "expected WxH with 1 <= W, H <= 65536"; },
                    "WxH")));
     record(FlagValue::Number,
-           add_number(command, "--channel", flags.file.channel, 0, kMaxBakeChannel, "Image channel to read (default: luminance of RGB, else channel 0)"));
+           add_number(command, "--channel", flags.file.channel, kChannelRange, "Image channel to read (default: luminance of RGB, else channel 0)"));
     record(FlagValue::Boolean,
            command->add_flag("--invert", flags.file.invert, "The image stores depth (1 = deepest) instead of height"));
     record(FlagValue::Text,
@@ -54,38 +54,38 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
            command->add_flag("--half", flags.file.half, "Store 16-bit floats"));
     record(FlagValue::Boolean, command->add_flag("--unverified", flags.unverified, kUnverifiedImageHelp));
     record(FlagValue::Number,
-           add_number(command, "--max-voxels", flags.file.max_voxels, std::uint64_t(1), std::uint64_t(kMaxReadableVoxels),
+           add_number(command, "--max-voxels", flags.file.max_voxels, kMaxVoxelsRange,
                       "Refuse volumes (voxels of all grids, cone maps included) and source images (pixels) larger than this")
                ->capture_default_str());
     record(FlagValue::Number,
-           add_number(command, "--max-memory", flags.max_memory_mib, std::uint64_t(1), std::uint64_t(1) << 40,
+           add_number(command, "--max-memory", flags.max_memory_mib, kMaxMemoryMibRange,
                       "Refuse bakes whose estimated peak memory (image, grids and working set) exceeds this many MiB "
                       "(default: this machine's physical memory)"));
     record(FlagValue::Number,
-           add_number(command, "--lateral-subdivision", flags.file.bake.lateral_subdivision, 1, 8,
+           add_number(command, "--lateral-subdivision", flags.file.bake.lateral_subdivision, kLateralSubdivisionRange,
                       "Bound sites per texel of the fast bake: larger is tighter (off by ~1/s texel beyond the exact "
                       "2-texel band) and slower")
                ->capture_default_str());
     record(FlagValue::Number,
-           add_number(command, "--interpolate-slices", flags.file.bake.interpolate_slices_up_to, 0.0, 1e6,
+           add_number(command, "--interpolate-slices", flags.file.bake.interpolate_slices_up_to, kInterpolateSlicesRange,
                       "Fast bake: when slices are at most this thick (texels), bound every other slice from its two "
                       "neighbours (1.2-1.8x faster, slightly looser); 0 = bake every slice")
                ->capture_default_str());
     record(FlagValue::Number,
-           add_number(command, "--max-angle", flags.file.bake.max_angle_deg, 1.0, 89.0,
+           add_number(command, "--max-angle", flags.file.bake.max_angle_deg, kMaxAngleRange,
                       "Refined map: largest angle (degrees) between a view ray and the downward normal")
                ->capture_default_str());
     record(FlagValue::Number,
-           add_number(command, "--directions", flags.file.bake.directions, 1, 65536,
+           add_number(command, "--directions", flags.file.bake.directions, kDirectionsRange,
                       "Refined map: sweep directions over the cone, at least (bake time is linear in it)")
                ->capture_default_str());
     record(FlagValue::Number,
-           add_number(command, "--cones", flags.file.bake.cone_bins, 0, 1024,
+           add_number(command, "--cones", flags.file.bake.cone_bins, kConesRange,
                       "Directional cone maps: K = bands x --cone-sectors bins (equal polar bands, equal azimuth "
                       "sectors), one extra grid each; 0 = none")
                ->capture_default_str());
     record(FlagValue::Number,
-           add_number(command, "--cone-sectors", flags.file.bake.cone_sectors, 1, 64, "Azimuth sectors of the cone bins; must divide --cones")
+           add_number(command, "--cone-sectors", flags.file.bake.cone_sectors, kConeSectorsRange, "Azimuth sectors of the cone bins; must divide --cones")
                ->capture_default_str());
     record(FlagValue::Text,
            command->add_option_function<std::string>(
@@ -107,10 +107,10 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
                    "{trilinear,nearest}"))
                ->default_str(std::string(to_string(flags.file.bake.lookup))));
     record(FlagValue::Number,
-           add_number(command, "--horizon", flags.horizon_sectors, kMinHorizonSectors, kMaxHorizonSectors,
+           add_number(command, "--horizon", flags.horizon_sectors, kHorizonSectorsRange,
                       "Also store a horizon map of S azimuths (render --filter ewa-visibility --visibility horizon reads it)"));
     record(FlagValue::Number,
-           add_number(command, "--horizon-min-elevation", flags.horizon_min_elevation_deg, 0.1, 89.0,
+           add_number(command, "--horizon-min-elevation", flags.horizon_min_elevation_deg, kHorizonMinElevationRange,
                       "Horizon map: below this elevation (degrees) it only answers 'hidden' (default: " +
                           to_string(ParameterValue(HorizonOptions{}.min_elevation_deg)) + ")"));
     return registered;

@@ -248,9 +248,9 @@ std::function<int()> add_compare_command(CLI::App& app) {
     // The exact reference tiles the surface R tan(angle) far.
     add_number(cmd, "--max-angle", args->max_angle, 0.0, 85.0, "Cone of the random rays, degrees from the downward normal")
         ->capture_default_str();
-    add_number(cmd, "--epsilon", args->epsilon, 1e-6, 100.0, "Stop distance of the stepping, and the tunnelling tolerance, texels")
+    add_number(cmd, "--epsilon", args->epsilon, kEpsilonRange, "Stop distance of the stepping, and the tunnelling tolerance, texels")
         ->capture_default_str();
-    add_number(cmd, "--handoff", args->handoff, 0.0, 1e6,
+    add_number(cmd, "--handoff", args->handoff, kHandoffRange,
                "Hand off to the exact cell walk once a sphere step advances less than this many walk cells (0: at --epsilon)")
         ->capture_default_str();
     cmd->add_option_function<std::string>(
@@ -264,7 +264,7 @@ std::function<int()> add_compare_command(CLI::App& app) {
                     "exactly --steps steps and no exact finish, reporting the error and the rays already past the hit")
         ->check(CLI::IsMember({"converge", "fixed"}))
         ->capture_default_str();
-    add_number(cmd, "--steps", args->steps, 1, 4096, "--mode fixed: steps per ray (Donnelly's shader: 16)")->capture_default_str();
+    add_number(cmd, "--steps", args->steps, kFixedStepsRange, "--mode fixed: steps per ray (Donnelly's shader: 16)")->capture_default_str();
     cmd->add_flag("--json", args->json, "Print JSON instead of a table");
     cmd->add_option("--heatmap", args->heatmap,
                     "Write PREFIX-<variant>.png fetch-count heat maps of a perspective view, and PREFIX-sheet.png with all of them");

@@ -13,6 +13,8 @@
 #include <string>
 #include <string_view>
 
+#include "reliefdf/runtime/option_range.h"
+
 namespace reliefdf::cli {
 
 /// `text` as a T when it is exactly one decimal number (an optional leading '+' allowed) that T
@@ -54,6 +56,12 @@ CLI::Validator number_in(T lo, T hi) {
 template <class Target, class T>
 CLI::Option* add_number(CLI::App* cmd, const std::string& name, Target& target, T lo, T hi, const std::string& help) {
     return cmd->add_option(name, target, help)->check(number_in<T>(lo, hi));
+}
+
+/// Adds option `name` checked by number_in over `range` (one of the library's option ranges).
+template <class Target, class T>
+CLI::Option* add_number(CLI::App* cmd, const std::string& name, Target& target, OptionRange<T> range, const std::string& help) {
+    return add_number(cmd, name, target, range.lo, range.hi, help);
 }
 
 /// "WxH" with whole numbers 1 <= W, H <= 65536 (--resize, --size) (the number rule of every flag: no overflow, no junk).

@@ -246,7 +246,7 @@ std::function<int()> add_render_command(CLI::App& app) {
                     "Texture footprint under parallax: plane (the top plane's Jacobian) or neighbours (differences of neighbouring hits)")
         ->check(one_of(parse_footprint_source, "plane or neighbours"))
         ->default_str(std::string(to_string(args->render.footprint)));
-    add_number(cmd, "--threads", args->threads, 0, 1024, "Worker threads, 0 = all cores (the image does not depend on it)")
+    add_number(cmd, "--threads", args->threads, kThreadsRange, "Worker threads, 0 = all cores (the image does not depend on it)")
         ->capture_default_str();
     add_number(cmd, "--seed", args->render.seed, std::uint64_t(0), std::uint64_t(-1), "Seed of the reference's sub-pixel positions")
         ->capture_default_str();

@@ -77,14 +77,14 @@ double real_argument(const RealArgument& argument, std::string_view name, double
     return *value;
 }
 
-std::pair<int, int> size_argument(const SizeArgument& argument, std::string_view name, int max_side) {
+std::pair<int, int> size_argument(const SizeArgument& argument, std::string_view name, OptionRange<int> side_range) {
     const nb::handle value = argument.value;
     if (!(nb::isinstance<nb::tuple>(value) || nb::isinstance<nb::list>(value)) || nb::len(value) != 2)
         raise_wrong_type(name, "(width, height), two integers", value);
     const auto side = [&](Py_ssize_t i, const char* which) {
         const nb::object item = nb::steal(PySequence_GetItem(value.ptr(), i));
         if (!item.is_valid()) throw nb::python_error();
-        return integer_argument(IntArgument{item}, std::string(name) + " " + which, 1, max_side);
+        return integer_argument(IntArgument{item}, std::string(name) + " " + which, side_range);
     };
     return {side(0, "width"), side(1, "height")};
 }

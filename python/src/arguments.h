@@ -10,6 +10,8 @@
 #include <string_view>
 #include <utility>
 
+#include "reliefdf/runtime/option_range.h"
+
 namespace reliefdf::python {
 
 /// An argument as given. Signatures and the stubs show them as int, float and tuple[int, int].
@@ -49,18 +51,27 @@ T integer_argument(const IntArgument& argument, std::string_view name, T lo, T h
     return nanobind::cast<T>(value);
 }
 
+/// integer_argument over one of the library's option ranges (the CLI's flag takes the same).
+template <std::integral T>
+T integer_argument(const IntArgument& argument, std::string_view name, OptionRange<T> range) {
+    return integer_argument(argument, name, range.lo, range.hi);
+}
+
 /// `argument` as a double in [lo, hi]: a TypeError for a bool (Python's or numpy's) or a non-number,
 /// a ValueError (raise_out_of_range) for NaN, a value outside the range or an int too large for a
 /// double.
 double real_argument(const RealArgument& argument, std::string_view name, double lo, double hi);
+inline double real_argument(const RealArgument& argument, std::string_view name, OptionRange<double> range) {
+    return real_argument(argument, name, range.lo, range.hi);
+}
 
 /// `argument` as a double, NaN and infinities included (for what the library checks itself): the
 /// TypeErrors of real_argument, a ValueError for an int too large for a double.
 double real_of(const RealArgument& argument, std::string_view name);
 
-/// resize=(width, height): a tuple or list of two integers in [1, max_side] each (named "resize width"
-/// and "resize height"), or a TypeError "resize must be (width, height), two integers, not <type>".
-std::pair<int, int> size_argument(const SizeArgument& argument, std::string_view name, int max_side);
+/// resize=(width, height): a tuple or list of two integers each in `side` (named "resize width" and
+/// "resize height"), or a TypeError "resize must be (width, height), two integers, not <type>".
+std::pair<int, int> size_argument(const SizeArgument& argument, std::string_view name, OptionRange<int> side);
 
 }  // namespace reliefdf::python
 

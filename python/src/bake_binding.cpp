@@ -105,8 +105,8 @@ CheckedBake file_bake_options(const BakeArguments& a, const GuardArguments& guar
     CheckedBake checked;
     FileBakeOptions& file = checked.file;
     BakeOptions& o = file.bake;
-    o.slices = integer_argument(a.slices, "slices", 1, kMaxBakeSlices);
-    if (a.depth) file.depth = real_argument(*a.depth, "depth", 1e-6, kMaxDepthTexels);
+    o.slices = integer_argument(a.slices, "slices", kSlicesRange);
+    if (a.depth) file.depth = real_argument(*a.depth, "depth", kDepthRange);
     const std::optional<BakeVariants> variants = parse_bake_variants(a.variant);
     if (!variants)
         throw nb::value_error(("variant: '" + a.variant +
@@ -117,9 +117,9 @@ CheckedBake file_bake_options(const BakeArguments& a, const GuardArguments& guar
     const std::optional<WrapMode> wrap = parse_wrap_mode(a.wrap);
     if (!wrap) throw nb::value_error(("wrap: '" + a.wrap + "' is not repeat or clamp").c_str());
     file.wrap = *wrap;
-    o.max_angle_deg = real_argument(a.max_angle, "max_angle", 1.0, 89.0);
-    o.cone_bins = integer_argument(a.cones, "cones", 0, 1024);
-    o.cone_sectors = integer_argument(a.cone_sectors, "cone_sectors", 1, 64);
+    o.max_angle_deg = real_argument(a.max_angle, "max_angle", kMaxAngleRange);
+    o.cone_bins = integer_argument(a.cones, "cones", kConesRange);
+    o.cone_sectors = integer_argument(a.cone_sectors, "cone_sectors", kConeSectorsRange);
     if (o.cone_bins > 0 && o.variant != BakeVariant::Refined && o.variant != BakeVariant::Both)
         throw nb::value_error("cones needs variant 'refined' or 'both'");
     if (o.cone_bins % o.cone_sectors != 0)
@@ -131,29 +131,29 @@ CheckedBake file_bake_options(const BakeArguments& a, const GuardArguments& guar
     const std::optional<Lookup> lookup = parse_lookup(a.lookup);
     if (!lookup) throw nb::value_error(("lookup: '" + a.lookup + "' is not trilinear or nearest").c_str());
     o.lookup = *lookup;
-    o.directions = integer_argument(a.directions, "directions", 1, 65536);
-    o.lateral_subdivision = integer_argument(a.lateral_subdivision, "lateral_subdivision", 1, 8);
-    o.interpolate_slices_up_to = real_argument(a.interpolate_slices, "interpolate_slices", 0.0, 1e6);
+    o.directions = integer_argument(a.directions, "directions", kDirectionsRange);
+    o.lateral_subdivision = integer_argument(a.lateral_subdivision, "lateral_subdivision", kLateralSubdivisionRange);
+    o.interpolate_slices_up_to = real_argument(a.interpolate_slices, "interpolate_slices", kInterpolateSlicesRange);
     o.donnelly_method = a.exact ? DonnellyMethod::ExactCgal : DonnellyMethod::LowerEnvelope;
     if (a.horizon) {
-        const int sectors = integer_argument(*a.horizon, "horizon", kMinHorizonSectors, kMaxHorizonSectors);
-        const double elevation = a.horizon_min_elevation ? real_argument(*a.horizon_min_elevation, "horizon_min_elevation", 0.1, 89.0)
+        const int sectors = integer_argument(*a.horizon, "horizon", kHorizonSectorsRange);
+        const double elevation = a.horizon_min_elevation ? real_argument(*a.horizon_min_elevation, "horizon_min_elevation", kHorizonMinElevationRange)
                                                          : HorizonOptions{}.min_elevation_deg;
         o.horizon = HorizonOptions{.sectors = sectors, .min_elevation_deg = elevation};
     } else if (a.horizon_min_elevation) {
         throw nb::value_error("horizon_min_elevation needs horizon");
     }
     file.invert = a.invert;
-    checked.threads = integer_argument(a.threads, "threads", 0, 1024);
-    file.max_voxels = integer_argument(guards.max_voxels, "max_voxels", std::uint64_t(1), std::uint64_t(kMaxReadableVoxels));
+    checked.threads = integer_argument(a.threads, "threads", kThreadsRange);
+    file.max_voxels = integer_argument(guards.max_voxels, "max_voxels", kMaxVoxelsRange);
     if (guards.max_memory)
-        file.max_memory_bytes = integer_argument(*guards.max_memory, "max_memory", std::uint64_t(1), std::uint64_t(1) << 40) << 20;
+        file.max_memory_bytes = integer_argument(*guards.max_memory, "max_memory", kMaxMemoryMibRange) << 20;
     return checked;
 }
 
 void add_file_arguments(FileBakeOptions& file, const FileArguments& a) {
-    if (a.channel) file.channel = integer_argument(*a.channel, "channel", 0, kMaxBakeChannel);
-    if (a.resize) file.resize = size_argument(*a.resize, "resize", kMaxBakeResize);
+    if (a.channel) file.channel = integer_argument(*a.channel, "channel", kChannelRange);
+    if (a.resize) file.resize = size_argument(*a.resize, "resize", kResizeSideRange);
     file.half = a.half;
     file.force = a.force;
     file.readers = a.unverified ? ImageReaders::Any : ImageReaders::Checked;

@@ -62,18 +62,18 @@ TraceOptions trace_options(const std::string& variant, const std::string& mode, 
     o.variant = *v;
     if (mode != "converge" && mode != "fixed") throw nb::value_error(("mode: '" + mode + "' is not converge or fixed").c_str());
     o.mode = mode == "converge" ? TraceMode::Converge : TraceMode::FixedSteps;
-    o.epsilon = real_argument(epsilon, "epsilon", 1e-6, 100.0);
-    o.handoff_cells = real_argument(handoff, "handoff", 0.0, 1e6);
+    o.epsilon = real_argument(epsilon, "epsilon", kEpsilonRange);
+    o.handoff_cells = real_argument(handoff, "handoff", kHandoffRange);
     const std::optional<ExactWalk> w = parse_exact_walk(walk);
     if (!w) throw nb::value_error(("walk: '" + walk + "' is not cells or pyramid").c_str());
     o.walk = *w;
-    o.max_steps = integer_argument(max_steps, "max_steps", 1, 1 << 20);
-    o.fixed_steps = integer_argument(fixed_steps, "fixed_steps", 1, 4096);
+    o.max_steps = integer_argument(max_steps, "max_steps", kMaxStepsRange);
+    o.fixed_steps = integer_argument(fixed_steps, "fixed_steps", kFixedStepsRange);
     return o;
 }
 
 /// The threads keyword of trace() and visible(): 0 = all cores.
-int thread_count(const IntArgument& threads) { return integer_argument(threads, "threads", 0, 1024); }
+int thread_count(const IntArgument& threads) { return integer_argument(threads, "threads", kThreadsRange); }
 
 /// `body(begin, end)` over [0, n) in tasks of kRaysPerTask, on at most `threads` threads (0: all
 /// cores), without the GIL.

@@ -1,6 +1,8 @@
 """The CLI's checks of its numbers in the Python package: an integer argument refuses a bool, and a
 value out of its range at any size with one line naming the keyword and its range; a wrong type is
 a TypeError saying what was expected."""
+import re
+
 import numpy as np
 import pytest
 
@@ -122,3 +124,18 @@ def test_resize_must_be_a_pair(resize):
     with pytest.raises(TypeError) as error:
         reliefdf.bake_file("in.png", "out.vdb", resize=resize)
     assert str(error.value) == f"resize must be (width, height), two integers, not {type(resize).__name__}"
+
+
+@pytest.mark.parametrize(
+    "keyword, flag",
+    [("slices", "--slices"), ("cones", "--cones"), ("cone_sectors", "--cone-sectors"), ("directions", "--directions"),
+     ("lateral_subdivision", "--lateral-subdivision"), ("horizon", "--horizon"), ("threads", "--threads"),
+     ("max_voxels", "--max-voxels"), ("max_memory", "--max-memory"), ("channel", "--channel")],
+)
+def test_an_integer_keyword_takes_the_range_of_its_cli_flag(cli, keyword, flag):
+    with pytest.raises(ValueError) as error:
+        reliefdf.bake_file("in.png", "out.vdb", **{keyword: -1})
+    refused = cli("bake", "in.png", "-o", "out.vdb", f"{flag}=-1", check=False)
+    assert refused.returncode == 2
+    python_range = re.search(r"is not a whole number in (\[.*\])$", str(error.value)).group(1)
+    assert f"'-1' is not a whole number in {python_range}" in refused.stderr

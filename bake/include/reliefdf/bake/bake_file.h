@@ -18,6 +18,9 @@
 
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/image/image_readers.h"
+#include "reliefdf/io/volume_io.h"
+#include "reliefdf/runtime/horizon_map.h"
+#include "reliefdf/runtime/option_range.h"
 #include "reliefdf/runtime/volume.h"
 #include "reliefdf/runtime/wrap.h"
 
@@ -31,6 +34,23 @@ std::uint64_t physical_memory_bytes();
 inline constexpr int kMaxBakeSlices = 4096;
 inline constexpr int kMaxBakeChannel = 1023;
 inline constexpr int kMaxBakeResize = 65536;  ///< per side
+
+/// The ranges of the numeric options: the CLI's bake flags and the Python package's keywords take
+/// these. bake_volume checks the options itself; these are the ranges the front ends promise.
+inline constexpr OptionRange<int> kSlicesRange{1, kMaxBakeSlices};
+inline constexpr OptionRange<double> kDepthRange{1e-6, kMaxDepthTexels};
+inline constexpr OptionRange<int> kChannelRange{0, kMaxBakeChannel};
+inline constexpr OptionRange<int> kResizeSideRange{1, kMaxBakeResize};
+inline constexpr OptionRange<std::uint64_t> kMaxVoxelsRange{1, kMaxReadableVoxels};
+inline constexpr OptionRange<std::uint64_t> kMaxMemoryMibRange{1, std::uint64_t(1) << 40};  ///< MiB
+inline constexpr OptionRange<int> kLateralSubdivisionRange{1, 8};
+inline constexpr OptionRange<double> kInterpolateSlicesRange{0.0, 1e6};
+inline constexpr OptionRange<double> kMaxAngleRange{1.0, 89.0};  ///< degrees
+inline constexpr OptionRange<int> kDirectionsRange{1, 65536};
+inline constexpr OptionRange<int> kConesRange{0, 1024};
+inline constexpr OptionRange<int> kConeSectorsRange{1, 64};
+inline constexpr OptionRange<int> kHorizonSectorsRange{kMinHorizonSectors, kMaxHorizonSectors};
+inline constexpr OptionRange<double> kHorizonMinElevationRange{0.1, 89.0};  ///< degrees
 
 struct FileBakeOptions {
     /// Variant, slices, the Donnelly method and knobs, refined and cone options, the horizon map and

@@ -13,6 +13,7 @@
 #include "reliefdf/runtime/direction_bins.h"
 #include "reliefdf/runtime/height_field.h"
 #include "reliefdf/runtime/height_pyramid.h"
+#include "reliefdf/runtime/option_range.h"
 #include "reliefdf/runtime/volume.h"
 #include "reliefdf/runtime/volume_sampler.h"
 
@@ -63,6 +64,13 @@ struct TraceOptions {
     int max_steps = 64;
     int fixed_steps = 16;
 };
+
+/// The ranges the options take from the CLI (`compare --epsilon`, `--handoff`, `--steps`) and from
+/// the Python package's Tracer.trace.
+inline constexpr OptionRange<double> kEpsilonRange{1e-6, 100.0};
+inline constexpr OptionRange<double> kHandoffRange{0.0, 1e6};
+inline constexpr OptionRange<int> kMaxStepsRange{1, 1 << 20};
+inline constexpr OptionRange<int> kFixedStepsRange{1, 4096};
 
 /// The sampled value at or below which a converge-mode trace along `d` hands off to the exact walk.
 double handoff_value(const Direction& d, const TraceOptions& options);
