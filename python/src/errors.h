@@ -1,26 +1,28 @@
 #pragma once
-// The package's error contract: a bad argument is a ValueError, an unreadable or invalid file a
-// reliefdf.Error (an OSError subclass); both carry the one-line message the CLI prints.
+// The package's error contract: an argument of the wrong type is a TypeError, a bad argument a
+// ValueError, an unreadable or invalid file a reliefdf.Error (an OSError subclass), all with one-line
+// messages (reliefdf.Error's the CLI's); memory that runs out is a MemoryError that says so.
 #include <nanobind/nanobind.h>
 
-#include <concepts>
+#include <new>
 #include <string>
-#include <string_view>
 
 namespace reliefdf::python {
 
 /// Registers reliefdf.Error and the translation of reliefdf::Error into it.
 void bind_errors(nanobind::module_& module);
 
-/// Refuses (ValueError) an argument outside [lo, hi]; NaN is outside every range.
-/// @param name the keyword, as the message names it ("slices: 0 is not a whole number in [1, 4096]").
-template <class T>
-void check_range(std::string_view name, T value, T lo, T hi) {
-    if (!(value >= lo && value <= hi)) {
-        const char* kind = std::integral<T> ? "a whole number" : "a finite number";
-        auto text = [](T v) { return std::string(nanobind::repr(nanobind::cast(v)).c_str()); };
-        throw nanobind::value_error((std::string(name) + ": " + text(value) + " is not " + kind + " in [" + text(lo) + ", " +
-                                     text(hi) + "]").c_str());
+/// Raises MemoryError with `message` (holding the GIL).
+[[noreturn]] void raise_memory_error(const std::string& message);
+
+/// body(), a std::bad_alloc in it raised as MemoryError "<what>: out of memory" (nanobind's own would
+/// say only "std::bad_alloc"). Call it holding the GIL; body may release it.
+template <class Body>
+auto with_memory_error(const std::string& what, Body&& body) {
+    try {
+        return body();
+    } catch (const std::bad_alloc&) {
+        raise_memory_error(what + ": out of memory");
     }
 }
 

@@ -12,11 +12,15 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 #include "reliefdf/bake/bake_volume.h"
 #include "reliefdf/image/image_readers.h"
+#include "reliefdf/io/volume_io.h"
+#include "reliefdf/runtime/horizon_map.h"
+#include "reliefdf/runtime/option_range.h"
 #include "reliefdf/runtime/volume.h"
 #include "reliefdf/runtime/wrap.h"
 
@@ -30,6 +34,22 @@ std::uint64_t physical_memory_bytes();
 inline constexpr int kMaxBakeSlices = 4096;
 inline constexpr int kMaxBakeChannel = 1023;
 inline constexpr int kMaxBakeResize = 65536;  ///< per side
+
+/// The ranges of the numeric options: the CLI's bake flags and the Python package's keywords take
+/// these. bake_volume checks the options itself; these are the ranges the front ends promise.
+inline constexpr OptionRange<int> kSlicesRange{1, kMaxBakeSlices};
+inline constexpr OptionRange<double> kDepthRange{1e-6, kMaxDepthTexels};
+inline constexpr OptionRange<int> kChannelRange{0, kMaxBakeChannel};
+inline constexpr OptionRange<int> kResizeSideRange{1, kMaxBakeResize};
+inline constexpr OptionRange<std::uint64_t> kMaxVoxelsRange{1, kMaxReadableVoxels};
+inline constexpr OptionRange<int> kLateralSubdivisionRange{1, 8};
+inline constexpr OptionRange<double> kInterpolateSlicesRange{0.0, 1e6};
+inline constexpr OptionRange<double> kMaxAngleRange{1.0, 89.0};  ///< degrees
+inline constexpr OptionRange<int> kDirectionsRange{1, 65536};
+inline constexpr OptionRange<int> kConesRange{0, 1024};
+inline constexpr OptionRange<int> kConeSectorsRange{1, 64};
+inline constexpr OptionRange<int> kHorizonSectorsRange{kMinHorizonSectors, kMaxHorizonSectors};
+inline constexpr OptionRange<double> kHorizonMinElevationRange{0.1, 89.0};  ///< degrees
 
 struct FileBakeOptions {
     /// Variant, slices, the Donnelly method and knobs, refined and cone options, the horizon map and
@@ -77,6 +97,27 @@ std::string canonical_bake_options(const FileBakeOptions& options);
 /// out of its range or a combination bake_file refuses; bake_file runs it first. Lets a caller check a
 /// batch's options before any work. (bake_volume's own checks, e.g. max_angle_deg, still follow.)
 void check_file_bake_options(const FileBakeOptions& options);
+
+/// The source of a bake, as the size guards count it.
+struct BakeSource {
+    std::string name;           ///< as their messages call it: "image 'rocks.png'", "heights"
+    int width = 0, height = 0;  ///< its samples, before any resize: held to max_voxels too
+    std::uint64_t bytes = 0;    ///< the memory its samples take while the bake runs (decoded, resized, copied)
+};
+
+/// How the size guards' messages name the two limits: the CLI's flags, or a caller's own keywords.
+struct SizeGuardNames {
+    std::string_view max_voxels = "--max-voxels";
+    std::string_view max_memory = "--max-memory";
+};
+
+/// bake_file's size guards, for a bake of width × height samples from any source: throws
+/// reliefdf::Error when the source's pixels or the volume's voxels (every grid, cone maps included,
+/// and a horizon map's values) exceed options.max_voxels, or when the estimated peak memory,
+/// source.bytes plus bake_peak_bytes(width, height, options.bake), exceeds options.max_memory_bytes.
+/// It counts from the sizes alone and allocates nothing, so a caller runs it before it allocates.
+void check_bake_sizes(const FileBakeOptions& options, int width, int height, const BakeSource& source,
+                      const SizeGuardNames& names = {});
 
 /// Bakes the height map `input` (a format of image_readers.h) into `output` (.vdb or .exr, by its
 /// extension), as `reliefdf bake input -o output` does: options checked, output location checked,
