@@ -80,22 +80,11 @@ TEST_F(BakeFileTest, WritesTheSameBytesAsLoadingBakingAndWritingStepByStep) {
         bake.source_parameters[kBakeOptionsSha256] = sha256_reference(canonical_bake_options(options_));
         const Volume reference =
             bake_volume(HeightField(map.width, map.height, heights_to_depths(map.heights, 2.0, false), WrapMode::Repeat), bake);
-        write_volume(reference, dir_ / (std::string("reference") + fs::path(name).extension().string()));
+        const fs::path reference_file = dir_ / (std::string("reference") + fs::path(name).extension().string());
+        write_volume(reference, reference_file);
 
-        if (fs::path(name).extension() == ".exr") {
-            // EXR bytes are a function of the volume alone.
-            EXPECT_EQ(read_bytes(dir_ / name), read_bytes(dir_ / "reference.exr"));
-        } else {
-            // A .vdb holds OpenVDB's random grid UUIDs: compare what it reads back as.
-            const Volume written = read_volume(dir_ / name), expected = read_volume(dir_ / "reference.vdb");
-            EXPECT_EQ(written.bake, expected.bake);
-            EXPECT_EQ(written.source, expected.source);
-            ASSERT_EQ(written.grids.size(), expected.grids.size());
-            for (std::size_t g = 0; g < written.grids.size(); ++g) {
-                EXPECT_EQ(written.grids[g].values, expected.grids[g].values);
-                EXPECT_EQ(written.grids[g].parameters, expected.grids[g].parameters);
-            }
-        }
+        // The bytes of either format are a function of the volume alone.
+        EXPECT_TRUE(read_bytes(dir_ / name) == read_bytes(reference_file));
     }
 }
 

@@ -36,6 +36,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -1876,6 +1877,54 @@ TEST_F(CliRoundTrip, OiiotoolReadsBakedExr) {
     EXPECT_NE(r.out.find("donnelly"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("reliefdf:width: 16"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("reliefdf:slices: 4"), std::string::npos) << r.out;
+}
+
+/// Where two byte strings differ, for failure messages: their sizes, the number of differing bytes and the first offset.
+std::string byte_difference(const std::string& a, const std::string& b) {
+    std::size_t differing = 0, first = std::string::npos;
+    for (std::size_t n = 0; n < std::min(a.size(), b.size()); ++n)
+        if (a[n] != b[n] && differing++ == 0) first = n;
+    return std::to_string(a.size()) + " and " + std::to_string(b.size()) + " bytes, " + std::to_string(differing) +
+           " of them differ" + (first == std::string::npos ? "" : ", the first at offset " + std::to_string(first));
+}
+
+TEST_F(CliRoundTrip, AVdbBakeIsTheSameBytesOnEveryRunAndAtAnyThreadCountAndOpenVdbStillReadsIt) {
+    write_default_png();
+    const std::vector<std::string> flags{"in.png", "--slices", "4", "--variant", "both", "--cones", "4",
+                                         "--cone-sectors", "2", "--directions", "16", "--horizon", "4"};
+    std::vector<std::string> files, bytes;
+    for (const std::string threads : {"1", "2", "2"}) {
+        files.push_back("run" + std::to_string(files.size()) + "-threads" + threads + ".vdb");
+        std::vector<std::string> args = flags;
+        args.insert(args.end(), {"--threads", threads});
+        expect_bake(args, files.back());
+        bytes.push_back(read_bytes(path(files.back())));
+    }
+    ASSERT_GT(bytes[0].size(), 57u);
+    EXPECT_TRUE(bytes[0] == bytes[1]) << "--threads 1 and 2: " << byte_difference(bytes[0], bytes[1]);
+    EXPECT_TRUE(bytes[1] == bytes[2]) << "two runs with --threads 2: " << byte_difference(bytes[1], bytes[2]);
+
+    // The file UUID of OpenVDB's header (bytes 21 to 56) is the version-8 UUID of docs/file-format.md, and
+    // another volume gets another one.
+    const std::regex version_8_uuid("[0-9a-f]{8}-[0-9a-f]{4}-8[0-9a-f]{3}-[89ab][0-9a-f]{3}-[0-9a-f]{12}");
+    const std::string uuid = bytes[0].substr(21, 36);
+    EXPECT_TRUE(std::regex_match(uuid, version_8_uuid)) << uuid;
+    std::vector<std::string> other = flags;
+    other[2] = "5";  // --slices 5
+    expect_bake(other, "other.vdb");
+    EXPECT_NE(read_bytes(path("other.vdb")).substr(21, 36), uuid);
+
+    // OpenVDB's own reader (pyopenvdb) and reliefdf read the file.
+    if (!fs::exists(RELIEFDF_SYSTEM_PYTHON)) RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL(RELIEFDF_SYSTEM_PYTHON << " not found");
+    const RunResult check = run_program(RELIEFDF_SYSTEM_PYTHON, {RELIEFDF_CHECK_VDB_SCRIPT, files[0], "16", "16", "4", "--grids",
+                                                                 "donnelly,refined,cone0,cone1,cone2,cone3,surface,horizon"},
+                                        dir_);
+    if (check.exit_code == 77)
+        RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL("pyopenvdb is not installed for " << RELIEFDF_SYSTEM_PYTHON << " (python3-openvdb)");
+    EXPECT_EQ(check.exit_code, 0) << check.err;
+    const json info = info_json(files[0]);
+    EXPECT_EQ(info["grids"].size(), 6u) << info.dump(2);
+    EXPECT_EQ(info["horizon"]["sectors"], 4) << info.dump(2);
 }
 
 // ===================================================================================================

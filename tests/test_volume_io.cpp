@@ -963,6 +963,48 @@ TEST_F(VolumeIo, EveryVdbEndsInTheTrailerTheSpecificationDescribes) {
     }
 }
 
+// The file UUID of docs/file-format.md, built from that text alone: the version-8 UUID of the first 16
+// bytes of the SHA-256 of the OpenVDB stream without the UUID's 36 characters (bytes 21 to 56).
+std::string uuid_per_specification(const std::string& payload) {
+    const std::string hashed = payload.substr(0, 21) + payload.substr(57);
+    unsigned char digest[SHA256_DIGEST_LENGTH];
+    SHA256(reinterpret_cast<const unsigned char*>(hashed.data()), hashed.size(), digest);
+    digest[6] = static_cast<unsigned char>((digest[6] & 0x0f) | 0x80);
+    digest[8] = static_cast<unsigned char>((digest[8] & 0x3f) | 0x80);
+    std::string uuid;
+    for (int n = 0; n < 16; ++n) {
+        char hex[3];
+        std::snprintf(hex, sizeof hex, "%02x", digest[n]);
+        uuid += (n == 4 || n == 6 || n == 8 || n == 10 ? "-" : "") + std::string(hex);
+    }
+    return uuid;
+}
+
+TEST_F(VolumeIo, AVdbIsTheSameBytesOnEveryWriteWithTheUuidTheSpecificationDerivesWhichOpenVdbReads) {
+    Volume volume = make_volume(6, 5, 3);
+    volume.surface_depth.assign(30, 0.5f);
+    const fs::path a = dir_ / "a.vdb", b = dir_ / "b.vdb";
+    write_volume(volume, a, {.half = true});
+    write_volume(volume, b, {.half = true});
+    const std::string bytes = read_bytes(a);
+    EXPECT_TRUE(bytes == read_bytes(b)) << "two writes of one volume differ";
+    ASSERT_GT(bytes.size(), 88u + 57u);
+    const std::string payload = bytes.substr(0, bytes.size() - 88);
+    const std::string uuid = payload.substr(21, 36);
+    EXPECT_EQ(uuid, uuid_per_specification(payload));
+    // OpenVDB parses it as the file's UUID (boost::uuids' reader), with the grids after it.
+    openvdb::initialize();
+    openvdb::io::File file(a.string());
+    file.open(false);
+    EXPECT_EQ(file.getUniqueTag(), uuid);
+    EXPECT_EQ(file.getGrids()->size(), 3u);
+    file.close();
+    // Another volume has another UUID.
+    volume.surface_depth[7] = 0.25f;
+    write_volume(volume, b, {.half = true});
+    EXPECT_NE(read_bytes(b).substr(21, 36), uuid);
+}
+
 TEST_F(VolumeIo, AFileSealedPerTheSpecificationReadsBackIdentically) {
     const fs::path good = dir_ / "good.vdb";
     write_volume(make_volume(5, 3, 7), good);

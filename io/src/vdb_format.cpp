@@ -276,10 +276,13 @@ void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOption
     // The trailer's checksum covers the whole stream, so the stream is assembled in memory first (the
     // archive seeks back to fill in grid offsets); the file then gets it and the trailer in two writes.
     std::ostringstream payload(std::ios::out | std::ios::binary);
-    CheckedStreamArchive().write_to(payload, grids, file_meta);
+    CheckedStreamArchive archive;
+    archive.write_to(payload, grids, file_meta);
     if (!payload) throw Error("OpenVDB could not serialise the grids");
     grids.clear();  // the trees are no longer needed beside the serialised stream
-    const std::string_view bytes = payload.view();
+    std::string bytes = std::move(payload).str();
+    // OpenVDB's random file UUID would make every file differ; it becomes one derived from the rest.
+    replace_vdb_uuid(bytes, archive.getUniqueTag());
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     const std::string trailer = encode_vdb_trailer(bytes, volume.shape, static_cast<std::uint32_t>(grids_written));
     out.write(trailer.data(), static_cast<std::streamsize>(trailer.size()));

@@ -1,4 +1,4 @@
-// The .vdb integrity trailer: encoding and verification (layout in vdb_trailer.h).
+// The .vdb integrity trailer: encoding and verification (layout in vdb_trailer.h); the file UUID.
 #include "vdb_trailer.h"
 
 #include <openssl/evp.h>
@@ -69,6 +69,25 @@ bool is_damaged_magic(std::string_view tail) {
 }
 
 }  // namespace
+
+void replace_vdb_uuid(std::string& stream, std::string_view written) {
+    if (written.size() != kVdbUuidChars || stream.size() < kVdbUuidOffset + kVdbUuidChars ||
+        std::string_view(stream).substr(kVdbUuidOffset, kVdbUuidChars) != written)
+        throw Error("OpenVDB wrote its file UUID elsewhere than at byte " + std::to_string(kVdbUuidOffset) +
+                    " of its header (another OpenVDB version?)");
+    const std::string_view bytes(stream);
+    Digest digest = sha256(bytes.substr(0, kVdbUuidOffset), bytes.substr(kVdbUuidOffset + kVdbUuidChars));
+    digest[6] = static_cast<unsigned char>((digest[6] & 0x0f) | 0x80);  // version 8
+    digest[8] = static_cast<unsigned char>((digest[8] & 0x3f) | 0x80);  // variant 10 (RFC 9562)
+    constexpr std::string_view kHex = "0123456789abcdef";
+    std::string uuid;
+    for (std::size_t n = 0; n < 16; ++n) {
+        if (n == 4 || n == 6 || n == 8 || n == 10) uuid.push_back('-');
+        uuid.push_back(kHex[digest[n] >> 4]);
+        uuid.push_back(kHex[digest[n] & 0x0f]);
+    }
+    stream.replace(kVdbUuidOffset, kVdbUuidChars, uuid);
+}
 
 std::string encode_vdb_trailer(std::string_view payload, const VolumeShape& shape, std::uint32_t grid_count) {
     std::string trailer = encode_fields(payload.size(), shape, grid_count);

@@ -41,8 +41,9 @@ COMMAND_LINES = [
 
 
 # The images carry no build path, command line or clock time (EXR and TIFF write DateTime), so the
-# height-map seeds are the same bytes from every machine. (The .vdb seeds are not: OpenVDB gives each
-# written grid a random UUID. Committing them is what makes the gate's input fixed.)
+# height-map seeds are the same bytes from every machine. (The committed .vdb seeds hold random file
+# UUIDs: they were written before reliefdf derived the UUID from the file. Committing the seeds is what
+# makes the gate's input fixed.)
 OIIOTOOL = ["oiiotool", "--nosoftwareattrib"]
 FIXED_DATE = ["--attrib", "DateTime", "2000:01:01 00:00:00"]
 

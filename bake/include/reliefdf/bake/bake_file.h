@@ -86,7 +86,7 @@ void check_file_bake_options(const FileBakeOptions& options);
 /// options.force, an existing output that reads back with the same three is left as it is
 /// (FileBakeResult::up_to_date); one that does not read (damaged, another tool's) is rebaked. The
 /// bytes written are a function of the input bytes, its file name and the options only (no path, time
-/// or thread count); .vdb files also hold OpenVDB's random grid UUIDs, .exr files nothing else.
+/// or thread count), in both formats.
 /// Safe to call from several threads at once for different outputs.
 FileBakeResult bake_file(const std::filesystem::path& input, const std::filesystem::path& output,
                          const FileBakeOptions& options);
