@@ -3,7 +3,7 @@ add_library(reliefdf_cli STATIC command_line.cpp bake_command.cpp bake_options.c
   image_output.cpp volume_input.cpp progress_bar.cpp)
 target_include_directories(reliefdf_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(reliefdf_cli PUBLIC reliefdf_eval reliefdf_bake reliefdf_image reliefdf_volume_io
-  CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb OpenImageIO::OpenImageIO)
+  CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb OpenImageIO::OpenImageIO OpenEXR::OpenEXR)
 target_compile_definitions(reliefdf_cli PRIVATE RELIEFDF_VERSION="${PROJECT_VERSION}")
 
 add_executable(reliefdf main.cpp)

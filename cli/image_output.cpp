@@ -1,5 +1,10 @@
 #include "image_output.h"
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
+#include <ImfStdIO.h>
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebufalgo.h>
 
@@ -22,7 +27,41 @@ void ramp(double t, float rgb[3]) {
     for (int c = 0; c < 3; ++c) rgb[c] = float(stops[i][c] + f * (stops[i + 1][c] - stops[i][c]));
 }
 
+namespace {
+
+// `image` as OpenEXR: its channels as FLOAT, ZIP-compressed scanlines (level 4), the header OpenImageIO
+// writes but for the time stamp. OpenImageIO 2.4's OpenEXR writer puts the clock time into every header
+// (capDate) that is not given a DateTime of its own, so its files of the same pixels differ from second
+// to second.
+void write_exr(const OIIO::ImageBuf& image, std::ofstream& out, const std::string& path) {
+    const OIIO::ImageSpec& spec = image.spec();
+    const std::size_t channels = std::size_t(spec.nchannels), row = std::size_t(spec.width) * channels;
+    std::vector<float> pixels(row * std::size_t(spec.height));
+    if (!image.get_pixels(image.roi(), OIIO::TypeDesc::FLOAT, pixels.data())) throw std::runtime_error(image.geterror());
+    Imf::Header header(spec.width, spec.height);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    header.zipCompressionLevel() = 4;
+    Imf::FrameBuffer frame;
+    for (std::size_t c = 0; c < channels; ++c) {
+        const std::string name(spec.channel_name(int(c)));
+        header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+        frame.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels.data() + c), channels * sizeof(float),
+                                      row * sizeof(float)));
+    }
+    // Our stream: the caller checks it after OutputFile's destructor has written the offset table.
+    Imf::StdOFStream stream(out, path.c_str());
+    Imf::OutputFile file(stream, header);
+    file.setFrameBuffer(frame);
+    file.writePixels(spec.height);
+}
+
+}  // namespace
+
 void write_image(OIIO::ImageBuf& image, const std::string& path, const std::string& format_name) {
+    if (format_name == "openexr") {
+        write_file_atomically(path, [&](std::ofstream& out) { write_exr(image, out, path); });
+        return;
+    }
     write_file_atomically(path, [&](std::ofstream& out) {
         std::vector<unsigned char> bytes;
         OIIO::Filesystem::IOVecOutput proxy(bytes);

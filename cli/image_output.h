@@ -11,9 +11,10 @@ namespace reliefdf::cli {
 void ramp(double t, float rgb[3]);
 
 /// Writes `image` through write_file_atomically, the one path every file reliefdf writes takes, in
-/// the format `format_name` names ("png", "openexr"). OIIO encodes into memory: ImageBuf::write with
-/// a write proxy is the same encoder and the same settings as ImageBuf::write to a file, so the bytes
-/// do not depend on where they go.
+/// the format `format_name` names ("png", "openexr"). OIIO encodes PNG into memory: ImageBuf::write
+/// with a write proxy is the same encoder and the same settings as ImageBuf::write to a file, so the
+/// bytes do not depend on where they go. OpenEXR writes "openexr" (float channels, ZIP), so that no
+/// time stamp goes into the header. The same image gives the same bytes in either format.
 void write_image(OIIO::ImageBuf& image, const std::string& path, const std::string& format_name);
 
 /// The top of a heat map's ramp for per-pixel fetch counts (row-major, -1 for pixels without a ray):

@@ -84,9 +84,7 @@ void write_render(const ReliefRenderer& renderer, const std::string& path, const
     OIIO::ImageBuf linear(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT),
                           const_cast<Rgb*>(renderer.colours().data()));  // read only: ImageBuf wraps without copying
     if (format == "openexr") {
-        OIIO::ImageBuf copy;
-        copy.copy(linear);
-        write_image(copy, path, format);
+        write_image(linear, path, format);
         return;
     }
     OIIO::ImageBuf srgb;

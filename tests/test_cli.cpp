@@ -25,6 +25,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <cstdint>
@@ -38,6 +39,7 @@
 #include <optional>
 #include <regex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "reliefdf/runtime/volume_schema.h"
@@ -2026,6 +2028,23 @@ TEST_F(CliTest, RenderIsByteIdenticalForAnyThreadCountAndWritesTheFetchHeatMap) 
     const RunResult summary = run({"render", "map.vdb", "-o", "loud.png", "--size", "8x8"});
     EXPECT_EQ(summary.exit_code, 0) << summary.err;
     EXPECT_NE(summary.err.find("wrote loud.png: 8x8, filter ewa"), std::string::npos) << summary.err;
+}
+
+TEST_F(CliTest, RenderToExrIsTheSameBytesOnEveryRunAndCarriesNoTimeStamp) {
+    default_map()(*this);
+    const auto render = [&](const std::string& output) {
+        const RunResult r = run({"render", "map.vdb", "-o", output, "--size", "24x16", "-q"});
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return read_bytes(path(output));
+    };
+    const std::string first = render("first.exr");
+    // The second render runs in a later second of the clock, so a time stamp would differ.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+    const std::string second = render("second.exr");
+    EXPECT_TRUE(first == second) << byte_difference(first, second);
+    auto in = OIIO::ImageInput::open(path("second.exr").string());
+    ASSERT_TRUE(in) << OIIO::geterror();
+    EXPECT_EQ(in->spec().find_attribute("DateTime"), nullptr) << "capDate: " << in->spec().get_string_attribute("DateTime");
 }
 
 // ===================================================================================================
