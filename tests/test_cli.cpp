@@ -2089,6 +2089,7 @@ TEST_F(CliBatch, OutputDirWritesEachInputAsItsStemInTheFormatAsTheSingleFileForm
     ASSERT_EQ(vdb.exit_code, 0) << vdb.err;
     EXPECT_EQ(vdb.err, "");
     EXPECT_EQ(info_json("out/a.vdb").value("format", ""), "vdb");
+    EXPECT_TRUE(read_bytes(path("out/a.vdb")) == single_bake("a.png", "a.vdb", {}));
 }
 
 TEST_F(CliBatch, ARerunSkipsUpToDateOutputsWithoutRewritingThemAndForceRebakesThem) {
