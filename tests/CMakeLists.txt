@@ -118,13 +118,12 @@ elseif(NOT RELIEFDF_OBJDUMP)
   reliefdf_missing_test_tool("objdump (binutils)")
 endif()
 
-# Every bake output stays byte-identical (EXR bytes of small sample bakes, one per variant and wrap).
+# Every bake output stays byte-identical (.exr and .vdb bytes of small sample bakes, one per variant and wrap).
 # Bytes are not a memory-safety property: the sanitizer build runs the same bakes in other tests.
 if(NOT RELIEFDF_SANITIZE)
   add_test(NAME bake.pinned_bytes
     COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DDATA=${PROJECT_SOURCE_DIR}/data
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/pinned-bakes -DLIST=${CMAKE_CURRENT_SOURCE_DIR}/pinned_bakes.txt
-            -DPYTHON=${RELIEFDF_SYSTEM_PYTHON} -DDIGEST=${CMAKE_CURRENT_SOURCE_DIR}/vdb_digest.py
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pinned_bakes.cmake)
   set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600 LABELS cli)
 endif()

@@ -1,7 +1,6 @@
 # ctest -R bake.pinned_bytes: bakes every line of pinned_bakes.txt with the CLI and compares the
-# SHA-256 of the EXR it writes (of what a .vdb holds, vdb_digest.py) with the pinned one.
-# cmake -DCLI=<reliefdf> -DDATA=<data dir> -DWORK=<scratch dir> -DLIST=<pinned_bakes.txt>
-#       -DPYTHON=<python with pyopenvdb> -DDIGEST=<vdb_digest.py> -P check_pinned_bakes.cmake
+# SHA-256 of the file it writes with the pinned one.
+# cmake -DCLI=<reliefdf> -DDATA=<data dir> -DWORK=<scratch dir> -DLIST=<pinned_bakes.txt> -P check_pinned_bakes.cmake
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 file(STRINGS ${LIST} lines REGEX "^[0-9a-f]")
@@ -16,16 +15,7 @@ foreach(line IN LISTS lines)
     math(EXPR failures "${failures} + 1")
     continue()
   endif()
-  if(output MATCHES "\\.vdb$")
-    # OpenVDB writes a random UUID into every file: pin what the file holds instead of its bytes.
-    execute_process(COMMAND ${PYTHON} ${DIGEST} ${WORK}/${output} OUTPUT_VARIABLE actual OUTPUT_STRIP_TRAILING_WHITESPACE
-                    RESULT_VARIABLE code ERROR_VARIABLE err)
-    if(NOT code EQUAL 0)
-      message(SEND_ERROR "${output}: vdb_digest.py failed (${code}): ${err}")
-    endif()
-  else()
-    file(SHA256 ${WORK}/${output} actual)
-  endif()
+  file(SHA256 ${WORK}/${output} actual)
   if(NOT actual STREQUAL expected)
     message(SEND_ERROR "${output}: SHA-256 ${actual}, pinned ${expected} (bake ${map}.png ${fields})")
     math(EXPR failures "${failures} + 1")

@@ -2,7 +2,9 @@
 """Prints a SHA-256 of what a reliefdf .vdb holds: per grid in file order its name, metadata (names,
 types, values; OpenVDB's own file_* statistics left out), background and every voxel of the volume's
 index box, as float32 bytes. Two files with the same digest hold the same grids, values and metadata
-whatever OpenVDB's file layout (it writes a random UUID into every file, so bytes cannot be pinned).
+whatever OpenVDB's file layout: run it on the old and the new bake when a .vdb row of
+pinned_bakes.txt changes, to tell a change of the layout (the header, the file UUID, compression)
+from a change of what the file holds.
 
 usage: /usr/bin/python3 vdb_digest.py FILE     (Debian's python3-openvdb serves the system interpreter)
 """
