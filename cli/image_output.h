@@ -11,9 +11,10 @@ namespace reliefdf::cli {
 void ramp(double t, float rgb[3]);
 
 /// `image` encoded in the format `format_name` names ("png", "openexr"), as the file `path` would hold
-/// it. OIIO encodes into memory: ImageBuf::write with a write proxy is the same encoder and the same
-/// settings as ImageBuf::write to a file, so the bytes do not depend on where they go. Throws
-/// std::runtime_error with OIIO's message.
+/// it. OIIO encodes PNG into memory: ImageBuf::write with a write proxy is the same encoder and the
+/// same settings as ImageBuf::write to a file, so the bytes do not depend on where they go. OpenEXR
+/// encodes "openexr" (float channels, ZIP), so that no time stamp goes into the header. The same image
+/// gives the same bytes in either format. Throws std::runtime_error with the encoder's message.
 std::vector<unsigned char> encode_image(OIIO::ImageBuf& image, const std::string& path, const std::string& format_name);
 
 /// Writes encode_image's bytes through write_file_atomically, the one path every file reliefdf

@@ -88,9 +88,7 @@ std::vector<unsigned char> encode_render(const ReliefRenderer& renderer, const s
     OIIO::ImageBuf linear(OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::FLOAT),
                           const_cast<Rgb*>(renderer.colours().data()));  // read only: ImageBuf wraps without copying
     if (format == "openexr") {
-        OIIO::ImageBuf copy;
-        copy.copy(linear);
-        return encode_image(copy, path, format);
+        return encode_image(linear, path, format);  // OpenEXR reads the pixels; nothing is written to them
     }
     OIIO::ImageBuf srgb;
     if (!OIIO::ImageBufAlgo::colorconvert(srgb, linear, "linear", "sRGB")) throw Error("cannot encode sRGB: " + srgb.geterror());

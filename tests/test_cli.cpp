@@ -25,6 +25,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <cstdint>
@@ -36,7 +37,9 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <regex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "reliefdf/runtime/volume_schema.h"
@@ -1918,6 +1921,54 @@ TEST_F(CliRoundTrip, OiiotoolReadsBakedExr) {
     EXPECT_NE(r.out.find("reliefdf:slices: 4"), std::string::npos) << r.out;
 }
 
+/// Where two byte strings differ, for failure messages: their sizes, the number of differing bytes and the first offset.
+std::string byte_difference(const std::string& a, const std::string& b) {
+    std::size_t differing = 0, first = std::string::npos;
+    for (std::size_t n = 0; n < std::min(a.size(), b.size()); ++n)
+        if (a[n] != b[n] && differing++ == 0) first = n;
+    return std::to_string(a.size()) + " and " + std::to_string(b.size()) + " bytes, " + std::to_string(differing) +
+           " of them differ" + (first == std::string::npos ? "" : ", the first at offset " + std::to_string(first));
+}
+
+TEST_F(CliRoundTrip, AVdbBakeIsTheSameBytesOnEveryRunAndAtAnyThreadCountAndOpenVdbStillReadsIt) {
+    write_default_png();
+    const std::vector<std::string> flags{"in.png", "--slices", "4", "--variant", "both", "--cones", "4",
+                                         "--cone-sectors", "2", "--directions", "16", "--horizon", "4"};
+    std::vector<std::string> files, bytes;
+    for (const std::string threads : {"1", "2", "2"}) {
+        files.push_back("run" + std::to_string(files.size()) + "-threads" + threads + ".vdb");
+        std::vector<std::string> args = flags;
+        args.insert(args.end(), {"--threads", threads});
+        expect_bake(args, files.back());
+        bytes.push_back(read_bytes(path(files.back())));
+    }
+    ASSERT_GT(bytes[0].size(), 57u);
+    EXPECT_TRUE(bytes[0] == bytes[1]) << "--threads 1 and 2: " << byte_difference(bytes[0], bytes[1]);
+    EXPECT_TRUE(bytes[1] == bytes[2]) << "two runs with --threads 2: " << byte_difference(bytes[1], bytes[2]);
+
+    // The file UUID of OpenVDB's header (bytes 21 to 56) is the version-8 UUID of docs/file-format.md, and
+    // another volume gets another one.
+    const std::regex version_8_uuid("[0-9a-f]{8}-[0-9a-f]{4}-8[0-9a-f]{3}-[89ab][0-9a-f]{3}-[0-9a-f]{12}");
+    const std::string uuid = bytes[0].substr(21, 36);
+    EXPECT_TRUE(std::regex_match(uuid, version_8_uuid)) << uuid;
+    std::vector<std::string> other = flags;
+    other[2] = "5";  // --slices 5
+    expect_bake(other, "other.vdb");
+    EXPECT_NE(read_bytes(path("other.vdb")).substr(21, 36), uuid);
+
+    // OpenVDB's own reader (pyopenvdb) and reliefdf read the file.
+    if (!fs::exists(RELIEFDF_SYSTEM_PYTHON)) RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL(RELIEFDF_SYSTEM_PYTHON << " not found");
+    const RunResult check = run_program(RELIEFDF_SYSTEM_PYTHON, {RELIEFDF_CHECK_VDB_SCRIPT, files[0], "16", "16", "4", "--grids",
+                                                                 "donnelly,refined,cone0,cone1,cone2,cone3,surface,horizon"},
+                                        dir_);
+    if (check.exit_code == 77)
+        RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL("pyopenvdb is not installed for " << RELIEFDF_SYSTEM_PYTHON << " (python3-openvdb)");
+    EXPECT_EQ(check.exit_code, 0) << check.err;
+    const json info = info_json(files[0]);
+    EXPECT_EQ(info["grids"].size(), 6u) << info.dump(2);
+    EXPECT_EQ(info["horizon"]["sectors"], 4) << info.dump(2);
+}
+
 // ===================================================================================================
 // render: every filter and the reference, both formats, threads
 
@@ -2019,6 +2070,23 @@ TEST_F(CliTest, RenderIsByteIdenticalForAnyThreadCountAndWritesTheFetchHeatMap) 
     EXPECT_NE(summary.err.find("wrote loud.png: 8x8, filter ewa"), std::string::npos) << summary.err;
 }
 
+TEST_F(CliTest, RenderToExrIsTheSameBytesOnEveryRunAndCarriesNoTimeStamp) {
+    default_map()(*this);
+    const auto render = [&](const std::string& output) {
+        const RunResult r = run({"render", "map.vdb", "-o", output, "--size", "24x16", "-q"});
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return read_bytes(path(output));
+    };
+    const std::string first = render("first.exr");
+    // The second render runs in a later second of the clock, so a time stamp would differ.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+    const std::string second = render("second.exr");
+    EXPECT_TRUE(first == second) << byte_difference(first, second);
+    auto in = OIIO::ImageInput::open(path("second.exr").string());
+    ASSERT_TRUE(in) << OIIO::geterror();
+    EXPECT_EQ(in->spec().find_attribute("DateTime"), nullptr) << "capDate: " << in->spec().get_string_attribute("DateTime");
+}
+
 // ===================================================================================================
 // bake: batches, manifests and incremental bakes
 
@@ -2061,6 +2129,7 @@ TEST_F(CliBatch, OutputDirWritesEachInputAsItsStemInTheFormatAsTheSingleFileForm
     ASSERT_EQ(vdb.exit_code, 0) << vdb.err;
     EXPECT_EQ(vdb.err, "");
     EXPECT_EQ(info_json("out/a.vdb").value("format", ""), "vdb");
+    EXPECT_TRUE(read_bytes(path("out/a.vdb")) == single_bake("a.png", "a.vdb", {}));
 }
 
 TEST_F(CliBatch, ARerunSkipsUpToDateOutputsWithoutRewritingThemAndForceRebakesThem) {
