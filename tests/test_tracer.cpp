@@ -202,7 +202,8 @@ TEST(ReliefTracer, UnsafeVariantsEndInTheExactFinishAndFindTheExactHitWhenTheySt
 // The batch kernels (interleaved scalar, and AVX2 where the CPU has it) must take exactly the steps
 // trace() takes: same t, same counts, same hits, bit for bit. Rays include entries several tiles
 // away (wrap and clamp paths of the index arithmetic), beyond the baked cone, level and upward ones,
-// and more rays than one chunk and one set of lanes; refined and cone grids for both lookups (the
+// grazing ones (d.z of 1e-8, 1e-12 and 1e-300, which end at the travel bound, also a small one), and
+// more rays than one chunk and one set of lanes; refined and cone grids for both lookups (the
 // nearest ones step in the scalar kernel).
 TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
     std::mt19937 rng(21);
@@ -225,11 +226,15 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             if (i % 50 == 4) entries[i].second = 1e300;
             if (i % 50 == 5) dirs[i].x = std::numeric_limits<double>::infinity();
             if (i % 50 == 6) dirs[i].y = 1e200;  // finite, but not a unit direction
+            if (i % 50 >= 7 && i % 50 <= 9) {  // grazing: the walk ends at the bound or a hit
+                const double dz = std::array{1e-8, 1e-12, 1e-300}[i % 50 - 7], phi = 2 * std::numbers::pi * u(rng);
+                dirs[i] = {std::cos(phi), std::sin(phi), dz};
+            }
         }
         auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
         for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones, TraceVariant::DonnellyUnsafe,
                                TraceVariant::RefinedUnsafe})
-            for (int mode = 0; mode < 6; ++mode) {
+            for (int mode = 0; mode < 7; ++mode) {
                 TraceOptions o;
                 o.variant = v;
                 if (mode == 1) o.mode = TraceMode::FixedSteps;
@@ -237,6 +242,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
                 if (mode == 3) o.max_steps = 3, o.epsilon = 0.2;
                 if (mode == 4) o.handoff_cells = 0;  // epsilon alone
                 if (mode == 5) o.handoff_cells = 3.5;
+                if (mode == 6) o.max_travel_depths = 0.5, o.walk = ExactWalk::Pyramid;  // many rays give up
                 std::vector<TraceHit> batch(n);
                 tracer.trace_batch(entries, dirs, o, batch);
                 for (std::size_t i = 0; i < n; ++i) {
@@ -247,6 +253,7 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
                     ASSERT_EQ(batch[i].fetches, h.fetches);
                     ASSERT_EQ(batch[i].converged, h.converged);
                     ASSERT_EQ(batch[i].hit, h.hit);
+                    ASSERT_EQ(batch[i].bound, h.bound);
                     ASSERT_TRUE(same(batch[i].x, h.x));
                     ASSERT_TRUE(same(batch[i].z, h.z));
                     if (i % 50 >= 1 && i % 50 <= 6) {
@@ -283,6 +290,197 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
             ASSERT_EQ(avx2[i].steps, reference[i].steps);
         }
     }
+}
+
+/// A constant map: its surface is flat at half the depth (and so is a clamp tile's extension), so a
+/// grazing view ray has no hit for about R / (2 d.z) along it, and nothing hides a point from above.
+test::TestMap flat_map(int width, int height) {
+    return test::make_map("flat", width, height, [](int, int) { return 0.5; });
+}
+
+/// The unit direction at azimuth phi whose z component is exactly `dz` (> 0 down, < 0 up; d.z of
+/// 1e-300 has no angle that rounds to it).
+Direction grazing(double phi, double dz) {
+    const double horizontal = std::sqrt(1 - dz * dz);
+    return {horizontal * std::cos(phi), horizontal * std::sin(phi), dz};
+}
+
+/// The most fetches a converge-mode trace with the cell walk takes (relief_tracer.h,
+/// TraceOptions::max_travel_depths): its steps, and the cells of a walk over max_travel_depths · R of
+/// horizontal travel.
+double work_bound(const TraceOptions& o, double R) { return o.max_steps + std::sqrt(2.0) * o.max_travel_depths * R + 3; }
+
+// Rays at a grazing angle (d.z of 1e-3, 1e-8, 1e-12 and 1e-300), level (d.z = 0) and slightly upward,
+// on repeat and clamp tiles, through trace, trace_batch and trajectory: every one ends within the
+// documented work (TraceOptions::max_travel_depths) with the documented result. Over the flat map a
+// ray hits the surface R / 2 down where that lies within the bound (d.z = 1e-3: 500 R away) and gives
+// up at the bound otherwise; over the random maps rays hit (exactly on the surface, within the bound)
+// or give up there. Level and upward rays are no view rays.
+TEST(ReliefTracer, GrazingLevelAndUpwardRaysEndWithinTheTravelBound) {
+    std::mt19937 rng(41);
+    std::uniform_real_distribution<double> u(0, 1);
+    struct Case {
+        test::TestMap map;
+        WrapMode wrap;
+    };
+    std::vector<Case> cases;
+    cases.push_back({flat_map(12, 10), WrapMode::Repeat});
+    cases.push_back({flat_map(12, 10), WrapMode::Clamp});
+    cases.push_back({test::random_map(12, 10, 4), WrapMode::Repeat});
+    cases.push_back({test::random_map(9, 11, 8), WrapMode::Clamp});
+    int bound = 0, hit = 0;
+    for (const Case& c : cases) {
+        const bool flat = c.map.name == "flat";
+        SCOPED_TRACE(c.map.name + " " + std::string(to_string(c.wrap)));
+        const Scene s(c.map, c.wrap, 5, {.slices = 6, .refined = refined_options(), .exact_caster = false});
+        const ReliefTracer tracer(s.volume, *s.field);
+        const double R = s.volume.shape.depth_texels;
+        std::vector<std::pair<double, double>> entries;
+        std::vector<Direction> dirs;
+        for (const double dz : {1e-3, 1e-8, 1e-12, 1e-300, 0.0, -1e-12, -1e-3})
+            for (int n = 0; n < 12; ++n) {
+                // Axis-aligned azimuths too (along a row of cells), entries up to a tile away.
+                const double phi = n < 4 ? n * std::numbers::pi / 2 : 2 * std::numbers::pi * u(rng);
+                entries.emplace_back((3 * u(rng) - 1) * c.map.width, (3 * u(rng) - 1) * c.map.height);
+                dirs.push_back(grazing(phi, dz));
+            }
+        for (const double max_travel : {TraceOptions{}.max_travel_depths, 3.0})
+            for (const ExactWalk walk : {ExactWalk::Cells, ExactWalk::Pyramid}) {
+                TraceOptions o;
+                o.max_travel_depths = max_travel;
+                o.walk = walk;
+                std::vector<TraceHit> batch(entries.size());
+                tracer.trace_batch(entries, dirs, o, batch);
+                for (std::size_t i = 0; i < entries.size(); ++i) {
+                    const auto [x, y] = entries[i];
+                    const Direction& d = dirs[i];
+                    const TraceHit h = tracer.trace(x, y, d, o);
+                    SCOPED_TRACE("ray " + std::to_string(i) + ", d.z " + std::to_string(d.z) + ", max_travel " +
+                                 std::to_string(max_travel) + ", walk " + std::string(to_string(walk)));
+                    ASSERT_EQ(batch[i].t, h.t);
+                    ASSERT_EQ(batch[i].fetches, h.fetches);
+                    ASSERT_EQ(batch[i].hit, h.hit);
+                    ASSERT_EQ(batch[i].bound, h.bound);
+                    if (!(d.z > 0)) {  // level or upward: no view ray, refused at once
+                        EXPECT_FALSE(h.hit);
+                        EXPECT_FALSE(h.bound);
+                        EXPECT_EQ(h.fetches, 0);
+                        EXPECT_EQ(h.t, 0.0);
+                        continue;
+                    }
+                    // The cell walk's cells; the pyramid adds block tests, at most one per level (4 here) per cell.
+                    const double cells = walk == ExactWalk::Cells ? 1 : 6;
+                    EXPECT_LE(h.fetches, o.max_steps + cells * (work_bound(o, R) - o.max_steps));
+                    const double limit = travel_bound(d, R, max_travel);
+                    EXPECT_NEAR(limit * std::hypot(d.x, d.y), max_travel * R, 1e-9 * max_travel * R);
+                    if (h.hit) {
+                        ++hit;
+                        EXPECT_TRUE(h.converged);
+                        EXPECT_FALSE(h.bound);
+                        EXPECT_LE(h.t, limit);
+                        EXPECT_NEAR(h.z, s.field->depth_at_texel(h.x, h.y), 1e-9 * R);
+                    } else {
+                        ++bound;
+                        EXPECT_TRUE(h.bound);
+                        EXPECT_FALSE(h.converged);
+                        EXPECT_EQ(h.t, std::max(h.stop_t, limit));
+                        EXPECT_EQ(h.x, x + h.t * d.x);
+                        EXPECT_EQ(h.y, y + h.t * d.y);
+                    }
+                    if (flat) {
+                        const double surface = R / 2 / d.z;  // where the ray meets the flat surface
+                        if (surface <= limit) {
+                            EXPECT_TRUE(h.hit);
+                            EXPECT_NEAR(h.t, surface, 1e-9 * surface);
+                        } else {
+                            EXPECT_TRUE(h.bound);
+                        }
+                    }
+                }
+            }
+        // trajectory() steps and never walks: t_after.size() fetches at most, whatever the angle; the
+        // fixed-step traces it records, and nothing for a ray that is no view ray.
+        for (std::size_t i = 0; i < entries.size(); i += 5) {
+            std::vector<double> t(24);
+            tracer.trajectory(entries[i].first, entries[i].second, dirs[i], TraceVariant::Refined, t);
+            for (const int k : {1, 24}) {
+                TraceOptions f;
+                f.mode = TraceMode::FixedSteps;
+                f.fixed_steps = k;
+                const TraceHit h = tracer.trace(entries[i].first, entries[i].second, dirs[i], f);
+                EXPECT_EQ(t[std::size_t(k - 1)], h.t) << "ray " << i;
+                EXPECT_LE(h.steps, k);
+                EXPECT_FALSE(h.bound) << "a fixed-step trace has no walk to give up";
+                if (!(dirs[i].z > 0)) {
+                    EXPECT_EQ(h.t, 0.0);
+                }
+            }
+        }
+    }
+    EXPECT_GT(bound, 100);
+    EXPECT_GT(hit, 10);  // the random maps do stop some grazing rays: the hit branch is not vacuous
+}
+
+// visible() ends within the travel bound too. From a point half way down a flat map nothing can hide
+// it: a grazing way up that reaches the top plane within the bound is Visible, one that does not is
+// Bound (visible() false: not proven), on repeat and clamp tiles, with both walks. On a random map a
+// grazing way up is Hidden or Bound, one within reach Visible or Hidden. Level and downward directions
+// are Visible at once, non-finite input Refused at once.
+TEST(ReliefTracer, VisibilityEndsWithinTheTravelBound) {
+    std::mt19937 rng(43);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (const WrapMode wrap : {WrapMode::Repeat, WrapMode::Clamp})
+        for (const bool flat : {true, false}) {
+            const test::TestMap map = flat ? flat_map(12, 10) : test::random_map(12, 10, 4);
+            SCOPED_TRACE(map.name + " " + std::string(to_string(wrap)));
+            const Scene s(map, wrap, 5, {.slices = 4, .exact_caster = false});
+            const ReliefTracer tracer(s.volume, *s.field);
+            const double R = s.volume.shape.depth_texels;
+            for (int n = 0; n < 40; ++n) {
+                const double x = u(rng) * map.width, y = u(rng) * map.height, z = s.field->depth_at_texel(x, y);
+                if (z < 1e-3 * R) continue;  // lifted above the top plane: visible whatever the bound
+                const double phi = n < 4 ? n * std::numbers::pi / 2 : 2 * std::numbers::pi * u(rng);
+                for (const ExactWalk walk : {ExactWalk::Pyramid, ExactWalk::Cells}) {
+                    SCOPED_TRACE("point " + std::to_string(n) + ", walk " + std::string(to_string(walk)));
+                    for (const double dz : {-1e-8, -1e-12, -1e-300}) {
+                        const Visibility v = tracer.visibility(x, y, z, grazing(phi, dz), walk);
+                        if (flat) {
+                            EXPECT_EQ(v, Visibility::Bound) << "d.z " << dz;
+                        }
+                        EXPECT_NE(v, Visibility::Visible) << "d.z " << dz << ": the top plane lies beyond the bound";
+                        EXPECT_FALSE(tracer.visible(x, y, z, grazing(phi, dz), walk));
+                    }
+                    // 1/1000 of a radian up, steeper than atan(1 / 1024): the top plane is within reach.
+                    const Direction steep = grazing(phi, -1e-3);
+                    ASSERT_LE(z / 1e-3, kDefaultMaxTravelDepths * R);
+                    const Visibility v = tracer.visibility(x, y, z, steep, walk);
+                    EXPECT_NE(v, Visibility::Bound);
+                    if (flat) {
+                        EXPECT_EQ(v, Visibility::Visible);
+                    }
+                    EXPECT_EQ(tracer.visible(x, y, z, steep, walk), v == Visibility::Visible);
+                    // A bound half way up: what was visible is no longer proven so.
+                    const Visibility half = tracer.visibility(x, y, z, steep, walk, 0.5 * z / 1e-3 / R);
+                    if (v == Visibility::Visible) {
+                        EXPECT_EQ(half, Visibility::Bound);
+                    } else {
+                        EXPECT_NE(half, Visibility::Visible);
+                    }
+                    // Level and downward: nothing above to be blocked on.
+                    EXPECT_EQ(tracer.visibility(x, y, z, grazing(phi, 0.0), walk), Visibility::Visible);
+                    EXPECT_EQ(tracer.visibility(x, y, z, grazing(phi, 1e-12), walk), Visibility::Visible);
+                }
+            }
+            const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+            const Direction up = grazing(0.3, -1e-12);
+            EXPECT_EQ(tracer.visibility(1, 1, nan, up), Visibility::Refused);
+            EXPECT_EQ(tracer.visibility(nan, 1, 1, up), Visibility::Refused);
+            EXPECT_EQ(tracer.visibility(1, 1, inf, up), Visibility::Refused);
+            EXPECT_EQ(tracer.visibility(1, 1e300, 1, up), Visibility::Refused);
+            EXPECT_EQ(tracer.visibility(1, 1, 1, {0.6, 0.8, nan}), Visibility::Refused);
+            EXPECT_EQ(tracer.visibility(1, 1, 1, {2.0, 0.0, -0.5}), Visibility::Refused);
+            EXPECT_FALSE(tracer.visible(1, 1, nan, up));
+        }
 }
 
 TEST(ReliefTracer, RejectsNonFiniteOrMissizedGrids) {

@@ -191,6 +191,12 @@ double handoff_value(const Direction& d, const TraceOptions& options) {
     return cells_per_texel * 1e7 <= options.handoff_cells ? 1e7 : std::max(options.epsilon, options.handoff_cells / cells_per_texel);
 }
 
+double travel_bound(const Direction& d, double depth_texels, double max_travel_depths) {
+    if (!(max_travel_depths > 0)) return 0;
+    const double horizontal = std::hypot(d.x, d.y);
+    return horizontal > 0 ? max_travel_depths * depth_texels / horizontal : std::numeric_limits<double>::infinity();
+}
+
 detail::LaneRay ReliefTracer::start(double x, double y, const Direction& d, const TraceOptions& options) const {
     detail::LaneRay r;
     r.x = x;
@@ -214,16 +220,24 @@ TraceHit ReliefTracer::finish(const detail::LaneRay& r, const TraceOptions& opti
     h.t = h.stop_t = r.t;
     h.steps = h.fetches = r.steps;
     if (options.mode == TraceMode::Converge) {
-        // Exact from where the stepping stopped; the safe maps guarantee it is not past the hit.
+        // Exact from where the stepping stopped; the safe maps guarantee it is not past the hit. The
+        // walk searches up to the travel bound (none of it when the stepping went beyond: then it only
+        // tells whether the stop point is in the solid, which only the unsafe maps step into).
+        const double bound = travel_bound(d, R, options.max_travel_depths);
+        Ray rest_of_ray = Ray::entering(r.x, r.y, d).advanced(r.t);
+        rest_of_ray.t_max = std::max(0.0, bound - r.t);
         int cells = 0;
-        const double rest = first_surface_hit(surface_, R, Ray::entering(r.x, r.y, d).advanced(r.t), &cells,
-                                              options.walk == ExactWalk::Pyramid ? &pyramid_ : nullptr);
+        const double rest = first_surface_hit(surface_, R, rest_of_ray, &cells, options.walk == ExactWalk::Pyramid ? &pyramid_ : nullptr);
         h.fetches += cells;
         if (std::isfinite(rest)) {
             h.t += rest;
             h.converged = true;
         } else {
+            // A view ray goes down, so the walk ends at a hit or the floor within its reach: no hit
+            // means the bound.
             h.hit = false;
+            h.bound = true;
+            h.t = std::max(r.t, bound);
         }
     }
     h.x = r.x + h.t * d.x;
@@ -285,13 +299,26 @@ void ReliefTracer::trace_batch(std::span<const std::pair<double, double>> entrie
     }
 }
 
-bool ReliefTracer::visible(double x, double y, double z, const Direction& toward_viewer, ExactWalk walk) const {
-    if (!(toward_viewer.z < 0)) return true;  // level or downward: no way up to be blocked on
+Visibility ReliefTracer::visibility(double x, double y, double z, const Direction& toward_viewer, ExactWalk walk,
+                                    double max_travel_depths) const {
+    // As trace() admits entries: finite, within 2^40 texels (the walk's cell indices stay exact), unit
+    // components; the depth only finite (above the top plane the way up is clear, below the floor
+    // the point is in the solid).
+    constexpr double kFar = 1099511627776.0;  // 2^40
+    const Direction& d = toward_viewer;
+    if (!(std::abs(x) <= kFar && std::abs(y) <= kFar && std::isfinite(z) && std::abs(d.x) <= 1 && std::abs(d.y) <= 1 &&
+          std::abs(d.z) <= 1))
+        return Visibility::Refused;
+    if (!(d.z < 0)) return Visibility::Visible;  // level or downward: no way up to be blocked on
+    const double R = volume_.shape.depth_texels;
     // Start a hair above the surface so the point does not hide itself.
-    const double lift = 1e-7 * volume_.shape.depth_texels;
-    const double hit = first_surface_hit(surface_, volume_.shape.depth_texels, Ray{x, y, z - lift, toward_viewer}, nullptr,
+    const double start = z - 1e-7 * R;
+    const double bound = travel_bound(d, R, max_travel_depths);
+    const double hit = first_surface_hit(surface_, R, Ray{x, y, start, d, bound}, nullptr,
                                          walk == ExactWalk::Pyramid ? &pyramid_ : nullptr);
-    return !std::isfinite(hit);
+    if (std::isfinite(hit)) return Visibility::Hidden;
+    // No hit up to the top plane, or up to the bound when the top plane lies beyond it.
+    return start / -d.z <= bound ? Visibility::Visible : Visibility::Bound;
 }
 
 }  // namespace reliefdf

@@ -45,6 +45,9 @@ enum class ExactWalk { Cells, Pyramid };
 std::optional<ExactWalk> parse_exact_walk(std::string_view text);  ///< "cells", "pyramid"
 std::string_view to_string(ExactWalk walk);
 
+/// TraceOptions::max_travel_depths and the bound of visible(): 1024 relief depths of horizontal travel.
+inline constexpr double kDefaultMaxTravelDepths = 1024;
+
 struct TraceOptions {
     TraceVariant variant = TraceVariant::Refined;
     TraceMode mode = TraceMode::Converge;
@@ -64,10 +67,30 @@ struct TraceOptions {
     ExactWalk walk = ExactWalk::Cells;
     int max_steps = 64;
     int fixed_steps = 16;
+    /// @brief Converge mode: how far the exact walk searches, as horizontal travel in relief depths R
+    /// (VolumeShape::depth_texels), from the entry point on. A ray that has travelled
+    /// max_travel_depths · R texels sideways without meeting the surface gives up: hit = false,
+    /// bound = true (docs/algorithms.md "The bound on a trace's work").
+    /// @param max_travel_depths > 0; +inf removes the bound, and then the walk of a grazing ray costs
+    /// time in proportion to 1 / d.z (about R / d.z cells before it reaches the floor).
+    /// @note A ray reaches the floor within R · tan θ of horizontal travel (θ its polar angle), so rays
+    /// at least atan(1 / max_travel_depths) below the horizontal (0.056° for the default) are never cut
+    /// short: they hit or reach the floor first. The walk visits at most √2 · max_travel_depths · R + 3
+    /// cells (|d.x| + |d.y| is at most √2 times the horizontal component), plus, with
+    /// ExactWalk::Pyramid, up to one block test per pyramid level per cell. On the sample maps every
+    /// view ray of 512² renders with the camera 10°–20° above the tile hits within 567 R, and random
+    /// rays 0.1° below the horizontal within 516 R: the default 1024 keeps all of them
+    /// (docs/benchmarks.md "Travel of grazing rays").
+    double max_travel_depths = kDefaultMaxTravelDepths;
 };
 
 /// The sampled value at or below which a converge-mode trace along `d` hands off to the exact walk.
 double handoff_value(const Direction& d, const TraceOptions& options);
+
+/// The distance along `d` at which a ray has travelled max_travel_depths · depth_texels horizontally:
+/// where a converge-mode trace (TraceOptions::max_travel_depths) and visible() give up. +inf for a
+/// vertical ray; 0 for a bound that is not positive (NaN included).
+double travel_bound(const Direction& d, double depth_texels, double max_travel_depths);
 
 struct TraceHit {
     double x = 0, y = 0, z = 0;  ///< texel space (x, y as the volume's; z = depth)
@@ -76,7 +99,21 @@ struct TraceHit {
     int steps = 0;               ///< sphere-tracing steps, one volume fetch each
     int fetches = 0;             ///< volume fetches (= steps) + cells of the exact finish (one 4-sample gather each)
     bool converged = false;      ///< true: (x, y, z) is the exact first hit
-    bool hit = true;             ///< false: the ray left the relief (only for clamp tiles or upward rays)
+    /// false: no hit. Either the ray is no view ray (bound = false; see trace()), or the exact walk
+    /// gave up at TraceOptions::max_travel_depths (bound = true).
+    bool hit = true;
+    /// Converge mode: the walk found no hit within the travel bound (travel_bound()) and gave up;
+    /// (x, y, z) and t are where it stopped searching (the bound, or the stop point of a stepping that
+    /// went beyond it). Then hit = false, converged = false; steps and fetches count the work done.
+    bool bound = false;
+};
+
+/// What visible() found along the way up (visibility()).
+enum class Visibility {
+    Visible,  ///< the walk reached the top plane: nothing hides the point
+    Hidden,   ///< the relief blocks the way
+    Bound,    ///< the walk gave up at the travel bound before reaching the top plane
+    Refused,  ///< no query: non-finite input, a point beyond 2^40 texels, a component outside [-1, 1]
 };
 
 class ReliefTracer {
@@ -92,9 +129,12 @@ public:
     /// kLookupNearest by nearest-voxel lookups. Thread-safe; trace() and visible() do not allocate.
     ReliefTracer(const Volume& volume, const HeightField& surface);
 
-    /// The ray entering the top plane at texel (x, y) with downward unit direction d. Non-finite
-    /// input, entries beyond 2^40 texels, components outside [-1, 1] and rays that do not go down
-    /// give hit = false.
+    /// The ray entering the top plane at texel (x, y) with downward unit direction d (d.z > 0: z points
+    /// down). Non-finite input, entries beyond 2^40 texels, components outside [-1, 1] and rays that
+    /// do not go down (d.z <= 0: level, or at or above the horizontal) are no view rays: they return at
+    /// once with hit = false, bound = false, t = 0 and (x, y) the entry. Every other ray ends within
+    /// max_steps sphere steps (fixed_steps in FixedSteps mode) and, in converge mode, an exact walk
+    /// bounded by max_travel_depths (TraceOptions): a hit, or hit = false with bound = true.
     TraceHit trace(double x, double y, const Direction& d, const TraceOptions& options = {}) const;
     /// Traces many rays, entries[i] = (x, y) along directions[i], into results[i] (all three the
     /// same size). Same results as trace() ray by ray, faster: rays are stepped interleaved so that
@@ -105,14 +145,29 @@ public:
 
     /// The stepping of one ray, recorded: t_after[k - 1] is where a FixedSteps trace with
     /// fixed_steps = k stops, for k = 1..t_after.size(), at the cost of one trace (convergence
-    /// curves, as `reliefdf compare` plots them).
+    /// curves, as `reliefdf compare` plots them). It steps and never walks: at most t_after.size()
+    /// fetches, whatever the direction; no view rays (as trace() refuses them) stay at t = 0.
     void trajectory(double x, double y, const Direction& d, TraceVariant variant, std::span<double> t_after) const;
 
     /// Whether the surface point (texel x, y; depth z) sees the top plane along the upward unit
-    /// direction `toward_viewer` (z component < 0) without the relief in between.
+    /// direction `toward_viewer` (z component < 0) without the relief in between: visibility() ==
+    /// Visibility::Visible. So a walk that gives up at the travel bound answers false (not proven
+    /// visible). Level and downward directions (z component >= 0) answer true at once, as there is no
+    /// way up to be blocked on; non-finite input, points beyond 2^40 texels and direction components
+    /// outside [-1, 1] answer false at once.
     /// The walk up to the top plane is long, so it skips blocks by the pyramid unless asked not to
     /// (the result is the same).
-    bool visible(double x, double y, double z, const Direction& toward_viewer, ExactWalk walk = ExactWalk::Pyramid) const;
+    bool visible(double x, double y, double z, const Direction& toward_viewer, ExactWalk walk = ExactWalk::Pyramid,
+                 double max_travel_depths = kDefaultMaxTravelDepths) const {
+        return visibility(x, y, z, toward_viewer, walk, max_travel_depths) == Visibility::Visible;
+    }
+    /// The same query, telling a blocked way (Hidden) from one the walk gave up on (Bound): the walk
+    /// up ends once the ray has travelled max_travel_depths · R horizontally (as a trace's,
+    /// TraceOptions::max_travel_depths), so points within that reach of the top plane along the
+    /// direction, i.e. every point when the direction is at least atan(1 / max_travel_depths) above
+    /// the horizontal, are answered Visible or Hidden. Level and downward directions are Visible.
+    Visibility visibility(double x, double y, double z, const Direction& toward_viewer, ExactWalk walk = ExactWalk::Pyramid,
+                          double max_travel_depths = kDefaultMaxTravelDepths) const;
 
     const ConeBinning* binning() const { return cones_.empty() ? nullptr : &binning_; }
     /// The refined grid's cone of admissible view rays and its bins (1 x 1 without cone grids);
