@@ -43,7 +43,7 @@ constexpr int kMapSize = 32;
 /// same triangle; the shader's positions carry float rounding of ~2^-24 x (tile + travel), about
 /// 4e-6 texel per operation here, over up to 64 steps and the finish, whose interpolation divides by
 /// the gap's change along the ray (small for grazing rays, up to 88 degrees here). The largest
-/// deviation measured is 8e-5 texel; 1e-3 is far below anything a wrong step or a wrong triangle
+/// deviation measured is 7.1e-5 texel; 1e-3 is far below anything a wrong step or a wrong triangle
 /// gives, and below the 8-bit margin m/128 (6e-3 texel here) that a lookup above the free length
 /// would overshoot by.
 constexpr double kHitTolerance = 1e-3;
@@ -511,15 +511,21 @@ TEST(GpuTracer, VisibilityAgreesWithTheCppTracer) {
     EXPECT_GT(seen, kRays / 10);
 }
 
+/// The refined bake of test_tracer's maps: 2 bands x 4 sectors of cone maps, 48 sweep directions.
+RefinedOptions tracer_test_refined() {
+    RefinedOptions refined;
+    refined.binning.bands = 2;
+    refined.binning.sectors = 4;
+    refined.directions = 48;
+    return refined;
+}
+
 // The adversarial test maps (spikes, one-texel walls, slots, seams, constants, 1 x N, checkers) and
 // random ones (one clamped), as test_tracer bakes them: the manual lookups agree with the C++
 // tracer there too. Rays enter up to three tiles away (the wrap and clamp index paths), and some
 // are no view rays (upward, level, NaN, beyond 2^24 texels, not unit): no hit on either side.
 TEST(GpuTracer, ManualTrilinearAgreesOnTheAdversarialMapsAndRefusesWhatIsNoViewRay) {
-    RefinedOptions refined;
-    refined.binning.bands = 2;
-    refined.binning.sectors = 4;
-    refined.directions = 48;
+    const RefinedOptions refined = tracer_test_refined();
     std::mt19937 rng(29);
     std::uniform_real_distribution<double> u(0, 1);
     for (const auto& [map, wrap] : test::tracer_maps()) {
@@ -571,6 +577,110 @@ TEST(GpuTracer, ManualTrilinearAgreesOnTheAdversarialMapsAndRefusesWhatIsNoViewR
             EXPECT_GE(double(same_steps), 0.99 * double(rays));
             EXPECT_EQ(far, 0u);
             EXPECT_EQ(past, 0u);
+        }
+    }
+}
+
+// Grazing rays end at the travel bound in the shader as in the C++ tracer (relief_trace's walk gives
+// up after max_travel_depths R of horizontal travel, and its loop is capped besides; docs/gpu.md):
+// over a surface flat half way down, on repeat and clamp tiles, rays 1e-3, 1e-8 and 1e-12 below the
+// horizontal hit (the flat surface 500 R away, inside the default bound) or give up with hit = false,
+// bound = true, at the bound's t, as the C++ tracer does. Over a random map the same, but for rays
+// whose grazing pass over a peak float rounding may decide (a depth difference of ~1e-6 texel moves
+// such a hit by ~1e-6 / d.z along the ray): none of these, at most 1 in 20 allowed. A direction whose
+// z is 1e-300 is level in float: no view ray for the shader, the bound for the C++ tracer. Visibility
+// gives up the same way.
+TEST(GpuTracer, GrazingRaysEndAtTheTravelBoundAsTheCppTracerDoes) {
+    const RefinedOptions refined = tracer_test_refined();
+    std::mt19937 rng(37);
+    std::uniform_real_distribution<double> u(0, 1);
+    const test::TestMap flat = test::make_map("flat", 12, 10, [](int, int) { return 0.5; });
+    for (const auto& [map, wrap] : std::vector<std::pair<test::TestMap, WrapMode>>{
+             {flat, WrapMode::Repeat}, {flat, WrapMode::Clamp}, {test::random_map(12, 10, 4), WrapMode::Repeat}}) {
+        SCOPED_TRACE(map.name + " " + std::string(to_string(wrap)));
+        test::Scene s(map, wrap, 5, {.slices = 6, .refined = refined, .exact_caster = false});
+        s.volume.surface_depth = s.field->depths();
+        const ReliefTracer cpu(s.volume, *s.field);
+        GpuTracer gpu(s.volume);
+        const double R = s.volume.shape.depth_texels;
+        std::vector<std::pair<double, double>> entries;
+        std::vector<Direction> dirs;
+        for (const double dz : {1e-3, 1e-8, 1e-12, 1e-300})
+            for (int n = 0; n < 64; ++n) {
+                const double phi = n < 4 ? n * std::numbers::pi / 2 : 2 * std::numbers::pi * u(rng);
+                const double h = std::sqrt(1 - dz * dz);
+                // 1e-300 as it is: the GpuTracer rounds it to float (0) on upload, the C++ tracer takes it.
+                dirs.push_back({double(float(h * std::cos(phi))), double(float(h * std::sin(phi))), dz < 1e-30 ? dz : double(float(dz))});
+                entries.emplace_back(double(float(u(rng) * map.width)), double(float(u(rng) * map.height)));
+            }
+        for (const double max_travel : {kDefaultMaxTravelDepths, 8.0}) {
+            TraceOptions o;
+            o.max_travel_depths = max_travel;
+            std::vector<TraceHit> a(entries.size()), b(entries.size());
+            cpu.trace_batch(entries, dirs, o, a);
+            gpu.trace_batch(entries, dirs, o, b);
+            std::size_t bound = 0, hit = 0, differ = 0;
+            for (std::size_t i = 0; i < entries.size(); ++i) {
+                SCOPED_TRACE("ray " + std::to_string(i) + ", d.z " + std::to_string(dirs[i].z) + ", max_travel " +
+                             std::to_string(max_travel));
+                if (float(dirs[i].z) == 0) {  // 1e-300 in float: level, no view ray
+                    EXPECT_TRUE(a[i].bound);
+                    EXPECT_FALSE(b[i].hit);
+                    EXPECT_FALSE(b[i].bound);
+                    continue;
+                }
+                ASSERT_NE(b[i].hit, b[i].bound);  // ended: a hit, or the bound
+                EXPECT_LE(b[i].fetches, o.max_steps + 1.25 * std::sqrt(2.0) * max_travel * R + 16);
+                // The bound's t is the C++ tracer's within float rounding; a hit this far out (up to
+                // ~2500 texels at d.z 1e-3) within 1e-4 of its t (float positions there are ~2^-12
+                // texel apart).
+                const bool same = b[i].hit == a[i].hit && b[i].bound == a[i].bound && std::abs(b[i].t - a[i].t) <= 1e-4 * a[i].t;
+                if (map.name == "flat") {
+                    ASSERT_EQ(b[i].hit, a[i].hit);
+                    ASSERT_EQ(b[i].bound, a[i].bound);
+                    EXPECT_NEAR(b[i].t, a[i].t, 1e-4 * a[i].t);
+                }
+                differ += !same;
+                if (a[i].bound) {
+                    ++bound;
+                    const double horizontal = std::hypot(dirs[i].x, dirs[i].y);
+                    EXPECT_NEAR(a[i].t * horizontal, std::max(a[i].stop_t * horizontal, max_travel * R), 1e-9 * a[i].t);
+                } else {
+                    ++hit;
+                }
+            }
+            EXPECT_GT(bound, 64u);
+            EXPECT_LE(differ, entries.size() / 20);
+            std::printf("%s %s, max_travel %g: %zu of %zu rays differ from the C++ tracer's\n", map.name.c_str(),
+                        std::string(to_string(wrap)).c_str(), max_travel, differ, entries.size());
+            if (max_travel == kDefaultMaxTravelDepths) {
+                EXPECT_GE(hit, map.name == "flat" ? 64u : 1u);  // the rays 1e-3 down
+            }
+        }
+        // The way up from the surface: 1e-3 up reaches the top plane within the default bound, not
+        // within 8 R; 1e-12 up never does. On the flat tile nothing hides the point.
+        std::vector<std::array<double, 3>> points;
+        std::vector<Direction> up;
+        for (int n = 0; n < 64; ++n) {
+            const double x = double(float(u(rng) * map.width)), y = double(float(u(rng) * map.height));
+            const double phi = 2 * std::numbers::pi * u(rng);
+            for (const double dz : {-1e-3, -1e-12}) {
+                const double h = std::sqrt(1 - dz * dz);
+                points.push_back({x, y, double(float(s.field->depth_at_texel(x, y)))});
+                up.push_back({double(float(h * std::cos(phi))), double(float(h * std::sin(phi))), double(float(dz))});
+            }
+        }
+        for (const double max_travel : {kDefaultMaxTravelDepths, 8.0}) {
+            std::vector<std::uint8_t> seen(points.size());
+            gpu.visible_batch(points, up, seen, max_travel);
+            for (std::size_t i = 0; i < points.size(); ++i) {
+                const bool within = up[i].z == -double(float(1e-3)) && max_travel == kDefaultMaxTravelDepths;
+                if (!within || map.name == "flat") {
+                    EXPECT_EQ(bool(seen[i]), within) << "point " << i << ", max_travel " << max_travel;
+                }
+                EXPECT_EQ(bool(seen[i]), cpu.visible(points[i][0], points[i][1], points[i][2], up[i], ExactWalk::Pyramid, max_travel))
+                    << "point " << i << ", max_travel " << max_travel;
+            }
         }
     }
 }

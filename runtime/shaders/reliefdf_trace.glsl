@@ -42,10 +42,22 @@
 //    1e-5 rad of a border take a grid safe on both sides, see RELIEF_ANGLE_GUARD);
 //    RELIEF_MODE_CONVERGE steps until the value is <= epsilon, or small enough that a step advances
 //    less than handoff_cells walk cells (at most max_steps), then intersects the height samples
-//    exactly; RELIEF_MODE_FIXED_STEPS takes fixed_steps steps and no finish.
-//    `volume` is a sampler3D or the atlas sampler2D (overloads).
+//    exactly, up to the travel bound (below); RELIEF_MODE_FIXED_STEPS takes fixed_steps steps and no
+//    finish. `volume` is a sampler3D or the atlas sampler2D (overloads). An eighth argument,
+//    relief_trace(..., options, max_travel_depths), sets the travel bound of this call.
 //  - bool relief_visible(surface, map, x, y, z, toward_viewer): whether the surface point sees the
-//    top plane along the upward unit direction (z component < 0).
+//    top plane along the upward unit direction (z component < 0); relief_visible(..., toward_viewer,
+//    max_travel_depths) with its own travel bound.
+//
+// The travel bound (TraceOptions::max_travel_depths, docs/algorithms.md "The bound on a trace's
+// work"): the exact walk of relief_trace and relief_visible gives up once the ray has travelled
+// max_travel_depths * R texels horizontally, RELIEFDF_MAX_TRAVEL_DEPTHS (1024, the C++ default)
+// unless a call passes its own. A trace that gives up has hit = false and bound = true (t and p where
+// it gave up); relief_visible answers false. Its loop also stops after 1.25 (|d.x| + |d.y|) t_end + 16
+// iterations (t_end: where it would end, at the floor, the top plane or the bound; at most 2^24 + 16),
+// a quarter more than the cells a walk to t_end crosses (at most (|d.x| + |d.y|) t_end + 3, plus float
+// rounding's few): where rounding stalls the walk (parameters beyond 2^24 times a cell's) it ends there
+// instead of looping, with no hit.
 //
 // Trilinear filtering, a compile-time switch (before this text, e.g.
 // "#define RELIEFDF_TRILINEAR RELIEFDF_TRILINEAR_HARDWARE": the names are defined below, and the
@@ -90,6 +102,11 @@ precision highp sampler3D;
 #endif
 #ifndef RELIEFDF_FILTER_WEIGHT_BITS
 #define RELIEFDF_FILTER_WEIGHT_BITS 8
+#endif
+// The travel bound of relief_trace and relief_visible calls that pass none, in relief depths of
+// horizontal travel (TraceOptions::max_travel_depths, kDefaultMaxTravelDepths).
+#ifndef RELIEFDF_MAX_TRAVEL_DEPTHS
+#define RELIEFDF_MAX_TRAVEL_DEPTHS 1024.0
 #endif
 
 // TraceVariant, TraceMode and WrapMode, in their C++ order.
@@ -138,7 +155,8 @@ struct ReliefHit {
     int steps;       // stepping steps, one volume lookup each
     int fetches;     // steps + cells of the exact finish (one 4-sample gather each)
     bool converged;  // p is the exact first hit
-    bool hit;        // false: the ray left the relief, or is no view ray
+    bool hit;        // false: the walk gave up at the travel bound (bound), or the ray is no view ray
+    bool bound;      // the exact walk found no hit within the travel bound; p, t: where it gave up
 };
 
 // --- wrap.h ------------------------------------------------------------------------------------
@@ -188,24 +206,30 @@ float relief_depth_at_lattice(sampler2D surface, ReliefMap map, float u, float v
 
 // first_surface_hit_lattice (J. Amanatides & A. Woo, "A Fast Voxel Traversal Algorithm for Ray
 // Tracing", Eurographics 1987): the distance along d from lattice-space (u, v) at depth z to the first
-// point of the solid, 0 inside it, RELIEF_FAR when the ray leaves through the top plane. The cells
-// of the walk, one 4-sample gather each, go to `cells`.
-float relief_first_surface_hit_lattice(sampler2D surface, ReliefMap map, float u, float v, float z, vec3 d, out int cells) {
+// point of the solid, 0 inside it, RELIEF_FAR when the ray leaves through the top plane or travels
+// more than t_max without a hit. The cells of the walk, one 4-sample gather each, go to `cells`; there
+// are at most 1.25 (|d.x| + |d.y|) t_end + 16 of them (header comment). `complete` is false where that cap
+// stopped the walk before its end (float rounding stalled it): then RELIEF_FAR, though the ray did not
+// get to the top plane or t_max.
+float relief_first_surface_hit_lattice(sampler2D surface, ReliefMap map, float u, float v, float z, vec3 d, float t_max,
+                                       out int cells, out bool complete) {
     cells = 0;
+    complete = true;
     float R = map.depth_texels;
     if (z >= R || z >= relief_depth_at_lattice(surface, map, u, v)) return 0.0;
     float t_floor = d.z > 0.0 ? (R - z) / d.z : RELIEF_FAR;
     float t_top = d.z < 0.0 ? z / -d.z : RELIEF_FAR;
     float t_level = d.z == 0.0 ? 4.0 * float(map.width + map.height) : RELIEF_FAR;
-    float t_end = min(t_floor, min(t_top, t_level));
-    // The walk along each axis: cell, step, parameter of the next boundary, parameter between them.
+    float t_end = min(min(t_max, t_floor), min(t_top, t_level));
+    int max_cells = int(min(1.25 * (abs(d.x) + abs(d.y)) * t_end, 16777216.0)) + 16;
+    // The walk along each axis: cell, step, parameter of the next boundary.
     int cx = relief_floor_int(u), cy = relief_floor_int(v);
     int sx = d.x > 0.0 ? 1 : (d.x < 0.0 ? -1 : 0), sy = d.y > 0.0 ? 1 : (d.y < 0.0 ? -1 : 0);
     float nx = d.x > 0.0 ? (float(cx) + 1.0 - u) / d.x : (d.x < 0.0 ? (u - float(cx)) / -d.x : RELIEF_FAR);
     float ny = d.y > 0.0 ? (float(cy) + 1.0 - v) / d.y : (d.y < 0.0 ? (v - float(cy)) / -d.y : RELIEF_FAR);
-    float dx = d.x != 0.0 ? 1.0 / abs(d.x) : RELIEF_FAR, dy = d.y != 0.0 ? 1.0 / abs(d.y) : RELIEF_FAR;
     float t0 = 0.0;
-    while (t0 <= t_end) {
+    bool reached = t0 > t_end;  // the walk got to t_end (not stopped by max_cells); a start past it has nothing to walk
+    while (t0 <= t_end && cells < max_cells) {
         float t1 = min(nx, min(ny, t_end));
         ++cells;
         float d00 = relief_sample_depth(surface, map, cx, cy), d10 = relief_sample_depth(surface, map, cx + 1, cy);
@@ -233,17 +257,23 @@ float relief_first_surface_hit_lattice(sampler2D surface, ReliefMap map, float u
             if (ga >= 0.0) return ta;
             if (gb >= 0.0) return min(tb, ta + (tb - ta) * (-ga) / (gb - ga));
         }
-        if (t1 >= t_end) break;
+        if (t1 >= t_end) {
+            reached = true;
+            break;
+        }
+        // The next boundary's parameter from the cell index, not summed up cell by cell: a sum over k
+        // cells carries about sqrt(k) roundings of its size, this one.
         if (nx <= ny) {
             cx += sx;
-            nx += dx;
+            nx = sx > 0 ? (float(cx) + 1.0 - u) / d.x : (u - float(cx)) / -d.x;
         } else {
             cy += sy;
-            ny += dy;
+            ny = sy > 0 ? (float(cy) + 1.0 - v) / d.y : (v - float(cy)) / -d.y;
         }
         t0 = t1;
     }
-    return t_end == t_floor ? t_floor : RELIEF_FAR;
+    complete = reached;
+    return reached && t_end == t_floor ? t_floor : RELIEF_FAR;
 }
 
 // --- volume lookups (volume_sampler.h) ----------------------------------------------------------
@@ -411,9 +441,17 @@ float relief_handoff_value(vec3 d, ReliefTraceOptions options) {
     return cells_per_texel * 1e7 <= options.handoff_cells ? 1e7 : max(options.epsilon, options.handoff_cells / cells_per_texel);
 }
 
+// travel_bound (relief_tracer.h): the distance along d at which the ray has travelled
+// max_travel_depths * R horizontally; RELIEF_FAR for a vertical ray, 0 for a bound that is not positive.
+float relief_travel_bound(ReliefMap map, vec3 d, float max_travel_depths) {
+    if (!(max_travel_depths > 0.0)) return 0.0;
+    float horizontal = length(d.xy);
+    return horizontal > 0.0 ? min(max_travel_depths * map.depth_texels / horizontal, RELIEF_FAR) : RELIEF_FAR;
+}
+
 // ReliefTracer::finish, after the stepping stopped at t.
 ReliefHit relief_finish(sampler2D surface, ReliefMap map, float x, float y, vec3 d, ReliefTraceOptions options, float t,
-                        int steps) {
+                        int steps, float max_travel_depths) {
     ReliefHit h;
     h.t = t;
     h.stop_t = t;
@@ -421,16 +459,23 @@ ReliefHit relief_finish(sampler2D surface, ReliefMap map, float x, float y, vec3
     h.fetches = steps;
     h.converged = false;
     h.hit = true;
+    h.bound = false;
     if (options.mode == RELIEF_MODE_CONVERGE) {
-        // Exact from where the stepping stopped; the safe maps guarantee it is not past the hit.
+        // Exact from where the stepping stopped (the safe maps guarantee it is not past the hit), up
+        // to the travel bound.
+        float bound = relief_travel_bound(map, d, max_travel_depths);
         int cells;
-        float rest = relief_first_surface_hit_lattice(surface, map, x + t * d.x - 0.5, y + t * d.y - 0.5, t * d.z, d, cells);
+        bool complete;
+        float rest = relief_first_surface_hit_lattice(surface, map, x + t * d.x - 0.5, y + t * d.y - 0.5, t * d.z, d,
+                                                      max(0.0, bound - t), cells, complete);
         h.fetches += cells;
         if (rest < RELIEF_FAR) {
             h.t += rest;
             h.converged = true;
         } else {
             h.hit = false;
+            h.bound = true;
+            h.t = max(t, bound);
         }
     }
     h.p = vec3(x + h.t * d.x, y + h.t * d.y, h.t * d.z);
@@ -438,13 +483,13 @@ ReliefHit relief_finish(sampler2D surface, ReliefMap map, float x, float y, vec3
 }
 
 ReliefHit relief_no_view_ray(float x, float y) {
-    return ReliefHit(vec3(x, y, 0.0), 0.0, 0.0, 0, 0, false, false);
+    return ReliefHit(vec3(x, y, 0.0), 0.0, 0.0, 0, 0, false, false, false);
 }
 
 // The stepping loop (step_ray), once per volume sampler type.
 #define RELIEF_DEFINE_TRACE(SAMPLER)                                                                     \
     ReliefHit relief_trace(SAMPLER volume, sampler2D surface, ReliefMap map, float x, float y, vec3 d,  \
-                           ReliefTraceOptions options) {                                                \
+                           ReliefTraceOptions options, float max_travel_depths) {                       \
         if (!relief_traceable(x, y, d)) return relief_no_view_ray(x, y);                                \
         float offset;                                                                                   \
         int layer = relief_grid_for(map, d, options.variant, offset);                                   \
@@ -461,17 +506,34 @@ ReliefHit relief_no_view_ray(float x, float y) {
             if (converge && value <= stop) break;                                                       \
             if (value > 0.0) t += value;                                                                \
         }                                                                                               \
-        return relief_finish(surface, map, x, y, d, options, t, steps);                                 \
+        return relief_finish(surface, map, x, y, d, options, t, steps, max_travel_depths);              \
+    }                                                                                                   \
+    ReliefHit relief_trace(SAMPLER volume, sampler2D surface, ReliefMap map, float x, float y, vec3 d,  \
+                           ReliefTraceOptions options) {                                                \
+        return relief_trace(volume, surface, map, x, y, d, options, RELIEFDF_MAX_TRAVEL_DEPTHS);       \
     }
 
 RELIEF_DEFINE_TRACE(sampler3D)
 RELIEF_DEFINE_TRACE(sampler2D)
 
 // ReliefTracer::visible. The start is lifted 1e-5 R above the point so that it does not hide itself:
-// the C++ tracer's 1e-7 R is below a float's rounding of the surface depth.
-bool relief_visible(sampler2D surface, ReliefMap map, float x, float y, float z, vec3 toward_viewer) {
-    if (!(toward_viewer.z < 0.0)) return true;
+// the C++ tracer's 1e-7 R is below a float's rounding of the surface depth. False for a point the
+// shader does not take (NaN or infinite, beyond 2^24 texels, a direction component outside [-1, 1])
+// and where the walk gives up at the travel bound before the top plane; true for level and downward
+// directions.
+bool relief_visible(sampler2D surface, ReliefMap map, float x, float y, float z, vec3 toward_viewer, float max_travel_depths) {
+    vec3 d = toward_viewer;
+    if (isnan(x) || isnan(y) || isnan(z) || isinf(z) || any(isnan(d))) return false;
+    if (!(abs(x) <= 16777216.0 && abs(y) <= 16777216.0 && abs(d.x) <= 1.0 && abs(d.y) <= 1.0 && abs(d.z) <= 1.0)) return false;
+    if (!(d.z < 0.0)) return true;
     int cells;
-    float lift = 1e-5 * map.depth_texels;
-    return relief_first_surface_hit_lattice(surface, map, x - 0.5, y - 0.5, z - lift, toward_viewer, cells) >= RELIEF_FAR;
+    bool complete;
+    float start = z - 1e-5 * map.depth_texels;
+    float bound = relief_travel_bound(map, d, max_travel_depths);
+    bool clear = relief_first_surface_hit_lattice(surface, map, x - 0.5, y - 0.5, start, d, bound, cells, complete) >= RELIEF_FAR;
+    return clear && complete && start / -d.z <= bound;
+}
+
+bool relief_visible(sampler2D surface, ReliefMap map, float x, float y, float z, vec3 toward_viewer) {
+    return relief_visible(surface, map, x, y, z, toward_viewer, RELIEFDF_MAX_TRAVEL_DEPTHS);
 }

@@ -8,7 +8,8 @@
 //  - rays[2 i] = (x, y, z, 0): the entry on the top plane (trace) or the surface point (visible),
 //    texel space; rays[2 i + 1] = (dx, dy, dz, 0): the unit direction, down for trace, toward the
 //    viewer for visible.
-//  - results[i]: the ReliefHit (flags bit 0 hit, bit 1 converged) or, for visible, flags bit 2.
+//  - results[i]: the ReliefHit (flags bit 0 hit, bit 1 converged, bit 3 bound) or, for visible,
+//    flags bit 2. Both queries give up at u_max_travel_depths (the travel bound, reliefdf_trace.glsl).
 
 layout(local_size_x = 64) in;
 
@@ -18,6 +19,7 @@ layout(std140, binding = 0) uniform ReliefBatch {
     int u_count;      // rays in the batch
     int u_query;      // 0: relief_trace, 1: relief_visible
     int u_use_atlas;  // 1: look the volume up in the atlas instead of the 3D texture
+    float u_max_travel_depths;  // the travel bound of both queries, relief depths (TraceOptions::max_travel_depths)
 };
 
 layout(std430, binding = 1) readonly buffer ReliefRays { vec4 rays[]; };
@@ -40,11 +42,12 @@ void main() {
     ReliefBatchHit r;
     if (u_query == 1) {
         r = ReliefBatchHit(origin.x, origin.y, origin.z, 0.0, 0.0, 0, 0,
-                           relief_visible(u_surface, u_map, origin.x, origin.y, origin.z, d) ? 4 : 0);
+                           relief_visible(u_surface, u_map, origin.x, origin.y, origin.z, d, u_max_travel_depths) ? 4 : 0);
     } else {
-        ReliefHit h = u_use_atlas == 1 ? relief_trace(u_atlas, u_surface, u_map, origin.x, origin.y, d, u_options)
-                                       : relief_trace(u_volume, u_surface, u_map, origin.x, origin.y, d, u_options);
-        r = ReliefBatchHit(h.p.x, h.p.y, h.p.z, h.t, h.stop_t, h.steps, h.fetches, (h.hit ? 1 : 0) | (h.converged ? 2 : 0));
+        ReliefHit h = u_use_atlas == 1 ? relief_trace(u_atlas, u_surface, u_map, origin.x, origin.y, d, u_options, u_max_travel_depths)
+                                       : relief_trace(u_volume, u_surface, u_map, origin.x, origin.y, d, u_options, u_max_travel_depths);
+        r = ReliefBatchHit(h.p.x, h.p.y, h.p.z, h.t, h.stop_t, h.steps, h.fetches,
+                           (h.hit ? 1 : 0) | (h.converged ? 2 : 0) | (h.bound ? 8 : 0));
     }
     results[i] = r;
 }

@@ -26,9 +26,11 @@ struct alignas(16) OptionsBlock {
 struct BatchBlock {
     MapBlock map;
     OptionsBlock options;
-    std::int32_t count, query, use_atlas, pad;
+    std::int32_t count, query, use_atlas;
+    float max_travel_depths;
 };
-static_assert(offsetof(BatchBlock, options) == 64 && offsetof(BatchBlock, count) == 96 && sizeof(BatchBlock) == 112);
+static_assert(offsetof(BatchBlock, options) == 64 && offsetof(BatchBlock, count) == 96 &&
+              offsetof(BatchBlock, max_travel_depths) == 108 && sizeof(BatchBlock) == 112);
 
 /// One element of the results buffer (ReliefBatchHit, std430).
 struct BatchHit {
@@ -36,7 +38,7 @@ struct BatchHit {
     std::int32_t steps, fetches, flags;
 };
 static_assert(sizeof(BatchHit) == 32);
-constexpr std::int32_t kFlagHit = 1, kFlagConverged = 2, kFlagVisible = 4;
+constexpr std::int32_t kFlagHit = 1, kFlagConverged = 2, kFlagVisible = 4, kFlagBound = 8;
 
 // Bindings of reliefdf_trace_batch.comp.glsl.
 constexpr GLuint kBlockBinding = 0, kRaysBinding = 1, kResultsBinding = 2;
@@ -121,7 +123,7 @@ struct GpuTracer::Impl {
 
     /// Runs the batch shader on n rays (2 vec4 each in `ray_data`) into `out`.
     void dispatch(const std::vector<float>& ray_data, std::size_t n, const OptionsBlock& trace_options, std::int32_t query,
-                  std::vector<BatchHit>& out) {
+                  double max_travel_depths, std::vector<BatchHit>& out) {
         context.make_current();
         out.resize(n);
         if (n == 0) return;
@@ -145,6 +147,7 @@ struct GpuTracer::Impl {
         b.count = std::int32_t(n);
         b.query = query;
         b.use_atlas = options.texture == VolumeTexture::Atlas ? 1 : 0;
+        b.max_travel_depths = float(max_travel_depths);
         glBindBuffer(GL_UNIFORM_BUFFER, block);
         glBufferData(GL_UNIFORM_BUFFER, sizeof b, &b, GL_STREAM_DRAW);
         glBindBufferBase(GL_UNIFORM_BUFFER, kBlockBinding, block);
@@ -172,7 +175,8 @@ GpuTracer::GpuTracer(const Volume& volume, const GpuTracerOptions& options) {
     g.block = buffers[0], g.rays = buffers[1], g.results = buffers[2];
     g.program = compile_program(options.filter);
     if (uniform_offset(g.program, "u_options.variant") != GLint(offsetof(BatchBlock, options)) ||
-        uniform_offset(g.program, "u_count") != GLint(offsetof(BatchBlock, count)))
+        uniform_offset(g.program, "u_count") != GLint(offsetof(BatchBlock, count)) ||
+        uniform_offset(g.program, "u_max_travel_depths") != GLint(offsetof(BatchBlock, max_travel_depths)))
         throw std::logic_error("GpuTracer: the GL lays out the uniform block ReliefBatch differently from BatchBlock");
     if (const GLenum error = glGetError(); error != GL_NO_ERROR)
         throw Error("uploading the volume to the GL failed (GL error " + std::to_string(error) + ")");
@@ -204,7 +208,7 @@ void GpuTracer::trace_batch(std::span<const std::pair<double, double>> entries, 
     o.max_steps = options.max_steps;
     o.fixed_steps = options.fixed_steps;
     std::vector<BatchHit> out;
-    impl_->dispatch(data, entries.size(), o, 0, out);
+    impl_->dispatch(data, entries.size(), o, 0, options.max_travel_depths, out);
     for (std::size_t i = 0; i < out.size(); ++i) {
         const BatchHit& b = out[i];
         TraceHit& h = results[i];
@@ -212,11 +216,12 @@ void GpuTracer::trace_batch(std::span<const std::pair<double, double>> entries, 
         h.steps = b.steps, h.fetches = b.fetches;
         h.hit = (b.flags & kFlagHit) != 0;
         h.converged = (b.flags & kFlagConverged) != 0;
+        h.bound = (b.flags & kFlagBound) != 0;
     }
 }
 
 void GpuTracer::visible_batch(std::span<const std::array<double, 3>> points, std::span<const Direction> toward_viewer,
-                              std::span<std::uint8_t> out) {
+                              std::span<std::uint8_t> out, double max_travel_depths) {
     if (points.size() != toward_viewer.size() || out.size() != points.size())
         throw std::invalid_argument("GpuTracer::visible_batch: sizes differ");
     std::vector<float> data(points.size() * 8, 0.0f);
@@ -226,7 +231,7 @@ void GpuTracer::visible_batch(std::span<const std::array<double, 3>> points, std
         r[4] = float(toward_viewer[i].x), r[5] = float(toward_viewer[i].y), r[6] = float(toward_viewer[i].z);
     }
     std::vector<BatchHit> hits;
-    impl_->dispatch(data, points.size(), OptionsBlock{}, 1, hits);
+    impl_->dispatch(data, points.size(), OptionsBlock{}, 1, max_travel_depths, hits);
     for (std::size_t i = 0; i < hits.size(); ++i) out[i] = (hits[i].flags & kFlagVisible) ? 1 : 0;
 }
 

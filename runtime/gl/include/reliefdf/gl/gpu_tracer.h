@@ -49,14 +49,16 @@ public:
     GpuTracer& operator=(const GpuTracer&) = delete;
 
     /// As ReliefTracer::trace_batch, in the shader's 32-bit floats: entries and directions are
-    /// rounded to float on upload, results widened back. Entries beyond 2^24 texels give hit = false.
+    /// rounded to float on upload, results widened back. Entries beyond 2^24 texels give hit = false;
+    /// options.max_travel_depths is the shader's travel bound (rounded to float): rays that give up at
+    /// it have bound = true, as ReliefTracer's. A direction whose z rounds to 0 in float is level there.
     void trace_batch(std::span<const std::pair<double, double>> entries, std::span<const Direction> directions,
                      const TraceOptions& options, std::span<TraceHit> results);
 
-    /// As ReliefTracer::visible for each point (texel x, y; depth z) and upward direction; out[i] = 1
-    /// when visible.
+    /// As ReliefTracer::visible for each point (texel x, y; depth z) and upward direction, with the
+    /// same travel bound; out[i] = 1 when visible.
     void visible_batch(std::span<const std::array<double, 3>> points, std::span<const Direction> toward_viewer,
-                       std::span<std::uint8_t> out);
+                       std::span<std::uint8_t> out, double max_travel_depths = kDefaultMaxTravelDepths);
 
     /// GL_RENDERER of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
     const std::string& renderer() const;
