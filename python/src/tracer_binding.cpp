@@ -6,6 +6,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <span>
 #include <stdexcept>
@@ -27,6 +29,12 @@ namespace {
 /// Rays per task: large enough that trace_batch interleaves full lanes and a task outweighs its
 /// scheduling, small enough that both cores of a 2-core machine get many (bench_tracer's grain).
 constexpr std::size_t kRaysPerTask = 4096;
+/// Between rounds of rays the call takes the GIL back and checks for signals (Ctrl-C): a round is
+/// sized to take about this long, from the rays per second of the rounds before.
+constexpr double kRoundSeconds = 0.05;
+/// The first round's rays per thread: a trace_batch chunk. Rays at the travel bound cost up to
+/// √2 · max_travel · R walk cells each, so the first round is small, and the next ones grow at most 8×.
+constexpr std::size_t kFirstRoundRaysPerThread = 256;
 
 /// The tracer over a Python Volume: it keeps the Volume object alive (the tracer refers into it;
 /// Python cannot change a Volume) and the height field rebuilt from its surface samples.
@@ -52,8 +60,11 @@ struct Tracer {
     const ReliefTracer tracer;
 };
 
+/// The travel bound in relief depths (TraceOptions::max_travel_depths): finite, so every call ends.
+void check_travel(double max_travel) { check_range("max_travel", max_travel, 1e-3, 1e9); }
+
 TraceOptions trace_options(const std::string& variant, const std::string& mode, double epsilon, double handoff,
-                           const std::string& walk, int max_steps, int fixed_steps) {
+                           const std::string& walk, int max_steps, int fixed_steps, double max_travel) {
     TraceOptions o;
     const std::optional<TraceVariant> v = parse_trace_variant(variant);
     if (!v) throw nb::value_error(("variant: '" + variant + "' is not donnelly, refined or cones").c_str());
@@ -71,20 +82,41 @@ TraceOptions trace_options(const std::string& variant, const std::string& mode, 
     o.max_steps = max_steps;
     check_range("fixed_steps", fixed_steps, 1, 4096);
     o.fixed_steps = fixed_steps;
+    check_travel(max_travel);
+    o.max_travel_depths = max_travel;
     return o;
 }
 
-/// `body(begin, end)` over [0, n) in tasks of kRaysPerTask, on at most `threads` threads (0: all
-/// cores), without the GIL.
+/// `body(begin, end)` over [0, n) in tasks of at most kRaysPerTask, on at most `threads` threads (0:
+/// all cores), without the GIL. The rays go in rounds of about kRoundSeconds; between rounds the GIL
+/// is taken back and pending signals are handled (PyErr_CheckSignals): a KeyboardInterrupt (Ctrl-C)
+/// or another exception a signal handler raises ends the call, raising it. The results do not
+/// depend on the rounds: every ray is traced on its own.
 template <class Body>
 void parallel_chunks(std::size_t n, int threads, const Body& body) {
     check_range("threads", threads, 0, 1024);
-    nb::gil_scoped_release release;
     tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
-    arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kRaysPerTask),
-                          [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
-    });
+    const std::size_t concurrency = std::size_t(std::max(1, arena.max_concurrency()));
+    std::size_t round = kFirstRoundRaysPerThread * concurrency;
+    for (std::size_t first = 0; first < n;) {
+        const std::size_t last = first + std::min(round, n - first);
+        // Tasks small enough that every thread gets a few of the round.
+        const std::size_t grain = std::clamp<std::size_t>((last - first) / (4 * concurrency), 1, kRaysPerTask);
+        const auto start = std::chrono::steady_clock::now();
+        {
+            nb::gil_scoped_release release;
+            arena.execute([&] {
+                tbb::parallel_for(tbb::blocked_range<std::size_t>(first, last, grain),
+                                  [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
+            });
+        }
+        if (PyErr_CheckSignals() != 0) throw nb::python_error();
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double rays = double(last - first);
+        const double next = seconds > 0 ? rays * kRoundSeconds / seconds : rays * 8;
+        round = std::size_t(std::clamp(next, double(concurrency), rays * 8));
+        first = last;
+    }
 }
 
 nb::dict trace(const Tracer& self, nb::handle entries_object, nb::handle directions_object, const TraceOptions& options, int threads) {
@@ -93,7 +125,7 @@ nb::dict trace(const Tracer& self, nb::handle entries_object, nb::handle directi
     const std::size_t n = entries.shape(0);
     if (directions.shape(0) != n)
         throw nb::value_error(("entries has " + std::to_string(n) + " rows, directions " + std::to_string(directions.shape(0))).c_str());
-    OwnedArray<bool> hit(n), converged(n);
+    OwnedArray<bool> hit(n), converged(n), bound(n);
     OwnedArray<double> t(n), x(n), y(n), z(n);
     OwnedArray<std::int32_t> steps(n), fetches(n);
     const double* e = entries.data();
@@ -115,6 +147,7 @@ nb::dict trace(const Tracer& self, nb::handle entries_object, nb::handle directi
             const TraceHit& h = hits[i];
             hit.data[r] = h.hit;
             converged.data[r] = h.converged;
+            bound.data[r] = h.bound;
             t.data[r] = h.t;
             x.data[r] = h.x;
             y.data[r] = h.y;
@@ -132,11 +165,12 @@ nb::dict trace(const Tracer& self, nb::handle entries_object, nb::handle directi
     out["steps"] = steps.array;
     out["fetches"] = fetches.array;
     out["converged"] = converged.array;
+    out["bound"] = bound.array;
     return out;
 }
 
 nb::ndarray<nb::numpy, bool, nb::ndim<1>> visible(const Tracer& self, nb::handle points_object, nb::handle directions_object,
-                                                  const std::string& walk_name, int threads) {
+                                                  const std::string& walk_name, double max_travel, int threads) {
     const auto points = rows_of(points_object, 3, "points");
     const auto directions = rows_of(directions_object, 3, "directions");
     const std::size_t n = points.shape(0);
@@ -144,6 +178,7 @@ nb::ndarray<nb::numpy, bool, nb::ndim<1>> visible(const Tracer& self, nb::handle
         throw nb::value_error(("points has " + std::to_string(n) + " rows, directions " + std::to_string(directions.shape(0))).c_str());
     const std::optional<ExactWalk> walk = parse_exact_walk(walk_name);
     if (!walk) throw nb::value_error(("walk: '" + walk_name + "' is not cells or pyramid").c_str());
+    check_travel(max_travel);
     OwnedArray<bool> out(n);
     const double* p = points.data();
     const double* d = directions.data();
@@ -155,7 +190,8 @@ nb::ndarray<nb::numpy, bool, nb::ndim<1>> visible(const Tracer& self, nb::handle
                                    "direction components finite and within [-1, 1]").c_str());
     parallel_chunks(n, threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t r = begin; r < end; ++r)
-            out.data[r] = self.tracer.visible(p[3 * r], p[3 * r + 1], p[3 * r + 2], {d[3 * r], d[3 * r + 1], d[3 * r + 2]}, *walk);
+            out.data[r] =
+                self.tracer.visible(p[3 * r], p[3 * r + 1], p[3 * r + 2], {d[3 * r], d[3 * r + 1], d[3 * r + 2]}, *walk, max_travel);
     });
     return out.array;
 }
@@ -173,27 +209,33 @@ void bind_tracer(nb::module_& m) {
         .def(
             "trace",
             [](const Tracer& self, nb::handle entries, nb::handle directions, const std::string& variant, const std::string& mode,
-               double epsilon, double handoff, const std::string& walk, int max_steps, int fixed_steps, int threads) {
-                return trace(self, entries, directions, trace_options(variant, mode, epsilon, handoff, walk, max_steps, fixed_steps),
-                             threads);
+               double epsilon, double handoff, const std::string& walk, int max_steps, int fixed_steps, double max_travel,
+               int threads) {
+                return trace(self, entries, directions,
+                             trace_options(variant, mode, epsilon, handoff, walk, max_steps, fixed_steps, max_travel), threads);
             },
             nb::arg("entries"), nb::arg("directions"), nb::kw_only(), nb::arg("variant") = std::string(to_string(d.variant)),
             nb::arg("mode") = "converge", nb::arg("epsilon") = d.epsilon, nb::arg("handoff") = d.handoff_cells,
             nb::arg("walk") = std::string(to_string(d.walk)), nb::arg("max_steps") = d.max_steps,
-            nb::arg("fixed_steps") = d.fixed_steps, nb::arg("threads") = 0,
+            nb::arg("fixed_steps") = d.fixed_steps, nb::arg("max_travel") = d.max_travel_depths, nb::arg("threads") = 0,
             "Traces N rays: entries (N, 2) are texel (x, y) on the top plane, directions (N, 3) unit vectors going "
             "down (z > 0).\n\n"
             "variant: the grid that steps ('donnelly', 'refined' or 'cones'; missing grids fall back to donnelly).\n"
             "mode: 'converge' (step to epsilon, then the exact first hit) or 'fixed' (exactly fixed_steps steps).\n"
             "handoff, walk, max_steps: as TraceOptions in the C++ API. threads: 0 = all cores.\n"
-            "Returns a dict of arrays of length N: hit, converged (bool); t, x, y, z (float64, texels); steps, "
-            "fetches (int32). Rays that are not finite or do not go down give hit = False.\n"
-            "Releases the GIL. Raises ValueError for bad shapes or options.")
+            "max_travel: converge mode: the exact walk gives up once a ray has travelled max_travel relief depths "
+            "horizontally without a hit (TraceOptions::max_travel_depths), in [1e-3, 1e9].\n"
+            "Returns a dict of arrays of length N: hit, converged, bound (bool); t, x, y, z (float64, texels); steps, "
+            "fetches (int32). Rays that are not finite or do not go down give hit = False; rays that gave up at "
+            "max_travel give hit = False and bound = True.\n"
+            "Releases the GIL; checks for signals between rounds of rays, so Ctrl-C raises KeyboardInterrupt. "
+            "Raises ValueError for bad shapes or options.")
         .def("visible", &visible, nb::arg("points"), nb::arg("directions"), nb::kw_only(), nb::arg("walk") = "pyramid",
-             nb::arg("threads") = 0,
+             nb::arg("max_travel") = kDefaultMaxTravelDepths, nb::arg("threads") = 0,
              "Whether each surface point (N, 3: texel x, y and depth z) sees the top plane along its direction "
-             "(N, 3: unit vectors going up, z < 0) past the relief. Returns a bool array of length N.\n"
-             "Releases the GIL and uses all cores (threads = 0).");
+             "(N, 3: unit vectors going up, z < 0) past the relief. Returns a bool array of length N; False where "
+             "the walk up gives up after max_travel relief depths of horizontal travel.\n"
+             "Releases the GIL and uses all cores (threads = 0); checks for signals between rounds, as trace.");
 }
 
 }  // namespace reliefdf::python
