@@ -45,6 +45,7 @@ struct CompareArgs {
     double epsilon = 0.05;
     double handoff = TraceOptions{}.handoff_cells;
     ExactWalk walk = TraceOptions{}.walk;
+    double max_travel = TraceOptions{}.max_travel_depths;
     bool json = false;
     std::string heatmap;
     std::string heatmap_scale = "shared";  ///< shared: one ramp for every method; own: each its own 99th percentile
@@ -76,6 +77,7 @@ nlohmann::json to_json(const eval::Summary& s) {
     j["max_steps"] = s.max_steps;
     j["mean_fetches"] = s.mean_fetches;
     j["tunneled"] = s.tunneled;
+    j["bound"] = s.bound;
     j["mean_error"] = s.mean_error;
     j["max_error"] = s.max_error;
     j["error_after_steps"] = s.error_after_steps;
@@ -137,6 +139,7 @@ nlohmann::ordered_json run_header(const CompareArgs& args) {
     j["epsilon"] = args.epsilon;
     j["handoff_cells"] = args.handoff;
     j["walk"] = std::string(to_string(args.walk));
+    j["max_travel_depths"] = args.max_travel;
     j["seed"] = args.seed;
     j[kParamMaxAngleDeg] = args.max_angle;  // the rays' cone, in the unit and name a refined grid records its own
     j["map"] = args.map;
@@ -187,6 +190,13 @@ void report(const CompareArgs& args, const std::vector<Method>& methods, const s
                     v["p50_steps"].get<int>(), v["p90_steps"].get<int>(), v["p99_steps"].get<int>(), v["max_steps"].get<int>(),
                     v["mean_fetches"].get<double>(), v["tunneled"].get<long>(), v["mean_error"].get<double>(),
                     v["max_error"].get<double>());
+    // Rays that gave up at the travel bound are in the steps and fetches, not in the errors: say so
+    // wherever there are any.
+    for (const auto& [name, v] : j["variants"].items())
+        if (const long bound = v["bound"].get<long>(); bound > 0)
+            std::printf("%s: %ld rays gave up at the travel bound (%g relief depths of horizontal travel, --max-travel) "
+                        "without a hit: counted in the steps and fetches, not in the errors\n",
+                        name.c_str(), bound, args.max_travel);
 }
 
 int run_compare(const CompareArgs& args) {
@@ -197,6 +207,7 @@ int run_compare(const CompareArgs& args) {
     converge.epsilon = args.epsilon;
     converge.handoff_cells = args.handoff;
     converge.walk = args.walk;
+    converge.max_travel_depths = args.max_travel;
     PomOptions pom;
     pom.min_samples = args.pom_samples[0];
     pom.max_samples = args.pom_samples[1];
@@ -259,6 +270,9 @@ std::function<int()> add_compare_command(CLI::App& app) {
         ->check(CLI::Validator([](const std::string& text) { return parse_exact_walk(text) ? std::string() : "expected cells or pyramid"; },
                                "{cells,pyramid}"))
         ->default_str(std::string(to_string(args->walk)));
+    add_number(cmd, "--max-travel", args->max_travel, 1e-3, 1e9,
+               "The exact finish gives up once a ray has travelled this many relief depths horizontally without a hit")
+        ->capture_default_str();
     cmd->add_option("--mode", args->mode,
                     "converge: each method to its end (ours: stepping to --epsilon, then the exact finish); fixed: "
                     "exactly --steps steps and no exact finish, reporting the error and the rays already past the hit")

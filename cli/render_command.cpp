@@ -173,6 +173,11 @@ int run_render(RenderArgs& args) {
         if (args.render.horizon != nullptr)
             std::cerr << ", " << (horizon ? "a horizon map baked at start" : "the file's horizon map") << " ("
                       << args.render.horizon->sectors() << " azimuths)";
+        // Rays at the horizon that ran out of travel: drawn as background, so say how many.
+        if (const long bound = renderer.bound_rays(); bound > 0)
+            std::cerr << ", " << bound << (args.render.spp > 0 ? " sub-pixel" : " view") << " ray" << (bound == 1 ? "" : "s")
+                      << " gave up at the travel bound (--max-travel " << args.render.trace.max_travel_depths
+                      << ") and show the background";
         std::cerr << " (" << seconds << " s)\n";
     }
     return 0;
@@ -209,6 +214,10 @@ std::function<int()> add_render_command(CLI::App& app) {
                     "Map the view rays step through: donnelly, refined or cones (missing grids fall back to donnelly)")
         ->check(one_of(parse_trace_variant, "donnelly, refined or cones"))
         ->default_str(std::string(to_string(args->render.trace.variant)));
+    add_number(cmd, "--max-travel", args->render.trace.max_travel_depths, 1e-3, 1e9,
+               "A view ray's exact finish gives up once it has travelled this many relief depths horizontally without a "
+               "hit (the pixel shows the background); also the bound of --shadows and ewa-visibility's traces")
+        ->capture_default_str();
     cmd->add_flag("--no-parallax", [args](std::int64_t) { args->render.parallax = false; },
                   "Texture the flat top plane (normal mapping only)");
     cmd->add_option("--light", args->light, "ELEV,AZIM of the light in degrees")

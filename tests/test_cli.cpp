@@ -1747,6 +1747,45 @@ TEST_F(CliRoundTrip, CompareReportsEveryVariantDeterministically) {
     EXPECT_EQ(second.out, first.out) << "not deterministic for a seed";
 }
 
+// With a short travel bound (half a relief depth of horizontal travel) rays of the 85° cone that do
+// not meet the relief soon enough give up: compare counts them per variant (JSON "bound", a note under
+// the table) and leaves them out of the errors, which stay those of exact hits; the steps and fetches
+// keep them. With the default bound no ray of the cone can give up (tan 85° < 1024).
+TEST_F(CliRoundTrip, CompareCountsTheRaysThatGiveUpAtTheTravelBound) {
+    write_default_png();
+    expect_bake({"in.png", "--slices", "4", "--depth", "3", "--variant", "both"}, "both.vdb");
+    const std::vector<std::string> common = {"compare", "both.vdb", "--rays", "2000", "--max-angle", "85", "--seed", "5"};
+    auto with = [&](std::vector<std::string> extra) {
+        std::vector<std::string> args = common;
+        args.insert(args.end(), extra.begin(), extra.end());
+        return run(args);
+    };
+    const RunResult full = with({"--json"});
+    ASSERT_EQ(full.exit_code, 0) << full.err;
+    const RunResult cut = with({"--json", "--max-travel", "0.5"});
+    ASSERT_EQ(cut.exit_code, 0) << cut.err;
+    const json a = json::parse(full.out), b = json::parse(cut.out);
+    EXPECT_DOUBLE_EQ(a["max_travel_depths"].get<double>(), 1024);
+    EXPECT_DOUBLE_EQ(b["max_travel_depths"].get<double>(), 0.5);
+    for (const char* variant : {"donnelly", "refined"}) {
+        SCOPED_TRACE(variant);
+        EXPECT_EQ(a["variants"][variant]["bound"].get<long>(), 0);
+        const long bound = b["variants"][variant]["bound"].get<long>();
+        EXPECT_GT(bound, 20);
+        EXPECT_LT(bound, 2000);
+        EXPECT_LT(b["variants"][variant]["max_error"].get<double>(), 1e-4);  // the rays that hit, exactly
+        EXPECT_EQ(b["variants"][variant]["tunneled"].get<long>(), 0);
+    }
+    EXPECT_EQ(a["variants"]["pom"]["bound"].get<long>(), 0);  // the baselines have no walk to give up
+    const RunResult table = with({"--max-travel", "0.5"});
+    ASSERT_EQ(table.exit_code, 0) << table.err;
+    EXPECT_NE(table.out.find("refined: " + std::to_string(b["variants"]["refined"]["bound"].get<long>()) +
+                             " rays gave up at the travel bound (0.5 relief depths of horizontal travel, --max-travel)"),
+              std::string::npos)
+        << table.out;
+    EXPECT_EQ(with({}).out.find("gave up"), std::string::npos);
+}
+
 /// The image `name` in the test directory: its shape and float pixels (PNG bytes as OIIO reads them).
 struct ReadImage {
     int width = 0, height = 0, channels = 0;
@@ -1977,6 +2016,36 @@ TEST_F(CliTest, RenderIsByteIdenticalForAnyThreadCountAndWritesTheFetchHeatMap) 
     const RunResult summary = run({"render", "map.vdb", "-o", "loud.png", "--size", "8x8"});
     EXPECT_EQ(summary.exit_code, 0) << summary.err;
     EXPECT_NE(summary.err.find("wrote loud.png: 8x8, filter ewa"), std::string::npos) << summary.err;
+}
+
+// A view with the horizon in it (10° up, 60° field of view): with a short travel bound (half a relief
+// depth of horizontal travel) many view rays give up; the render says how many and shows the
+// background there, in the reference too. The default bound keeps every ray of the view: rays at
+// least atan(1 / 1024) below the horizontal cannot reach it, and no pixel centre is that close here.
+TEST_F(CliTest, RenderReportsTheViewRaysThatGiveUpAtTheTravelBound) {
+    default_map()(*this);
+    const std::vector<std::string> view = {"--size", "48x32", "--camera", "10,30,60"};
+    auto render = [&](const std::string& out, std::vector<std::string> extra) {
+        std::vector<std::string> args = {"render", "map.vdb", "-o", out};
+        args.insert(args.end(), view.begin(), view.end());
+        args.insert(args.end(), extra.begin(), extra.end());
+        return run(args);
+    };
+    const RunResult full = render("full.png", {});
+    ASSERT_EQ(full.exit_code, 0) << full.err;
+    EXPECT_EQ(full.err.find("gave up"), std::string::npos) << full.err;
+    const RunResult cut = render("cut.png", {"--max-travel", "0.5"});
+    ASSERT_EQ(cut.exit_code, 0) << cut.err;
+    EXPECT_NE(cut.err.find(" view rays gave up at the travel bound (--max-travel 0.5) and show the background"), std::string::npos)
+        << cut.err;
+    EXPECT_NE(read_bytes(path("cut.png")), read_bytes(path("full.png")));
+    const RunResult reference = render("reference.png", {"--max-travel", "0.5", "--spp", "4"});
+    ASSERT_EQ(reference.exit_code, 0) << reference.err;
+    EXPECT_NE(reference.err.find(" sub-pixel rays gave up at the travel bound"), std::string::npos) << reference.err;
+    EXPECT_EQ(render("quiet.png", {"--max-travel", "0.5", "-q"}).err, "");
+    const RunResult nan = render("nan.png", {"--max-travel", "nan"});
+    EXPECT_EQ(nan.exit_code, kExitUsage);
+    EXPECT_NE(nan.err.find("--max-travel"), std::string::npos) << nan.err;
 }
 
 // ===================================================================================================

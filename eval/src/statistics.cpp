@@ -54,11 +54,16 @@ Stats measure(const Method& method, const std::vector<SampleRay>& rays, double e
         s.steps.push_back(h.steps);
         s.fetches.push_back(h.fetches);
         s.tunneled += h.stop_t > rays[i].exact + epsilon;
+        // The error curves are fixed-step traces, which the bound does not end: every ray counts.
+        for (int k = 0; k < kErrorCurveSteps; ++k)
+            s.error_after[std::size_t(k)] += results[i].error_after_k[std::size_t(k)] / double(rays.size());
+        if (h.bound) {
+            ++s.bound;  // no hit, so no hit error
+            continue;
+        }
         const double error = h.hit ? std::abs(h.t - rays[i].exact) : std::numeric_limits<double>::infinity();
         s.error_sum += error;
         s.error_max = std::max(s.error_max, error);
-        for (int k = 0; k < kErrorCurveSteps; ++k)
-            s.error_after[std::size_t(k)] += results[i].error_after_k[std::size_t(k)] / double(rays.size());
     }
     return s;
 }
@@ -79,7 +84,8 @@ Summary summarize(const Stats& s) {
     out.max_steps = sorted.back();
     out.mean_fetches = fetches / rays;
     out.tunneled = s.tunneled;
-    out.mean_error = s.error_sum / rays;
+    out.bound = s.bound;
+    out.mean_error = rays > double(s.bound) ? s.error_sum / (rays - double(s.bound)) : std::numeric_limits<double>::quiet_NaN();
     out.max_error = s.error_max;
     out.error_after_steps = s.error_after;
     if (s.breakdown) {

@@ -110,7 +110,10 @@ ReliefRenderer::ReliefRenderer(const ReliefTracer& tracer, const HeightField& su
     hits_.resize(pixels);
     colours_.assign(pixels, kBackground);
     fetches_.assign(pixels, -1);
+    bound_rays_.assign(std::size_t(options.height), 0);
 }
+
+long ReliefRenderer::bound_rays() const { return std::accumulate(bound_rays_.begin(), bound_rays_.end(), 0L); }
 
 std::optional<ViewRay> ReliefRenderer::view_ray(double screen_x, double screen_y) const {
     std::optional<ViewRay> ray = camera_.ray_through(screen_x, screen_y, options_.width, options_.height);
@@ -121,10 +124,11 @@ std::optional<ViewRay> ReliefRenderer::view_ray(double screen_x, double screen_y
     return ray;
 }
 
-std::optional<ReliefRenderer::PixelHit> ReliefRenderer::hit_of(const ViewRay& ray, int& fetches) const {
+std::optional<ReliefRenderer::PixelHit> ReliefRenderer::hit_of(const ViewRay& ray, int& fetches, long& bound) const {
     if (!options_.parallax) return PixelHit{true, ray.x, ray.y, 0.0, ray.d};
     const TraceHit hit = tracer_.trace(ray.x, ray.y, ray.d, options_.trace);
     fetches += hit.fetches;
+    bound += hit.bound;
     if (!hit.hit) return std::nullopt;
     return PixelHit{true, hit.x, hit.y, hit.z, ray.d};
 }
@@ -137,7 +141,8 @@ double ReliefRenderer::shading(const PixelHit& hit) const {
     const double cosine = std::max(0.0, (gx * light_.x + gy * light_.y - light_.z) / length);
     if (cosine == 0) return kAmbient;
     const double z = options_.parallax ? hit.z : surface_.depth_at_texel(hit.x, hit.y);
-    const bool lit = !options_.shadows || tracer_.visible(hit.x, hit.y, z, light_);
+    // The shadow ray gives up where the view rays do: a point it cannot prove lit is in shadow.
+    const bool lit = !options_.shadows || tracer_.visible(hit.x, hit.y, z, light_, ExactWalk::Pyramid, options_.trace.max_travel_depths);
     return kAmbient + (1 - kAmbient) * cosine * (lit ? 1.0 : 0.0);
 }
 
@@ -173,12 +178,13 @@ Rgb ReliefRenderer::filtered_albedo(int px, int py) const {
         if (options_.horizon)
             if (const std::optional<bool> seen = options_.horizon->visible(long(std::floor(x)), long(std::floor(y)), query))
                 return *seen;
-        return tracer_.visible(x, y, surface_.depth_at_texel(x, y), toward_viewer);
+        return tracer_.visible(x, y, surface_.depth_at_texel(x, y), toward_viewer, ExactWalk::Pyramid,
+                               options_.trace.max_travel_depths);
     };
     return filter_texture_masked(*colour_, st, dst_dx, dst_dy, options_.texture, visible_from_viewer, masked_levels_);
 }
 
-Rgb ReliefRenderer::reference_pixel(int px, int py, int& fetches) const {
+Rgb ReliefRenderer::reference_pixel(int px, int py, int& fetches, long& bound) const {
     // N sub-pixel positions stratified in x and in y (N rooks: one per column stratum and one per row
     // stratum, rows shuffled), each intersected exactly and textured bilinearly from level 0.
     const int n = options_.spp;
@@ -194,7 +200,7 @@ Rgb ReliefRenderer::reference_pixel(int px, int py, int& fetches) const {
         Rgb c = kBackground;
         if (const std::optional<ViewRay> ray = view_ray(sx, sy)) {
             ++traced;
-            if (const std::optional<PixelHit> hit = hit_of(*ray, fetches)) {
+            if (const std::optional<PixelHit> hit = hit_of(*ray, fetches, bound)) {
                 const Rgb albedo = colour_ == nullptr
                                        ? Rgb{1, 1, 1}
                                        : colour_->bilinear(0, {hit->x / surface_.width(), hit->y / surface_.height()});
@@ -215,7 +221,7 @@ void ReliefRenderer::trace_rows(int first, int last) {
             const std::optional<ViewRay> ray = view_ray(px + 0.5, py + 0.5);
             if (!ray) continue;
             int fetches = 0;
-            if (const std::optional<PixelHit> hit = hit_of(*ray, fetches)) hits_[i] = *hit;
+            if (const std::optional<PixelHit> hit = hit_of(*ray, fetches, bound_rays_[std::size_t(py)])) hits_[i] = *hit;
             fetches_[i] = fetches;
         }
 }
@@ -245,6 +251,7 @@ void ReliefRenderer::trace_all(const BatchTrace& trace) {
     for (std::size_t k = 0; k < pixels.size(); ++k) {
         fetches_[pixels[k]] = hits[k].fetches;
         const TraceHit& h = hits[k];
+        bound_rays_[pixels[k] / std::size_t(options_.width)] += h.bound;
         if (h.hit) hits_[pixels[k]] = PixelHit{true, h.x, h.y, h.converged ? surface_.depth_at_texel(h.x, h.y) : h.z, dirs[k]};
     }
 }
@@ -254,7 +261,7 @@ void ReliefRenderer::shade_rows(int first, int last) {
         for (int px = 0; px < options_.width; ++px) {
             const std::size_t i = std::size_t(py) * std::size_t(options_.width) + std::size_t(px);
             if (options_.spp > 0) {
-                colours_[i] = reference_pixel(px, py, fetches_[i]);
+                colours_[i] = reference_pixel(px, py, fetches_[i], bound_rays_[std::size_t(py)]);
                 continue;
             }
             if (!hits_[i].valid) continue;

@@ -16,7 +16,7 @@ namespace reliefdf::eval {
 struct BudgetPoint {
     int k = 0;
     double mean_fetches = 0;
-    double mean_error = 0;  ///< |t - t_exact|, texels
+    double mean_error = 0;  ///< |t - t_exact|, texels, over the rays that did not give up at the travel bound
     double p99_error = 0;
 };
 

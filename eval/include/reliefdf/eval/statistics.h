@@ -25,7 +25,10 @@ struct Stats {
     std::vector<int> steps;
     std::vector<int> fetches;
     long tunneled = 0;
-    double error_sum = 0, error_max = 0;
+    /// Rays whose exact walk gave up at the travel bound (TraceHit::bound): in steps and fetches (the
+    /// work was done), not in the errors (they have no hit to measure).
+    long bound = 0;
+    double error_sum = 0, error_max = 0;  ///< over the rays that did not give up
     std::vector<double> error_after;  ///< mean |t - exact| after k fixed steps, k = 1..32
     bool breakdown = false;           ///< the two below are filled (the file's variants)
     std::array<double, kHeightBinEdges.size()> steps_at_height{};
@@ -37,6 +40,7 @@ struct Stats {
 
 /// Traces every ray with `method` and sums up; the rays in order, so that the sums do not depend
 /// on the threads. A ray tunnels where the stepping stopped more than `epsilon` past its exact hit;
+/// rays that give up at the travel bound are counted (Stats::bound) and left out of the errors;
 /// `field` is the surface, for the breakdown by height of the file's variants.
 Stats measure(const Method& method, const std::vector<SampleRay>& rays, double epsilon, const HeightField& field);
 
@@ -46,7 +50,10 @@ struct Summary {
     int p50_steps = 0, p90_steps = 0, p99_steps = 0, max_steps = 0;
     double mean_fetches = 0;
     long tunneled = 0;
-    double mean_error = 0, max_error = 0;  ///< |t - exact|; infinite for a ray the method lost
+    long bound = 0;  ///< rays that gave up at the travel bound (Stats::bound)
+    /// |t - exact| over the rays that did not give up at the bound (NaN when all did); infinite for a
+    /// ray the method lost otherwise (no hit).
+    double mean_error = 0, max_error = 0;
     std::vector<double> error_after_steps;  ///< mean |t - exact| after k fixed steps, k = 1..32
     /// Mean steps per ray spent at sample points between `min` and `max` texels above the surface
     /// (the last bin's max is infinite).

@@ -54,7 +54,7 @@ struct RenderOptions {
     RenderFilter filter = RenderFilter::EWA;
     TextureFilterOptions texture;  ///< its filter member is set from `filter`
     FootprintSource footprint = FootprintSource::PlaneJacobian;
-    TraceOptions trace;            ///< variant and stepping of the view rays
+    TraceOptions trace;            ///< variant and stepping of the view rays; its max_travel_depths also bounds the visibility traces
     bool parallax = true;          ///< false: texture the top plane where the view ray enters it
     /// EWAVisibility: answers each texel's visibility from this horizon map (the texel's nearest height
     /// sample) where it can, else traces (ReliefTracer::visible). Null: traces every texel. Must
@@ -92,6 +92,11 @@ public:
     /// Volume fetches of each pixel's view ray (steps plus cells of the exact finish); -1 where no ray
     /// meets the relief. Reference mode: the sum over the pixel's sub-pixel rays.
     const std::vector<int>& fetches() const { return fetches_; }
+    /// The view rays (reference mode: sub-pixel rays) whose exact walk gave up at the travel bound
+    /// (RenderOptions::trace.max_travel_depths, TraceHit::bound): they have no hit and show
+    /// kBackground, as rays that miss the relief do; their fetches are counted in fetches(). Only rays
+    /// within atan(1 / max_travel_depths) of the horizon can give up (relief_tracer.h).
+    long bound_rays() const;
 
     static constexpr Rgb kBackground{0.02f, 0.02f, 0.03f};
     static constexpr double kAmbient = 0.2;  ///< share of the albedo lit without the light
@@ -103,12 +108,13 @@ private:
         Direction d;                 ///< the view ray
     };
     std::optional<ViewRay> view_ray(double screen_x, double screen_y) const;
-    /// The hit of one view ray (the entry itself without parallax); fetches added to `fetches`.
-    std::optional<PixelHit> hit_of(const ViewRay& ray, int& fetches) const;
+    /// The hit of one view ray (the entry itself without parallax); fetches added to `fetches`, a ray
+    /// that gave up at the travel bound to `bound`.
+    std::optional<PixelHit> hit_of(const ViewRay& ray, int& fetches, long& bound) const;
     double shading(const PixelHit& hit) const;
     Rgb filtered_albedo(int px, int py) const;
     ScreenDerivatives footprint(int px, int py) const;
-    Rgb reference_pixel(int px, int py, int& fetches) const;
+    Rgb reference_pixel(int px, int py, int& fetches, long& bound) const;
 
     const ReliefTracer& tracer_;
     const HeightField& surface_;
@@ -121,6 +127,7 @@ private:
     std::vector<PixelHit> hits_;
     std::vector<Rgb> colours_;
     std::vector<int> fetches_;
+    std::vector<long> bound_rays_;  ///< per row: each row is traced (and in reference mode shaded) by one thread
 };
 
 }  // namespace reliefdf
