@@ -17,6 +17,11 @@ target_link_libraries(reliefdf_bench_refined PRIVATE reliefdf_bake reliefdf_refe
 add_executable(reliefdf_bench_tracer bench_tracer.cpp)
 target_link_libraries(reliefdf_bench_tracer PRIVATE reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
 
+# How far grazing rays travel before they hit, unbounded: the measurements behind the default of
+# TraceOptions::max_travel_depths (bench/README.md "Travel of grazing rays").
+add_executable(reliefdf_bench_travel bench_travel.cpp)
+target_link_libraries(reliefdf_bench_travel PRIVATE reliefdf_bake reliefdf_sample_maps CLI11::CLI11 TBB::tbb)
+
 # Perspective-correct texture coordinates and their screen differences over a frame: three evaluations
 # per pixel against the scanline walker's iterative form (runtime headers; bench_support.h's median).
 add_executable(reliefdf_bench_texture_derivatives bench_texture_derivatives.cpp)
