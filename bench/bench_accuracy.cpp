@@ -43,39 +43,39 @@ int main(int argc, char** argv) {
         const HeightMap map = load_height_map(data_dir + "/" + name + ".png", load);
         const HeightField field(map.width, map.height, heights_to_depths(map.heights, depth, false), WrapMode::Repeat);
         for (int d : slices) {
-          const VolumeShape shape{map.width, map.height, d, depth};
-          const auto te0 = std::chrono::steady_clock::now();
-          const auto exact = bake_donnelly_exact(field, shape);
-          const double exact_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - te0).count();
-          for (int sub : subdivisions)
-          for (double interp : interpolations) {
-            DonnellyOptions options;
-            options.lateral_subdivision = sub;
-            options.interpolate_slices_up_to = interp;
-            const auto t0 = std::chrono::steady_clock::now();
-            const auto fast = bake_donnelly(field, shape, options);
-            const double fast_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            std::vector<double> under;
-            double max_over = -1e30;
-            std::size_t exact_count = 0;
-            for (std::size_t v = 0; v < fast.size(); ++v) {
-                max_over = std::max(max_over, double(fast[v]) - exact[v]);
-                if (exact[v] <= 0) continue;
-                under.push_back(double(exact[v]) - fast[v]);
-                if (std::abs(under.back()) < 1e-4) ++exact_count;
-            }
-            std::sort(under.begin(), under.end());
-            double sum = 0;
-            for (double u : under) sum += u;
-            const std::size_t n = under.size();
-            std::printf("| %s | %dx%dx%d | %.3g | %d | %s | %zu | %.4f | %.4f | %.4f | %.1e | %.1f%% | %.2f | %.1f |\n", name.c_str(),
-                        shape.width, shape.height, d, depth / d, sub,
-                        shape.slice_thickness() <= interp ? "yes" : "no", n, n ? sum / double(n) : 0.0,
-                        n ? under[std::min(n - 1, std::size_t(0.99 * double(n)))] : 0.0, n ? under.back() : 0.0,
-                        std::max(0.0, max_over), n ? 100.0 * double(exact_count) / double(n) : 100.0,
-                        fast_s, exact_s);
-            std::fflush(stdout);
-          }
+            const VolumeShape shape{map.width, map.height, d, depth};
+            const auto te0 = std::chrono::steady_clock::now();
+            const auto exact = bake_donnelly_exact(field, shape);
+            const double exact_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - te0).count();
+            for (int sub : subdivisions)
+                for (double interp : interpolations) {
+                    DonnellyOptions options;
+                    options.lateral_subdivision = sub;
+                    options.interpolate_slices_up_to = interp;
+                    const auto t0 = std::chrono::steady_clock::now();
+                    const auto fast = bake_donnelly(field, shape, options);
+                    const double fast_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                    std::vector<double> under;
+                    double max_over = -1e30;
+                    std::size_t exact_count = 0;
+                    for (std::size_t v = 0; v < fast.size(); ++v) {
+                        max_over = std::max(max_over, double(fast[v]) - exact[v]);
+                        if (exact[v] <= 0) continue;
+                        under.push_back(double(exact[v]) - fast[v]);
+                        if (std::abs(under.back()) < 1e-4) ++exact_count;
+                    }
+                    std::sort(under.begin(), under.end());
+                    double sum = 0;
+                    for (double u : under) sum += u;
+                    const std::size_t n = under.size();
+                    std::printf("| %s | %dx%dx%d | %.3g | %d | %s | %zu | %.4f | %.4f | %.4f | %.1e | %.1f%% | %.2f | %.1f |\n", name.c_str(),
+                                shape.width, shape.height, d, depth / d, sub,
+                                shape.slice_thickness() <= interp ? "yes" : "no", n, n ? sum / double(n) : 0.0,
+                                n ? under[std::min(n - 1, std::size_t(0.99 * double(n)))] : 0.0, n ? under.back() : 0.0,
+                                std::max(0.0, max_over), n ? 100.0 * double(exact_count) / double(n) : 100.0,
+                                fast_s, exact_s);
+                    std::fflush(stdout);
+                }
         }
     }
     return 0;

@@ -77,8 +77,9 @@ int main(int argc, char** argv) {
             std::printf("CPU: %s, %d threads (load %s); GL: %s; %d rays per map, %s, %d^2 x %d, R = %g, 80-degree cone\n\n",
                         bench::cpu_model().c_str(), tbb::info::default_concurrency(), bench::load_average().c_str(),
                         manual.renderer().c_str(), rays, variant_name.c_str(), size, slices, bake.depth_texels);
-            std::printf("| map | trace_batch Mrays/s, 1 thread | all threads | GLSL manual Mrays/s | GLSL hardware Mrays/s | "
-                        "steps CPU / manual / hardware | fetches CPU / manual / hardware |\n|---|---|---|---|---|---|---|\n");
+            std::printf(
+                "| map | trace_batch Mrays/s, 1 thread | all threads | GLSL manual Mrays/s | GLSL hardware Mrays/s | "
+                "steps CPU / manual / hardware | fetches CPU / manual / hardware |\n|---|---|---|---|---|---|---|\n");
             header = true;
         }
         std::vector<std::pair<double, double>> entries(static_cast<std::size_t>(rays));
@@ -92,18 +93,23 @@ int main(int argc, char** argv) {
             entries[i] = {double(float(u(rng) * size)), double(float(u(rng) * size))};
         }
         std::vector<TraceHit> hits(entries.size());
-        const Row c = measure(entries.size(), [&](std::vector<TraceHit>& h) { cpu.trace_batch(entries, dirs, options, h); }, hits);
-        const Row all = measure(entries.size(), [&](std::vector<TraceHit>& h) {
-            // Chunks of 4096 rays on TBB's threads (trace_batch is thread-safe on disjoint ranges).
-            const std::size_t chunk = 4096;
-            tbb::parallel_for(std::size_t(0), (entries.size() + chunk - 1) / chunk, [&](std::size_t c) {
-                const std::size_t first = c * chunk, n = std::min(chunk, entries.size() - first);
-                cpu.trace_batch(std::span(entries).subspan(first, n), std::span(dirs).subspan(first, n), options,
-                                std::span(h).subspan(first, n));
-            });
-        }, hits);
-        const Row m = measure(entries.size(), [&](std::vector<TraceHit>& h) { manual.trace_batch(entries, dirs, options, h); }, hits);
-        const Row w = measure(entries.size(), [&](std::vector<TraceHit>& h) { hardware.trace_batch(entries, dirs, options, h); }, hits);
+        const Row c = measure(
+            entries.size(), [&](std::vector<TraceHit>& h) { cpu.trace_batch(entries, dirs, options, h); }, hits);
+        const Row all = measure(
+            entries.size(), [&](std::vector<TraceHit>& h) {
+                // Chunks of 4096 rays on TBB's threads (trace_batch is thread-safe on disjoint ranges).
+                const std::size_t chunk = 4096;
+                tbb::parallel_for(std::size_t(0), (entries.size() + chunk - 1) / chunk, [&](std::size_t c) {
+                    const std::size_t first = c * chunk, n = std::min(chunk, entries.size() - first);
+                    cpu.trace_batch(std::span(entries).subspan(first, n), std::span(dirs).subspan(first, n), options,
+                                    std::span(h).subspan(first, n));
+                });
+            },
+            hits);
+        const Row m = measure(
+            entries.size(), [&](std::vector<TraceHit>& h) { manual.trace_batch(entries, dirs, options, h); }, hits);
+        const Row w = measure(
+            entries.size(), [&](std::vector<TraceHit>& h) { hardware.trace_batch(entries, dirs, options, h); }, hits);
         std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2f / %.2f / %.2f | %.2f / %.2f / %.2f |\n", map.c_str(), c.mrays_per_s,
                     all.mrays_per_s, m.mrays_per_s, w.mrays_per_s, c.mean_steps, m.mean_steps, w.mean_steps, c.mean_fetches, m.mean_fetches,
                     w.mean_fetches);

@@ -79,7 +79,7 @@ struct View {
     double elevation_deg = 0;
     int size = 0;  // the frame's side, pixels
     reliefdf::RationalLinearMap map;
-    std::vector<Lookup> lookups;   // the ground pixels in raster order
+    std::vector<Lookup> lookups;       // the ground pixels in raster order
     std::vector<std::uint8_t> ground;  // size * size, 1 where the pixel centre sees the plane
 };
 
@@ -160,9 +160,17 @@ std::vector<Frame> reference_frames(const std::vector<const MipPyramid*>& pyrami
 // ---------------------------------------------------------------------------------------------
 // The filters
 
-enum class Method { Nearest, Bilinear, Trilinear, EwaExp, EwaPower8, EwaTable, EwaWeightMap, OiioTrilinear, OiioAniso };
-constexpr std::array<Method, 9> kAllMethods{Method::Nearest,      Method::Bilinear,      Method::Trilinear,
-                                            Method::EwaExp,       Method::EwaPower8,     Method::EwaTable,
+enum class Method { Nearest,
+                    Bilinear,
+                    Trilinear,
+                    EwaExp,
+                    EwaPower8,
+                    EwaTable,
+                    EwaWeightMap,
+                    OiioTrilinear,
+                    OiioAniso };
+constexpr std::array<Method, 9> kAllMethods{Method::Nearest, Method::Bilinear, Method::Trilinear,
+                                            Method::EwaExp, Method::EwaPower8, Method::EwaTable,
                                             Method::EwaWeightMap, Method::OiioTrilinear, Method::OiioAniso};
 
 const char* method_name(Method m) {
@@ -193,7 +201,7 @@ struct Oiio {
     OIIO::TextureSystem* system = nullptr;
     OIIO::TextureSystem::Perthread* thread = nullptr;
     OIIO::TextureOpt trilinear, aniso;
-    bool failed = false;   // any texture() call returned false
+    bool failed = false;      // any texture() call returned false
     bool transposed = false;  // the derivative-convention check: pass (dsdx, dsdy, dtdx, dtdy) instead
 };
 
@@ -503,16 +511,18 @@ Frames render_all(const std::vector<Texture>& textures, Oiio& oiio, const std::v
 /// The views and how every filter is fed, before the tables.
 void print_setup(int size, const std::vector<View>& views, double worst_level_difference) {
     std::printf("# reliefdf_bench_texture\n\n");
-    std::printf("Views: the flat tiled plane (no relief) under TileCamera over a %dx%d-texel tile, %dx%d frame, field of view "
-                "%g°, distance %g tiles, azimuth %g°, elevations 15°, 30°, 60° (",
-                kTileTexels, kTileTexels, size, size, kFovDeg, kDistanceTiles, kAzimuthDeg);
+    std::printf(
+        "Views: the flat tiled plane (no relief) under TileCamera over a %dx%d-texel tile, %dx%d frame, field of view "
+        "%g°, distance %g tiles, azimuth %g°, elevations 15°, 30°, 60° (",
+        kTileTexels, kTileTexels, size, size, kFovDeg, kDistanceTiles, kAzimuthDeg);
     for (std::size_t v = 0; v < views.size(); ++v)
         std::printf("%s%zu", v ? ", " : "", views[v].lookups.size());
-    std::printf(" ground pixels; sky pixels are skipped). Per pixel: st = evaluate(px + 0.5, py + 0.5) / 256 reduced to "
-                "[0, 1), derivatives = jacobian / 256; the same values go to every filter. OpenImageIO: TextureSystem "
-                "texture() with a texture handle, float .tx made by make_texture from our level 0, its MIP levels within %.2g "
-                "of ours, WrapPeriodic, InterpBilinear, conservative_filter at its default (on).\n",
-                worst_level_difference);
+    std::printf(
+        " ground pixels; sky pixels are skipped). Per pixel: st = evaluate(px + 0.5, py + 0.5) / 256 reduced to "
+        "[0, 1), derivatives = jacobian / 256; the same values go to every filter. OpenImageIO: TextureSystem "
+        "texture() with a texture handle, float .tx made by make_texture from our level 0, its MIP levels within %.2g "
+        "of ours, WrapPeriodic, InterpBilinear, conservative_filter at its default (on).\n",
+        worst_level_difference);
     std::fflush(stdout);
 }
 
@@ -545,10 +555,11 @@ void print_pixel_weight_table(const RunInfo& run, const std::vector<Texture>& te
         }
         std::printf("\n");
     }
-    std::printf("\nError: Q swept over [0, 1) in 2^22 steps; weight-map over a 4096² grid of the unit disc in (p, q). "
-                "Lookups/s: all %.0f ground pixels of the three views, min of %d passes. PSNR: pooled over the three views, "
-                "linear RGB clamped to [0, 1].\n",
-                lookups_per_pass, timings.repeat);
+    std::printf(
+        "\nError: Q swept over [0, 1) in 2^22 steps; weight-map over a 4096² grid of the unit disc in (p, q). "
+        "Lookups/s: all %.0f ground pixels of the three views, min of %d passes. PSNR: pooled over the three views, "
+        "linear RGB clamped to [0, 1].\n",
+        lookups_per_pass, timings.repeat);
     std::array<std::size_t, weights.size()> by_speed{};
     std::iota(by_speed.begin(), by_speed.end(), 0);
     std::sort(by_speed.begin(), by_speed.end(), [&](std::size_t a, std::size_t b) { return best_of(weights[a].second) < best_of(weights[b].second); });
@@ -571,12 +582,13 @@ void print_lookup_speed_table(const RunInfo& run, const Timings& timings) {
     std::printf("| filter | lookups/s | ns/lookup |\n|---|---|---|\n");
     for (const Method m : {Method::Nearest, Method::Bilinear, Method::Trilinear, Method::EwaTable, Method::OiioTrilinear, Method::OiioAniso})
         std::printf("| %s | %s | %.1f |\n", method_name(m), rate(lookups_per_pass, best_of(m)).c_str(), best_of(m) / lookups_per_pass * 1e9);
-    std::printf("\nRatios ours/OIIO (lookups/s): trilinear %.2f, EWA (default weight, table) vs OIIO aniso %.2f, EWA vs OIIO "
-                "trilinear %.2f. Texture %s, the %.0f ground pixels of the three views per pass, min of %d passes, all methods "
-                "alternating in the same run after one warm-up pass each (%.1f s).\n",
-                best_of(Method::OiioTrilinear) / best_of(Method::Trilinear), best_of(Method::OiioAniso) / best_of(Method::EwaTable),
-                best_of(Method::OiioTrilinear) / best_of(Method::EwaTable), timings.texture.c_str(), lookups_per_pass, timings.repeat,
-                timings.seconds);
+    std::printf(
+        "\nRatios ours/OIIO (lookups/s): trilinear %.2f, EWA (default weight, table) vs OIIO aniso %.2f, EWA vs OIIO "
+        "trilinear %.2f. Texture %s, the %.0f ground pixels of the three views per pass, min of %d passes, all methods "
+        "alternating in the same run after one warm-up pass each (%.1f s).\n",
+        best_of(Method::OiioTrilinear) / best_of(Method::Trilinear), best_of(Method::OiioAniso) / best_of(Method::EwaTable),
+        best_of(Method::OiioTrilinear) / best_of(Method::EwaTable), timings.texture.c_str(), lookups_per_pass, timings.repeat,
+        timings.seconds);
 }
 
 /// The filters tables 3a and 3b compare with the reference.
@@ -609,11 +621,12 @@ void print_psnr_table(const RunInfo& run, const std::vector<Texture>& textures, 
                 cases, met_oiio, cases);
     std::printf("Non-finite filtered pixels over the nine frames (counted as black):");
     for (std::size_t c = 0; c < compared.size(); ++c) std::printf("%s %s %zu", c ? "," : "", method_name(compared[c]), non_finite[c]);
-    std::printf(" (of %.0f).\n\nPSNR over the ground pixels, linear RGB clamped to [0, 1]. Reference: %d "
-                "N-rooks samples per pixel (x strata k/%d, y strata a random permutation, jittered; seed %llu), each mapped by "
-                "evaluate() and looked up with pyramid.bilinear(0, st), box-averaged over the samples below the horizon. EWA "
-                "is the default weight (table).\n",
-                lookups_per_pass * double(textures.size()), spp, spp, static_cast<unsigned long long>(seed));
+    std::printf(
+        " (of %.0f).\n\nPSNR over the ground pixels, linear RGB clamped to [0, 1]. Reference: %d "
+        "N-rooks samples per pixel (x strata k/%d, y strata a random permutation, jittered; seed %llu), each mapped by "
+        "evaluate() and looked up with pyramid.bilinear(0, st), box-averaged over the samples below the horizon. EWA "
+        "is the default weight (table).\n",
+        lookups_per_pass * double(textures.size()), spp, spp, static_cast<unsigned long long>(seed));
 }
 
 /// Table 3b: every filter's SSIM against the supersampled reference, per view and texture.
@@ -627,9 +640,10 @@ void print_ssim_table(const RunInfo& run, const std::vector<Texture>& textures, 
             for (const Method m : kCompared) std::printf(" %.4f |", ssim(views[v], frames.of(t, m)[v], frames.references[t][v]));
             std::printf("\n");
         }
-    std::printf("\nSSIM: Gaussian window (σ 1.5 px, radius 5), K1 0.01, K2 0.03, on the sRGB-encoded Rec. 709 luminance of the "
-                "clamped linear colour; window statistics over ground pixels only (weights renormalised), mean over the ground "
-                "pixels.\n");
+    std::printf(
+        "\nSSIM: Gaussian window (σ 1.5 px, radius 5), K1 0.01, K2 0.03, on the sRGB-encoded Rec. 709 luminance of the "
+        "clamped linear colour; window statistics over ground pixels only (weights renormalised), mean over the ground "
+        "pixels.\n");
 }
 
 /// Table 3c, a diagnostic: the PSNR of EWA with its footprint scaled, to see how much of EWA's error
@@ -656,9 +670,10 @@ void print_scaled_footprint_table(const RunInfo& run, const std::vector<Texture>
                         psnr(views[v], frames.of(t, Method::OiioAniso)[v], frames.references[t][v]));
         }
     }
-    std::printf("\nBoth derivatives multiplied by the scale before filter_texture (default weight, anisotropy 16): the pixel "
-                "model's Gaussian (σ ½ pixel at ×1) narrowed. ×0.58 gives it the variance of the reference's 1-pixel box "
-                "(1/12 px²), before the level's unit reconstruction variance is added. Non-finite pixels count as black.\n");
+    std::printf(
+        "\nBoth derivatives multiplied by the scale before filter_texture (default weight, anisotropy 16): the pixel "
+        "model's Gaussian (σ ½ pixel at ×1) narrowed. ×0.58 gives it the variance of the reference's 1-pixel box "
+        "(1/12 px²), before the level's unit reconstruction variance is added. Non-finite pixels count as black.\n");
 }
 
 /// The checks: OpenImageIO's conventions against ours where both must be level-0 bilinear, its
@@ -681,9 +696,10 @@ void print_checks(const std::vector<Texture>& textures, Oiio& oiio, const std::v
                     for (const double d : {a.r - b.r, a.g - b.g, a.b - b.b}) worst = std::max(worst, std::abs(d)), squared += d * d;
                     ++count;
                 }
-        std::printf("- Magnified pixels (longest derivative ≤ 1 texel; %zu over the three views and textures): OIIO trilinear vs "
-                    "our trilinear, max abs difference %.3g, PSNR %s dB.\n",
-                    count, worst, count ? format_number(10 * std::log10(3.0 * double(count) / squared)).c_str() : "n/a");
+        std::printf(
+            "- Magnified pixels (longest derivative ≤ 1 texel; %zu over the three views and textures): OIIO trilinear vs "
+            "our trilinear, max abs difference %.3g, PSNR %s dB.\n",
+            count, worst, count ? format_number(10 * std::log10(3.0 * double(count) / squared)).c_str() : "n/a");
         // The derivative convention: OIIO takes (dsdx, dtdx, dsdy, dtdy). Passing the Jacobian
         // transposed (dsdx, dsdy, dtdx, dtdy) gives another footprint; the right order must win.
         const std::size_t t = 2, v = 0;  // text at 15°: the most anisotropic footprints
@@ -691,21 +707,23 @@ void print_checks(const std::vector<Texture>& textures, Oiio& oiio, const std::v
         oiio.transposed = true;
         render(Method::OiioAniso, textures[t], oiio, views, swapped);
         oiio.transposed = false;
-        std::printf("- Derivative order (%s, %g°): OIIO aniso with (dsdx, dtdx, dsdy, dtdy) = (ux, vx, uy, vy)/256 %.2f dB, with "
-                    "the derivatives transposed %.2f dB.\n",
-                    textures[t].name.c_str(), views[v].elevation_deg, psnr(views[v], frames.of(t, Method::OiioAniso)[v], frames.references[t][v]),
-                    psnr(views[v], swapped[v], frames.references[t][v]));
+        std::printf(
+            "- Derivative order (%s, %g°): OIIO aniso with (dsdx, dtdx, dsdy, dtdy) = (ux, vx, uy, vy)/256 %.2f dB, with "
+            "the derivatives transposed %.2f dB.\n",
+            textures[t].name.c_str(), views[v].elevation_deg, psnr(views[v], frames.of(t, Method::OiioAniso)[v], frames.references[t][v]),
+            psnr(views[v], swapped[v], frames.references[t][v]));
     }
     for (std::size_t v = 0; v < views.size(); ++v)
         for (std::size_t t = 0; t < textures.size(); ++t) {
             const Frame& ewa = frames.of(t, Method::EwaTable)[v];
             const Frame& reference = frames.references[t][v];
             if (const std::size_t bad = non_finite_pixels(views[v], ewa); bad > 0)
-                std::printf("- Non-finite EWA pixels, %g° %s: %zu; over the other pixels EWA %.2f dB, trilinear %.2f dB, OIIO aniso "
-                            "%.2f dB.\n",
-                            views[v].elevation_deg, textures[t].name.c_str(), bad, psnr(views[v], ewa, reference, &ewa),
-                            psnr(views[v], frames.of(t, Method::Trilinear)[v], reference, &ewa),
-                            psnr(views[v], frames.of(t, Method::OiioAniso)[v], reference, &ewa));
+                std::printf(
+                    "- Non-finite EWA pixels, %g° %s: %zu; over the other pixels EWA %.2f dB, trilinear %.2f dB, OIIO aniso "
+                    "%.2f dB.\n",
+                    views[v].elevation_deg, textures[t].name.c_str(), bad, psnr(views[v], ewa, reference, &ewa),
+                    psnr(views[v], frames.of(t, Method::Trilinear)[v], reference, &ewa),
+                    psnr(views[v], frames.of(t, Method::OiioAniso)[v], reference, &ewa));
         }
 }
 
@@ -728,7 +746,8 @@ void write_frames(const std::string& frames_dir, const std::vector<Texture>& tex
                 std::string name;  // "EWA (weight-map)" -> "ewa_weight_map"
                 for (const char c : std::string(method_name(kAllMethods[m])))
                     if (std::isalnum(static_cast<unsigned char>(c))) name += char(std::tolower(static_cast<unsigned char>(c)));
-                    else if (!name.empty() && name.back() != '_') name += '_';
+                    else if (!name.empty() && name.back() != '_')
+                        name += '_';
                 if (!name.empty() && name.back() == '_') name.pop_back();
                 write(frames.filtered[t][m][v], stem + "_" + name);
             }
@@ -741,9 +760,10 @@ int main(int argc, char** argv) {
     std::string data_dir = "data", speed_texture = "bricks", frames_dir;
     int size = 512, spp = 256, repeat = 5;
     std::uint64_t seed = 1;
-    CLI::App app{"Texture filters on the flat tiled plane: weights, speed against OpenImageIO, quality against a "
-                 "supersampled reference",
-                 "reliefdf_bench_texture"};
+    CLI::App app{
+        "Texture filters on the flat tiled plane: weights, speed against OpenImageIO, quality against a "
+        "supersampled reference",
+        "reliefdf_bench_texture"};
     app.add_option("--data", data_dir, "Directory holding checker_color.png, bricks_color.png, text_color.png")->capture_default_str();
     app.add_option("--size", size, "Frame side, pixels")->capture_default_str()->check(CLI::Range(16, 4096));
     app.add_option("--spp", spp, "Reference samples per pixel (N rooks)")->capture_default_str()->check(CLI::Range(1, 4096));

@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
     };
     std::vector<double> direct_s, walker_s;
     timed_frame(direct_row), timed_frame(walked_row);  // warm-up
-    for (int k = 0; k < repeat; ++k) {  // alternating, so both see the same machine
+    for (int k = 0; k < repeat; ++k) {                 // alternating, so both see the same machine
         direct_s.push_back(timed_frame(direct_row));
         walker_s.push_back(timed_frame(walked_row));
     }

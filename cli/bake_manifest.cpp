@@ -47,7 +47,8 @@ json parse_manifest(std::istream& in, const std::string& where) {
     std::optional<std::string> repeated;
     const json::parser_callback_t collect_keys = [&](int, json::parse_event_t event, json& parsed) {
         if (event == json::parse_event_t::object_start) open_objects.emplace_back();
-        else if (event == json::parse_event_t::object_end) open_objects.pop_back();
+        else if (event == json::parse_event_t::object_end)
+            open_objects.pop_back();
         else if (event == json::parse_event_t::key && !open_objects.back().insert(parsed.get<std::string>()).second &&
                  !repeated)
             repeated = parsed.get<std::string>();
@@ -79,9 +80,9 @@ std::vector<std::string> entry_words(const json& entry, const std::vector<BakeFl
         const auto kind = kinds.find(key);
         if (kind == kinds.end())
             throw UsageError(where + ": unknown key '" + key + "' (expected input, output or a bake flag's name, e.g. slices)");
-        const bool fits = kind->second == FlagValue::Boolean ? value.is_boolean()
+        const bool fits = kind->second == FlagValue::Boolean  ? value.is_boolean()
                           : kind->second == FlagValue::Number ? value.is_number()
-                                                               : value.is_string();
+                                                              : value.is_string();
         if (!fits)
             throw UsageError(where + ": '" + key + "' is " + json_type(value) + ", expected " +
                              (kind->second == FlagValue::Boolean  ? "a boolean"

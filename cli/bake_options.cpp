@@ -14,14 +14,14 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
     };
     record(FlagValue::Text,
            command->add_option_function<std::string>(
-                  "--variant",
-                  [&flags](const std::string& text) {
-                      const BakeVariants v = *parse_bake_variants(text);
-                      flags.file.bake.variant = v.safe;
-                      flags.file.bake.unsafe = v.unsafe;
-                  },
-                  "Map variants to bake, comma-separated: donnelly, refined or both, plus donnelly_unsafe and "
-                  "refined_unsafe")
+                      "--variant",
+                      [&flags](const std::string& text) {
+                          const BakeVariants v = *parse_bake_variants(text);
+                          flags.file.bake.variant = v.safe;
+                          flags.file.bake.unsafe = v.unsafe;
+                      },
+                      "Map variants to bake, comma-separated: donnelly, refined or both, plus donnelly_unsafe and "
+                      "refined_unsafe")
                ->check(CLI::Validator(
                    [](const std::string& text) {
                        return parse_bake_variants(text) ? std::string()
@@ -45,7 +45,7 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
            command->add_flag("--invert", flags.file.invert, "The image stores depth (1 = deepest) instead of height"));
     record(FlagValue::Text,
            command->add_option_function<std::string>(
-                  "--wrap", [&flags](const std::string& text) { flags.file.wrap = *parse_wrap_mode(text); }, "Tiling at the borders")
+                      "--wrap", [&flags](const std::string& text) { flags.file.wrap = *parse_wrap_mode(text); }, "Tiling at the borders")
                ->check(CLI::IsMember({"repeat", "clamp"}))
                ->default_str(std::string(to_string(flags.file.wrap))));
     record(FlagValue::Boolean,
@@ -89,19 +89,19 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
                ->capture_default_str());
     record(FlagValue::Text,
            command->add_option_function<std::string>(
-                  "--cone-band-spacing",
-                  [&flags](const std::string& text) { flags.file.bake.cone_band_spacing = *parse_band_spacing(text); },
-                  "How the polar bands of the cone bins divide the cone: equal angles, or grazing (equal ratios of "
-                  "1/cos theta)")
+                      "--cone-band-spacing",
+                      [&flags](const std::string& text) { flags.file.bake.cone_band_spacing = *parse_band_spacing(text); },
+                      "How the polar bands of the cone bins divide the cone: equal angles, or grazing (equal ratios of "
+                      "1/cos theta)")
                ->check(CLI::Validator(
                    [](const std::string& text) { return parse_band_spacing(text) ? std::string() : "expected equal or grazing"; },
                    "{equal,grazing}"))
                ->default_str("equal"));
     record(FlagValue::Text,
            command->add_option_function<std::string>(
-                  "--lookup", [&flags](const std::string& text) { flags.file.bake.lookup = *parse_lookup(text); },
-                  "Refined and cone maps: the lookup their values are safe for (nearest: the voxel whose cell holds the "
-                  "point, tighter and one fetch)")
+                      "--lookup", [&flags](const std::string& text) { flags.file.bake.lookup = *parse_lookup(text); },
+                      "Refined and cone maps: the lookup their values are safe for (nearest: the voxel whose cell holds the "
+                      "point, tighter and one fetch)")
                ->check(CLI::Validator(
                    [](const std::string& text) { return parse_lookup(text) ? std::string() : "expected trilinear or nearest"; },
                    "{trilinear,nearest}"))

@@ -25,7 +25,9 @@ struct BakeFlags {
 };
 
 /// The JSON type a manifest gives a flag's value as.
-enum class FlagValue { Boolean, Number, Text };
+enum class FlagValue { Boolean,
+                       Number,
+                       Text };
 
 struct BakeFlag {
     std::string name;  ///< without the leading "--", e.g. "max-voxels"

@@ -35,10 +35,12 @@ inline void add_unverified_flag(CLI::App* command, VolumeReadOptions& options, I
         "Also read a .vdb without reliefdf's integrity trailer (another tool's, or an older reliefdf's)" +
         std::string(readers ? ", and images in any format OpenImageIO reads, not only " + checked_image_formats() : "") +
         "; unchecked bytes then reach OpenVDB's (and OpenImageIO's) parsers, and a damaged file can crash them";
-    command->add_flag_callback("--unverified", [&options, readers] {
-        options.allow_unverified_vdb = true;
-        if (readers) *readers = ImageReaders::Any;
-    }, help);
+    command->add_flag_callback(
+        "--unverified", [&options, readers] {
+            options.allow_unverified_vdb = true;
+            if (readers) *readers = ImageReaders::Any;
+        },
+        help);
 }
 
 std::function<int()> add_bake_command(CLI::App& app);

@@ -84,11 +84,9 @@ nlohmann::json to_json(const eval::Summary& s) {
     if (!s.steps_by_height.empty()) {
         nlohmann::json heights = nlohmann::json::array(), angles = nlohmann::json::array();
         for (const eval::Summary::HeightBin& bin : s.steps_by_height)
-            heights.push_back({{"min", bin.min}, {"max", std::isfinite(bin.max) ? nlohmann::json(bin.max) : nlohmann::json()},
-                               {"mean_steps", bin.mean_steps}});
+            heights.push_back({{"min", bin.min}, {"max", std::isfinite(bin.max) ? nlohmann::json(bin.max) : nlohmann::json()}, {"mean_steps", bin.mean_steps}});
         for (const eval::Summary::AngleBin& bin : s.by_angle)
-            angles.push_back({{"min_deg", bin.min_deg}, {"max_deg", bin.max_deg}, {"rays", bin.rays},
-                              {"mean_steps", bin.mean_steps}, {"mean_fetches", bin.mean_fetches}});
+            angles.push_back({{"min_deg", bin.min_deg}, {"max_deg", bin.max_deg}, {"rays", bin.rays}, {"mean_steps", bin.mean_steps}, {"mean_fetches", bin.mean_fetches}});
         j["steps_by_height"] = heights;
         j["by_angle"] = angles;
     }
@@ -156,9 +154,10 @@ void report_fixed(const CompareArgs& args, const std::vector<Method>& methods, s
         std::cout << j.dump(2) << "\n";
         return;
     }
-    std::printf("%d rays, exactly %d steps and no exact finish (POM: %d linear samples, relaxed cones: %d cone steps, "
-                "each then its own search), cone %g degrees, seed %u\n",
-                args.rays, args.steps, args.steps, args.steps, args.max_angle, args.seed);
+    std::printf(
+        "%d rays, exactly %d steps and no exact finish (POM: %d linear samples, relaxed cones: %d cone steps, "
+        "each then its own search), cone %g degrees, seed %u\n",
+        args.rays, args.steps, args.steps, args.steps, args.max_angle, args.seed);
     const int width = name_column_width(methods);
     std::printf("%-*s %12s %11s %10s %10s %10s %9s\n", width, "variant", "mean fetches", "mean error", "p50 error", "p99 error",
                 "max error", "past hit");
@@ -194,9 +193,10 @@ void report(const CompareArgs& args, const std::vector<Method>& methods, const s
     // wherever there are any.
     for (const auto& [name, v] : j["variants"].items())
         if (const long bound = v["bound"].get<long>(); bound > 0)
-            std::printf("%s: %ld rays gave up at the travel bound (%g relief depths of horizontal travel, --max-travel) "
-                        "without a hit: counted in the steps and fetches, not in the errors\n",
-                        name.c_str(), bound, args.max_travel);
+            std::printf(
+                "%s: %ld rays gave up at the travel bound (%g relief depths of horizontal travel, --max-travel) "
+                "without a hit: counted in the steps and fetches, not in the errors\n",
+                name.c_str(), bound, args.max_travel);
 }
 
 int run_compare(const CompareArgs& args) {

@@ -20,9 +20,7 @@ const float kGrey[3] = {0.6f, 0.6f, 0.6f};
 const float kBlack[3] = {0.1f, 0.1f, 0.1f};
 
 /// Okabe & Ito's colour-blind-safe palette.
-const float kPalette[][3] = {{0.00f, 0.45f, 0.70f}, {0.90f, 0.62f, 0.00f}, {0.00f, 0.62f, 0.45f},
-                             {0.84f, 0.37f, 0.00f}, {0.80f, 0.47f, 0.65f}, {0.34f, 0.71f, 0.91f},
-                             {0.94f, 0.89f, 0.26f}, {0.0f, 0.0f, 0.0f}};
+const float kPalette[][3] = {{0.00f, 0.45f, 0.70f}, {0.90f, 0.62f, 0.00f}, {0.00f, 0.62f, 0.45f}, {0.84f, 0.37f, 0.00f}, {0.80f, 0.47f, 0.65f}, {0.34f, 0.71f, 0.91f}, {0.94f, 0.89f, 0.26f}, {0.0f, 0.0f, 0.0f}};
 
 /// The canvas: the image and its label font.
 struct Canvas {

@@ -19,8 +19,7 @@
 namespace reliefdf::cli {
 
 void ramp(double t, float rgb[3]) {
-    static const float stops[5][3] = {{0.27f, 0.00f, 0.33f}, {0.23f, 0.32f, 0.55f}, {0.13f, 0.57f, 0.55f},
-                                      {0.37f, 0.79f, 0.38f}, {0.99f, 0.91f, 0.14f}};
+    static const float stops[5][3] = {{0.27f, 0.00f, 0.33f}, {0.23f, 0.32f, 0.55f}, {0.13f, 0.57f, 0.55f}, {0.37f, 0.79f, 0.38f}, {0.99f, 0.91f, 0.14f}};
     t = std::clamp(t, 0.0, 1.0) * 4;
     const int i = std::min(3, int(t));
     const double f = t - i;

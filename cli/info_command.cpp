@@ -71,15 +71,15 @@ int run_info(const InfoArgs& args) {
             const auto [lo, hi] = std::ranges::minmax(volume.horizon->values());
             j["horizon"] = {{"sectors", volume.horizon->sectors()},
                             {"min_elevation_deg", degrees(volume.horizon->min_elevation())},
-                            {"min_tangent", lo}, {"max_tangent", hi}};
+                            {"min_tangent", lo},
+                            {"max_tangent", hi}};
         } else {
             j["horizon"] = nullptr;
         }
         j["grids"] = nlohmann::json::array();
         for (const Grid& g : volume.grids) {
             const GridStats st = compute_stats(g);
-            j["grids"].push_back({{"name", g.name}, {"min", st.min}, {"max", st.max}, {"mean", st.mean},
-                                  {"safe", is_safe(g)}, {"parameters", to_json(g.parameters)}});
+            j["grids"].push_back({{"name", g.name}, {"min", st.min}, {"max", st.max}, {"mean", st.mean}, {"safe", is_safe(g)}, {"parameters", to_json(g.parameters)}});
         }
         std::cout << j.dump(2) << "\n";
         return 0;

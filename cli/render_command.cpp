@@ -259,8 +259,9 @@ std::function<int()> add_render_command(CLI::App& app) {
     cmd->add_option("-o,--output", args->output, "Output image: .png (8-bit sRGB) or .exr (linear float)")->required();
     add_unverified_flag(cmd, args->read, &args->color_readers);
     cmd->add_option("--color", args->color,
-                    "Colour texture, one copy per tile (" + checked_image_formats() + ", or with --unverified any format OpenImageIO reads; resampled to powers of two); "
-                    "default: white, shading only");
+                    "Colour texture, one copy per tile (" + checked_image_formats() +
+                        ", or with --unverified any format OpenImageIO reads; resampled to powers of two); "
+                        "default: white, shading only");
     cmd->add_option("--size", args->size, "Image size WxH")
         ->check(CLI::Validator([](const std::string& s) { return parse_size(s) ? std::string() : "expected WxH with 1 <= W, H <= 65536"; },
                                "WxH"))
@@ -272,20 +273,23 @@ std::function<int()> add_render_command(CLI::App& app) {
         ->capture_default_str();
     add_number(cmd, "--distance", args->distance, 0.01, 1000.0, "Camera distance from the tile's centre, in tile sizes")
         ->capture_default_str();
-    cmd->add_option_function<std::string>("--filter", [args](const std::string& text) { args->render.filter = *parse_render_filter(text); },
-                    "Texture filter: nearest, bilinear, trilinear, ewa or ewa-visibility (EWA without the texels relief hides)")
+    cmd->add_option_function<std::string>(
+           "--filter", [args](const std::string& text) { args->render.filter = *parse_render_filter(text); },
+           "Texture filter: nearest, bilinear, trilinear, ewa or ewa-visibility (EWA without the texels relief hides)")
         ->check(one_of(parse_render_filter, "nearest, bilinear, trilinear, ewa or ewa-visibility"))
         ->default_str(std::string(to_string(args->render.filter)));
-    cmd->add_option_function<std::string>("--variant", [args](const std::string& text) { args->render.trace.variant = *parse_trace_variant(text); },
-                    "Map the view rays step through: donnelly, refined or cones (missing grids fall back to donnelly)")
+    cmd->add_option_function<std::string>(
+           "--variant", [args](const std::string& text) { args->render.trace.variant = *parse_trace_variant(text); },
+           "Map the view rays step through: donnelly, refined or cones (missing grids fall back to donnelly)")
         ->check(one_of(parse_trace_variant, "donnelly, refined or cones"))
         ->default_str(std::string(to_string(args->render.trace.variant)));
     add_number(cmd, "--max-travel", args->render.trace.max_travel_depths, kMaxTravelDepthsRange,
                "A view ray's exact finish gives up once it has travelled this many relief depths horizontally without a "
                "hit (the pixel shows the background); also the bound of --shadows and ewa-visibility's traces")
         ->capture_default_str();
-    cmd->add_flag("--no-parallax", [args](std::int64_t) { args->render.parallax = false; },
-                  "Texture the flat top plane (normal mapping only)");
+    cmd->add_flag(
+        "--no-parallax", [args](std::int64_t) { args->render.parallax = false; },
+        "Texture the flat top plane (normal mapping only)");
     cmd->add_option("--light", args->light, "ELEV,AZIM of the light in degrees")
         ->delimiter(',')
         ->expected(2)
@@ -312,13 +316,14 @@ std::function<int()> add_render_command(CLI::App& app) {
     add_number(cmd, "--pixel-sigma", args->render.texture.pixel_sigma, 0.05, 4.0,
                "EWA: standard deviation of the pixel's Gaussian, pixels (cut off at twice it)")
         ->capture_default_str();
-    cmd->add_option_function<std::string>("--weight", [args](const std::string& text) { args->render.texture.weight = *parse_pixel_weight(text); },
-                    "EWA's Gaussian weight: exp, power8, table or weight-map")
+    cmd->add_option_function<std::string>(
+           "--weight", [args](const std::string& text) { args->render.texture.weight = *parse_pixel_weight(text); },
+           "EWA's Gaussian weight: exp, power8, table or weight-map")
         ->check(one_of(parse_pixel_weight, "exp, power8, table or weight-map"))
         ->default_str(std::string(to_string(args->render.texture.weight)));
     cmd->add_option_function<std::string>(
-        "--footprint", [args](const std::string& text) { args->render.footprint = *parse_footprint_source(text); },
-                    "Texture footprint under parallax: plane (the top plane's Jacobian) or neighbours (differences of neighbouring hits)")
+           "--footprint", [args](const std::string& text) { args->render.footprint = *parse_footprint_source(text); },
+           "Texture footprint under parallax: plane (the top plane's Jacobian) or neighbours (differences of neighbouring hits)")
         ->check(one_of(parse_footprint_source, "plane or neighbours"))
         ->default_str(std::string(to_string(args->render.footprint)));
     add_number(cmd, "--max-memory", args->max_memory_mib, kMaxMemoryMibRange,

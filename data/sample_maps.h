@@ -19,7 +19,6 @@
 
 namespace reliefdf::samples {
 
-
 inline double smoothstep(double e0, double e1, double x) {
     const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
     return t * t * (3 - 2 * t);
@@ -101,8 +100,7 @@ struct SampleMap {
 };
 
 /// In the order make_samples writes them.
-inline constexpr std::array<SampleMap, 4> kSampleMaps{{
-    {"bricks", bricks}, {"rocks", rocks}, {"studs", studs}, {"dunes", dunes}}};
+inline constexpr std::array<SampleMap, 4> kSampleMaps{{{"bricks", bricks}, {"rocks", rocks}, {"studs", studs}, {"dunes", dunes}}};
 
 /// nullptr when `name` is not a sample map.
 inline HeightFunction find_sample_map(std::string_view name) {
@@ -184,8 +182,7 @@ struct SampleTexture {
     ColorFunction color;
 };
 
-inline constexpr std::array<SampleTexture, 3> kSampleTextures{{
-    {"checker_color", checker_color}, {"bricks_color", bricks_color}, {"text_color", text_color}}};
+inline constexpr std::array<SampleTexture, 3> kSampleTextures{{{"checker_color", checker_color}, {"bricks_color", bricks_color}, {"text_color", text_color}}};
 
 /// The texture at the texel centres of a size x size tile as 8-bit sRGB, interleaved RGB.
 inline std::vector<std::uint8_t> render_rgb8(ColorFunction color, int size) {

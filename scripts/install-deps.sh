@@ -14,6 +14,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   libgtest-dev
   clang libfuzzer-14-dev libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets
+  clang-format-14                         # scripts/format.sh: the C++ style (.clang-format)
   python3-openvdb python3-numpy
   python3-dev python3-venv python3-pip    # the Python package: its extension module and the venv it is tested in
   time                                    # tests/bitflip_sweep.py measures peak memory with GNU time

@@ -128,6 +128,19 @@ if(NOT RELIEFDF_SANITIZE)
   set_tests_properties(bake.pinned_bytes PROPERTIES TIMEOUT 600 LABELS cli)
 endif()
 
+# Every C++ file git tracks follows .clang-format (scripts/format.sh applies it). Only in a git
+# checkout, and once: the sanitizer build's tree is the same.
+if(EXISTS ${PROJECT_SOURCE_DIR}/.git AND NOT RELIEFDF_SANITIZE)
+  find_program(RELIEFDF_CLANG_FORMAT clang-format-14)
+  find_program(RELIEFDF_GIT git)
+  if(RELIEFDF_CLANG_FORMAT AND RELIEFDF_GIT)
+    add_test(NAME format.clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+    set_tests_properties(format.clang_format PROPERTIES LABELS unit)
+  else()
+    reliefdf_missing_test_tool("clang-format-14 or git (the style check)")
+  endif()
+endif()
+
 # The committed sample data is reproducible from its generator.
 find_program(RELIEFDF_DATA_OIIOTOOL oiiotool)
 if(RELIEFDF_DATA_OIIOTOOL)

@@ -47,8 +47,8 @@ public:
     }
     /// A number as its bytes (native order: the cache never leaves the machine that wrote it).
     template <class T>
-        requires std::is_arithmetic_v<T> || std::is_enum_v<T>
-    Fnv1a64& value(T v) {
+    requires std::is_arithmetic_v<T> || std::is_enum_v<T>
+        Fnv1a64& value(T v) {
         return bytes(&v, sizeof v);
     }
     /// Length first, so that ("ab", "c") and ("a", "bc") differ.

@@ -136,7 +136,7 @@ TEST(BakeVolume, RejectsInconsistentOptions) {
     const HeightField field = field_of(test::random_map(6, 6, 2));
     BakeOptions o = options_for(BakeVariant::Donnelly, 4);
     EXPECT_THROW(bake_volume(field, o), std::invalid_argument);  // cones without the refined map
-    o = options_for(BakeVariant::Both, 3);  // 3 bins in 2 sectors
+    o = options_for(BakeVariant::Both, 3);                       // 3 bins in 2 sectors
     EXPECT_THROW(bake_volume(field, o), std::invalid_argument);
     o = options_for(BakeVariant::Both);
     o.depth_texels = kDepth / 2;  // the field's depths reach kDepth

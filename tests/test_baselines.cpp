@@ -115,10 +115,11 @@ struct Stats {
     }
     double rate(int n) const { return rays ? 100.0 * n / rays : 0; }
     void print(const std::string& label) const {
-        std::printf("  %-34s rays %5d  err mean %.5f p95 %.4f max %.4f  tunnelled %5.2f%%  skipped %5.2f%%  early %5.2f%%  "
-                    "unconverged %5.2f%%  fetches %.1f\n",
-                    label.c_str(), rays, mean_error(), percentile(0.95), percentile(1.0), rate(tunnelled), rate(skipped),
-                    rate(early), rate(unconverged), rays ? sum_fetches / rays : 0);
+        std::printf(
+            "  %-34s rays %5d  err mean %.5f p95 %.4f max %.4f  tunnelled %5.2f%%  skipped %5.2f%%  early %5.2f%%  "
+            "unconverged %5.2f%%  fetches %.1f\n",
+            label.c_str(), rays, mean_error(), percentile(0.95), percentile(1.0), rate(tunnelled), rate(skipped),
+            rate(early), rate(unconverged), rays ? sum_fetches / rays : 0);
     }
 };
 
@@ -341,9 +342,10 @@ TEST(RelaxedConeMap, MatchesTheBruteForceDefinition) {
             ++checked;
         }
     }
-    std::printf("relaxed cone map vs brute force: %d texels (%d capped), %d rays from the top of the axis; the narrowest exit "
-                "seen is at most %.3f%% outside the stored cone\n",
-                checked, capped, rays, 100 * worst);
+    std::printf(
+        "relaxed cone map vs brute force: %d texels (%d capped), %d rays from the top of the axis; the narrowest exit "
+        "seen is at most %.3f%% outside the stored cone\n",
+        checked, capped, rays, 100 * worst);
     EXPECT_GT(checked - capped, checked / 2);  // the check is mostly about real, uncapped cones
 }
 

@@ -142,7 +142,8 @@ RunResult run_program(const std::string& program, const std::vector<std::string>
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
     if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
-    else if (WIFSIGNALED(status)) result.exit_code = 128 + WTERMSIG(status);
+    else if (WIFSIGNALED(status))
+        result.exit_code = 128 + WTERMSIG(status);
     return result;
 }
 
@@ -232,7 +233,8 @@ std::string snapshot_difference(const std::map<std::string, std::string>& before
     for (const auto& [name, value] : after) {
         const auto old = before.find(name);
         if (old == before.end()) text += "  new:     " + name + "\n";
-        else if (old->second != value) text += "  changed: " + name + "\n";
+        else if (old->second != value)
+            text += "  changed: " + name + "\n";
     }
     for (const auto& [name, value] : before)
         if (!after.contains(name)) text += "  removed: " + name + "\n";
@@ -387,14 +389,17 @@ public:
         EXPECT_EQ(r.exit_code, expected_code) << "stderr: " << r.err;
         EXPECT_EQ(r.out, "") << "stdout must stay empty on failure";
         const std::string prefix = expected_code == kExitUsage ? "reliefdf: usage error: " : "reliefdf: error: ";
-        EXPECT_TRUE(r.err.starts_with(prefix)) << "stderr must start with '" << prefix << "', got:\n" << r.err;
-        EXPECT_TRUE(r.err.ends_with("\n")) << "stderr must end with a newline, got:\n" << r.err;
+        EXPECT_TRUE(r.err.starts_with(prefix)) << "stderr must start with '" << prefix << "', got:\n"
+                                               << r.err;
+        EXPECT_TRUE(r.err.ends_with("\n")) << "stderr must end with a newline, got:\n"
+                                           << r.err;
         EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "stderr must be exactly one line, got:\n"
                                                                    << r.err;
         EXPECT_EQ(r.err.find('\r'), std::string::npos) << "no carriage returns (progress bars) on stderr";
         EXPECT_GT(r.err.size(), prefix.size() + 1) << "the error line must say what is wrong";
         for (const std::string& m : mentions)
-            EXPECT_NE(r.err.find(m), std::string::npos) << "stderr should mention '" << m << "', got:\n" << r.err;
+            EXPECT_NE(r.err.find(m), std::string::npos) << "stderr should mention '" << m << "', got:\n"
+                                                        << r.err;
     }
 
     /// Runs a command that must fail and must not touch the test directory (`unprivileged`: see run).
@@ -405,7 +410,9 @@ public:
         expect_error(r, expected_code, mentions);
         const auto after = snapshot(dir_);
         EXPECT_TRUE(before == after) << "a failed run must leave the directory as it was (" << r.command
-                                     << "):\n" << snapshot_difference(before, after) << "now:\n" << list_names(after);
+                                     << "):\n"
+                                     << snapshot_difference(before, after) << "now:\n"
+                                     << list_names(after);
         return r;
     }
 
@@ -451,7 +458,8 @@ public:
         try {
             return json::parse(r.out);
         } catch (const std::exception& e) {
-            ADD_FAILURE() << "info --json printed no valid JSON (" << e.what() << "):\n" << r.out;
+            ADD_FAILURE() << "info --json printed no valid JSON (" << e.what() << "):\n"
+                          << r.out;
             return json::object();
         }
     }
@@ -459,7 +467,8 @@ public:
     /// The structural checks every `info --json` answer must pass, plus the shape the bake asked for.
     static void expect_info(const json& j, int width, int height, int slices, double depth, const std::string& wrap) {
         for (const char* key : {"width", "height", "slices", "depth_texels", "wrap", "grids"})
-            ASSERT_TRUE(j.contains(key)) << "info --json lacks '" << key << "':\n" << j.dump(2);
+            ASSERT_TRUE(j.contains(key)) << "info --json lacks '" << key << "':\n"
+                                         << j.dump(2);
         EXPECT_EQ(j["width"].get<int>(), width);
         EXPECT_EQ(j["height"].get<int>(), height);
         EXPECT_EQ(j["slices"].get<int>(), slices);
@@ -469,7 +478,8 @@ public:
         ASSERT_EQ(j["grids"].size(), 1u) << j.dump(2);
         const json& g = j["grids"][0];
         for (const char* key : {"name", "min", "max", "mean"})
-            ASSERT_TRUE(g.contains(key)) << "grid lacks '" << key << "':\n" << g.dump(2);
+            ASSERT_TRUE(g.contains(key)) << "grid lacks '" << key << "':\n"
+                                         << g.dump(2);
         EXPECT_EQ(g["name"].get<std::string>(), "donnelly");
         const double mn = g["min"].get<double>(), mx = g["max"].get<double>(), mean = g["mean"].get<double>();
         EXPECT_TRUE(std::isfinite(mn) && std::isfinite(mx) && std::isfinite(mean)) << g.dump(2);
@@ -545,15 +555,24 @@ std::string cmyk_4bit_tiled_tiff() {
     u32(kDirectoryAt);
     for (int s = 0; s < 4; ++s) u16(4);  // BitsPerSample, one per sample
     for (unsigned i = 0; i < kTileBytes; ++i) out += char(i * 37 & 0xff);
-    const std::vector<std::array<unsigned, 4>> entries = {  // tag, type (3 short, 4 long), count, value
-        {256, 3, 1, kSide}, {257, 3, 1, kSide}, {258, 3, 4, kBitsAt}, {259, 3, 1, 1}, {262, 3, 1, 5},
-        {277, 3, 1, 4},     {284, 3, 1, 1},     {322, 3, 1, kSide},   {323, 3, 1, kSide}, {324, 4, 1, kTileAt},
-        {325, 4, 1, kTileBytes}};
+    const std::vector<std::array<unsigned, 4>> entries = {// tag, type (3 short, 4 long), count, value
+                                                          {256, 3, 1, kSide},
+                                                          {257, 3, 1, kSide},
+                                                          {258, 3, 4, kBitsAt},
+                                                          {259, 3, 1, 1},
+                                                          {262, 3, 1, 5},
+                                                          {277, 3, 1, 4},
+                                                          {284, 3, 1, 1},
+                                                          {322, 3, 1, kSide},
+                                                          {323, 3, 1, kSide},
+                                                          {324, 4, 1, kTileAt},
+                                                          {325, 4, 1, kTileBytes}};
     u16(unsigned(entries.size()));
     for (const auto& [tag, type, count, value] : entries) {
         u16(tag), u16(type), u32(count);
         if (type == 3 && count == 1) u16(value), u16(0);
-        else u32(value);
+        else
+            u32(value);
     }
     u32(0);
     return out;
@@ -580,54 +599,38 @@ std::vector<FailureCase> bake_failures() {
     return {
         {.name = "RejectsAMissingInputFile",
          .args = {"bake", "nope.png", "-o", "out.vdb"},
-         .mentions = {"nope.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+         .mentions = {"nope.png"},
+         .never_written = {"out.vdb"},
+         .existing_output = "out.vdb"},
         {.name = "RejectsADanglingSymlinkAsInput",
          .setup = [](const CliTest& t) { fs::create_symlink(t.path("gone.png"), t.path("link.png")); },
          .args = {"bake", "link.png", "-o", "out.vdb"},
-         .mentions = {"link.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+         .mentions = {"link.png"},
+         .never_written = {"out.vdb"},
+         .existing_output = "out.vdb"},
         {.name = "RejectsAnUnreadableInputFile",
          .setup = [](const CliTest& t) {
              t.write_default_png();
              fs::permissions(t.path("in.png"), fs::perms::none);
          },
          .args = {"bake", "in.png", "-o", "out.vdb"},
-         .mentions = {"in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb", .unprivileged = true},
-        {.name = "RejectsADirectoryAsInput",
-         .setup = [](const CliTest& t) { fs::create_directory(t.path("in.png")); },
-         .args = {"bake", "in.png", "-o", "out.vdb"},
-         .mentions = {"in.png", "directory"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAnEmptyFile",
-         .setup = bytes("empty.png", ""),
-         .args = {"bake", "empty.png", "-o", "out.vdb"},
-         .mentions = {"empty.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsGarbageBytesNamedPng",
-         .setup = bytes("garbage.png", std::string("this is not an image at all; ") + std::string(200, '\x7f')),
-         .args = {"bake", "garbage.png", "-o", "out.vdb"},
-         .mentions = {"garbage.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsGarbageBytesNamedExr",
-         .setup = bytes("garbage.exr", std::string(300, '\x42')),
-         .args = {"bake", "garbage.exr", "-o", "out.vdb"},
-         .mentions = {"garbage.exr"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+         .mentions = {"in.png"},
+         .never_written = {"out.vdb"},
+         .existing_output = "out.vdb",
+         .unprivileged = true},
+        {.name = "RejectsADirectoryAsInput", .setup = [](const CliTest& t) { fs::create_directory(t.path("in.png")); }, .args = {"bake", "in.png", "-o", "out.vdb"}, .mentions = {"in.png", "directory"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAnEmptyFile", .setup = bytes("empty.png", ""), .args = {"bake", "empty.png", "-o", "out.vdb"}, .mentions = {"empty.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsGarbageBytesNamedPng", .setup = bytes("garbage.png", std::string("this is not an image at all; ") + std::string(200, '\x7f')), .args = {"bake", "garbage.png", "-o", "out.vdb"}, .mentions = {"garbage.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsGarbageBytesNamedExr", .setup = bytes("garbage.exr", std::string(300, '\x42')), .args = {"bake", "garbage.exr", "-o", "out.vdb"}, .mentions = {"garbage.exr"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // OpenImageIO would hand it to its DPX reader after the PNG reader refuses it.
-        {.name = "RejectsAnImageWhoseContentIsOfNoCheckedFormatWhateverItsExtension",
-         .setup = dpx_named("dpx-bytes.png"),
-         .args = {"bake", "dpx-bytes.png", "-o", "out.vdb"},
-         .mentions = {"dpx-bytes.png", "its content is none of PNG, JPEG", "--unverified"},
-         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsACmykTiffOfFewerThan8BitsBeforeItsReaderCorruptsTheHeap",
-         .setup = bytes("cmyk4.tif", cmyk_4bit_tiled_tiff()),
-         .args = {"bake", "cmyk4.tif", "-o", "out.vdb"},
-         .mentions = {"cmyk4.tif", "CMYK TIFF with fewer than 8 bits"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsACmykTiffOfFewerThan8BitsEvenUnverified",
-         .setup = bytes("cmyk4.tif", cmyk_4bit_tiled_tiff()),
-         .args = {"bake", "cmyk4.tif", "-o", "out.vdb", "--unverified"},
-         .mentions = {"cmyk4.tif", "CMYK TIFF with fewer than 8 bits"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsARunLengthCodedBmpBeforeItsReaderDecodesIt",
-         .setup = [](const CliTest& t) {
+        {.name = "RejectsAnImageWhoseContentIsOfNoCheckedFormatWhateverItsExtension", .setup = dpx_named("dpx-bytes.png"), .args = {"bake", "dpx-bytes.png", "-o", "out.vdb"}, .mentions = {"dpx-bytes.png", "its content is none of PNG, JPEG", "--unverified"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsACmykTiffOfFewerThan8BitsBeforeItsReaderCorruptsTheHeap", .setup = bytes("cmyk4.tif", cmyk_4bit_tiled_tiff()), .args = {"bake", "cmyk4.tif", "-o", "out.vdb"}, .mentions = {"cmyk4.tif", "CMYK TIFF with fewer than 8 bits"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsACmykTiffOfFewerThan8BitsEvenUnverified", .setup = bytes("cmyk4.tif", cmyk_4bit_tiled_tiff()), .args = {"bake", "cmyk4.tif", "-o", "out.vdb", "--unverified"}, .mentions = {"cmyk4.tif", "CMYK TIFF with fewer than 8 bits"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsARunLengthCodedBmpBeforeItsReaderDecodesIt", .setup = [](const CliTest& t) {
              t.write_image("rgb.bmp", 16, 16, 3, OIIO::TypeDesc::UINT8, noise(16 * 16 * 3));
              std::string bytes = read_bytes(t.path("rgb.bmp"));
              ASSERT_EQ(bytes.substr(28, 2), std::string("\x18\x00", 2));  // biBitCount 24
-             bytes.replace(30, 4, std::string("\x01\x00\x00\x00", 4));   // biCompression RLE8
+             bytes.replace(30, 4, std::string("\x01\x00\x00\x00", 4));    // biCompression RLE8
              // The pixels at bfOffBits (54 here) become one RLE8 end-of-bitmap: the reader decodes them
              // at open, and reads past its buffer afterwards.
              ASSERT_EQ(bytes.substr(10, 4), std::string("\x36\x00\x00\x00", 4));
@@ -636,9 +639,9 @@ std::vector<FailureCase> bake_failures() {
          },
          .args = {"bake", "rle8-24-bit.bmp", "-o", "out.vdb"},
          .mentions = {"rle8-24-bit.bmp", "a run-length coded BMP is not read"},
-         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAnExrHeightMapWhoseAttributeClaimsGigabytesBeforeAllocatingThem",
-         .setup = [](const CliTest& t) {
+         .never_written = {"out.vdb"},
+         .existing_output = "out.vdb"},
+        {.name = "RejectsAnExrHeightMapWhoseAttributeClaimsGigabytesBeforeAllocatingThem", .setup = [](const CliTest& t) {
              t.write_image("huge-attribute.exr", 8, 8, 1, OIIO::TypeDesc::FLOAT, std::vector<float>(64, 0.5f));
              std::string bytes = read_bytes(t.path("huge-attribute.exr"));
              const std::string key = std::string("compression") + '\0' + "compression" + '\0';
@@ -649,239 +652,126 @@ std::vector<FailureCase> bake_failures() {
          },
          .args = {"bake", "huge-attribute.exr", "-o", "out.vdb"},
          .mentions = {"huge-attribute.exr", "attribute 'compression' (compression) has size 1702887424, its type has 1"},
-         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAPngTruncatedInItsHeader",
-         .setup = [](const CliTest& t) {
+         .never_written = {"out.vdb"},
+         .existing_output = "out.vdb"},
+        {.name = "RejectsAPngTruncatedInItsHeader", .setup = [](const CliTest& t) {
              t.write_default_png("full.png");
              write_bytes(t.path("truncated.png"), read_bytes(t.path("full.png")).substr(0, 20));  // signature + part of IHDR
              fs::remove(t.path("full.png"));
          },
          .args = {"bake", "truncated.png", "-o", "out.vdb"},
-         .mentions = {"truncated.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+         .mentions = {"truncated.png"},
+         .never_written = {"out.vdb"},
+         .existing_output = "out.vdb"},
         // Valid header, image data cut in half. libpng prints its own message on stderr unless silenced.
-        {.name = "RejectsAPngTruncatedInItsPixels",
-         .setup = truncated("truncated.png", OIIO::TypeDesc::UINT8, 1, 0.5),
-         .args = {"bake", "truncated.png", "-o", "out.vdb"},
-         .mentions = {"truncated.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAPngTruncatedInItsPixels", .setup = truncated("truncated.png", OIIO::TypeDesc::UINT8, 1, 0.5), .args = {"bake", "truncated.png", "-o", "out.vdb"}, .mentions = {"truncated.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // libjpeg only warns and pads a truncated scan with grey; that must not become a height map.
-        {.name = "RejectsATruncatedJpeg",
-         .setup = truncated("truncated.jpg", OIIO::TypeDesc::UINT8, 3, 0.5),
-         .args = {"bake", "truncated.jpg", "-o", "out.vdb"},
-         .mentions = {"truncated.jpg"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsATruncatedTiff",
-         .setup = truncated("truncated.tif", OIIO::TypeDesc::FLOAT, 1, 0.5),
-         .args = {"bake", "truncated.tif", "-o", "out.vdb"},
-         .mentions = {"truncated.tif"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsATruncatedExr",
-         .setup = truncated("truncated.exr", OIIO::TypeDesc::FLOAT, 1, 0.5),
-         .args = {"bake", "truncated.exr", "-o", "out.vdb"},
-         .mentions = {"truncated.exr"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsATruncatedJpeg", .setup = truncated("truncated.jpg", OIIO::TypeDesc::UINT8, 3, 0.5), .args = {"bake", "truncated.jpg", "-o", "out.vdb"}, .mentions = {"truncated.jpg"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsATruncatedTiff", .setup = truncated("truncated.tif", OIIO::TypeDesc::FLOAT, 1, 0.5), .args = {"bake", "truncated.tif", "-o", "out.vdb"}, .mentions = {"truncated.tif"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsATruncatedExr", .setup = truncated("truncated.exr", OIIO::TypeDesc::FLOAT, 1, 0.5), .args = {"bake", "truncated.exr", "-o", "out.vdb"}, .mentions = {"truncated.exr"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // OIIO 2.4 opens this and reports a 0x0 image; the loader must refuse it.
-        {.name = "RejectsAZeroSizedPgm",
-         .setup = bytes("zero.pgm", "P5\n0 0\n255\n"),
-         .args = {"bake", "zero.pgm", "-o", "out.vdb"},
-         .mentions = {"zero.pgm"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAZeroWidthPgm",
-         .setup = bytes("zero.pgm", "P5\n0 4\n255\n"),
-         .args = {"bake", "zero.pgm", "-o", "out.vdb"},
-         .mentions = {"zero.pgm"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAPgmHeaderWithoutPixels",
-         .setup = bytes("nodata.pgm", "P5\n4 4\n255\n"),
-         .args = {"bake", "nodata.pgm", "-o", "out.vdb"},
-         .mentions = {"nodata.pgm"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsANanSampleInAnExrAndSaysWhere",
-         .setup = float_with("nan.exr", kNan),
-         .args = {"bake", "nan.exr", "-o", "out.vdb"},
-         .mentions = {"nan.exr", "non-finite", "(3, 2)"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsANanSampleInATiffAndSaysWhere",
-         .setup = float_with("nan.tif", kNan, 0, 7),
-         .args = {"bake", "nan.tif", "-o", "out.exr"},
-         .mentions = {"nan.tif", "non-finite", "(0, 7)"}, .never_written = {"out.exr"}, .existing_output = "out.exr"},
-        {.name = "RejectsAPositiveInfiniteSampleInAnExr",
-         .setup = float_with("inf.exr", kInf),
-         .args = {"bake", "inf.exr", "-o", "out.vdb"},
-         .mentions = {"inf.exr", "non-finite"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsANegativeInfiniteSampleInATiff",
-         .setup = float_with("ninf.tif", -kInf),
-         .args = {"bake", "ninf.tif", "-o", "out.vdb"},
-         .mentions = {"ninf.tif", "non-finite"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsASampleAboveOneInAnExr",
-         .setup = float_with("high.exr", 1.5f),
-         .args = {"bake", "high.exr", "-o", "out.vdb"},
-         .mentions = {"high.exr", "outside [0, 1]"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAnRgbPixelOutOfRangeWhoseLuminanceIsInRange",
-         .setup =
-             [](const CliTest& t) {
-                 std::vector<float> rgb(8 * 8 * 3, 0.5f);
-                 rgb[3 * (2 * 8 + 3) + 0] = 2.0f;  // (2, -0.5, 0.5): luminance 0.104
-                 rgb[3 * (2 * 8 + 3) + 1] = -0.5f;
-                 t.write_image("rgb.exr", 8, 8, 3, OIIO::TypeDesc::FLOAT, rgb);
-             },
+        {.name = "RejectsAZeroSizedPgm", .setup = bytes("zero.pgm", "P5\n0 0\n255\n"), .args = {"bake", "zero.pgm", "-o", "out.vdb"}, .mentions = {"zero.pgm"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAZeroWidthPgm", .setup = bytes("zero.pgm", "P5\n0 4\n255\n"), .args = {"bake", "zero.pgm", "-o", "out.vdb"}, .mentions = {"zero.pgm"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAPgmHeaderWithoutPixels", .setup = bytes("nodata.pgm", "P5\n4 4\n255\n"), .args = {"bake", "nodata.pgm", "-o", "out.vdb"}, .mentions = {"nodata.pgm"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsANanSampleInAnExrAndSaysWhere", .setup = float_with("nan.exr", kNan), .args = {"bake", "nan.exr", "-o", "out.vdb"}, .mentions = {"nan.exr", "non-finite", "(3, 2)"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsANanSampleInATiffAndSaysWhere", .setup = float_with("nan.tif", kNan, 0, 7), .args = {"bake", "nan.tif", "-o", "out.exr"}, .mentions = {"nan.tif", "non-finite", "(0, 7)"}, .never_written = {"out.exr"}, .existing_output = "out.exr"},
+        {.name = "RejectsAPositiveInfiniteSampleInAnExr", .setup = float_with("inf.exr", kInf), .args = {"bake", "inf.exr", "-o", "out.vdb"}, .mentions = {"inf.exr", "non-finite"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsANegativeInfiniteSampleInATiff", .setup = float_with("ninf.tif", -kInf), .args = {"bake", "ninf.tif", "-o", "out.vdb"}, .mentions = {"ninf.tif", "non-finite"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsASampleAboveOneInAnExr", .setup = float_with("high.exr", 1.5f), .args = {"bake", "high.exr", "-o", "out.vdb"}, .mentions = {"high.exr", "outside [0, 1]"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAnRgbPixelOutOfRangeWhoseLuminanceIsInRange", .setup = [](const CliTest& t) {
+             std::vector<float> rgb(8 * 8 * 3, 0.5f);
+             rgb[3 * (2 * 8 + 3) + 0] = 2.0f;  // (2, -0.5, 0.5): luminance 0.104
+             rgb[3 * (2 * 8 + 3) + 1] = -0.5f;
+             t.write_image("rgb.exr", 8, 8, 3, OIIO::TypeDesc::FLOAT, rgb);
+         },
          .args = {"bake", "rgb.exr", "-o", "out.vdb"},
-         .mentions = {"rgb.exr", "outside [0, 1]", "(3, 2)"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+         .mentions = {"rgb.exr", "outside [0, 1]", "(3, 2)"},
+         .never_written = {"out.vdb"},
+         .existing_output = "out.vdb"},
         // A TGA header has no checksum: 8 x 8 pixels re-labelled 65535 x 16000 (1.05e9 pixels, under
         // the default --max-voxels) in a file of a few hundred bytes.
-        {.name = "RejectsAHeaderClaimingFarMorePixelsThanTheFileCanHold",
-         .setup =
-             [](const CliTest& t) {
-                 t.write_image("small.tga", 8, 8, 1, OIIO::TypeDesc::UINT8, noise(64));
-                 std::string bytes = read_bytes(t.path("small.tga"));
-                 ASSERT_GT(bytes.size(), 16u);
-                 bytes[12] = char(0xFF), bytes[13] = char(0xFF);  // width 65535, little-endian
-                 bytes[14] = char(0x80), bytes[15] = char(0x3E);  // height 16000
-                 write_bytes(t.path("bomb.tga"), bytes);
-             },
+        {.name = "RejectsAHeaderClaimingFarMorePixelsThanTheFileCanHold", .setup = [](const CliTest& t) {
+             t.write_image("small.tga", 8, 8, 1, OIIO::TypeDesc::UINT8, noise(64));
+             std::string bytes = read_bytes(t.path("small.tga"));
+             ASSERT_GT(bytes.size(), 16u);
+             bytes[12] = char(0xFF), bytes[13] = char(0xFF);  // width 65535, little-endian
+             bytes[14] = char(0x80), bytes[15] = char(0x3E);  // height 16000
+             write_bytes(t.path("bomb.tga"), bytes);
+         },
          .args = {"bake", "bomb.tga", "--resize", "64x64", "-o", "out.vdb"},
-         .mentions = {"bomb.tga", "65535x16000", "damaged"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsADeviceThatNeverEnds",
-         .args = {"bake", "/dev/zero", "-o", "out.vdb"},
-         .mentions = {"/dev/zero", "not a regular file"}, .never_written = {"out.vdb"}},
-        {.name = "RejectsANegativeSampleInATiff",
-         .setup = float_with("low.tif", -0.25f),
-         .args = {"bake", "low.tif", "-o", "out.vdb"},
-         .mentions = {"low.tif", "outside [0, 1]"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsANanInTheSelectedChannel",
-         .setup = float_with("two.exr", kNan, 1, 1, 2, 1),
-         .args = {"bake", "two.exr", "--channel", "1", "-o", "out.vdb"},
-         .mentions = {"two.exr", "non-finite"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAChannelBeyondAGreyImage",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "--channel", "3", "-o", "out.vdb"},
-         .mentions = {"channel 3", "in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAChannelBeyondAnRgbImage",
-         .setup = [](const CliTest& t) { t.write_image("rgb.png", 8, 8, 3, OIIO::TypeDesc::UINT8, checker(8, 8, 3)); },
-         .args = {"bake", "rgb.png", "--channel", "3", "-o", "out.vdb"},
-         .mentions = {"channel 3", "rgb.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+         .mentions = {"bomb.tga", "65535x16000", "damaged"},
+         .never_written = {"out.vdb"},
+         .existing_output = "out.vdb"},
+        {.name = "RejectsADeviceThatNeverEnds", .args = {"bake", "/dev/zero", "-o", "out.vdb"}, .mentions = {"/dev/zero", "not a regular file"}, .never_written = {"out.vdb"}},
+        {.name = "RejectsANegativeSampleInATiff", .setup = float_with("low.tif", -0.25f), .args = {"bake", "low.tif", "-o", "out.vdb"}, .mentions = {"low.tif", "outside [0, 1]"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsANanInTheSelectedChannel", .setup = float_with("two.exr", kNan, 1, 1, 2, 1), .args = {"bake", "two.exr", "--channel", "1", "-o", "out.vdb"}, .mentions = {"two.exr", "non-finite"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAChannelBeyondAGreyImage", .setup = default_png(), .args = {"bake", "in.png", "--channel", "3", "-o", "out.vdb"}, .mentions = {"channel 3", "in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAChannelBeyondAnRgbImage", .setup = [](const CliTest& t) { t.write_image("rgb.png", 8, 8, 3, OIIO::TypeDesc::UINT8, checker(8, 8, 3)); }, .args = {"bake", "rgb.png", "--channel", "3", "-o", "out.vdb"}, .mentions = {"channel 3", "rgb.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
 
         // The memory guard. The default PNG is 16 x 16, so 16 x 16 x 16 = 4096 voxels.
-        {.name = "RefusesAVolumeOverMaxVoxels",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "--max-voxels", "4095", "-o", "out.vdb"},
-         .mentions = {"--max-voxels", "4096"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RefusesAVolumeOverMaxVoxels", .setup = default_png(), .args = {"bake", "in.png", "--max-voxels", "4095", "-o", "out.vdb"}, .mentions = {"--max-voxels", "4096"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         {.name = "RefusesAResizedVolumeOverMaxVoxels",  // resized to 32 x 32 x 4 = 4096 voxels
          .setup = default_png(),
          .args = {"bake", "in.png", "--resize", "32x32", "--slices", "4", "--max-voxels", "4095", "-o", "out.vdb"},
-         .mentions = {"--max-voxels", "32x32x4"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        // 16 x 16 x 4 = 1024 voxels, in donnelly, refined and 8 cone grids: 10240.
-        {.name = "RefusesConeMapsThatTakeTheVolumeOverMaxVoxels",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "--resize", "16x16", "--slices", "4", "--variant", "both", "--cones", "8",
-                  "--max-voxels", "10000", "-o", "out.vdb"},
-         .mentions = {"--max-voxels", "16x16x4 in 10 grids has 10240 voxels"}, .never_written = {"out.vdb"},
+         .mentions = {"--max-voxels", "32x32x4"},
+         .never_written = {"out.vdb"},
          .existing_output = "out.vdb"},
+        // 16 x 16 x 4 = 1024 voxels, in donnelly, refined and 8 cone grids: 10240.
+        {.name = "RefusesConeMapsThatTakeTheVolumeOverMaxVoxels", .setup = default_png(), .args = {"bake", "in.png", "--resize", "16x16", "--slices", "4", "--variant", "both", "--cones", "8", "--max-voxels", "10000", "-o", "out.vdb"}, .mentions = {"--max-voxels", "16x16x4 in 10 grids has 10240 voxels"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // 256 x 256 x 32 = 2^21 voxels: far under --max-voxels, but the refined bake's working set
         // (bake_peak_bytes: 2.5 + 4.5 floats per voxel) makes its peak about 56 MiB.
-        {.name = "RefusesARefinedBakeWhoseWorkingSetExceedsMaxMemory",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "--resize", "256x256", "--slices", "32", "--variant", "refined", "--max-memory", "50",
-                  "-o", "out.vdb"},
-         .mentions = {"256x256x32 (refined) needs about 56 MiB, more than --max-memory 50 MiB"},
-         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RefusesARefinedBakeWhoseWorkingSetExceedsMaxMemory", .setup = default_png(), .args = {"bake", "in.png", "--resize", "256x256", "--slices", "32", "--variant", "refined", "--max-memory", "50", "-o", "out.vdb"}, .mentions = {"256x256x32 (refined) needs about 56 MiB, more than --max-memory 50 MiB"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // The 256-pixel source is loaded before it is resized to 4 x 4 x 1 = 16 voxels.
-        {.name = "RefusesASourceImageOverMaxVoxels",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "--resize", "4x4", "--slices", "1", "--max-voxels", "100", "-o", "out.vdb"},
-         .mentions = {"--max-voxels", "in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RefusesASourceImageOverMaxVoxels", .setup = default_png(), .args = {"bake", "in.png", "--resize", "4x4", "--slices", "1", "--max-voxels", "100", "-o", "out.vdb"}, .mentions = {"--max-voxels", "in.png"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // 16 x 16 x 4 = 1024 voxels and a 16 x 16 x 64 horizon map: 17408.
-        {.name = "RefusesAHorizonMapThatTakesTheVolumeOverMaxVoxels",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "--slices", "4", "--horizon", "64", "--max-voxels", "17407", "-o", "out.vdb"},
-         .mentions = {"--max-voxels", "16x16x4 with a 64-sector horizon map has 17408 voxels"},
-         .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAHorizonMapOfThreeAzimuths",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "--horizon", "3", "-o", "out.vdb"}, .exit_code = kExitUsage,
-         .mentions = {"--horizon"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
-        {.name = "RejectsAHorizonElevationWithoutAHorizonMap",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "--horizon-min-elevation", "5", "-o", "out.vdb"}, .exit_code = kExitUsage,
-         .mentions = {"--horizon-min-elevation needs --horizon"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RefusesAHorizonMapThatTakesTheVolumeOverMaxVoxels", .setup = default_png(), .args = {"bake", "in.png", "--slices", "4", "--horizon", "64", "--max-voxels", "17407", "-o", "out.vdb"}, .mentions = {"--max-voxels", "16x16x4 with a 64-sector horizon map has 17408 voxels"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAHorizonMapOfThreeAzimuths", .setup = default_png(), .args = {"bake", "in.png", "--horizon", "3", "-o", "out.vdb"}, .exit_code = kExitUsage, .mentions = {"--horizon"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsAHorizonElevationWithoutAHorizonMap", .setup = default_png(), .args = {"bake", "in.png", "--horizon-min-elevation", "5", "-o", "out.vdb"}, .exit_code = kExitUsage, .mentions = {"--horizon-min-elevation needs --horizon"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
         // A 20-byte file claiming 70000 x 70000 pixels: refused from the header, before any allocation.
-        {.name = "RefusesHugeHeaderDimensionsUnderTheDefaultGuard",
-         .setup = bytes("huge.pgm", "P5\n70000 70000\n255\n"),
-         .args = {"bake", "huge.pgm", "-o", "out.vdb"},
-         .mentions = {"--max-voxels"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RefusesHugeHeaderDimensionsUnderTheDefaultGuard", .setup = bytes("huge.pgm", "P5\n70000 70000\n255\n"), .args = {"bake", "huge.pgm", "-o", "out.vdb"}, .mentions = {"--max-voxels"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
 
         // Output paths.
-        {.name = "RejectsAnOutputInAMissingDirectory",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "-o", "nodir/out.vdb"},
-         .mentions = {"nodir"}, .never_written = {"nodir"}},
-        {.name = "RejectsAnOutputWhoseParentIsAFile",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "-o", "in.png/out.vdb"},
-         .mentions = {"in.png/out.vdb"}, .never_written = {"in.png/out.vdb"}},
-        {.name = "RejectsAnOutputThatIsADirectoryWithAVolumeExtension",
-         .setup = [](const CliTest& t) {
+        {.name = "RejectsAnOutputInAMissingDirectory", .setup = default_png(), .args = {"bake", "in.png", "-o", "nodir/out.vdb"}, .mentions = {"nodir"}, .never_written = {"nodir"}},
+        {.name = "RejectsAnOutputWhoseParentIsAFile", .setup = default_png(), .args = {"bake", "in.png", "-o", "in.png/out.vdb"}, .mentions = {"in.png/out.vdb"}, .never_written = {"in.png/out.vdb"}},
+        {.name = "RejectsAnOutputThatIsADirectoryWithAVolumeExtension", .setup = [](const CliTest& t) {
              t.write_default_png();
              fs::create_directory(t.path("out.vdb"));
          },
          .args = {"bake", "in.png", "-o", "out.vdb"},
          .mentions = {"out.vdb", "directory"}},  // never_written: the snapshot shows the directory stays empty
-        {.name = "RejectsAnOutputThatIsADirectory",
-         .setup = [](const CliTest& t) {
+        {.name = "RejectsAnOutputThatIsADirectory", .setup = [](const CliTest& t) {
              t.write_default_png();
              fs::create_directory(t.path("outdir"));
          },
          .args = {"bake", "in.png", "-o", "outdir"},
          .mentions = {"outdir", "directory"}},
-        {.name = "RejectsAnOutputThatIsADirectoryWithATrailingSlash",
-         .setup = [](const CliTest& t) {
+        {.name = "RejectsAnOutputThatIsADirectoryWithATrailingSlash", .setup = [](const CliTest& t) {
              t.write_default_png();
              fs::create_directory(t.path("outdir"));
          },
          .args = {"bake", "in.png", "-o", "outdir/"},
          .mentions = {"outdir", "directory"}},
-        {.name = "RejectsAnOutputInAnUnwritableDirectory",
-         .setup = [](const CliTest& t) {
+        {.name = "RejectsAnOutputInAnUnwritableDirectory", .setup = [](const CliTest& t) {
              t.write_default_png();
              fs::create_directory(t.path("ro"));
              fs::permissions(t.path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
          },
          .args = {"bake", "in.png", "-o", "ro/out.vdb"},
-         .mentions = {"ro/out.vdb"}, .never_written = {"ro/out.vdb"}, .unprivileged = true},
+         .mentions = {"ro/out.vdb"},
+         .never_written = {"ro/out.vdb"},
+         .unprivileged = true},
         // /proc refuses new files even to root: the bake runs, then the write fails.
-        {.name = "RejectsAnOutputWhereNoFileCanBeCreated",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "-o", "/proc/reliefdf-test-out.vdb"},
-         .mentions = {"/proc/reliefdf-test-out.vdb"}, .never_written = {"/proc/reliefdf-test-out.vdb"},
-         .skip = [] { return fs::is_directory("/proc/self") ? "" : "no /proc"; }},
-        {.name = "RejectsAPngOutputExtension",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "-o", "out.png"},
-         .exit_code = kExitUsage,
-         .mentions = {".png", "out.png"}, .never_written = {"out.png"}, .existing_output = "out.png"},
-        {.name = "RejectsAnOutputWithoutExtension",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "-o", "out"},
-         .exit_code = kExitUsage,
-         .mentions = {"'out'"}, .never_written = {"out"}, .existing_output = "out"},
-        {.name = "RejectsADoubleOutputExtension",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "-o", "out.vdb.bak"},
-         .exit_code = kExitUsage,
-         .mentions = {".bak"}, .never_written = {"out.vdb.bak"}, .existing_output = "out.vdb.bak"},
+        {.name = "RejectsAnOutputWhereNoFileCanBeCreated", .setup = default_png(), .args = {"bake", "in.png", "-o", "/proc/reliefdf-test-out.vdb"}, .mentions = {"/proc/reliefdf-test-out.vdb"}, .never_written = {"/proc/reliefdf-test-out.vdb"}, .skip = [] { return fs::is_directory("/proc/self") ? "" : "no /proc"; }},
+        {.name = "RejectsAPngOutputExtension", .setup = default_png(), .args = {"bake", "in.png", "-o", "out.png"}, .exit_code = kExitUsage, .mentions = {".png", "out.png"}, .never_written = {"out.png"}, .existing_output = "out.png"},
+        {.name = "RejectsAnOutputWithoutExtension", .setup = default_png(), .args = {"bake", "in.png", "-o", "out"}, .exit_code = kExitUsage, .mentions = {"'out'"}, .never_written = {"out"}, .existing_output = "out"},
+        {.name = "RejectsADoubleOutputExtension", .setup = default_png(), .args = {"bake", "in.png", "-o", "out.vdb.bak"}, .exit_code = kExitUsage, .mentions = {".bak"}, .never_written = {"out.vdb.bak"}, .existing_output = "out.vdb.bak"},
 
         // Usage errors (the bad flag values are the CliBadFlag table).
-        {.name = "RequiresAnOutput",
-         .setup = default_png(),
-         .args = {"bake", "in.png"},
-         .exit_code = kExitUsage,
-         .mentions = {"--output"}, .never_written = {"in.vdb", "in.exr"}},
-        {.name = "RequiresAValueAfterO",
-         .setup = default_png(),
-         .args = {"bake", "in.png", "-o"},
-         .exit_code = kExitUsage,
-         .mentions = {"-o"}, .never_written = {"in.vdb", "in.exr"}},
-        {.name = "RequiresAnInput",
-         .args = {"bake", "-o", "out.vdb"},
-         .exit_code = kExitUsage,
-         .mentions = {"input"}, .never_written = {"out.vdb"}},
+        {.name = "RequiresAnOutput", .setup = default_png(), .args = {"bake", "in.png"}, .exit_code = kExitUsage, .mentions = {"--output"}, .never_written = {"in.vdb", "in.exr"}},
+        {.name = "RequiresAValueAfterO", .setup = default_png(), .args = {"bake", "in.png", "-o"}, .exit_code = kExitUsage, .mentions = {"-o"}, .never_written = {"in.vdb", "in.exr"}},
+        {.name = "RequiresAnInput", .args = {"bake", "-o", "out.vdb"}, .exit_code = kExitUsage, .mentions = {"input"}, .never_written = {"out.vdb"}},
         // Flags are checked before any file is opened.
-        {.name = "ReportsAUsageErrorBeforeAMissingInput",
-         .args = {"bake", "nope.png", "--slices", "0", "-o", "out.vdb"},
-         .exit_code = kExitUsage,
-         .mentions = {"--slices"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "ReportsAUsageErrorBeforeAMissingInput", .args = {"bake", "nope.png", "--slices", "0", "-o", "out.vdb"}, .exit_code = kExitUsage, .mentions = {"--slices"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
     };
 }
 
@@ -928,8 +818,7 @@ std::vector<FailureCase> info_failures() {
          },
          .args = {"info", "old.vdb"},
          .mentions = {"'old.vdb' has no reliefdf integrity trailer", "--unverified"}},
-        {.name = "RejectsAVdbWithOneFlippedBitBeforeOpenVdbParsesIt",
-         .setup = [](const CliTest& t) {
+        {.name = "RejectsAVdbWithOneFlippedBitBeforeOpenVdbParsesIt", .setup = [](const CliTest& t) {
              t.write_default_png();
              t.expect_bake({"in.png", "--variant", "both"}, "out.vdb");
              std::string bytes = read_bytes(t.path("out.vdb"));
@@ -939,8 +828,7 @@ std::vector<FailureCase> info_failures() {
          .args = {"info", "flipped.vdb"},
          .mentions = {"'flipped.vdb' is damaged"}},
         {.name = "RequiresAFile", .args = {"info"}, .exit_code = kExitUsage, .mentions = {"file"}},
-        {.name = "RejectsAnUnknownFlag",
-         .setup = [](const CliTest& t) {
+        {.name = "RejectsAnUnknownFlag", .setup = [](const CliTest& t) {
              t.write_default_png();
              t.expect_bake({"in.png"}, "out.vdb");
          },
@@ -973,35 +861,18 @@ std::vector<FailureCase> compare_failures() {
          .mentions = {"'flipped.vdb' is damaged"},
          .never_written = {"heat-donnelly.png"}},
         {.name = "RejectsZeroRays", .args = {"compare", "x.vdb", "--rays", "0"}, .exit_code = kExitUsage, .mentions = {"--rays"}},
-        {.name = "RejectsAPlotThatIsNoPng",
-         .args = {"compare", "x.vdb", "--plot", "plot.txt"},
-         .exit_code = kExitUsage,
-         .mentions = {"--plot"}, .never_written = {"plot.txt"}},
-        {.name = "RejectsPomSamplesWithTheMinimumAboveTheMaximum",
-         .args = {"compare", "x.vdb", "--pom-samples", "50,8"},
-         .exit_code = kExitUsage,
-         .mentions = {"--pom-samples"}},
-        {.name = "RejectsZeroPomSamples",
-         .args = {"compare", "x.vdb", "--pom-samples", "0,8"},
-         .exit_code = kExitUsage,
-         .mentions = {"--pom-samples"}},
+        {.name = "RejectsAPlotThatIsNoPng", .args = {"compare", "x.vdb", "--plot", "plot.txt"}, .exit_code = kExitUsage, .mentions = {"--plot"}, .never_written = {"plot.txt"}},
+        {.name = "RejectsPomSamplesWithTheMinimumAboveTheMaximum", .args = {"compare", "x.vdb", "--pom-samples", "50,8"}, .exit_code = kExitUsage, .mentions = {"--pom-samples"}},
+        {.name = "RejectsZeroPomSamples", .args = {"compare", "x.vdb", "--pom-samples", "0,8"}, .exit_code = kExitUsage, .mentions = {"--pom-samples"}},
         // Not numbers in the flag's range: NaN and infinities pass CLI11's own range checks.
-        {.name = "RejectsANanHandoff", .args = {"compare", "x.vdb", "--handoff", "nan"}, .exit_code = kExitUsage,
-         .mentions = {"--handoff"}},
-        {.name = "RejectsANegativeHandoff", .args = {"compare", "x.vdb", "--handoff", "-1"}, .exit_code = kExitUsage,
-         .mentions = {"--handoff"}},
-        {.name = "RejectsAnUnknownWalk", .args = {"compare", "x.vdb", "--walk", "quadtree"}, .exit_code = kExitUsage,
-         .mentions = {"--walk"}},
-        {.name = "RejectsAnUnknownHeatmapScale", .args = {"compare", "x.vdb", "--heatmap", "h", "--heatmap-scale", "log"},
-         .exit_code = kExitUsage, .mentions = {"--heatmap-scale"}, .never_written = {"h-sheet.png"}},
-        {.name = "RejectsAnUnknownMode", .args = {"compare", "x.vdb", "--mode", "exact"}, .exit_code = kExitUsage,
-         .mentions = {"--mode"}},
-        {.name = "RejectsStepsWithoutFixedMode", .args = {"compare", "x.vdb", "--steps", "16"}, .exit_code = kExitUsage,
-         .mentions = {"--steps needs --mode fixed"}},
-        {.name = "RejectsZeroFixedSteps", .args = {"compare", "x.vdb", "--mode", "fixed", "--steps", "0"},
-         .exit_code = kExitUsage, .mentions = {"--steps"}},
-        {.name = "RejectsAPlotInFixedMode", .args = {"compare", "x.vdb", "--mode", "fixed", "--plot", "p.png"},
-         .exit_code = kExitUsage, .mentions = {"--mode fixed"}, .never_written = {"p.png"}},
+        {.name = "RejectsANanHandoff", .args = {"compare", "x.vdb", "--handoff", "nan"}, .exit_code = kExitUsage, .mentions = {"--handoff"}},
+        {.name = "RejectsANegativeHandoff", .args = {"compare", "x.vdb", "--handoff", "-1"}, .exit_code = kExitUsage, .mentions = {"--handoff"}},
+        {.name = "RejectsAnUnknownWalk", .args = {"compare", "x.vdb", "--walk", "quadtree"}, .exit_code = kExitUsage, .mentions = {"--walk"}},
+        {.name = "RejectsAnUnknownHeatmapScale", .args = {"compare", "x.vdb", "--heatmap", "h", "--heatmap-scale", "log"}, .exit_code = kExitUsage, .mentions = {"--heatmap-scale"}, .never_written = {"h-sheet.png"}},
+        {.name = "RejectsAnUnknownMode", .args = {"compare", "x.vdb", "--mode", "exact"}, .exit_code = kExitUsage, .mentions = {"--mode"}},
+        {.name = "RejectsStepsWithoutFixedMode", .args = {"compare", "x.vdb", "--steps", "16"}, .exit_code = kExitUsage, .mentions = {"--steps needs --mode fixed"}},
+        {.name = "RejectsZeroFixedSteps", .args = {"compare", "x.vdb", "--mode", "fixed", "--steps", "0"}, .exit_code = kExitUsage, .mentions = {"--steps"}},
+        {.name = "RejectsAPlotInFixedMode", .args = {"compare", "x.vdb", "--mode", "fixed", "--plot", "p.png"}, .exit_code = kExitUsage, .mentions = {"--mode fixed"}, .never_written = {"p.png"}},
         {.name = "RejectsANanEpsilon", .args = {"compare", "x.vdb", "--epsilon", "nan"}, .exit_code = kExitUsage, .mentions = {"--epsilon"}},
         {.name = "RejectsAnInfiniteMaxAngle", .args = {"compare", "x.vdb", "--max-angle", "inf"}, .exit_code = kExitUsage, .mentions = {"--max-angle"}},
         {.name = "RejectsARayCountInExponentForm", .args = {"compare", "x.vdb", "--rays", "1e99"}, .exit_code = kExitUsage, .mentions = {"--rays"}},
@@ -1023,106 +894,78 @@ Setup default_map() {
 std::vector<FailureCase> render_failures() {
     const std::vector<std::string> none_written = {"out.png", "steps.png"};
     return {
-        {.name = "RejectsAMissingMap", .args = {"render", "missing.vdb", "-o", "out.png"}, .mentions = {"missing.vdb"},
-         .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsAMissingMap", .args = {"render", "missing.vdb", "-o", "out.png"}, .mentions = {"missing.vdb"}, .never_written = none_written, .existing_output = "out.png"},
         {.name = "RejectsAFormatOneFileWithoutSurfaceSamples",
          .setup = [](const CliTest& t) { t.write_format_one_exr("old.exr"); },
          .args = {"render", "old.exr", "-o", "out.png", "--steps-out", "steps.png"},
          .mentions = {"'old.exr' has no surface samples (a format 1 file); bake it again to render"},
-         .never_written = none_written, .existing_output = "out.png"},
-        {.name = "RejectsAMissingColourImage", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--color", "nope.png"}, .mentions = {"nope.png"},
-         .never_written = none_written, .existing_output = "out.png"},
+         .never_written = none_written,
+         .existing_output = "out.png"},
+        {.name = "RejectsAMissingColourImage", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--color", "nope.png"}, .mentions = {"nope.png"}, .never_written = none_written, .existing_output = "out.png"},
         {.name = "RejectsACorruptColourImage",
          .setup = [](const CliTest& t) {
              default_map()(t);
              write_bytes(t.path("garbage.png"), std::string("\x89PNG\r\n\x1a\n") + std::string(100, '\x42'));
          },
          .args = {"render", "map.vdb", "-o", "out.png", "--color", "garbage.png", "--steps-out", "steps.png"},
-         .mentions = {"garbage.png"}, .never_written = none_written, .existing_output = "out.png"},
-        {.name = "RejectsAColourImageWithANegativeSample",
-         .setup = [](const CliTest& t) {
+         .mentions = {"garbage.png"},
+         .never_written = none_written,
+         .existing_output = "out.png"},
+        {.name = "RejectsAColourImageWithANegativeSample", .setup = [](const CliTest& t) {
              default_map()(t);
              t.write_float_with("negative.exr", -0.5f, 3, 2, 3, 1);
          },
          .args = {"render", "map.vdb", "-o", "out.png", "--color", "negative.exr"},
-         .mentions = {"negative.exr", "pixel (3, 2)"}, .never_written = none_written, .existing_output = "out.png"},
-        {.name = "RejectsAnOutputInAMissingDirectory", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "no/such/dir/out.png"}, .mentions = {"does not exist"}},
-        {.name = "RejectsAnUnknownOutputExtension", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.jpg"}, .exit_code = kExitUsage, .mentions = {"'.jpg'"},
-         .never_written = {"out.jpg"}},
-        {.name = "RejectsStepsOutThatIsNoPng", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--steps-out", "steps.exr"}, .exit_code = kExitUsage,
-         .mentions = {"--steps-out"}, .never_written = {"out.png", "steps.exr"}},
-        {.name = "RejectsACameraBeyondStraightDown", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--camera", "135,0,60"}, .exit_code = kExitUsage,
-         .mentions = {"--camera", "(0, 90]"}, .never_written = none_written},
-        {.name = "RejectsStepsOutNamingTheSameFileAsTheRender", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--steps-out", "./out.png"}, .exit_code = kExitUsage,
-         .mentions = {"--steps-out and -o name the same file"}, .never_written = none_written, .existing_output = "out.png"},
-        {.name = "RejectsARenderOverItsOwnMap",
-         .setup = [](const CliTest& t) {
+         .mentions = {"negative.exr", "pixel (3, 2)"},
+         .never_written = none_written,
+         .existing_output = "out.png"},
+        {.name = "RejectsAnOutputInAMissingDirectory", .setup = default_map(), .args = {"render", "map.vdb", "-o", "no/such/dir/out.png"}, .mentions = {"does not exist"}},
+        {.name = "RejectsAnUnknownOutputExtension", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.jpg"}, .exit_code = kExitUsage, .mentions = {"'.jpg'"}, .never_written = {"out.jpg"}},
+        {.name = "RejectsStepsOutThatIsNoPng", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--steps-out", "steps.exr"}, .exit_code = kExitUsage, .mentions = {"--steps-out"}, .never_written = {"out.png", "steps.exr"}},
+        {.name = "RejectsACameraBeyondStraightDown", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--camera", "135,0,60"}, .exit_code = kExitUsage, .mentions = {"--camera", "(0, 90]"}, .never_written = none_written},
+        {.name = "RejectsStepsOutNamingTheSameFileAsTheRender", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--steps-out", "./out.png"}, .exit_code = kExitUsage, .mentions = {"--steps-out and -o name the same file"}, .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsARenderOverItsOwnMap", .setup = [](const CliTest& t) {
              t.write_default_png();
              t.expect_bake({"in.png", "--slices", "4"}, "map.exr");
          },
-         .args = {"render", "map.exr", "-o", "map.exr"}, .exit_code = kExitUsage,
+         .args = {"render", "map.exr", "-o", "map.exr"},
+         .exit_code = kExitUsage,
          .mentions = {"'map.exr' is the input 'map.exr'"}},
-        {.name = "RejectsAHeatMapOverTheColourImage", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--color", "in.png", "--steps-out", "in.png"},
-         .exit_code = kExitUsage, .mentions = {"'in.png' is the input 'in.png'"}, .never_written = {"out.png"}},
+        {.name = "RejectsAHeatMapOverTheColourImage", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--color", "in.png", "--steps-out", "in.png"}, .exit_code = kExitUsage, .mentions = {"'in.png' is the input 'in.png'"}, .never_written = {"out.png"}},
         // The heat map cannot be written after the frame is rendered: neither file is left.
-        {.name = "LeavesNeitherFileWhenTheHeatMapCannotBeWritten",
-         .setup = [](const CliTest& t) {
+        {.name = "LeavesNeitherFileWhenTheHeatMapCannotBeWritten", .setup = [](const CliTest& t) {
              default_map()(t);
              fs::create_directory(t.path("ro"));
              fs::permissions(t.path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
          },
          .args = {"render", "map.vdb", "-o", "out.png", "--size", "32x32", "--steps-out", "ro/steps.png"},
-         .mentions = {"ro/steps.png"}, .never_written = {"out.png", "ro/steps.png"}, .existing_output = "out.png",
+         .mentions = {"ro/steps.png"},
+         .never_written = {"out.png", "ro/steps.png"},
+         .existing_output = "out.png",
          .unprivileged = true},
-        {.name = "RejectsAFrameBeyondMaxMemoryBeforeRendering", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--size", "4096x4096", "--max-memory", "64"},
-         .mentions = {"4096x4096", "--max-memory 64 MiB"}, .never_written = none_written, .existing_output = "out.png"},
-        {.name = "RejectsAColourImageBeyondMaxMemoryFromItsHeader",
-         .setup = [](const CliTest& t) {
+        {.name = "RejectsAFrameBeyondMaxMemoryBeforeRendering", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--size", "4096x4096", "--max-memory", "64"}, .mentions = {"4096x4096", "--max-memory 64 MiB"}, .never_written = none_written, .existing_output = "out.png"},
+        {.name = "RejectsAColourImageBeyondMaxMemoryFromItsHeader", .setup = [](const CliTest& t) {
              default_map()(t);
              t.write_image("big.png", 1024, 1024, 3, OIIO::TypeDesc::UINT8, std::vector<float>(1024 * 1024 * 3, 0.5f));
          },
          .args = {"render", "map.vdb", "-o", "out.png", "--size", "16x16", "--color", "big.png", "--max-memory", "8"},
-         .mentions = {"decoding 'big.png' (1024x1024, 3 channels)", "--max-memory"}, .never_written = none_written,
+         .mentions = {"decoding 'big.png' (1024x1024, 3 channels)", "--max-memory"},
+         .never_written = none_written,
          .existing_output = "out.png"},
-        {.name = "RejectsMoreThan2To32ReferenceRays", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--spp", "65536"}, .exit_code = kExitUsage,
-         .mentions = {"--spp 65536", "2^32"}, .never_written = none_written},
-        {.name = "RejectsACameraBelowThePlane", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--camera", "0,30,60"}, .exit_code = kExitUsage,
-         .mentions = {"--camera"}, .never_written = none_written},
-        {.name = "RejectsAFieldOfViewOf180Degrees", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--camera", "45,30,180"}, .exit_code = kExitUsage,
-         .mentions = {"--camera"}, .never_written = none_written},
-        {.name = "RejectsACameraOfTwoValues", .args = {"render", "map.vdb", "-o", "out.png", "--camera", "45,30"},
-         .exit_code = kExitUsage, .mentions = {"--camera"}},
-        {.name = "RejectsANanCameraAngle", .args = {"render", "map.vdb", "-o", "out.png", "--camera", "nan,30,60"},
-         .exit_code = kExitUsage, .mentions = {"--camera"}},
-        {.name = "RejectsASizeWithoutAHeight", .args = {"render", "map.vdb", "-o", "out.png", "--size", "64"},
-         .exit_code = kExitUsage, .mentions = {"--size"}},
-        {.name = "RejectsAZeroWidth", .args = {"render", "map.vdb", "-o", "out.png", "--size", "0x64"},
-         .exit_code = kExitUsage, .mentions = {"--size"}},
-        {.name = "RejectsASizeOfMoreThan2To26Pixels", .setup = default_map(),
-         .args = {"render", "map.vdb", "-o", "out.png", "--size", "16384x8192"}, .exit_code = kExitUsage,
-         .mentions = {"--size"}, .never_written = none_written},
-        {.name = "RejectsAnUnknownFilter", .args = {"render", "map.vdb", "-o", "out.png", "--filter", "lanczos"},
-         .exit_code = kExitUsage, .mentions = {"--filter"}},
-        {.name = "RejectsZeroSamplesPerPixel", .args = {"render", "map.vdb", "-o", "out.png", "--spp", "0"},
-         .exit_code = kExitUsage, .mentions = {"--spp"}},
-        {.name = "RejectsAnInfiniteDistance", .args = {"render", "map.vdb", "-o", "out.png", "--distance", "inf"},
-         .exit_code = kExitUsage, .mentions = {"--distance"}},
+        {.name = "RejectsMoreThan2To32ReferenceRays", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--spp", "65536"}, .exit_code = kExitUsage, .mentions = {"--spp 65536", "2^32"}, .never_written = none_written},
+        {.name = "RejectsACameraBelowThePlane", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--camera", "0,30,60"}, .exit_code = kExitUsage, .mentions = {"--camera"}, .never_written = none_written},
+        {.name = "RejectsAFieldOfViewOf180Degrees", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--camera", "45,30,180"}, .exit_code = kExitUsage, .mentions = {"--camera"}, .never_written = none_written},
+        {.name = "RejectsACameraOfTwoValues", .args = {"render", "map.vdb", "-o", "out.png", "--camera", "45,30"}, .exit_code = kExitUsage, .mentions = {"--camera"}},
+        {.name = "RejectsANanCameraAngle", .args = {"render", "map.vdb", "-o", "out.png", "--camera", "nan,30,60"}, .exit_code = kExitUsage, .mentions = {"--camera"}},
+        {.name = "RejectsASizeWithoutAHeight", .args = {"render", "map.vdb", "-o", "out.png", "--size", "64"}, .exit_code = kExitUsage, .mentions = {"--size"}},
+        {.name = "RejectsAZeroWidth", .args = {"render", "map.vdb", "-o", "out.png", "--size", "0x64"}, .exit_code = kExitUsage, .mentions = {"--size"}},
+        {.name = "RejectsASizeOfMoreThan2To26Pixels", .setup = default_map(), .args = {"render", "map.vdb", "-o", "out.png", "--size", "16384x8192"}, .exit_code = kExitUsage, .mentions = {"--size"}, .never_written = none_written},
+        {.name = "RejectsAnUnknownFilter", .args = {"render", "map.vdb", "-o", "out.png", "--filter", "lanczos"}, .exit_code = kExitUsage, .mentions = {"--filter"}},
+        {.name = "RejectsZeroSamplesPerPixel", .args = {"render", "map.vdb", "-o", "out.png", "--spp", "0"}, .exit_code = kExitUsage, .mentions = {"--spp"}},
+        {.name = "RejectsAnInfiniteDistance", .args = {"render", "map.vdb", "-o", "out.png", "--distance", "inf"}, .exit_code = kExitUsage, .mentions = {"--distance"}},
         {.name = "RejectsAMissingOutput", .args = {"render", "map.vdb"}, .exit_code = kExitUsage, .mentions = {"--output"}},
-        {.name = "RejectsAnUnknownVisibilityTest", .args = {"render", "map.vdb", "-o", "out.png", "--visibility", "guess"},
-         .exit_code = kExitUsage, .mentions = {"--visibility"}},
-        {.name = "RejectsAHorizonMapOfThreeSectors", .args = {"render", "map.vdb", "-o", "out.png", "--horizon-sectors", "3"},
-         .exit_code = kExitUsage, .mentions = {"--horizon-sectors"}},
+        {.name = "RejectsAnUnknownVisibilityTest", .args = {"render", "map.vdb", "-o", "out.png", "--visibility", "guess"}, .exit_code = kExitUsage, .mentions = {"--visibility"}},
+        {.name = "RejectsAHorizonMapOfThreeSectors", .args = {"render", "map.vdb", "-o", "out.png", "--horizon-sectors", "3"}, .exit_code = kExitUsage, .mentions = {"--horizon-sectors"}},
     };
 }
 
@@ -1145,15 +988,10 @@ std::vector<FailureCase> batch_failures() {
     };
     const std::vector<std::string> none = {"out.vdb", "good.vdb", "out/a.vdb", "out/b.vdb"};
     return {
-        {.name = "RejectsOWithSeveralInputs", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "-o", "out.vdb"},
-         .exit_code = kExitUsage, .mentions = {"-o", "a.png, b.png", "--output-dir"}, .never_written = none},
-        {.name = "RejectsOTogetherWithOutputDir", .setup = two_pngs,
-         .args = {"bake", "a.png", "-o", "out.vdb", "--output-dir", "out"}, .exit_code = kExitUsage,
-         .mentions = {"-o", "--output-dir"}, .never_written = none},
-        {.name = "RejectsFormatWithoutOutputDir", .setup = two_pngs, .args = {"bake", "a.png", "-o", "out.vdb", "--format", "exr"},
-         .exit_code = kExitUsage, .mentions = {"--format needs --output-dir"}, .never_written = none},
-        {.name = "RejectsAnUnknownFormat", .setup = two_pngs, .args = {"bake", "a.png", "--output-dir", "out", "--format", "png"},
-         .exit_code = kExitUsage, .mentions = {"--format"}, .never_written = none},
+        {.name = "RejectsOWithSeveralInputs", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "-o", "out.vdb"}, .exit_code = kExitUsage, .mentions = {"-o", "a.png, b.png", "--output-dir"}, .never_written = none},
+        {.name = "RejectsOTogetherWithOutputDir", .setup = two_pngs, .args = {"bake", "a.png", "-o", "out.vdb", "--output-dir", "out"}, .exit_code = kExitUsage, .mentions = {"-o", "--output-dir"}, .never_written = none},
+        {.name = "RejectsFormatWithoutOutputDir", .setup = two_pngs, .args = {"bake", "a.png", "-o", "out.vdb", "--format", "exr"}, .exit_code = kExitUsage, .mentions = {"--format needs --output-dir"}, .never_written = none},
+        {.name = "RejectsAnUnknownFormat", .setup = two_pngs, .args = {"bake", "a.png", "--output-dir", "out", "--format", "png"}, .exit_code = kExitUsage, .mentions = {"--format"}, .never_written = none},
         {.name = "RejectsTwoInputsWhoseStemsNameTheSameOutput",
          .setup = [](const CliTest& t) {
              t.write_default_png("a.png");
@@ -1161,119 +999,78 @@ std::vector<FailureCase> batch_failures() {
              t.write_default_png("sub/a.tif");
              fs::create_directory(t.path("out"));
          },
-         .args = {"bake", "a.png", "sub/a.tif", "--output-dir", "out"}, .exit_code = kExitUsage,
-         .mentions = {"'a.png' and 'sub/a.tif' both write 'out/a.vdb'"}, .never_written = {"out/a.vdb"}},
+         .args = {"bake", "a.png", "sub/a.tif", "--output-dir", "out"},
+         .exit_code = kExitUsage,
+         .mentions = {"'a.png' and 'sub/a.tif' both write 'out/a.vdb'"},
+         .never_written = {"out/a.vdb"}},
         // An output that is an input: the atomic write would replace the height map by the volume baked
         // from it (a float .exr is both). Files are compared by identity, so links are caught too.
-        {.name = "RefusesAnOutputThatIsItsOwnInput", .setup = float_with("h.exr", 0.5f),
-         .args = {"bake", "h.exr", "-o", "h.exr"}, .exit_code = kExitUsage, .mentions = {"'h.exr'", "own input"}},
-        {.name = "RefusesAnOutputThatIsAHardLinkToItsInput",
-         .setup = [](const CliTest& t) {
+        {.name = "RefusesAnOutputThatIsItsOwnInput", .setup = float_with("h.exr", 0.5f), .args = {"bake", "h.exr", "-o", "h.exr"}, .exit_code = kExitUsage, .mentions = {"'h.exr'", "own input"}},
+        {.name = "RefusesAnOutputThatIsAHardLinkToItsInput", .setup = [](const CliTest& t) {
              t.write_float_with("h.exr", 0.5f);
              fs::create_hard_link(t.path("h.exr"), t.path("link.exr"));
          },
-         .args = {"bake", "h.exr", "-o", "link.exr"}, .exit_code = kExitUsage, .mentions = {"'link.exr'", "own input"}},
-        {.name = "RefusesAnOutputThatASymlinkedInputPointsAt",
-         .setup = [](const CliTest& t) {
+         .args = {"bake", "h.exr", "-o", "link.exr"},
+         .exit_code = kExitUsage,
+         .mentions = {"'link.exr'", "own input"}},
+        {.name = "RefusesAnOutputThatASymlinkedInputPointsAt", .setup = [](const CliTest& t) {
              t.write_float_with("h.exr", 0.5f);
              fs::create_symlink("h.exr", t.path("alias.exr"));
          },
-         .args = {"bake", "alias.exr", "-o", "h.exr"}, .exit_code = kExitUsage, .mentions = {"'alias.exr'", "own input"}},
-        {.name = "RefusesAnOutputDirWhereAnInputsOwnOutputIsTheInput",
-         .setup = [](const CliTest& t) {
+         .args = {"bake", "alias.exr", "-o", "h.exr"},
+         .exit_code = kExitUsage,
+         .mentions = {"'alias.exr'", "own input"}},
+        {.name = "RefusesAnOutputDirWhereAnInputsOwnOutputIsTheInput", .setup = [](const CliTest& t) {
              fs::create_directory(t.path("out"));
              t.write_float_with("out/h.exr", 0.5f);
          },
-         .args = {"bake", "out/h.exr", "--output-dir", "out", "--format", "exr"}, .exit_code = kExitUsage,
+         .args = {"bake", "out/h.exr", "--output-dir", "out", "--format", "exr"},
+         .exit_code = kExitUsage,
          .mentions = {"'out/h.exr' would overwrite its own input"}},
-        {.name = "RefusesAManifestEntryWhoseOutputIsItsOwnInput",
-         .setup = [](const CliTest& t) {
+        {.name = "RefusesAManifestEntryWhoseOutputIsItsOwnInput", .setup = [](const CliTest& t) {
              manifest_with(R"({"input": "h.exr", "output": "./h.exr"})")(t);
              t.write_float_with("h.exr", 0.5f);
          },
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
-         .mentions = {"bakes[1] (h.exr) would overwrite its own input"}, .never_written = {"good.vdb"}},
-        {.name = "RefusesAManifestEntryWhoseOutputIsAnotherEntrysInput",
-         .setup = [](const CliTest& t) {
+         .args = {"bake", "--manifest", "m.json"},
+         .exit_code = kExitUsage,
+         .mentions = {"bakes[1] (h.exr) would overwrite its own input"},
+         .never_written = {"good.vdb"}},
+        {.name = "RefusesAManifestEntryWhoseOutputIsAnotherEntrysInput", .setup = [](const CliTest& t) {
              manifest_with(R"({"input": "h.exr", "output": "b.vdb"}, {"input": "in.png", "output": "h.exr"})")(t);
              t.write_float_with("h.exr", 0.5f);
          },
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
+         .args = {"bake", "--manifest", "m.json"},
+         .exit_code = kExitUsage,
          .mentions = {"bakes[2] (in.png) would overwrite the input of bakes[1] (h.exr)"},
          .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAnOutputDirThatDoesNotExist", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "--output-dir", "nodir"},
-         .mentions = {"nodir", "does not exist"}, .never_written = {"nodir"}},
+        {.name = "RejectsAnOutputDirThatDoesNotExist", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "--output-dir", "nodir"}, .mentions = {"nodir", "does not exist"}, .never_written = {"nodir"}},
         {.name = "RejectsAMissingManifest", .args = {"bake", "--manifest", "nope.json"}, .mentions = {"nope.json"}},
-        {.name = "RejectsAManifestThatIsNotJson", .setup = bytes("m.json", "{\"bakes\": ["), .args = {"bake", "--manifest", "m.json"},
-         .exit_code = kExitUsage, .mentions = {"m.json", "not JSON"}},
-        {.name = "RejectsAManifestNumberBeyondTheRangeOfADouble",
-         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 1e400})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "number overflow", "1e400"},
-         .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAKeyGivenTwiceInAManifestEntry",
-         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 0, "slices": 8})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "key 'slices' appears twice"},
-         .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAnInputGivenTwiceInAManifestEntry",
-         .setup = manifest_with(R"({"input": "nope.png", "input": "in.png", "output": "b.vdb"})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"key 'input' appears twice"},
-         .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAManifestWithTwoBakesKeys",
-         .setup = [](const CliTest& t) {
+        {.name = "RejectsAManifestThatIsNotJson", .setup = bytes("m.json", "{\"bakes\": ["), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "not JSON"}},
+        {.name = "RejectsAManifestNumberBeyondTheRangeOfADouble", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 1e400})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "number overflow", "1e400"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAKeyGivenTwiceInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 0, "slices": 8})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "key 'slices' appears twice"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAnInputGivenTwiceInAManifestEntry", .setup = manifest_with(R"({"input": "nope.png", "input": "in.png", "output": "b.vdb"})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"key 'input' appears twice"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAManifestWithTwoBakesKeys", .setup = [](const CliTest& t) {
              t.write_default_png();
              write_bytes(t.path("m.json"), R"({"bakes": [], "bakes": [{"input": "in.png", "output": "good.vdb"}]})");
          },
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"key 'bakes' appears twice"},
+         .args = {"bake", "--manifest", "m.json"},
+         .exit_code = kExitUsage,
+         .mentions = {"key 'bakes' appears twice"},
          .never_written = {"good.vdb"}},
-        {.name = "RejectsAManifestFileNameHoldingANul",
-         .setup = manifest_with(R"({"input": "in.png\u0000zzz", "output": "b.vdb"})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "'input' holds a NUL"},
-         .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAManifestWithoutBakes", .setup = bytes("m.json", "{\"bake\": []}"), .args = {"bake", "--manifest", "m.json"},
-         .exit_code = kExitUsage, .mentions = {"m.json", "unknown key 'bake'"}},
-        {.name = "RejectsAnUnknownKeyInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slice": 4})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
-         .mentions = {"m.json", "bakes[1] (in.png)", "unknown key 'slice'"}, .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsACommandLineOnlyFlagInAManifestEntry",
-         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "threads": 2})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
-         .mentions = {"bakes[1]", "unknown key 'threads'"}, .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsANumberGivenAsAStringInAManifestEntry",
-         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": "4"})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
-         .mentions = {"bakes[1]", "'slices' is a string, expected a number"}, .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAFlagGivenAsANumberInAManifestEntry",
-         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "half": 1})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
-         .mentions = {"bakes[1]", "'half' is a number, expected a boolean"}, .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAValueOutOfItsFlagsRangeInAManifestEntry",
-         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 0})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
-         .mentions = {"bakes[1]", "--slices", "[1, 4096]"}, .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAFlagCombinationTheBakeRefusesInAManifestEntry",
-         .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "cones": 4})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
-         .mentions = {"bakes[1]", "--cones needs --variant refined or both"}, .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAManifestEntryWithoutAnInput", .setup = manifest_with(R"({"output": "b.vdb"})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "no 'input'"},
-         .never_written = {"good.vdb", "b.vdb"}},
-        {.name = "RejectsAManifestEntryWithoutAnOutput", .setup = manifest_with(R"({"input": "in.png"})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1] (in.png)", "no 'output'"},
-         .never_written = {"good.vdb"}},
-        {.name = "RejectsAManifestEntryThatIsNotAnObject", .setup = manifest_with(R"("in.png")"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1] is a string"},
-         .never_written = {"good.vdb"}},
-        {.name = "RejectsAnUnknownOutputExtensionInAManifestEntry",
-         .setup = manifest_with(R"({"input": "in.png", "output": "b.png"})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
-         .mentions = {"bakes[1]", "unknown output extension '.png'"}, .never_written = {"good.vdb", "b.png"}},
-        {.name = "RejectsTwoManifestEntriesWithTheSameOutput",
-         .setup = manifest_with(R"({"input": "in.png", "output": "./sub/../good.vdb"})"),
-         .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage,
-         .mentions = {"bakes[0] (in.png) and bakes[1] (in.png) both write"}, .never_written = {"good.vdb"}},
-        {.name = "RejectsInputFilesBesideAManifest", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb"})"),
-         .args = {"bake", "in.png", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"--manifest"},
-         .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAManifestFileNameHoldingANul", .setup = manifest_with(R"({"input": "in.png\u0000zzz", "output": "b.vdb"})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "'input' holds a NUL"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAManifestWithoutBakes", .setup = bytes("m.json", "{\"bake\": []}"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "unknown key 'bake'"}},
+        {.name = "RejectsAnUnknownKeyInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slice": 4})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"m.json", "bakes[1] (in.png)", "unknown key 'slice'"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsACommandLineOnlyFlagInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "threads": 2})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "unknown key 'threads'"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsANumberGivenAsAStringInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": "4"})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "'slices' is a string, expected a number"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAFlagGivenAsANumberInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "half": 1})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "'half' is a number, expected a boolean"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAValueOutOfItsFlagsRangeInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "slices": 0})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "--slices", "[1, 4096]"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAFlagCombinationTheBakeRefusesInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb", "cones": 4})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "--cones needs --variant refined or both"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAManifestEntryWithoutAnInput", .setup = manifest_with(R"({"output": "b.vdb"})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "no 'input'"}, .never_written = {"good.vdb", "b.vdb"}},
+        {.name = "RejectsAManifestEntryWithoutAnOutput", .setup = manifest_with(R"({"input": "in.png"})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1] (in.png)", "no 'output'"}, .never_written = {"good.vdb"}},
+        {.name = "RejectsAManifestEntryThatIsNotAnObject", .setup = manifest_with(R"("in.png")"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1] is a string"}, .never_written = {"good.vdb"}},
+        {.name = "RejectsAnUnknownOutputExtensionInAManifestEntry", .setup = manifest_with(R"({"input": "in.png", "output": "b.png"})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[1]", "unknown output extension '.png'"}, .never_written = {"good.vdb", "b.png"}},
+        {.name = "RejectsTwoManifestEntriesWithTheSameOutput", .setup = manifest_with(R"({"input": "in.png", "output": "./sub/../good.vdb"})"), .args = {"bake", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"bakes[0] (in.png) and bakes[1] (in.png) both write"}, .never_written = {"good.vdb"}},
+        {.name = "RejectsInputFilesBesideAManifest", .setup = manifest_with(R"({"input": "in.png", "output": "b.vdb"})"), .args = {"bake", "in.png", "--manifest", "m.json"}, .exit_code = kExitUsage, .mentions = {"--manifest"}, .never_written = {"good.vdb", "b.vdb"}},
     };
 }
 
@@ -1631,7 +1428,8 @@ TEST_F(CliRoundTrip, OverwritesExistingOutputWithoutLeftovers) {
     expect_bake({"in.png"}, "out.vdb");
     EXPECT_NE(read_bytes(path("out.vdb")), kPreviousOutput);
     const auto entries = snapshot(dir_);
-    EXPECT_EQ(entries.size(), 2u) << "only the input and the output may exist:\n" << list_names(entries);
+    EXPECT_EQ(entries.size(), 2u) << "only the input and the output may exist:\n"
+                                  << list_names(entries);
     expect_info(info_json("out.vdb"), 16, 16, 16, 1.0, "repeat");
 }
 
@@ -1997,8 +1795,7 @@ TEST_F(CliRoundTrip, AVdbBakeIsTheSameBytesOnEveryRunAndAtAnyThreadCountAndOpenV
 
     // OpenVDB's own reader (pyopenvdb) and reliefdf read the file.
     if (!fs::exists(RELIEFDF_SYSTEM_PYTHON)) RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL(RELIEFDF_SYSTEM_PYTHON << " not found");
-    const RunResult check = run_program(RELIEFDF_SYSTEM_PYTHON, {RELIEFDF_CHECK_VDB_SCRIPT, files[0], "16", "16", "4", "--grids",
-                                                                 "donnelly,refined,cone0,cone1,cone2,cone3,surface,horizon"},
+    const RunResult check = run_program(RELIEFDF_SYSTEM_PYTHON, {RELIEFDF_CHECK_VDB_SCRIPT, files[0], "16", "16", "4", "--grids", "donnelly,refined,cone0,cone1,cone2,cone3,surface,horizon"},
                                         dir_);
     if (check.exit_code == 77)
         RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL("pyopenvdb is not installed for " << RELIEFDF_SYSTEM_PYTHON << " (python3-openvdb)");
@@ -2266,9 +2063,10 @@ TEST_F(CliBatch, AFailingFileInTheMiddleOfABatchStopsNoOtherAndIsListedInTheSumm
     const RunResult r = run({"bake", "a.png", "bad.png", "b.png", "--output-dir", "out", "--format", "exr", "-q"});
     EXPECT_EQ(r.exit_code, kExitFailure) << r.err;
     EXPECT_EQ(r.out, "");
-    EXPECT_EQ(r.err, "reliefdf: error: 1 of 3 bakes failed:\nbad.png: cannot read image 'bad.png': its content is none of PNG, "
-                     "JPEG, TIFF, OpenEXR, PNM, BMP, Radiance HDR and Targa (--unverified lets OpenImageIO try every "
-                     "reader it has)\n");
+    EXPECT_EQ(r.err,
+              "reliefdf: error: 1 of 3 bakes failed:\nbad.png: cannot read image 'bad.png': its content is none of PNG, "
+              "JPEG, TIFF, OpenEXR, PNM, BMP, Radiance HDR and Targa (--unverified lets OpenImageIO try every "
+              "reader it has)\n");
     EXPECT_EQ(read_bytes(path("out/a.exr")), single_bake("a.png", "a.exr", {}));
     EXPECT_EQ(read_bytes(path("out/b.exr")), single_bake("b.png", "b.exr", {}));
     EXPECT_EQ(read_bytes(path("out/bad.exr")), kPreviousOutput) << "a failed bake touched its output";
@@ -2349,7 +2147,8 @@ TEST_P(CliHelp, ExitsZeroAndPrints) {
     EXPECT_EQ(r.err, "");
     EXPECT_FALSE(r.out.empty());
     if (GetParam().back() == "--version") EXPECT_EQ(r.out, "reliefdf " RELIEFDF_VERSION "\n");
-    else EXPECT_NE(r.out.find("--help"), std::string::npos) << r.out;
+    else
+        EXPECT_NE(r.out.find("--help"), std::string::npos) << r.out;
     EXPECT_TRUE(snapshot(dir_).empty());
 }
 

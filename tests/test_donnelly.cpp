@@ -26,9 +26,9 @@ struct Comparison;
 Comparison compare(const Case& c, int subdivision);
 
 struct Comparison {
-    double max_over = 0;    // fast - exact, must stay <= float slack
-    double max_under = 0;   // exact - fast
-    double mean_under = 0;  // over voxels outside the solid
+    double max_over = 0;        // fast - exact, must stay <= float slack
+    double max_under = 0;       // exact - fast
+    double mean_under = 0;      // over voxels outside the solid
     double max_under_near = 0;  // exact - fast where exact < 2 texels (the exactly baked band)
     std::size_t outside = 0;
     std::size_t zero_set_mismatches = 0;  // voxels where "stored 0" and "centre in the solid" disagree

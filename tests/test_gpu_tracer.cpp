@@ -171,9 +171,7 @@ const std::vector<GpuScene>& scenes() {
         unsigned seed = 1;
         for (auto& [map, wrap] : maps) {
             GpuScene g;
-            g.scene = std::make_unique<test::Scene>(map, wrap, 4.0, test::SceneOptions{.slices = 8, .refined = refined,
-                                                                                      .max_ray_angle = kMaxRayAngle,
-                                                                                      .exact_caster = false});
+            g.scene = std::make_unique<test::Scene>(map, wrap, 4.0, test::SceneOptions{.slices = 8, .refined = refined, .max_ray_angle = kMaxRayAngle, .exact_caster = false});
             g.scene->volume.surface_depth = g.scene->field->depths();
             g.cpu = std::make_unique<ReliefTracer>(g.scene->volume, *g.scene->field);
             std::mt19937 rng(seed++);
@@ -337,7 +335,7 @@ TEST(GpuTracer, RaysOnTheBordersOfTheConeBinsStepAMapSafeOnBothSides) {
     for (int n = 0; n < 4000; ++n) {
         const double jitter = (u(rng) - 0.5) * 2e-7;  // float rounding's size, either side
         const double theta = 0.05 + u(rng) * (binning.max_angle - 0.1), phi = u(rng) * 2 * std::numbers::pi;
-        bin_borders.push_back(as_float(direction_from_angles(binning.max_angle / 2 + jitter, phi)));  // between the bands
+        bin_borders.push_back(as_float(direction_from_angles(binning.max_angle / 2 + jitter, phi)));                     // between the bands
         bin_borders.push_back(as_float(direction_from_angles(theta, int(u(rng) * 4) * std::numbers::pi / 2 + jitter)));  // sectors
         cone_border.push_back(as_float(direction_from_angles(binning.max_angle + jitter, phi)));
         // Well inside a bin: at least 1e-3 rad from its borders.
@@ -541,7 +539,7 @@ TEST(GpuTracer, ManualTrilinearAgreesOnTheAdversarialMapsAndRefusesWhatIsNoViewR
             const Direction d = sample_cone_direction(radians(i % 10 == 0 ? 88 : 80), rng);
             dirs[i] = {double(float(d.x)), double(float(d.y)), double(float(d.z))};
             entries[i] = {double(float((7 * u(rng) - 3) * map.width)), double(float((7 * u(rng) - 3) * map.height))};
-            if (i % 100 == 1) dirs[i].z = -dirs[i].z;  // upward
+            if (i % 100 == 1) dirs[i].z = -dirs[i].z;     // upward
             if (i % 100 == 2) dirs[i] = {0.6, 0.8, 0.0};  // level
             if (i % 100 == 3) entries[i].first = std::numeric_limits<double>::quiet_NaN();
             if (i % 100 == 4) entries[i].second = 1e30;
@@ -758,8 +756,7 @@ TEST(ReferenceCache, ReadsBackWhatItWroteAndTrustsNoOtherFile) {
     EXPECT_FALSE(test::read_reference_cache(file, 42, n - 1)) << "another count";
     // The header is 24 bytes (magic, key, count), then the 8 values and their checksum.
     std::vector<std::pair<std::string, std::string>> broken = {
-        {"empty", ""}, {"header only", whole.substr(0, 24)}, {"one byte short", whole.substr(0, whole.size() - 1)},
-        {"one byte more", whole + '\0'}};
+        {"empty", ""}, {"header only", whole.substr(0, 24)}, {"one byte short", whole.substr(0, whole.size() - 1)}, {"one byte more", whole + '\0'}};
     for (const std::size_t at : {std::size_t(0), std::size_t(24 + 8 * 5 + 3), whole.size() - 1}) {
         std::string flipped = whole;
         flipped[at] = char(flipped[at] ^ 0x10);

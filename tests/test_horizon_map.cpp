@@ -99,7 +99,7 @@ TEST(HorizonMap, BelowItsMinimumElevationItOnlyAnswersHidden) {
     };
     EXPECT_FALSE(horizon.query(toward(4)).answerable);
     EXPECT_EQ(horizon.visible(1, 0, horizon.query(toward(2))), std::optional<bool>(false));  // under a known horizon
-    EXPECT_EQ(horizon.visible(1, 0, horizon.query(toward(4))), std::nullopt);               // above it, but too low to tell
+    EXPECT_EQ(horizon.visible(1, 0, horizon.query(toward(4))), std::nullopt);                // above it, but too low to tell
     EXPECT_EQ(horizon.visible(0, 0, horizon.query(toward(4))), std::nullopt);
     EXPECT_EQ(horizon.visible(1, 0, horizon.query(toward(6))), std::optional<bool>(true));
     EXPECT_EQ(horizon.visible(1, 0, horizon.query({0, 0, 1})), std::nullopt);  // downward

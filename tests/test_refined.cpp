@@ -31,7 +31,6 @@ double angle_between(const Direction& a, const Direction& b) {
     return std::acos(std::clamp(a.x * b.x + a.y * b.y + a.z * b.z, -1.0, 1.0));
 }
 
-
 /// Dense directions over a patch, edges included: rings every `step` in theta, azimuths every
 /// `step` of arc.
 /// The direction step of the brute-force references, scaled. Coarser directions make the brute force
@@ -529,7 +528,8 @@ TEST(Refined, ByteIdenticalForAnyThreadCount) {
             tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
             const Scene b = bake(c, options_for_tests(2, 2, lookup));
             if (first.empty()) first = b.values("refined");
-            else EXPECT_EQ(first, b.values("refined")) << to_string(lookup) << ", " << threads << " threads";
+            else
+                EXPECT_EQ(first, b.values("refined")) << to_string(lookup) << ", " << threads << " threads";
         }
     }
 }

@@ -15,8 +15,8 @@ namespace {
 
 constexpr int kSide = 64;
 constexpr double kDepth = 16;
-constexpr int kWallFirstRow = 30, kWallLastRow = 32;       ///< sample rows at the top of the relief
-constexpr int kStripeFirstRow = 33, kStripeLastRow = 38;   ///< texel rows of the blue stripe, behind the wall
+constexpr int kWallFirstRow = 30, kWallLastRow = 32;      ///< sample rows at the top of the relief
+constexpr int kStripeFirstRow = 33, kStripeLastRow = 38;  ///< texel rows of the blue stripe, behind the wall
 
 /// A floor at depth 16 with a wall three samples thick along x (rows 30-32 at depth 0), repeated.
 HeightField wall_field() {

@@ -109,12 +109,12 @@ inline bool tools_required() {
 /// streamed, so it may be a chain such as `path << " not found"`; name the tool and its package), or,
 /// under RELIEFDF_REQUIRE_TOOLS=1, fails it with that message. A macro, because GTEST_SKIP and FAIL
 /// return from the function they are written in.
-#define RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL(why)                                                     \
-    do {                                                                                             \
-        if (::reliefdf::test::tools_required()) {                                                    \
-            FAIL() << why << " (RELIEFDF_REQUIRE_TOOLS is set: a missing tool fails)";              \
-        }                                                                                            \
-        GTEST_SKIP() << why;                                                                         \
+#define RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL(why)                                        \
+    do {                                                                               \
+        if (::reliefdf::test::tools_required()) {                                      \
+            FAIL() << why << " (RELIEFDF_REQUIRE_TOOLS is set: a missing tool fails)"; \
+        }                                                                              \
+        GTEST_SKIP() << why;                                                           \
     } while (false)
 
 // ---------------------------------------------------------------------------------------------------
@@ -167,11 +167,11 @@ struct SceneOptions {
 /// (the ground truth), and optionally a baked volume.
 struct Scene {
     std::string name;
-    double depth;  ///< R, texels
+    double depth;                            ///< R, texels
     std::unique_ptr<HeightField> field;      ///< on the heap: the caster refers to it, and scenes move
-    double reach;  ///< the caster's (ExactRayCaster's constructor), texels: from SceneOptions::max_ray_angle
+    double reach;                            ///< the caster's (ExactRayCaster's constructor), texels: from SceneOptions::max_ray_angle
     std::unique_ptr<ExactRayCaster> caster;  ///< null unless SceneOptions::exact_caster
-    Volume volume;  ///< shape (0 slices without a bake) and wrap; the grids SceneOptions asked for
+    Volume volume;                           ///< shape (0 slices without a bake) and wrap; the grids SceneOptions asked for
 
     Scene(const TestMap& map, WrapMode wrap, double depth_texels, const SceneOptions& options = {})
         : name(map.name), depth(depth_texels), reach(depth_texels * std::tan(options.max_ray_angle) + 2) {

@@ -275,7 +275,7 @@ TEST(TextureFilter, EveryFilterStaysWithinTheTexturesRangeForExtremeFootprints) 
                     const Rgb c = filter_texture(pyramid, st, dx, dy, {.filter = filter, .weight = weight});
                     for (const float v : {c.r, c.g, c.b})
                         ASSERT_TRUE(v >= lo - 1e-5f && v <= hi + 1e-5f) << v << " for dx " << dx.s << ", " << dx.t << " dy "
-                                                                     << dy.s << ", " << dy.t << " (" << to_string(filter) << ")";
+                                                                        << dy.s << ", " << dy.t << " (" << to_string(filter) << ")";
                 }
         }
     }

@@ -128,39 +128,39 @@ TEST(SurfaceHit, ThePyramidWalkFindsTheCellWalksHitOnLongWalks) {
 TEST(ReliefTracer, EveryVariantFindsTheExactHitAndNeverStepsPastIt) {
     std::uniform_real_distribution<double> u(0, 1);
     for (const Lookup lookup : {Lookup::Trilinear, Lookup::Nearest}) {
-    std::mt19937 rng(5);
-    for (const auto& [map, wrap] : test::tracer_maps()) {
-        SCOPED_TRACE(map.name + " " + std::string(to_string(lookup)));
-        const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options(lookup)});
-        const ReliefTracer tracer(s.volume, *s.field);
-        ASSERT_EQ(tracer.refined_lookup(), lookup);
-        ASSERT_NE(tracer.binning(), nullptr);
-        const double tol = 1e-4 * s.volume.shape.depth_texels;
-        for (int n = 0; n < 300; ++n) {
-            // Beyond the baked 80 degrees now and then: those rays fall back to the Donnelly map.
-            const Direction d = sample_cone_direction(radians(n % 10 == 0 ? 88 : 80), rng);
-            const double x = u(rng) * map.width, y = u(rng) * map.height;
-            const double exact = s.caster->first_hit(Ray{x, y, 0, d});
-            ASSERT_TRUE(std::isfinite(exact));
-            for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
-            for (const double handoff : {0.0, TraceOptions{}.handoff_cells, 4.0}) {
-                TraceOptions o;
-                o.variant = v;
-                o.handoff_cells = handoff;
-                o.walk = handoff > 1 ? ExactWalk::Pyramid : ExactWalk::Cells;
-                const TraceHit h = tracer.trace(x, y, d, o);
-                ASSERT_TRUE(h.converged) << to_string(v) << " handoff " << handoff;
-                EXPECT_NEAR(h.t, exact, 1e-6 * (1 + exact)) << to_string(v) << " handoff " << handoff;
-                EXPECT_LE(h.stop_t, exact + tol) << to_string(v) << " handoff " << handoff << " stopped past the surface";
-                EXPECT_LE(h.steps, o.max_steps);
-                // The stepping alone (many fixed steps, no exact finish) must stay in front of the hit.
-                o.mode = TraceMode::FixedSteps;
-                o.fixed_steps = 64;
-                const TraceHit f = tracer.trace(x, y, d, o);
-                EXPECT_LE(f.t, exact + tol) << to_string(v) << " stepped past the surface";
+        std::mt19937 rng(5);
+        for (const auto& [map, wrap] : test::tracer_maps()) {
+            SCOPED_TRACE(map.name + " " + std::string(to_string(lookup)));
+            const Scene s(map, wrap, 5, {.slices = 6, .refined = refined_options(lookup)});
+            const ReliefTracer tracer(s.volume, *s.field);
+            ASSERT_EQ(tracer.refined_lookup(), lookup);
+            ASSERT_NE(tracer.binning(), nullptr);
+            const double tol = 1e-4 * s.volume.shape.depth_texels;
+            for (int n = 0; n < 300; ++n) {
+                // Beyond the baked 80 degrees now and then: those rays fall back to the Donnelly map.
+                const Direction d = sample_cone_direction(radians(n % 10 == 0 ? 88 : 80), rng);
+                const double x = u(rng) * map.width, y = u(rng) * map.height;
+                const double exact = s.caster->first_hit(Ray{x, y, 0, d});
+                ASSERT_TRUE(std::isfinite(exact));
+                for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones})
+                    for (const double handoff : {0.0, TraceOptions{}.handoff_cells, 4.0}) {
+                        TraceOptions o;
+                        o.variant = v;
+                        o.handoff_cells = handoff;
+                        o.walk = handoff > 1 ? ExactWalk::Pyramid : ExactWalk::Cells;
+                        const TraceHit h = tracer.trace(x, y, d, o);
+                        ASSERT_TRUE(h.converged) << to_string(v) << " handoff " << handoff;
+                        EXPECT_NEAR(h.t, exact, 1e-6 * (1 + exact)) << to_string(v) << " handoff " << handoff;
+                        EXPECT_LE(h.stop_t, exact + tol) << to_string(v) << " handoff " << handoff << " stopped past the surface";
+                        EXPECT_LE(h.steps, o.max_steps);
+                        // The stepping alone (many fixed steps, no exact finish) must stay in front of the hit.
+                        o.mode = TraceMode::FixedSteps;
+                        o.fixed_steps = 64;
+                        const TraceHit f = tracer.trace(x, y, d, o);
+                        EXPECT_LE(f.t, exact + tol) << to_string(v) << " stepped past the surface";
+                    }
             }
         }
-    }
     }
 }
 
@@ -209,87 +209,87 @@ TEST(ReliefTracer, BatchTracesMatchSingleRayTraces) {
     std::mt19937 rng(21);
     std::uniform_real_distribution<double> u(0, 1);
     for (const Lookup lookup : {Lookup::Trilinear, Lookup::Nearest})
-    for (const auto& [map, wrap] : test::tracer_maps()) {
-        SCOPED_TRACE(map.name + " " + std::string(to_string(lookup)));
-        const Scene s(map, wrap, 5,
-                      {.slices = 6, .refined = refined_options(lookup), .unsafe = {.donnelly_unsafe = true, .refined_unsafe = true}});
-        const ReliefTracer tracer(s.volume, *s.field);
-        const std::size_t n = 700;
-        std::vector<std::pair<double, double>> entries(n);
-        std::vector<Direction> dirs(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            entries[i] = {(7 * u(rng) - 3) * map.width, (7 * u(rng) - 3) * map.height};
-            dirs[i] = sample_cone_direction(radians(i % 7 == 0 ? 89 : 80), rng);
-            if (i % 50 == 1) dirs[i].z = -dirs[i].z;  // upward: not a view ray
-            if (i % 50 == 2) dirs[i] = {0.6, 0.8, 0.0};  // level
-            if (i % 50 == 3) entries[i].first = std::numeric_limits<double>::quiet_NaN();
-            if (i % 50 == 4) entries[i].second = 1e300;
-            if (i % 50 == 5) dirs[i].x = std::numeric_limits<double>::infinity();
-            if (i % 50 == 6) dirs[i].y = 1e200;  // finite, but not a unit direction
-            if (i % 50 >= 7 && i % 50 <= 9) {  // grazing: the walk ends at the bound or a hit
-                const double dz = std::array{1e-8, 1e-12, 1e-300}[i % 50 - 7], phi = 2 * std::numbers::pi * u(rng);
-                dirs[i] = {std::cos(phi), std::sin(phi), dz};
-            }
-        }
-        auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
-        for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones, TraceVariant::DonnellyUnsafe,
-                               TraceVariant::RefinedUnsafe})
-            for (int mode = 0; mode < 7; ++mode) {
-                TraceOptions o;
-                o.variant = v;
-                if (mode == 1) o.mode = TraceMode::FixedSteps;
-                if (mode == 2) o.mode = TraceMode::FixedSteps, o.fixed_steps = 0;
-                if (mode == 3) o.max_steps = 3, o.epsilon = 0.2;
-                if (mode == 4) o.handoff_cells = 0;  // epsilon alone
-                if (mode == 5) o.handoff_cells = 3.5;
-                if (mode == 6) o.max_travel_depths = 0.5, o.walk = ExactWalk::Pyramid;  // many rays give up
-                std::vector<TraceHit> batch(n);
-                tracer.trace_batch(entries, dirs, o, batch);
-                for (std::size_t i = 0; i < n; ++i) {
-                    const TraceHit h = tracer.trace(entries[i].first, entries[i].second, dirs[i], o);
-                    ASSERT_EQ(batch[i].t, h.t) << to_string(v) << " mode " << mode << " ray " << i;
-                    ASSERT_EQ(batch[i].stop_t, h.stop_t);
-                    ASSERT_EQ(batch[i].steps, h.steps);
-                    ASSERT_EQ(batch[i].fetches, h.fetches);
-                    ASSERT_EQ(batch[i].converged, h.converged);
-                    ASSERT_EQ(batch[i].hit, h.hit);
-                    ASSERT_EQ(batch[i].bound, h.bound);
-                    ASSERT_TRUE(same(batch[i].x, h.x));
-                    ASSERT_TRUE(same(batch[i].z, h.z));
-                    if (i % 50 >= 1 && i % 50 <= 6) {
-                        ASSERT_FALSE(h.hit) << "ray " << i << " is no view ray";
-                    }
+        for (const auto& [map, wrap] : test::tracer_maps()) {
+            SCOPED_TRACE(map.name + " " + std::string(to_string(lookup)));
+            const Scene s(map, wrap, 5,
+                          {.slices = 6, .refined = refined_options(lookup), .unsafe = {.donnelly_unsafe = true, .refined_unsafe = true}});
+            const ReliefTracer tracer(s.volume, *s.field);
+            const std::size_t n = 700;
+            std::vector<std::pair<double, double>> entries(n);
+            std::vector<Direction> dirs(n);
+            for (std::size_t i = 0; i < n; ++i) {
+                entries[i] = {(7 * u(rng) - 3) * map.width, (7 * u(rng) - 3) * map.height};
+                dirs[i] = sample_cone_direction(radians(i % 7 == 0 ? 89 : 80), rng);
+                if (i % 50 == 1) dirs[i].z = -dirs[i].z;     // upward: not a view ray
+                if (i % 50 == 2) dirs[i] = {0.6, 0.8, 0.0};  // level
+                if (i % 50 == 3) entries[i].first = std::numeric_limits<double>::quiet_NaN();
+                if (i % 50 == 4) entries[i].second = 1e300;
+                if (i % 50 == 5) dirs[i].x = std::numeric_limits<double>::infinity();
+                if (i % 50 == 6) dirs[i].y = 1e200;  // finite, but not a unit direction
+                if (i % 50 >= 7 && i % 50 <= 9) {    // grazing: the walk ends at the bound or a hit
+                    const double dz = std::array{1e-8, 1e-12, 1e-300}[i % 50 - 7], phi = 2 * std::numbers::pi * u(rng);
+                    dirs[i] = {std::cos(phi), std::sin(phi), dz};
                 }
             }
-        // Both kernels directly, whichever trace_batch picks on this CPU.
-        const VolumeSampler grid(s.volume.shape, wrap, s.volume.find("donnelly")->values.data());
-        const VolumeSampler other(s.volume.shape, wrap, s.volume.find("refined")->values.data(), lookup);
-        std::vector<detail::LaneRay> reference(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            detail::LaneRay& r = reference[i];
-            r.x = entries[i].first, r.y = entries[i].second, r.d = dirs[i];
-            // Lanes on different grids; the kernels' precondition is the tracer's: finite rays going down.
-            if (i % 50 < 1 || i % 50 > 6) r.grid = i % 3 == 0 ? &other : &grid;
-            r.offset = i % 3 == 0 ? 0.0 : 0.7;
-            r.stop = std::array{0.05, 0.3, 2.0, 1e7}[i % 4];  // each lane its own hand-off value
-        }
-        detail::LaneOptions lo;
-        lo.depth_texels = s.volume.shape.depth_texels;
-        auto interleaved = reference, avx2 = reference;
-        for (auto& r : reference)
-            while (detail::step_ray(r, lo)) {
+            auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
+            for (TraceVariant v : {TraceVariant::Donnelly, TraceVariant::Refined, TraceVariant::Cones, TraceVariant::DonnellyUnsafe,
+                                   TraceVariant::RefinedUnsafe})
+                for (int mode = 0; mode < 7; ++mode) {
+                    TraceOptions o;
+                    o.variant = v;
+                    if (mode == 1) o.mode = TraceMode::FixedSteps;
+                    if (mode == 2) o.mode = TraceMode::FixedSteps, o.fixed_steps = 0;
+                    if (mode == 3) o.max_steps = 3, o.epsilon = 0.2;
+                    if (mode == 4) o.handoff_cells = 0;  // epsilon alone
+                    if (mode == 5) o.handoff_cells = 3.5;
+                    if (mode == 6) o.max_travel_depths = 0.5, o.walk = ExactWalk::Pyramid;  // many rays give up
+                    std::vector<TraceHit> batch(n);
+                    tracer.trace_batch(entries, dirs, o, batch);
+                    for (std::size_t i = 0; i < n; ++i) {
+                        const TraceHit h = tracer.trace(entries[i].first, entries[i].second, dirs[i], o);
+                        ASSERT_EQ(batch[i].t, h.t) << to_string(v) << " mode " << mode << " ray " << i;
+                        ASSERT_EQ(batch[i].stop_t, h.stop_t);
+                        ASSERT_EQ(batch[i].steps, h.steps);
+                        ASSERT_EQ(batch[i].fetches, h.fetches);
+                        ASSERT_EQ(batch[i].converged, h.converged);
+                        ASSERT_EQ(batch[i].hit, h.hit);
+                        ASSERT_EQ(batch[i].bound, h.bound);
+                        ASSERT_TRUE(same(batch[i].x, h.x));
+                        ASSERT_TRUE(same(batch[i].z, h.z));
+                        if (i % 50 >= 1 && i % 50 <= 6) {
+                            ASSERT_FALSE(h.hit) << "ray " << i << " is no view ray";
+                        }
+                    }
+                }
+            // Both kernels directly, whichever trace_batch picks on this CPU.
+            const VolumeSampler grid(s.volume.shape, wrap, s.volume.find("donnelly")->values.data());
+            const VolumeSampler other(s.volume.shape, wrap, s.volume.find("refined")->values.data(), lookup);
+            std::vector<detail::LaneRay> reference(n);
+            for (std::size_t i = 0; i < n; ++i) {
+                detail::LaneRay& r = reference[i];
+                r.x = entries[i].first, r.y = entries[i].second, r.d = dirs[i];
+                // Lanes on different grids; the kernels' precondition is the tracer's: finite rays going down.
+                if (i % 50 < 1 || i % 50 > 6) r.grid = i % 3 == 0 ? &other : &grid;
+                r.offset = i % 3 == 0 ? 0.0 : 0.7;
+                r.stop = std::array{0.05, 0.3, 2.0, 1e7}[i % 4];  // each lane its own hand-off value
             }
-        detail::step_rays_interleaved(interleaved.data(), n, lo);
-        const bool have_avx2 = detail::avx2_lanes_available(s.volume.shape) && lookup == Lookup::Trilinear;
-        if (have_avx2) detail::step_rays_avx2(avx2.data(), n, lo);
-        for (std::size_t i = 0; i < n; ++i) {
-            ASSERT_EQ(interleaved[i].t, reference[i].t) << "ray " << i;
-            ASSERT_EQ(interleaved[i].steps, reference[i].steps);
-            if (!have_avx2) continue;
-            ASSERT_EQ(avx2[i].t, reference[i].t) << "ray " << i;
-            ASSERT_EQ(avx2[i].steps, reference[i].steps);
+            detail::LaneOptions lo;
+            lo.depth_texels = s.volume.shape.depth_texels;
+            auto interleaved = reference, avx2 = reference;
+            for (auto& r : reference)
+                while (detail::step_ray(r, lo)) {
+                }
+            detail::step_rays_interleaved(interleaved.data(), n, lo);
+            const bool have_avx2 = detail::avx2_lanes_available(s.volume.shape) && lookup == Lookup::Trilinear;
+            if (have_avx2) detail::step_rays_avx2(avx2.data(), n, lo);
+            for (std::size_t i = 0; i < n; ++i) {
+                ASSERT_EQ(interleaved[i].t, reference[i].t) << "ray " << i;
+                ASSERT_EQ(interleaved[i].steps, reference[i].steps);
+                if (!have_avx2) continue;
+                ASSERT_EQ(avx2[i].t, reference[i].t) << "ray " << i;
+                ASSERT_EQ(avx2[i].steps, reference[i].steps);
+            }
         }
-    }
 }
 
 /// A constant map: its surface is flat at half the depth (and so is a clamp tile's extension), so a

@@ -207,7 +207,7 @@ TEST_P(RoundTrip, SurfaceSamplesAreExactEvenWithHalf) {
         write_volume(volume, path, {.half = half});
         const Volume read = read_volume(path);
         EXPECT_EQ(read.surface_depth, volume.surface_depth);  // float even with --half
-        ASSERT_EQ(read.grids.size(), volume.grids.size());  // the surface is not a variant
+        ASSERT_EQ(read.grids.size(), volume.grids.size());    // the surface is not a variant
     }
     // A volume without the samples reads back without them.
     volume.surface_depth.clear();
@@ -465,7 +465,7 @@ TEST_F(VolumeIo, ExrLayoutMatchesTheSpecification) {
 }
 
 TEST_F(VolumeIo, TheHorizonMapsLayoutMatchesTheSpecificationInBothFormats) {
-    Volume volume = make_volume(5, 3, 7);  // a 3 x 3 atlas: 9 tiles per channel
+    Volume volume = make_volume(5, 3, 7);           // a 3 x 3 atlas: 9 tiles per channel
     volume.horizon = make_horizon_map(volume, 12);  // two channels, the second with 3 azimuths
     const HorizonMap& horizon = *volume.horizon;
     const fs::path vdb = dir_ / "h.vdb", exr = dir_ / "h.exr";
@@ -498,7 +498,7 @@ TEST_F(VolumeIo, TheHorizonMapsLayoutMatchesTheSpecificationInBothFormats) {
     Imf::FrameBuffer frame;
     for (int c = 0; c < 2; ++c)
         frame.insert("horizon." + std::to_string(c), Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels[c].data()),
-                                                              sizeof(float), 15 * sizeof(float)));
+                                                                sizeof(float), 15 * sizeof(float)));
     input.setFrameBuffer(frame);
     input.readPixels(0, 8);
     for (int s = 0; s < 12; ++s) {
@@ -858,31 +858,27 @@ TEST_F(VolumeIo, ExrHeaderProblemsAreNamed) {
         {"surface channel half", "", [](Imf::Header& h) {
              h.insert("reliefdf:surface", Imf::IntAttribute(1));
              h.channels().insert("surface", Imf::Channel(Imf::HALF));
-         }, "channel 'surface' is not FLOAT"},
+         },
+         "channel 'surface' is not FLOAT"},
         {"surface as a variant", "", [](Imf::Header& h) {
              h.channels().insert("surface", Imf::Channel(Imf::FLOAT));
              h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,surface"));
-         }, "reserved name 'surface'"},
+         },
+         "reserved name 'surface'"},
         {"atlas layout", "", [](Imf::Header& h) { h.insert("reliefdf:atlas_cols", Imf::IntAttribute(3)); }, "atlas layout 3 x 2"},
         {"dimensions vs window", "", [](Imf::Header& h) { h.insert("reliefdf:width", Imf::IntAttribute(1)); }, "data window"},
         {"zero slices", "", [](Imf::Header& h) { h.insert("reliefdf:slices", Imf::IntAttribute(0)); }, "'reliefdf:slices' is 0"},
-        {"voxel limit", "",
-         [](Imf::Header& h) { h.insert("reliefdf:slices", Imf::IntAttribute(std::numeric_limits<int>::max())); },
-         "exceed the limit"},
+        {"voxel limit", "", [](Imf::Header& h) { h.insert("reliefdf:slices", Imf::IntAttribute(std::numeric_limits<int>::max())); }, "exceed the limit"},
         {"wrap", "", [](Imf::Header& h) { h.insert("reliefdf:wrap", Imf::StringAttribute("mirror")); }, "'mirror'"},
         {"depth", "", [](Imf::Header& h) { h.insert("reliefdf:depth_texels", Imf::DoubleAttribute(-1)); }, "depth_texels -1"},
-        {"channel missing", "", [](Imf::Header& h) { h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,refined")); },
-         "variant 'refined' has no channel"},
-        {"uint channel", "",
-         [](Imf::Header& h) {
+        {"channel missing", "", [](Imf::Header& h) { h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,refined")); }, "variant 'refined' has no channel"},
+        {"uint channel", "", [](Imf::Header& h) {
              h.channels().insert("refined", Imf::Channel(Imf::UINT));
              h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,refined"));
          },
          "channel 'refined' holds unsigned ints"},
-        {"duplicate variant", "", [](Imf::Header& h) { h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,donnelly")); },
-         "lists 'donnelly' twice"},
-        {"parameter type", "", [](Imf::Header& h) { h.insert("reliefdf:bake:x", Imf::FloatAttribute(1)); },
-         "attribute 'reliefdf:bake:x' has type float"},
+        {"duplicate variant", "", [](Imf::Header& h) { h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,donnelly")); }, "lists 'donnelly' twice"},
+        {"parameter type", "", [](Imf::Header& h) { h.insert("reliefdf:bake:x", Imf::FloatAttribute(1)); }, "attribute 'reliefdf:bake:x' has type float"},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.what);
@@ -935,7 +931,8 @@ std::string trailer_per_specification(const std::string& payload, const VolumeSh
     return fields + std::string(reinterpret_cast<const char*>(digest), sizeof digest) + "RELIEFDF-TRAILER";
 }
 
-enum class Trailer { None, Sealed };
+enum class Trailer { None,
+                     Sealed };
 
 // Reads the .vdb at `from`, lets `edit` change its grids, and writes them to `to` with plain OpenVDB.
 // Sealed, a trailer for `from`'s shape and the edited grid count follows: a crafted file that passes
@@ -1030,7 +1027,8 @@ TEST_F(VolumeIo, AVdbWithoutTheTrailerIsReadOnlyWhenUnverifiedReadsAreAllowed) {
     const fs::path good = dir_ / "good.vdb";
     write_volume(make_volume(5, 3, 7), good);
     const fs::path plain = dir_ / "plain.vdb";
-    rewrite_vdb(good, plain, [](openvdb::GridPtrVec&) {}, Trailer::None);
+    rewrite_vdb(
+        good, plain, [](openvdb::GridPtrVec&) {}, Trailer::None);
     expect_read_error(plain, "has no reliefdf integrity trailer");
     expect_read_error(plain, "--unverified");
     expect_same_volume(read_volume(plain, {.allow_unverified_vdb = true}), read_volume(good));
@@ -1070,7 +1068,8 @@ TEST_F(VolumeIo, MetadataThatDisagreesWithAValidTrailerIsRefused) {
     });
     expect_read_error(bad, "disagrees with its integrity trailer");
     // One grid left, sealed as the two the trailer of the original recorded.
-    rewrite_vdb(good, bad, [](auto& g) { g.pop_back(); }, Trailer::None);
+    rewrite_vdb(
+        good, bad, [](auto& g) { g.pop_back(); }, Trailer::None);
     const std::string payload = read_bytes(bad);
     write_bytes(bad, payload + trailer_per_specification(payload, read_volume(good).shape, 2));
     expect_read_error(bad, "disagrees with its integrity trailer");
@@ -1081,7 +1080,8 @@ TEST_F(VolumeIo, VdbProblemsAreNamed) {
     write_volume(make_volume(5, 3, 7), good);
     {
         // The plain-OpenVDB rewrite itself must not break anything.
-        rewrite_vdb(good, dir_ / "same.vdb", [](openvdb::GridPtrVec&) {}, Trailer::None);
+        rewrite_vdb(
+            good, dir_ / "same.vdb", [](openvdb::GridPtrVec&) {}, Trailer::None);
         expect_same_volume(read_volume(dir_ / "same.vdb", {.allow_unverified_vdb = true}), read_volume(good));
     }
     struct Case {
@@ -1101,42 +1101,38 @@ TEST_F(VolumeIo, VdbProblemsAreNamed) {
         {"inf background", [](auto& g) {
              auto& grid = float_grid(g, 0);
              grid.tree().root().setBackground(std::numeric_limits<float>::infinity(), /*updateChildNodes=*/true);
-         }, "non-finite"},
-        {"format version", [](auto& g) { g[0]->insertMeta("reliefdf_format_version", openvdb::Int64Metadata(3)); },
-         "grid 'donnelly' has format version 3"},
+         },
+         "non-finite"},
+        {"format version", [](auto& g) { g[0]->insertMeta("reliefdf_format_version", openvdb::Int64Metadata(3)); }, "grid 'donnelly' has format version 3"},
         {"missing metadata", [](auto& g) { g[1]->removeMeta("depth_texels"); }, "grid 'refined' has no metadata 'depth_texels'"},
         {"metadata type", [](auto& g) {
              g[0]->removeMeta("width");
              g[0]->insertMeta("width", openvdb::Int32Metadata(5));
          },
          "metadata 'width' of grid 'donnelly' has type int32, expected int64"},
-        {"disagreement", [](auto& g) { g[1]->insertMeta("source", openvdb::StringMetadata("other.png")); },
-         "disagree on source"},
+        {"disagreement", [](auto& g) { g[1]->insertMeta("source", openvdb::StringMetadata("other.png")); }, "disagree on source"},
         {"bake disagreement", [](auto& g) { g[1]->removeMeta("bake:gamma"); }, "disagree on bake"},
-        {"version disagreement", [](auto& g) { g[1]->insertMeta("reliefdf_format_version", openvdb::Int64Metadata(1)); },
-         "disagree on format version"},
-        {"wrap", [](auto& g) { g[1]->insertMeta("wrap", openvdb::StringMetadata("mirror")); },
-         "metadata 'wrap' of grid 'refined' is 'mirror', expected 'repeat' or 'clamp'"},
-        {"variant", [](auto& g) { g[0]->insertMeta("variant", openvdb::StringMetadata("refined")); },
-         "metadata variant 'refined'"},
-        {"outside", [](auto& g) { float_grid(g, 0).tree().setValue(openvdb::Coord(5, 0, 0), 1.0f); },
-         "active voxels outside the volume"},
-        {"negative index", [](auto& g) { float_grid(g, 0).tree().setValue(openvdb::Coord(0, -1, 0), 1.0f); },
-         "active voxels outside the volume"},
+        {"version disagreement", [](auto& g) { g[1]->insertMeta("reliefdf_format_version", openvdb::Int64Metadata(1)); }, "disagree on format version"},
+        {"wrap", [](auto& g) { g[1]->insertMeta("wrap", openvdb::StringMetadata("mirror")); }, "metadata 'wrap' of grid 'refined' is 'mirror', expected 'repeat' or 'clamp'"},
+        {"variant", [](auto& g) { g[0]->insertMeta("variant", openvdb::StringMetadata("refined")); }, "metadata variant 'refined'"},
+        {"outside", [](auto& g) { float_grid(g, 0).tree().setValue(openvdb::Coord(5, 0, 0), 1.0f); }, "active voxels outside the volume"},
+        {"negative index", [](auto& g) { float_grid(g, 0).tree().setValue(openvdb::Coord(0, -1, 0), 1.0f); }, "active voxels outside the volume"},
         {"zero width", [](auto& g) {
              for (auto& grid : g) grid->insertMeta("width", openvdb::Int64Metadata(0));
-         }, "'width' of grid 'donnelly' is 0"},
+         },
+         "'width' of grid 'donnelly' is 0"},
         {"huge", [](auto& g) {
              for (auto& grid : g) grid->insertMeta("slices", openvdb::Int64Metadata(std::numeric_limits<int>::max()));
-         }, "exceed the limit"},
-        {"parameter type", [](auto& g) { g[0]->insertMeta("param:x", openvdb::FloatMetadata(1)); },
-         "metadata 'param:x' of grid 'donnelly' has type float"},
+         },
+         "exceed the limit"},
+        {"parameter type", [](auto& g) { g[0]->insertMeta("param:x", openvdb::FloatMetadata(1)); }, "metadata 'param:x' of grid 'donnelly' has type float"},
         {"not float", [](auto& g) {
              auto other = openvdb::DoubleGrid::create();
              other->insertMeta(*g[0]);
              other->setTransform(g[0]->transform().copy());
              g[0] = other;
-         }, "holds double values, expected float"},
+         },
+         "holds double values, expected float"},
         {"no grids", [](auto& g) { g.clear(); }, "no grids"},
     };
     for (const Case& c : cases) {
@@ -1323,7 +1319,8 @@ TEST_F(VolumeIo, HorizonMapProblemsAreNamed) {
          "negative or not finite"},
         {"nan tangent", [&](auto& g) {
              horizon_grid(g).tree().setValue(openvdb::Coord(1, 1, 1), std::numeric_limits<float>::quiet_NaN());
-         }, "negative or not finite"},
+         },
+         "negative or not finite"},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.what);
@@ -1337,20 +1334,24 @@ TEST_F(VolumeIo, HorizonMapProblemsAreNamed) {
         {[](Imf::Header& h) {
              h.insert("reliefdf:horizon:sectors", Imf::IntAttribute(8));
              h.insert("reliefdf:horizon:min_elevation_deg", Imf::DoubleAttribute(2));
-         }, "the horizon map has no channel 'horizon.0'"},
+         },
+         "the horizon map has no channel 'horizon.0'"},
         {[](Imf::Header& h) {
              h.insert("reliefdf:horizon:sectors", Imf::IntAttribute(4));
              h.insert("reliefdf:horizon:min_elevation_deg", Imf::DoubleAttribute(2));
              h.channels().insert("horizon.0", Imf::Channel(Imf::HALF));
-         }, "channel 'horizon.0' is not FLOAT"},
+         },
+         "channel 'horizon.0' is not FLOAT"},
         {[](Imf::Header& h) {
              h.insert("reliefdf:horizon:sectors", Imf::IntAttribute(4));
              h.channels().insert("horizon.0", Imf::Channel(Imf::FLOAT));
-         }, "attribute 'reliefdf:horizon:min_elevation_deg' is missing"},
+         },
+         "attribute 'reliefdf:horizon:min_elevation_deg' is missing"},
         {[](Imf::Header& h) {
              h.channels().insert("horizon.0", Imf::Channel(Imf::FLOAT));
              h.insert("reliefdf:variants", Imf::StringAttribute("donnelly,horizon.0"));
-         }, "reserved name 'horizon.0'"},
+         },
+         "reserved name 'horizon.0'"},
     };
     for (const auto& [edit, fragment] : exr_cases) {
         SCOPED_TRACE(fragment);
@@ -1366,7 +1367,8 @@ TEST_F(VolumeIo, HorizonMapProblemsAreNamed) {
     for (const char* name : {"horizon", "horizon.1"}) {
         Volume named = make_volume(2, 2, 2, {"donnelly", name});
         EXPECT_NE(write_error(named, dir_ / "named.exr").find("not be 'bake', 'surface', 'horizon' or 'horizon.*'"),
-                  std::string::npos) << name;
+                  std::string::npos)
+            << name;
     }
     EXPECT_EQ(make_volume(2, 2, 2, {"donnelly", "horizons"}).grids.size(), 2u);
     EXPECT_NO_THROW(write_volume(make_volume(2, 2, 2, {"donnelly", "horizons"}), dir_ / "fine.exr"));

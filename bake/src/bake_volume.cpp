@@ -151,10 +151,14 @@ std::optional<BakeVariants> parse_bake_variants(std::string_view list) {
             canonical_grid_name(list.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
         bool ok = false;
         if (name == "donnelly") ok = once(donnelly);
-        else if (name == "refined") ok = once(refined);
-        else if (name == "both") ok = once(both);
-        else if (name == kDonnellyUnsafeGrid) ok = once(out.unsafe.donnelly_unsafe);
-        else if (name == kRefinedUnsafeGrid) ok = once(out.unsafe.refined_unsafe);
+        else if (name == "refined")
+            ok = once(refined);
+        else if (name == "both")
+            ok = once(both);
+        else if (name == kDonnellyUnsafeGrid)
+            ok = once(out.unsafe.donnelly_unsafe);
+        else if (name == kRefinedUnsafeGrid)
+            ok = once(out.unsafe.refined_unsafe);
         if (!ok) return std::nullopt;
         if (comma == std::string_view::npos) break;
         start = comma + 1;

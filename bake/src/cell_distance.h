@@ -44,7 +44,8 @@ inline double edge_squared_distance(double wx, double wy, double h, double ex, d
 
 /// The two triangles of a lattice cell, split on the (0,0)-(1,1) diagonal:
 /// T0 = {0 <= y <= x <= 1} with corners 00, 10, 11 and T1 = {0 <= x <= y <= 1} with 00, 11, 01.
-enum class CellTriangle { T0, T1 };
+enum class CellTriangle { T0,
+                          T1 };
 
 /// Squared distance from P = (px, py, z), in the cell's frame (corner 00 at the origin), to the solid
 /// below one triangle of the cell with corner depths d00, d10, d01, d11.
@@ -64,8 +65,8 @@ inline double triangle_squared_distance(CellTriangle tri, double px, double py, 
     }
     // Otherwise the minimum of this convex problem lies on the triangle's boundary.
     const double dc = t0 ? d10 : d01, cx = t0 ? 1 : 0, cy = t0 ? 0 : 1;
-    return std::min({edge_squared_distance(px, py, d00 - z, 1, 1, d11 - d00),                 // diagonal
-                     edge_squared_distance(px, py, d00 - z, cx, cy, dc - d00),                // 00 -> corner
+    return std::min({edge_squared_distance(px, py, d00 - z, 1, 1, d11 - d00),                      // diagonal
+                     edge_squared_distance(px, py, d00 - z, cx, cy, dc - d00),                     // 00 -> corner
                      edge_squared_distance(px - cx, py - cy, dc - z, 1 - cx, 1 - cy, d11 - dc)});  // corner -> 11
 }
 

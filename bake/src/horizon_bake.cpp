@@ -54,8 +54,7 @@ HorizonMap bake_horizon_map(const HeightField& field, const HorizonOptions& opti
     std::atomic<int> rows_done{0};
     tbb::parallel_for(0, h, [&](int j) {
         for (int i = 0; i < w; ++i)
-            for (int k = 0; k < s; ++k)
-            {
+            for (int k = 0; k < s; ++k) {
                 // Rounded up to a float, so that the stored horizon is never below the exact one.
                 const double exact = horizon_tangent(field, i, j, 2 * std::numbers::pi * k / s, min_tan);
                 float stored = float(exact);

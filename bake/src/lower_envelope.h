@@ -37,7 +37,8 @@ public:
                 den = 2.0 * (q - p);
                 // Pop parabola k while the new one undercuts it before k's own left boundary.
                 if (k > 0 && num * den_[k] <= num_[k] * den) --k;
-                else break;
+                else
+                    break;
             }
             ++k;
             site_[k] = q;

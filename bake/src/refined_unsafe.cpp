@@ -115,7 +115,8 @@ void pattern_search(VoxelSearch& search, VoxelSearch::Start at, double lower, co
                 if (const double t = search.walk(p, next.t); t < next.t) next = {p, t};
             }
         if (next.t < at.t) at = next;
-        else step /= 2;
+        else
+            step /= 2;
     }
 }
 
@@ -161,7 +162,7 @@ std::vector<float> bake_refined_unsafe(const HeightField& field, const VolumeSha
             const double z = shape.slice_depth(k);
             for (int i = 0; i < shape.width; ++i) {
                 const double surface = field.sample(i, j);  // the surface right below the centre
-                if (z >= surface) continue;                  // in the solid: 0
+                if (z >= surface) continue;                 // in the solid: 0
                 const double lower = donnelly[shape.index(i, j, k)];
                 VoxelSearch search(field, pyramid, shape.depth_texels, i, j, z);
                 search.offer(polar(0, 0));  // the vertical: always admissible

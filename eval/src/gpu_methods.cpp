@@ -51,7 +51,11 @@ void add_gpu_methods(const Scene& scene, const TraceOptions& converge, std::vect
             TraceOptions options = converge;
             options.variant = v.variant;
             methods.push_back({.name = (filter == gl::TrilinearFilter::Manual ? "gpu_" : "gpu_hw_") + v.name,
-                               .trace = {}, .trace_steps = {}, .trace_fixed = {}, .trace_budget = {}, .exact_finish = true,
+                               .trace = {},
+                               .trace_steps = {},
+                               .trace_fixed = {},
+                               .trace_budget = {},
+                               .exact_finish = true,
                                .trace_all = GpuTrace{gpu, options}});
         }
     }

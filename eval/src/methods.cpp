@@ -81,15 +81,12 @@ std::vector<Method> method_table(const Scene& scene, const TraceOptions& converg
         TraceOptions options = converge;
         options.variant = v.variant;
         const SphereTrace sphere{scene.tracer, options};
-        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .trace_fixed = sphere,
-                           .trace_budget = SphereTraceBudget{scene.tracer, options}, .exact_finish = true, .trace_all = {}});
+        methods.push_back({.name = v.name, .trace = sphere, .trace_steps = sphere, .trace_fixed = sphere, .trace_budget = SphereTraceBudget{scene.tracer, options}, .exact_finish = true, .trace_all = {}});
     }
     const Pom pom{scene.field, scene.volume.shape.depth_texels, pom_options};
-    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .trace_fixed = pom, .trace_budget = pom,
-                       .exact_finish = false, .trace_all = {}});
+    methods.push_back({.name = "pom", .trace = pom, .trace_steps = each_k(pom), .trace_fixed = pom, .trace_budget = pom, .exact_finish = false, .trace_all = {}});
     const RelaxedCones cones{scene.relaxed};
-    methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .trace_fixed = cones,
-                       .trace_budget = cones, .exact_finish = false, .trace_all = {}});
+    methods.push_back({.name = "relaxed_cone", .trace = cones, .trace_steps = each_k(cones), .trace_fixed = cones, .trace_budget = cones, .exact_finish = false, .trace_all = {}});
     return methods;
 }
 

@@ -90,13 +90,10 @@ Summary summarize(const Stats& s) {
     out.error_after_steps = s.error_after;
     if (s.breakdown) {
         for (std::size_t b = 0; b < kHeightBinEdges.size(); ++b)
-            out.steps_by_height.push_back({.min = b == 0 ? 0.0 : kHeightBinEdges[b - 1], .max = kHeightBinEdges[b],
-                                           .mean_steps = s.steps_at_height[b] / rays});
+            out.steps_by_height.push_back({.min = b == 0 ? 0.0 : kHeightBinEdges[b - 1], .max = kHeightBinEdges[b], .mean_steps = s.steps_at_height[b] / rays});
         for (std::size_t a = 0; a < kAngleBinEdges.size(); ++a) {
             const Stats::AngleBin& bin = s.by_angle[a];
-            out.by_angle.push_back({.min_deg = a == 0 ? 0.0 : kAngleBinEdges[a - 1], .max_deg = kAngleBinEdges[a],
-                                    .rays = bin.rays, .mean_steps = bin.rays > 0 ? bin.steps / bin.rays : 0.0,
-                                    .mean_fetches = bin.rays > 0 ? bin.fetches / bin.rays : 0.0});
+            out.by_angle.push_back({.min_deg = a == 0 ? 0.0 : kAngleBinEdges[a - 1], .max_deg = kAngleBinEdges[a], .rays = bin.rays, .mean_steps = bin.rays > 0 ? bin.steps / bin.rays : 0.0, .mean_fetches = bin.rays > 0 ? bin.fetches / bin.rays : 0.0});
         }
     }
     return out;

@@ -128,8 +128,9 @@ std::optional<std::string> bmp_file_problem(const std::filesystem::path& path) {
     constexpr unsigned kRle8 = 1, kRle4 = 2;
     const unsigned compression = little_endian(30);
     if (little_endian(14) >= 40 && (compression == kRle8 || compression == kRle4))
-        return std::string("a run-length coded BMP is not read (OpenImageIO 2.4 decodes it whole before its size can "
-                           "be checked); save it uncompressed");
+        return std::string(
+            "a run-length coded BMP is not read (OpenImageIO 2.4 decodes it whole before its size can "
+            "be checked); save it uncompressed");
     return std::nullopt;
 }
 
@@ -185,7 +186,6 @@ std::unique_ptr<OIIO::ImageInput> open_image_checked(const std::filesystem::path
     if (spec.depth > 1) throw Error("image " + quoted(path) + " is a volume image; a 2D height map is needed");
     return in;
 }
-
 
 void check_claimed_size(const std::filesystem::path& path, const OIIO::ImageSpec& spec, std::size_t max_pixels) {
     if (std::size_t(spec.width) * std::size_t(spec.height) > max_pixels)

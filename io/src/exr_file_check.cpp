@@ -92,7 +92,6 @@ std::optional<std::string> part_problem(exr_const_context_t context, int part, s
     return std::nullopt;
 }
 
-
 // --- the header walk, as OpenEXR 3.1's C++ reader consumes it ---
 //
 // OpenEXRCore reads every attribute value as `size` bytes; the C++ reader reads fixed-size types by
@@ -134,11 +133,7 @@ private:
 
 // The bytes the C++ reader consumes for a fixed-size attribute type, or 0 if the type is not one.
 std::size_t fixed_size(const std::string& type) {
-    static const std::array<std::pair<const char*, std::size_t>, 24> kSizes = {{
-        {"box2i", 16}, {"box2f", 16}, {"chromaticities", 32}, {"compression", 1}, {"double", 8}, {"envmap", 1},
-        {"float", 4}, {"int", 4}, {"keycode", 28}, {"lineOrder", 1}, {"m33f", 36}, {"m33d", 72}, {"m44f", 64},
-        {"m44d", 128}, {"rational", 8}, {"tiledesc", 9}, {"timecode", 8}, {"v2i", 8}, {"v2f", 8}, {"v2d", 16},
-        {"v3i", 12}, {"v3f", 12}, {"v3d", 24}, {"deepImageState", 1}}};
+    static const std::array<std::pair<const char*, std::size_t>, 24> kSizes = {{{"box2i", 16}, {"box2f", 16}, {"chromaticities", 32}, {"compression", 1}, {"double", 8}, {"envmap", 1}, {"float", 4}, {"int", 4}, {"keycode", 28}, {"lineOrder", 1}, {"m33f", 36}, {"m33d", 72}, {"m44f", 64}, {"m44d", 128}, {"rational", 8}, {"tiledesc", 9}, {"timecode", 8}, {"v2i", 8}, {"v2f", 8}, {"v2d", 16}, {"v3i", 12}, {"v3f", 12}, {"v3d", 24}, {"deepImageState", 1}}};
     for (const auto& [name, size] : kSizes)
         if (type == name) return size;
     return 0;

@@ -180,8 +180,10 @@ public:
         const Imf::Attribute& a = it.attribute();
         Entry entry{std::nullopt, a.typeName()};
         if (const auto* v = dynamic_cast<const Imf::IntAttribute*>(&a)) entry.value = std::int64_t(v->value());
-        else if (const auto* v = dynamic_cast<const Imf::DoubleAttribute*>(&a)) entry.value = v->value();
-        else if (const auto* v = dynamic_cast<const Imf::StringAttribute*>(&a)) entry.value = v->value();
+        else if (const auto* v = dynamic_cast<const Imf::DoubleAttribute*>(&a))
+            entry.value = v->value();
+        else if (const auto* v = dynamic_cast<const Imf::StringAttribute*>(&a))
+            entry.value = v->value();
         return entry;
     }
     std::vector<std::string> keys() const override {
@@ -359,7 +361,8 @@ Volume read_exr_file(const fs::path& path) {
     // OpenEXR's C++ reader allocates what the headers declare before reading it (exr_file_check.h).
     if (auto problem = exr_file_problem(path)) throw Error(quoted(path) + " is not a readable EXR file: " + one_line(*problem));
     if (tiled || deep || multi_part)
-        throw_invalid(path, std::string("it is a ") + (multi_part ? "multi-part" : deep ? "deep" : "tiled") +
+        throw_invalid(path, std::string("it is a ") + (multi_part ? "multi-part" : deep ? "deep"
+                                                                                        : "tiled") +
                                 " image, expected single-part scanline");
     Imf::InputFile file(path.c_str());
     return read_volume_rows(file, read_volume_header(file.header(), path), path);

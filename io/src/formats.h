@@ -49,5 +49,4 @@ HorizonMap make_horizon(const VolumeShape& shape, WrapMode wrap, int sectors, do
 /// break the format's rules.
 [[noreturn]] void throw_invalid(const std::filesystem::path& path, const std::string& reason);
 
-
 }  // namespace reliefdf::detail

@@ -99,8 +99,10 @@ public:
         if (!meta) return std::nullopt;
         Entry entry{std::nullopt, meta->typeName()};
         if (const auto* v = dynamic_cast<const openvdb::Int64Metadata*>(meta.get())) entry.value = v->value();
-        else if (const auto* v = dynamic_cast<const openvdb::DoubleMetadata*>(meta.get())) entry.value = v->value();
-        else if (const auto* v = dynamic_cast<const openvdb::StringMetadata*>(meta.get())) entry.value = v->value();
+        else if (const auto* v = dynamic_cast<const openvdb::DoubleMetadata*>(meta.get()))
+            entry.value = v->value();
+        else if (const auto* v = dynamic_cast<const openvdb::StringMetadata*>(meta.get()))
+            entry.value = v->value();
         return entry;
     }
     std::vector<std::string> keys() const override {
@@ -149,11 +151,11 @@ GridHeader read_header(const openvdb::GridBase& grid, const fs::path& path) {
 void check_agreement(const GridHeader& a, const openvdb::GridBase& grid_a, const GridHeader& b,
                      const openvdb::GridBase& grid_b, const fs::path& path) {
     const char* field = a.format_version != b.format_version ? "format version"
-                        : a.shape != b.shape ? "dimensions or depth_texels"
-                        : a.wrap != b.wrap ? "wrap"
-                        : a.source != b.source ? "source"
-                        : a.bake != b.bake ? "bake:* metadata"
-                                           : nullptr;
+                        : a.shape != b.shape                 ? "dimensions or depth_texels"
+                        : a.wrap != b.wrap                   ? "wrap"
+                        : a.source != b.source               ? "source"
+                        : a.bake != b.bake                   ? "bake:* metadata"
+                                                             : nullptr;
     if (field != nullptr)
         throw_invalid(path, grid_label(grid_a) + " and " + grid_label(grid_b) + " disagree on " + field);
 }
@@ -300,8 +302,9 @@ std::pair<openvdb::GridPtrVecPtr, std::optional<VdbTrailer>> parse_vdb_file(cons
     if (trailer) {
         bytes.resize(trailer->payload_bytes);
     } else if (!options.allow_unverified_vdb) {
-        throw Error(quoted(path) + " has no reliefdf integrity trailer (written by another tool or an older reliefdf, "
-                                   "or damaged); read it with --unverified to trust OpenVDB's unchecked parser with it");
+        throw Error(quoted(path) +
+                    " has no reliefdf integrity trailer (written by another tool or an older reliefdf, "
+                    "or damaged); read it with --unverified to trust OpenVDB's unchecked parser with it");
     }
     openvdb::GridPtrVecPtr grids = parse_vdb_stream(std::move(bytes), path);
     if (!grids || grids->empty()) throw_invalid(path, "the file has no grids");

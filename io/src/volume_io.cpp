@@ -91,8 +91,9 @@ std::optional<std::string> volume_problem(const Volume& volume, bool half) {
     for (auto grid = volume.grids.begin(); grid != volume.grids.end(); ++grid) {
         const std::string label = "grid '" + grid->name + "'";
         if (!is_valid_grid_name(grid->name) || is_reserved_name(grid->name))
-            return label + ": grid names must be non-empty, use only letters, digits, '_', '-' and '.', "
-                           "and not be 'bake', 'surface', 'horizon' or 'horizon.*'";
+            return label +
+                   ": grid names must be non-empty, use only letters, digits, '_', '-' and '.', "
+                   "and not be 'bake', 'surface', 'horizon' or 'horizon.*'";
         if (std::any_of(volume.grids.begin(), grid, [&](const Grid& other) { return other.name == grid->name; }))
             return "two grids are named '" + grid->name + "'";
         if (auto problem = parameters_problem(grid->parameters, label)) return problem;
@@ -214,8 +215,10 @@ float half_at_most(float value) {
     // negative ones, and the smallest negative subnormal below a zero.
     unsigned short bits = h.bits();
     if ((bits & 0x7fff) == 0) bits = 0x8001;
-    else if (bits & 0x8000) bits = static_cast<unsigned short>(bits + 1);
-    else bits = static_cast<unsigned short>(bits - 1);
+    else if (bits & 0x8000)
+        bits = static_cast<unsigned short>(bits + 1);
+    else
+        bits = static_cast<unsigned short>(bits - 1);
     h.setBits(bits);
     return static_cast<float>(h);
 }

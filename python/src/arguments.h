@@ -78,17 +78,17 @@ std::pair<int, int> size_argument(const SizeArgument& argument, std::string_view
 namespace nanobind::detail {
 
 // Each takes every object (the binding converts it, above), and gives back from C++ the object held.
-#define RELIEFDF_ANY_OBJECT_CASTER(Type, type_name)                                                        \
-    template <>                                                                                         \
-    struct type_caster<Type> {                                                                          \
-        NB_TYPE_CASTER(Type, const_name(type_name))                                                     \
-        bool from_python(handle src, uint32_t, cleanup_list*) noexcept {                                \
-            value.value = borrow(src);                                                                  \
-            return true;                                                                                \
-        }                                                                                               \
-        static handle from_cpp(const Type& argument, rv_policy, cleanup_list*) noexcept {               \
-            return argument.value.inc_ref();                                                            \
-        }                                                                                               \
+#define RELIEFDF_ANY_OBJECT_CASTER(Type, type_name)                                       \
+    template <>                                                                           \
+    struct type_caster<Type> {                                                            \
+        NB_TYPE_CASTER(Type, const_name(type_name))                                       \
+        bool from_python(handle src, uint32_t, cleanup_list*) noexcept {                  \
+            value.value = borrow(src);                                                    \
+            return true;                                                                  \
+        }                                                                                 \
+        static handle from_cpp(const Type& argument, rv_policy, cleanup_list*) noexcept { \
+            return argument.value.inc_ref();                                              \
+        }                                                                                 \
     };
 RELIEFDF_ANY_OBJECT_CASTER(reliefdf::python::IntArgument, "int")
 RELIEFDF_ANY_OBJECT_CASTER(reliefdf::python::RealArgument, "float")

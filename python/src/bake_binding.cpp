@@ -124,7 +124,8 @@ CheckedBake file_bake_options(const BakeArguments& a, const GuardArguments& guar
         throw nb::value_error("cones needs variant 'refined' or 'both'");
     if (o.cone_bins % o.cone_sectors != 0)
         throw nb::value_error(("cones " + std::to_string(o.cone_bins) + " is not a multiple of cone_sectors " +
-                               std::to_string(o.cone_sectors)).c_str());
+                               std::to_string(o.cone_sectors))
+                                  .c_str());
     const std::optional<BandSpacing> spacing = parse_band_spacing(a.cone_band_spacing);
     if (!spacing) throw nb::value_error(("cone_band_spacing: '" + a.cone_band_spacing + "' is not equal or grazing").c_str());
     o.cone_band_spacing = *spacing;
@@ -199,7 +200,8 @@ std::pair<std::size_t, std::size_t> heights_size(const std::vector<std::size_t>&
     const std::size_t height = shape[0], width = shape[1];
     if (width == 0 || height == 0 || width > 65536 || height > 65536)
         throw nb::value_error(("heights of " + std::to_string(width) + "x" + std::to_string(height) +
-                               " samples: width and height must lie in [1, 65536]").c_str());
+                               " samples: width and height must lie in [1, 65536]")
+                                  .c_str());
     return {height, width};
 }
 

@@ -32,7 +32,8 @@ ImageArgument image_argument(nb::handle object, const char* name) {
     const nb::tuple shape = nb::cast<nb::tuple>(a.array.attr("shape"));
     if (shape.size() != 3 || nb::cast<std::size_t>(shape[2]) < 3)
         throw nb::value_error((std::string(name) + " must have shape (height, width, channels) with at least 3 channels "
-                               "(R, G, B first), not " + nb::str(shape).c_str())
+                                                   "(R, G, B first), not " +
+                               nb::str(shape).c_str())
                                   .c_str());
     const auto array = nb::cast<nb::ndarray<nb::numpy, const double, nb::ndim<3>, nb::c_contig>>(a.array);
     if (array.shape(0) > INT_MAX || array.shape(1) > INT_MAX || array.shape(2) > INT_MAX)
@@ -45,8 +46,10 @@ ImageArgument image_argument(nb::handle object, const char* name) {
 ImageMetricOptions metric_options(const RgbImage& image, nb::handle mask, const std::string& nonfinite, nb::object& mask_array) {
     ImageMetricOptions o;
     if (nonfinite == "clamp") o.non_finite = eval::NonFinite::Clamp;
-    else if (nonfinite == "zero") o.non_finite = eval::NonFinite::Zero;
-    else throw nb::value_error(("nonfinite: '" + nonfinite + "' is not clamp or zero").c_str());
+    else if (nonfinite == "zero")
+        o.non_finite = eval::NonFinite::Zero;
+    else
+        throw nb::value_error(("nonfinite: '" + nonfinite + "' is not clamp or zero").c_str());
     if (!mask.is_none()) {
         mask_array = contiguous(mask, "bool", "mask");
         const nb::tuple shape = nb::cast<nb::tuple>(mask_array.attr("shape"));
@@ -76,11 +79,15 @@ double ssim(nb::handle image_object, nb::handle reference_object, nb::handle mas
     nb::object mask_array;
     ImageMetricOptions options = metric_options(image.image, mask, nonfinite, mask_array);
     if (luminance == "linear") options.luminance = eval::SsimLuminance::Linear;
-    else if (luminance == "srgb") options.luminance = eval::SsimLuminance::Srgb;
-    else throw nb::value_error(("luminance: '" + luminance + "' is not linear or srgb").c_str());
+    else if (luminance == "srgb")
+        options.luminance = eval::SsimLuminance::Srgb;
+    else
+        throw nb::value_error(("luminance: '" + luminance + "' is not linear or srgb").c_str());
     if (windows == "inside") options.windows = eval::SsimWindows::Inside;
-    else if (windows == "clipped") options.windows = eval::SsimWindows::Clipped;
-    else throw nb::value_error(("windows: '" + windows + "' is not inside or clipped").c_str());
+    else if (windows == "clipped")
+        options.windows = eval::SsimWindows::Clipped;
+    else
+        throw nb::value_error(("windows: '" + windows + "' is not inside or clipped").c_str());
     // eval::ssim checks sigma, k1 and k2 itself (ValueError).
     options.sigma = real_of(sigma, "sigma");
     options.radius = integer_argument(radius, "radius", 0, eval::kMaxSsimRadius);

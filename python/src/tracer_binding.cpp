@@ -116,7 +116,7 @@ void parallel_chunks(std::size_t n, int threads, const Body& body) {
 }
 
 nb::dict trace(const Tracer& self, nb::handle entries_object, nb::handle directions_object, const TraceOptions& options,
-              const IntArgument& threads_argument) {
+               const IntArgument& threads_argument) {
     const int threads = thread_count(threads_argument);
     const auto entries = rows_of(entries_object, 2, "entries");
     const auto directions = rows_of(directions_object, 3, "directions");
@@ -187,7 +187,8 @@ nb::ndarray<nb::numpy, bool, nb::ndim<1>> visible(const Tracer& self, nb::handle
     for (std::size_t i = 0; i < 3 * n; ++i)
         if (!(std::abs(p[i]) <= kMaxTexel) || !(std::abs(d[i]) <= 1.0))
             throw nb::value_error(("row " + std::to_string(i / 3) + ": points must be finite and within 2^40 texels, "
-                                   "direction components finite and within [-1, 1]").c_str());
+                                                                    "direction components finite and within [-1, 1]")
+                                      .c_str());
     parallel_chunks(n, threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t r = begin; r < end; ++r)
             out.data[r] =
@@ -245,11 +246,11 @@ void bind_tracer(nb::module_& m) {
                 return with_memory_error("visible", [&] { return visible(self, points, directions, walk, max_travel, threads); });
             },
             nb::arg("points"), nb::arg("directions"), nb::kw_only(), nb::arg("walk") = "pyramid",
-             nb::arg("max_travel") = kDefaultMaxTravelDepths, nb::arg("threads") = 0,
-             "Whether each surface point (N, 3: texel x, y and depth z) sees the top plane along its direction "
-             "(N, 3: unit vectors going up, z < 0) past the relief. Returns a bool array of length N; False where "
-             "the walk up gives up after max_travel relief depths of horizontal travel.\n"
-             "Releases the GIL and uses all cores (threads = 0); checks for signals between rounds, as trace.");
+            nb::arg("max_travel") = kDefaultMaxTravelDepths, nb::arg("threads") = 0,
+            "Whether each surface point (N, 3: texel x, y and depth z) sees the top plane along its direction "
+            "(N, 3: unit vectors going up, z < 0) past the relief. Returns a bool array of length N; False where "
+            "the walk up gives up after max_travel relief depths of horizontal travel.\n"
+            "Releases the GIL and uses all cores (threads = 0); checks for signals between rounds, as trace.");
 }
 
 }  // namespace reliefdf::python

@@ -78,10 +78,14 @@ void bind_volume(nb::module_& m) {
             "shape",
             [](const Volume& v) { return nb::make_tuple(v.shape.slices, v.shape.height, v.shape.width); },
             "(slices, height, width), the shape of every grid.")
-        .def_prop_ro("depth", [](const Volume& v) { return v.shape.depth_texels; }, "The relief depth R the slices span, texels.")
-        .def_prop_ro("wrap", [](const Volume& v) { return std::string(to_string(v.wrap)); }, "\"repeat\" or \"clamp\".")
-        .def_prop_ro("source", [](const Volume& v) { return v.source; }, "The file name of the height map it was baked from.")
-        .def_prop_ro("format_version", [](const Volume& v) { return v.format_version; }, "The file layout version.")
+        .def_prop_ro(
+            "depth", [](const Volume& v) { return v.shape.depth_texels; }, "The relief depth R the slices span, texels.")
+        .def_prop_ro(
+            "wrap", [](const Volume& v) { return std::string(to_string(v.wrap)); }, "\"repeat\" or \"clamp\".")
+        .def_prop_ro(
+            "source", [](const Volume& v) { return v.source; }, "The file name of the height map it was baked from.")
+        .def_prop_ro(
+            "format_version", [](const Volume& v) { return v.format_version; }, "The file layout version.")
         .def_prop_ro(
             "parameters", [](const Volume& v) { return to_dict(v.bake); },
             "The bake metadata shared by all grids (invert, channel, source size, reliefdf_version, ...) as a dict.")

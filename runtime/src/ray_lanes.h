@@ -19,16 +19,16 @@ struct LaneRay {
     double x = 0, y = 0;  ///< entry point on the top plane, texels
     Direction d;
     const VolumeSampler* grid = nullptr;
-    double offset = 0;  ///< subtracted from every sample (m for the Donnelly map)
+    double offset = 0;   ///< subtracted from every sample (m for the Donnelly map)
     double stop = 0.05;  ///< converge mode: the stepping ends once the sampled value is at most this
-    double t = 0;       ///< distance travelled
+    double t = 0;        ///< distance travelled
     int steps = 0;
 };
 
 struct LaneOptions {
     double depth_texels = 1;
-    int limit = 64;         ///< steps at most
-    bool converge = true;   ///< stop once the sampled value is <= the ray's `stop`
+    int limit = 64;        ///< steps at most
+    bool converge = true;  ///< stop once the sampled value is <= the ray's `stop`
 };
 
 /// One step: false once the ray is done (step cap, floor, or converged). The reference semantics.

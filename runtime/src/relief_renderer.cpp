@@ -95,8 +95,9 @@ ReliefRenderer::ReliefRenderer(const ReliefTracer& tracer, const HeightField& su
                                     " is empty or has more than 2^26 pixels");
     if (!(options.elevation_deg > 0 && options.elevation_deg <= 90) || !(options.fov_deg > 0 && options.fov_deg < 180) ||
         !(options.distance_tiles > 0) || !std::isfinite(options.azimuth_deg) || !std::isfinite(options.distance_tiles))
-        throw std::invalid_argument("render: the camera must look down at the tile (elevation in (0, 90], field of view "
-                                    "in (0, 180), distance > 0)");
+        throw std::invalid_argument(
+            "render: the camera must look down at the tile (elevation in (0, 90], field of view "
+            "in (0, 180), distance > 0)");
     if (options.spp < 0 || options.spp > 65536) throw std::invalid_argument("render: spp must be in [0, 65536]");
     if (options.horizon && (options.horizon->width() != surface.width() || options.horizon->height() != surface.height()))
         throw std::invalid_argument("render: the horizon map's size differs from the surface's");

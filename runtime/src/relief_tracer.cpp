@@ -294,7 +294,8 @@ void ReliefTracer::trace_batch(std::span<const std::pair<double, double>> entrie
             return r.grid == nullptr || r.grid->lookup() == Lookup::Trilinear;
         });
         if (avx2 && trilinear) detail::step_rays_avx2(rays.data(), n, lanes);
-        else detail::step_rays_interleaved(rays.data(), n, lanes);
+        else
+            detail::step_rays_interleaved(rays.data(), n, lanes);
         for (std::size_t i = 0; i < n; ++i) results[first + i] = finish(rays[i], options);
     }
 }

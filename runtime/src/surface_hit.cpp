@@ -36,8 +36,7 @@ struct AxisWalk {
 struct CellCorners {
     double d00, d10, d01, d11;
     CellCorners(const HeightField& field, long ci, long cj)
-        : d00(field.sample(ci, cj)), d10(field.sample(ci + 1, cj)), d01(field.sample(ci, cj + 1)),
-          d11(field.sample(ci + 1, cj + 1)) {}
+        : d00(field.sample(ci, cj)), d10(field.sample(ci + 1, cj)), d01(field.sample(ci, cj + 1)), d11(field.sample(ci + 1, cj + 1)) {}
     double least() const { return std::min({d00, d10, d01, d11}); }
 };
 
@@ -105,7 +104,7 @@ double first_surface_hit_lattice(const HeightField& field, double depth_texels, 
     // Blocks are tried after every cell the ray crossed above its highest corner:
     // a ray that met a cell's corners closely is near the surface, where block tests only add fetches.
     bool may_ascend = false;
-    int level = 0;                    // the level of the last block skipped
+    int level = 0;  // the level of the last block skipped
     double t0 = 0;
     while (t0 <= t_end) {
         // Skip the largest block around the current cell that the ray crosses above its highest point.
@@ -120,8 +119,10 @@ double first_surface_hit_lattice(const HeightField& field, double depth_texels, 
                 const double x_hi = double(ci - wi + std::min(long(bi + 1) << l, long(pyramid->cells_x())));
                 const double y_lo = double(cj - wj + (long(bj) << l));
                 const double y_hi = double(cj - wj + std::min(long(bj + 1) << l, long(pyramid->cells_y())));
-                const double tx = d.x > 0 ? (x_hi - x) / d.x : d.x < 0 ? (x - x_lo) / -d.x : kInf;
-                const double ty = d.y > 0 ? (y_hi - y) / d.y : d.y < 0 ? (y - y_lo) / -d.y : kInf;
+                const double tx = d.x > 0 ? (x_hi - x) / d.x : d.x < 0 ? (x - x_lo) / -d.x
+                                                                       : kInf;
+                const double ty = d.y > 0 ? (y_hi - y) / d.y : d.y < 0 ? (y - y_lo) / -d.y
+                                                                       : kInf;
                 const double t_exit = std::min({tx, ty, t_end});
                 // A block the ray only touches at t0 (rounding at its boundary) is left to the cells.
                 if (!(t_exit > t0) || !stays_above(z, d.z, t0, t_exit, pyramid->min_depth(l, bi, bj))) continue;

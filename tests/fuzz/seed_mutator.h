@@ -32,40 +32,40 @@ public:
             if (bytes.empty()) return 0;
             return std::size_t(below(2) == 0 ? below(std::min<std::uint64_t>(bytes.size(), 512)) : below(bytes.size()));
         };
-        static constexpr std::uint32_t kInteresting[] = {0u,          1u,          0x7fu,       0x80u,        0xffu,
-                                                         0x100u,      0xffffu,     0x10000u,    0x7fffffffu,  0x80000000u,
-                                                         0xffffffffu, 0x40000000u, 0xfffffffeu, 16384u,       65535u};
+        static constexpr std::uint32_t kInteresting[] = {0u, 1u, 0x7fu, 0x80u, 0xffu,
+                                                         0x100u, 0xffffu, 0x10000u, 0x7fffffffu, 0x80000000u,
+                                                         0xffffffffu, 0x40000000u, 0xfffffffeu, 16384u, 65535u};
         const std::uint64_t edits = 1 + below(8);
         for (std::uint64_t e = 0; e < edits; ++e) {
             switch (below(bytes.empty() ? 1 : 7)) {
-            case 0: {  // insert a few random bytes (the only edit of an empty input)
-                const std::size_t at = position();
-                const std::string extra(std::size_t(1 + below(4)), char(below(256)));
-                bytes.insert(at, extra);
-                break;
-            }
-            case 1: bytes[position()] ^= char(1u << below(8)); break;  // flip a bit
-            case 2: bytes[position()] = char(below(256)); break;        // set a byte
-            case 3: {  // an interesting 32-bit little-endian integer
-                const std::size_t at = position();
-                const std::uint32_t v = kInteresting[below(std::size(kInteresting))];
-                for (std::size_t b = 0; b < 4 && at + b < bytes.size(); ++b) bytes[at + b] = char(v >> (8 * b));
-                break;
-            }
-            case 4: bytes.resize(std::size_t(below(bytes.size()))); break;  // truncate
-            case 5: {  // erase a run
-                const std::size_t at = position();
-                bytes.erase(at, std::size_t(1 + below(64)));
-                break;
-            }
-            default: {  // copy a run of this or another seed over a position
-                const std::string& from = seeds_[std::size_t(below(seeds_.size()))];
-                if (from.empty()) break;
-                const std::size_t start = std::size_t(below(from.size()));
-                const std::string run = from.substr(start, std::size_t(1 + below(64)));
-                bytes.replace(position(), run.size(), run);
-                break;
-            }
+                case 0: {  // insert a few random bytes (the only edit of an empty input)
+                    const std::size_t at = position();
+                    const std::string extra(std::size_t(1 + below(4)), char(below(256)));
+                    bytes.insert(at, extra);
+                    break;
+                }
+                case 1: bytes[position()] ^= char(1u << below(8)); break;  // flip a bit
+                case 2: bytes[position()] = char(below(256)); break;       // set a byte
+                case 3: {                                                  // an interesting 32-bit little-endian integer
+                    const std::size_t at = position();
+                    const std::uint32_t v = kInteresting[below(std::size(kInteresting))];
+                    for (std::size_t b = 0; b < 4 && at + b < bytes.size(); ++b) bytes[at + b] = char(v >> (8 * b));
+                    break;
+                }
+                case 4: bytes.resize(std::size_t(below(bytes.size()))); break;  // truncate
+                case 5: {                                                       // erase a run
+                    const std::size_t at = position();
+                    bytes.erase(at, std::size_t(1 + below(64)));
+                    break;
+                }
+                default: {  // copy a run of this or another seed over a position
+                    const std::string& from = seeds_[std::size_t(below(seeds_.size()))];
+                    if (from.empty()) break;
+                    const std::size_t start = std::size_t(below(from.size()));
+                    const std::string run = from.substr(start, std::size_t(1 + below(64)));
+                    bytes.replace(position(), run.size(), run);
+                    break;
+                }
             }
         }
         return bytes;

@@ -9,7 +9,8 @@ namespace reliefdf::gl {
 
 /// The API of the context: the tracer's compute shaders need OpenGL 4.3; OpenGL ES 3.0 is what
 /// the shader library's GLSL ES 3.00 subset targets (WebGL 2).
-enum class GlApi { OpenGL43Core, OpenGLES30 };
+enum class GlApi { OpenGL43Core,
+                   OpenGLES30 };
 
 class EglContext {
 public:

@@ -102,7 +102,6 @@ VolumeTextures::VolumeTextures(const Volume& volume, const GpuTracerOptions& opt
     }
     surface_ = make_texture(GL_TEXTURE_2D, GL_NEAREST, GL_CLAMP_TO_EDGE);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, s.width, s.height, 0, GL_RED, GL_FLOAT, volume.surface_depth.data());
-
 }
 
 VolumeTextures::~VolumeTextures() {

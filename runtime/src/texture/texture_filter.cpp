@@ -8,7 +8,7 @@ namespace reliefdf {
 namespace {
 
 struct Eigen2 {
-    double major2, minor2;  ///< eigenvalues, major2 >= minor2 >= 0
+    double major2, minor2;        ///< eigenvalues, major2 >= minor2 >= 0
     double cos_theta, sin_theta;  ///< the major axis' direction
 };
 

@@ -19,9 +19,12 @@ namespace reliefdf {
 
 /// Which safe grids a bake writes. The refined map is bounded from a Donnelly map, so that is baked
 /// in every case; Refined leaves it out of the volume. None writes only the unsafe variants asked for.
-enum class BakeVariant { Donnelly, Refined, Both, None };
+enum class BakeVariant { Donnelly,
+                         Refined,
+                         Both,
+                         None };
 std::optional<BakeVariant> parse_bake_variant(std::string_view text);  ///< "donnelly", "refined", "both"
-std::string_view to_string(BakeVariant variant);                        ///< the same, and "none"
+std::string_view to_string(BakeVariant variant);                       ///< the same, and "none"
 
 /// The unsafe variants (volume_schema.h, docs/algorithms.md "The unsafe variants"): the paper's
 /// storage, baked beside (or instead of) the safe grids to measure what it gains and costs.
@@ -50,20 +53,22 @@ enum class DonnellyMethod {
 };
 
 /// The stage a progress report belongs to.
-enum class BakeStage { Donnelly, Refined, Horizon };
+enum class BakeStage { Donnelly,
+                       Refined,
+                       Horizon };
 std::string_view to_string(BakeStage stage);  ///< "donnelly", "refined", "horizon"
 
 struct BakeOptions {
-    int slices = 16;                ///< D
+    int slices = 16;  ///< D
     /// R: the relief depth the field's depths were scaled with (heights_to_depths); they must lie
     /// in [0, R]. No default: it belongs to the field.
     double depth_texels = 0;
     BakeVariant variant = BakeVariant::Donnelly;
     UnsafeVariants unsafe;  ///< unsafe grids to add (refined_unsafe uses max_angle_deg)
     DonnellyMethod donnelly_method = DonnellyMethod::LowerEnvelope;
-    int lateral_subdivision = DonnellyOptions{}.lateral_subdivision;         ///< LowerEnvelope only
+    int lateral_subdivision = DonnellyOptions{}.lateral_subdivision;               ///< LowerEnvelope only
     double interpolate_slices_up_to = DonnellyOptions{}.interpolate_slices_up_to;  ///< LowerEnvelope only
-    double max_angle_deg = degrees(ConeBinning{}.max_angle);  ///< θmax of the refined and cone maps, degrees in (0, 90)
+    double max_angle_deg = degrees(ConeBinning{}.max_angle);                       ///< θmax of the refined and cone maps, degrees in (0, 90)
     int directions = RefinedOptions{}.directions;
     /// The lookup the refined and cone grids are safe for (stored as their kParamLookup); the
     /// Donnelly grid is the plain distance either way.

@@ -11,8 +11,8 @@
 namespace reliefdf {
 
 struct HorizonOptions {
-    int sectors = 16;                  ///< stored azimuths, kMinHorizonSectors to kMaxHorizonSectors
-    double min_elevation_deg = 2;      ///< queries below this elevation are left to the tracer
+    int sectors = 16;                             ///< stored azimuths, kMinHorizonSectors to kMaxHorizonSectors
+    double min_elevation_deg = 2;                 ///< queries below this elevation are left to the tracer
     std::function<void(int, int)> progress = {};  ///< (rows done, rows), from any thread; optional
 };
 

@@ -31,9 +31,9 @@
 namespace reliefdf {
 
 struct RefinedUnsafeOptions {
-    double max_angle = radians(80);  ///< theta max, radians in (0, pi/2)
-    double tolerance = 0.05;         ///< texels: the search stops once its value is this close to the lower bound
-    double coarse_step = radians(4);  ///< radians between the coarse directions
+    double max_angle = radians(80);    ///< theta max, radians in (0, pi/2)
+    double tolerance = 0.05;           ///< texels: the search stops once its value is this close to the lower bound
+    double coarse_step = radians(4);   ///< radians between the coarse directions
     double fine_step = radians(0.05);  ///< radians: the pattern search stops below this step
     /// Called with (rows done, total rows) from any thread; optional.
     std::function<void(int, int)> progress;

@@ -33,7 +33,8 @@ enum class NonFinite {
 
 /// The plane SSIM compares: the Rec. 709 luminance (0.2126 R + 0.7152 G + 0.0722 B) of the clamped
 /// linear RGB, or that luminance sRGB-encoded (IEC 61966-2-1), as a display shows it.
-enum class SsimLuminance { Linear, Srgb };
+enum class SsimLuminance { Linear,
+                           Srgb };
 
 /// Where SSIM's windows stand.
 enum class SsimWindows {

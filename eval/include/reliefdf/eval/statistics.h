@@ -29,8 +29,8 @@ struct Stats {
     /// work was done), not in the errors (they have no hit to measure).
     long bound = 0;
     double error_sum = 0, error_max = 0;  ///< over the rays that did not give up
-    std::vector<double> error_after;  ///< mean |t - exact| after k fixed steps, k = 1..32
-    bool breakdown = false;           ///< the two below are filled (the file's variants)
+    std::vector<double> error_after;      ///< mean |t - exact| after k fixed steps, k = 1..32
+    bool breakdown = false;               ///< the two below are filled (the file's variants)
     std::array<double, kHeightBinEdges.size()> steps_at_height{};
     struct AngleBin {
         double rays = 0, steps = 0, fetches = 0;

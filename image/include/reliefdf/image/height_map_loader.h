@@ -16,7 +16,7 @@ namespace reliefdf {
 /// What the file header says, before any pixel is read (lets callers apply memory guards first).
 struct HeightMapInfo {
     int width = 0, height = 0, channels = 0;
-    std::string format;  ///< OIIO format name, e.g. "png".
+    std::string format;      ///< OIIO format name, e.g. "png".
     std::string pixel_type;  ///< e.g. "uint8", "uint16", "float".
 };
 
@@ -49,7 +49,10 @@ HeightMapInfo probe_height_map(const std::filesystem::path& path, ImageReaders r
 HeightMap load_height_map(const std::filesystem::path& path, const HeightMapOptions& options = {});
 
 /// The element types of height samples held in memory (a numpy array in the Python package).
-enum class SampleType { UInt8, UInt16, Float32, Float64 };
+enum class SampleType { UInt8,
+                        UInt16,
+                        Float32,
+                        Float64 };
 
 /// Heights in [0, 1] from `count` samples of `type` at `samples`, row-major in rows `width` long, read
 /// as load_height_map reads an image of that pixel type: integers scaled to [0, 1] by OpenImageIO's

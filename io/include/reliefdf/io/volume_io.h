@@ -22,7 +22,8 @@
 
 namespace reliefdf {
 
-enum class VolumeFormat { Vdb, Exr };
+enum class VolumeFormat { Vdb,
+                          Exr };
 /// The format named by a path's extension (.vdb / .exr, case-insensitive), or nullopt.
 std::optional<VolumeFormat> volume_format_from_path(const std::filesystem::path& path);
 

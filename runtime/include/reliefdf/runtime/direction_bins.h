@@ -66,7 +66,7 @@ std::vector<DirectionPatch> subdivide(const DirectionPatch& patch, double step);
 
 /// How the polar bands of a ConeBinning divide [0, max_angle].
 enum class BandSpacing {
-    Equal,    ///< equal angles: band b spans max_angle * [b, b + 1] / bands
+    Equal,  ///< equal angles: band b spans max_angle * [b, b + 1] / bands
     /// Equal ratios of 1 / cos theta: band b ends where 1 / cos theta = (1 / cos max_angle)^((b + 1) / bands).
     /// Over flat ground h deep a ray's free length is h / cos theta, and a band's map can store no
     /// more than its least grazing edge allows; these edges give every band the same worst ratio

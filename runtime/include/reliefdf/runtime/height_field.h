@@ -41,7 +41,6 @@ public:
     long wrap_y(long j) const { return wrap_index(j, height_, wrap_); }
 
 private:
-
     int width_, height_;
     WrapMode wrap_;
     std::vector<float> depth_;

@@ -56,8 +56,7 @@ public:
     /// mismatch, an empty shape, a sector count outside [kMinHorizonSectors, kMaxHorizonSectors], a
     /// min elevation outside (0, 90) degrees or a value that is negative or not finite.
     HorizonMap(int width, int height, int sectors, double min_elevation, WrapMode wrap, std::vector<float> tan_horizon)
-        : width_(width), height_(height), sectors_(sectors), min_elevation_(min_elevation),
-          tan_min_elevation_(std::tan(min_elevation)), wrap_(wrap), values_(std::move(tan_horizon)) {
+        : width_(width), height_(height), sectors_(sectors), min_elevation_(min_elevation), tan_min_elevation_(std::tan(min_elevation)), wrap_(wrap), values_(std::move(tan_horizon)) {
         if (width <= 0 || height <= 0) throw std::invalid_argument("horizon map: empty shape");
         if (auto problem = horizon_parameters_problem(sectors, min_elevation)) throw std::invalid_argument(*problem);
         if (values_.size() != std::size_t(width) * std::size_t(height) * std::size_t(sectors))

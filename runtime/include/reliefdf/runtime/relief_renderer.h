@@ -34,7 +34,11 @@
 namespace reliefdf {
 
 /// The texture filter of a render: texture_filter.h's, plus EWA that leaves out hidden texels.
-enum class RenderFilter { Nearest, Bilinear, Trilinear, EWA, EWAVisibility };
+enum class RenderFilter { Nearest,
+                          Bilinear,
+                          Trilinear,
+                          EWA,
+                          EWAVisibility };
 std::optional<RenderFilter> parse_render_filter(std::string_view text);
 std::string_view to_string(RenderFilter filter);
 
@@ -54,16 +58,16 @@ struct RenderOptions {
     RenderFilter filter = RenderFilter::EWA;
     TextureFilterOptions texture;  ///< its filter member is set from `filter`
     FootprintSource footprint = FootprintSource::PlaneJacobian;
-    TraceOptions trace;            ///< variant and stepping of the view rays; its max_travel_depths also bounds the visibility traces
-    bool parallax = true;          ///< false: texture the top plane where the view ray enters it
+    TraceOptions trace;    ///< variant and stepping of the view rays; its max_travel_depths also bounds the visibility traces
+    bool parallax = true;  ///< false: texture the top plane where the view ray enters it
     /// EWAVisibility: answers each texel's visibility from this horizon map (the texel's nearest height
     /// sample) where it can, else traces (ReliefTracer::visible). Null: traces every texel. Must
     /// outlive the renderer and match the surface's size.
     const HorizonMap* horizon = nullptr;
     double light_elevation_deg = 50, light_azimuth_deg = 120;  ///< direction toward the light
-    bool shadows = false;          ///< trace toward the light from every shaded point
-    int spp = 0;                   ///< > 0: the reference, with this many stratified sub-pixel rays per pixel
-    std::uint64_t seed = 0;        ///< the reference's sub-pixel positions
+    bool shadows = false;                                      ///< trace toward the light from every shaded point
+    int spp = 0;                                               ///< > 0: the reference, with this many stratified sub-pixel rays per pixel
+    std::uint64_t seed = 0;                                    ///< the reference's sub-pixel positions
 };
 
 class ReliefRenderer {

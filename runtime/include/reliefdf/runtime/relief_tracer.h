@@ -28,7 +28,11 @@ struct LaneOptions;
 /// in a volume without it, donnelly_unsafe). DonnellyUnsafe and RefinedUnsafe step the unsafe variants
 /// as stored (volume_schema.h): they can pass the first hit, and the exact finish then finds a
 /// later one.
-enum class TraceVariant { Donnelly, Refined, Cones, DonnellyUnsafe, RefinedUnsafe };
+enum class TraceVariant { Donnelly,
+                          Refined,
+                          Cones,
+                          DonnellyUnsafe,
+                          RefinedUnsafe };
 /// "donnelly", "refined", "cones", and the unsafe ones by their grid names (also as earlier files
 /// spelled them, canonical_grid_name() of volume_schema.h).
 std::optional<TraceVariant> parse_trace_variant(std::string_view text);
@@ -42,7 +46,8 @@ enum class TraceMode {
 };
 
 /// How the exact finish walks the height samples.
-enum class ExactWalk { Cells, Pyramid };
+enum class ExactWalk { Cells,
+                       Pyramid };
 std::optional<ExactWalk> parse_exact_walk(std::string_view text);  ///< "cells", "pyramid"
 std::string_view to_string(ExactWalk walk);
 
@@ -201,9 +206,9 @@ private:
     std::vector<VolumeSampler> cones_;
     ConeBinning binning_;
     Lookup lookup_ = Lookup::Trilinear;  ///< of the refined and cone grids
-    double cos_max_angle_ = 0;  ///< rays with d.z below it are outside the baked cone
-    double cos_max_angle_unsafe_ = 0;  ///< the same for refined_unsafe
-    double m_ = 0;  ///< half the voxel diagonal: what makes the Donnelly map safe under trilinear lookups
+    double cos_max_angle_ = 0;           ///< rays with d.z below it are outside the baked cone
+    double cos_max_angle_unsafe_ = 0;    ///< the same for refined_unsafe
+    double m_ = 0;                       ///< half the voxel diagonal: what makes the Donnelly map safe under trilinear lookups
 };
 
 }  // namespace reliefdf

@@ -87,9 +87,7 @@ public:
             dy[k] = sy_per_y * up_[k];
         }
         auto numerator = [&](int axis, const double* g) { return eye_[axis] * g[2] - eye_[2] * g[axis]; };
-        return {.a1 = numerator(0, dx), .b1 = numerator(0, dy), .c1 = numerator(0, c),
-                .a2 = numerator(1, dx), .b2 = numerator(1, dy), .c2 = numerator(1, c),
-                .d = dx[2], .e = dy[2], .f = c[2]};
+        return {.a1 = numerator(0, dx), .b1 = numerator(0, dy), .c1 = numerator(0, c), .a2 = numerator(1, dx), .b2 = numerator(1, dy), .c2 = numerator(1, c), .d = dx[2], .e = dy[2], .f = c[2]};
     }
 
 private:

@@ -79,8 +79,8 @@ struct Volume {
     int format_version = kFormatVersion;
     VolumeShape shape;
     WrapMode wrap = WrapMode::Repeat;
-    std::string source;     ///< File name of the height map it was baked from.
-    Parameters bake;        ///< Source-side parameters shared by all grids (invert, channel, ...).
+    std::string source;  ///< File name of the height map it was baked from.
+    Parameters bake;     ///< Source-side parameters shared by all grids (invert, channel, ...).
     std::vector<Grid> grids;
     /// Depth (texels) of the height samples the grids were baked from, width x height, row-major
     /// (HeightField's depths): what an exact final approach intersects. Empty in format 1 files.

@@ -17,7 +17,8 @@ namespace reliefdf {
 /// (docs/algorithms.md, "What is stored, and why trilinear lookups of it are safe"). Trilinear
 /// blends the 8 voxels around the point; Nearest reads the one voxel whose cell holds it (voxel
 /// (i, j, k) owns x in [i, i+1), y in [j, j+1), z in [k dz, (k+1) dz)).
-enum class Lookup { Trilinear, Nearest };
+enum class Lookup { Trilinear,
+                    Nearest };
 /// kLookupTrilinear, kLookupNearest of volume_schema.h; nullopt for anything else.
 std::optional<Lookup> parse_lookup(std::string_view text);
 std::string_view to_string(Lookup lookup);
@@ -79,7 +80,8 @@ private:
             hi = lo + 1 == n ? 0 : lo + 1;
         } else {
             if (lo < 0) lo = hi = 0;
-            else if (hi >= n) lo = hi = n - 1;
+            else if (hi >= n)
+                lo = hi = n - 1;
         }
     }
 

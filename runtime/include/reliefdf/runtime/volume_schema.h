@@ -18,13 +18,13 @@ namespace reliefdf {
 /// Names of the metadata on every grid of a .vdb. Grid parameters are stored as kMetaParamPrefix +
 /// key, Volume::bake entries as kMetaBakePrefix + key, each as Int64, Double or String metadata.
 inline constexpr std::string_view kMetaFormatVersion = "reliefdf_format_version";  ///< Int64
-inline constexpr std::string_view kMetaVariant = "variant";                       ///< String, = grid name
-inline constexpr std::string_view kMetaWidth = "width";                           ///< Int64
-inline constexpr std::string_view kMetaHeight = "height";                         ///< Int64
-inline constexpr std::string_view kMetaSlices = "slices";                         ///< Int64
-inline constexpr std::string_view kMetaDepthTexels = "depth_texels";              ///< Double
-inline constexpr std::string_view kMetaWrap = "wrap";                             ///< String
-inline constexpr std::string_view kMetaSource = "source";                         ///< String
+inline constexpr std::string_view kMetaVariant = "variant";                        ///< String, = grid name
+inline constexpr std::string_view kMetaWidth = "width";                            ///< Int64
+inline constexpr std::string_view kMetaHeight = "height";                          ///< Int64
+inline constexpr std::string_view kMetaSlices = "slices";                          ///< Int64
+inline constexpr std::string_view kMetaDepthTexels = "depth_texels";               ///< Double
+inline constexpr std::string_view kMetaWrap = "wrap";                              ///< String
+inline constexpr std::string_view kMetaSource = "source";                          ///< String
 inline constexpr std::string_view kMetaBakePrefix = "bake:";
 inline constexpr std::string_view kMetaParamPrefix = "param:";
 /// File-level .vdb metadata, = "reliefdf".
@@ -86,11 +86,11 @@ std::optional<int> parse_cone_grid_name(std::string_view name);
 
 // --- Bake metadata (Volume::bake): where the height samples came from -------------------------
 
-inline const std::string kBakeInvert = "invert";                  ///< int64 0/1: the image stored depth
-inline const std::string kBakeChannel = "channel";                ///< int64 index, or "luminance"
-inline const std::string kBakeChannelLuminance = "luminance";     ///< Rec. 709 luminance of RGB(A)
-inline const std::string kBakeSourceWidth = "source_width";       ///< int64, before any resize
-inline const std::string kBakeSourceHeight = "source_height";     ///< int64
+inline const std::string kBakeInvert = "invert";                     ///< int64 0/1: the image stored depth
+inline const std::string kBakeChannel = "channel";                   ///< int64 index, or "luminance"
+inline const std::string kBakeChannelLuminance = "luminance";        ///< Rec. 709 luminance of RGB(A)
+inline const std::string kBakeSourceWidth = "source_width";          ///< int64, before any resize
+inline const std::string kBakeSourceHeight = "source_height";        ///< int64
 inline const std::string kBakeReliefdfVersion = "reliefdf_version";  ///< string
 /// What the output was baked from, for incremental bakes (bake_file.h): the SHA-256 (64 lowercase
 /// hex digits, string) of the input file's bytes and of canonical_bake_options().
@@ -106,17 +106,17 @@ inline const std::string kParamSafe = "safe";
 
 /// How the grid was computed (string; values below).
 inline const std::string kParamMethod = "method";
-inline const std::string kMethodExactCgal = "exact_cgal_aabb";              ///< donnelly, --exact
-inline const std::string kMethodLowerEnvelope = "lower_envelope_bound";     ///< donnelly, fast bake
-inline const std::string kMethodConeSweep = "cone_sweep_bound";             ///< refined and cones
-inline const std::string kMethodDirectionSearch = "direction_search";       ///< refined_unsafe
+inline const std::string kMethodExactCgal = "exact_cgal_aabb";           ///< donnelly, --exact
+inline const std::string kMethodLowerEnvelope = "lower_envelope_bound";  ///< donnelly, fast bake
+inline const std::string kMethodConeSweep = "cone_sweep_bound";          ///< refined and cones
+inline const std::string kMethodDirectionSearch = "direction_search";    ///< refined_unsafe
 /// refined_unsafe: the search's stopping distance to the lower bound, texels (double).
 inline const std::string kParamToleranceTexels = "tolerance_texels";
 
 // Donnelly, fast bake.
-inline const std::string kParamExactBandTexels = "exact_band_texels";        ///< double
-inline const std::string kParamLateralSubdivision = "lateral_subdivision";   ///< int64
-inline const std::string kParamSlicesInterpolated = "slices_interpolated";   ///< int64 0/1
+inline const std::string kParamExactBandTexels = "exact_band_texels";       ///< double
+inline const std::string kParamLateralSubdivision = "lateral_subdivision";  ///< int64
+inline const std::string kParamSlicesInterpolated = "slices_interpolated";  ///< int64 0/1
 
 // Refined and cone grids: every one carries all of these, with the same values.
 /// The lookup the stored values are safe for (string; Lookup of volume_sampler.h). A grid without
@@ -141,13 +141,13 @@ inline const std::string kParamConeBandSpacing = "cone_band_spacing";
 inline const std::string kParamDonnellyMethod = "donnelly_method";
 
 // The horizon map (kHorizonName) only.
-inline const std::string kParamHorizonSectors = "sectors";           ///< int64, stored azimuths
+inline const std::string kParamHorizonSectors = "sectors";             ///< int64, stored azimuths
 inline const std::string kParamMinElevationDeg = "min_elevation_deg";  ///< double, degrees
 
 // Cone grids only: which bin, and its direction patch.
-inline const std::string kParamConeBin = "cone_bin";        ///< int64, = band * sectors + sector
-inline const std::string kParamConeBand = "cone_band";      ///< int64
-inline const std::string kParamConeSector = "cone_sector";  ///< int64
+inline const std::string kParamConeBin = "cone_bin";           ///< int64, = band * sectors + sector
+inline const std::string kParamConeBand = "cone_band";         ///< int64
+inline const std::string kParamConeSector = "cone_sector";     ///< int64
 inline const std::string kParamThetaMinDeg = "theta_min_deg";  ///< double
 inline const std::string kParamThetaMaxDeg = "theta_max_deg";  ///< double
 inline const std::string kParamPhiMinDeg = "phi_min_deg";      ///< double

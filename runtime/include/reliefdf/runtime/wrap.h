@@ -11,7 +11,8 @@
 
 namespace reliefdf {
 
-enum class WrapMode { Repeat, Clamp };
+enum class WrapMode { Repeat,
+                      Clamp };
 std::optional<WrapMode> parse_wrap_mode(std::string_view text);
 std::string_view to_string(WrapMode mode);
 

@@ -34,9 +34,9 @@ std::string_view to_string(PixelWeight weight);
 /// (p^2 + q^2 = Q). Tables are built once, at first use.
 class GaussianPixelWeight {
 public:
-    static constexpr int kTableSize = 1024;      ///< entries of the 1D table over Q in [0, 1)
-    static constexpr int kWeightMapSize = 64;    ///< the 2D map's side over (p, q) in [-1, 1]^2
-    static constexpr double kExpMinus2 = 0.1353352832366127;       ///< exp(-2)
+    static constexpr int kTableSize = 1024;                          ///< entries of the 1D table over Q in [0, 1)
+    static constexpr int kWeightMapSize = 64;                        ///< the 2D map's side over (p, q) in [-1, 1]^2
+    static constexpr double kExpMinus2 = 0.1353352832366127;         ///< exp(-2)
     static constexpr double kThreeQuartersTo8 = 0.1001129150390625;  ///< (3/4)^8
 
     /// exp(-2 Q) - exp(-2): 1 - e^-2 at the centre, 0 on the ellipse.

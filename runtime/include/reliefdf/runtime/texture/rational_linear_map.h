@@ -53,9 +53,9 @@ struct MappedPixel {
 /// Along a scanline the x-difference numerators are constant and the y-difference ones change by a
 /// constant per pixel: the paper's increments M, N (per row) and O = −M, P = −N (per pixel).
 struct DifferenceNumerators {
-    double m = 0, n = 0;      ///< M = A1·E − B1·D, N = A2·E − B2·D: change of the x-difference numerators per unit y
-    double ux0 = 0, vx0 = 0;  ///< x-difference numerators at y = 0: A1·F − C1·D, A2·F − C2·D
-    double uy0 = 0, vy0 = 0;  ///< y-difference numerators at x = 0: B1·F − C1·E, B2·F − C2·E
+    double m = 0, n = 0;             ///< M = A1·E − B1·D, N = A2·E − B2·D: change of the x-difference numerators per unit y
+    double ux0 = 0, vx0 = 0;         ///< x-difference numerators at y = 0: A1·F − C1·D, A2·F − C2·D
+    double uy0 = 0, vy0 = 0;         ///< y-difference numerators at x = 0: B1·F − C1·E, B2·F − C2·E
     double o() const { return -m; }  ///< O: change of the u y-difference numerator per unit x
     double p() const { return -n; }  ///< P: change of the v y-difference numerator per unit x
 
@@ -90,9 +90,7 @@ struct RationalLinearMap {
 
     /// The numerators of the forward differences and of the Jacobian (see DifferenceNumerators).
     DifferenceNumerators difference_numerators() const {
-        return {.m = a1 * e - b1 * d, .n = a2 * e - b2 * d,
-                .ux0 = a1 * f - c1 * d, .vx0 = a2 * f - c2 * d,
-                .uy0 = b1 * f - c1 * e, .vy0 = b2 * f - c2 * e};
+        return {.m = a1 * e - b1 * d, .n = a2 * e - b2 * d, .ux0 = a1 * f - c1 * d, .vx0 = a2 * f - c2 * d, .uy0 = b1 * f - c1 * e, .vy0 = b2 * f - c2 * e};
     }
 
     /// @brief The analytic Jacobian ∂(u, v)/∂(x, y) at screen point (x, y): ux = ∂u/∂x, vx = ∂v/∂x,
@@ -156,9 +154,7 @@ public:
     /// @param map the screen → top plane map; copied what is needed, need not outlive the walker.
     /// @note q(x, y), q(x+1, y) and q(x, y+1) must be non-zero at every point walked.
     ScanlineWalker(const RationalLinearMap& map, double x0, double y)
-        : a1_(map.a1), a2_(map.a2), d_(map.d),
-          wu_(map.a1 * x0 + map.b1 * y + map.c1), wv_(map.a2 * x0 + map.b2 * y + map.c2),
-          q_(map.denominator(x0, y)), q_right_(q_ + map.d), q_below_(q_ + map.e) {
+        : a1_(map.a1), a2_(map.a2), d_(map.d), wu_(map.a1 * x0 + map.b1 * y + map.c1), wv_(map.a2 * x0 + map.b2 * y + map.c2), q_(map.denominator(x0, y)), q_right_(q_ + map.d), q_below_(q_ + map.e) {
         const DifferenceNumerators k = map.difference_numerators();
         ux_num_ = k.ux_at(y), vx_num_ = k.vx_at(y);
         uy_num_ = k.uy_at(x0), vy_num_ = k.vy_at(x0);
@@ -195,13 +191,13 @@ private:
         inv_q_below_ = q_right_ * inv_both;
     }
 
-    double a1_, a2_, d_;                // per-pixel increments of W_u, W_v and of every q
-    double wu_, wv_;                    // numerators of u and v at (x, y)
-    double q_, q_right_, q_below_;      // q(x, y), q(x+1, y), q(x, y+1)
+    double a1_, a2_, d_;            // per-pixel increments of W_u, W_v and of every q
+    double wu_, wv_;                // numerators of u and v at (x, y)
+    double q_, q_right_, q_below_;  // q(x, y), q(x+1, y), q(x, y+1)
     double inv_q_ = 0, inv_q_right_ = 0, inv_q_below_ = 0;
-    double ux_num_ = 0, vx_num_ = 0;    // x-difference numerators: constant on the scanline
-    double uy_num_ = 0, vy_num_ = 0;    // y-difference numerators at x
-    double o_ = 0, p_ = 0;              // their per-pixel increments O, P
+    double ux_num_ = 0, vx_num_ = 0;  // x-difference numerators: constant on the scanline
+    double uy_num_ = 0, vy_num_ = 0;  // y-difference numerators at x
+    double o_ = 0, p_ = 0;            // their per-pixel increments O, P
 };
 
 }  // namespace reliefdf
