@@ -18,12 +18,11 @@ fi
 case "${1:-}" in
   "") "$clang_format" -i "${files[@]}" ;;
   --check)
-    unformatted=()
-    for f in "${files[@]}"; do
-      "$clang_format" "$f" | cmp -s - "$f" || unformatted+=("$f")
-    done
-    if [ "${#unformatted[@]}" != 0 ]; then
-      echo "format.sh: ${#unformatted[@]} of ${#files[@]} files differ from .clang-format (bash scripts/format.sh fixes them): ${unformatted[*]}" >&2
+    # One clang-format for all files: its -Werror diagnostics name each file it would change.
+    report="$("$clang_format" --dry-run -Werror "${files[@]}" 2>&1)" && status=0 || status=$?
+    if [ "$status" != 0 ]; then
+      unformatted="$(printf '%s\n' "$report" | sed -n 's/^\([^:]*\):[0-9]*:[0-9]*: error: .*/\1/p' | sort -u | tr '\n' ' ')"
+      echo "format.sh: files differ from .clang-format (bash scripts/format.sh fixes them): ${unformatted:-$report}" >&2
       exit 1
     fi
     echo "format.sh: all ${#files[@]} files follow .clang-format" ;;

@@ -18,6 +18,12 @@ case "${1:-}" in
 esac
 export RELIEFDF_REQUIRE_TOOLS=1
 jobs="$(nproc)"
+# Each stage says how long it took, so that a slow tier shows where its time goes.
+stage_start=$SECONDS
+stage_done() {  # NAME
+  echo "test.sh: $1 took $((SECONDS - stage_start)) s" >&2
+  stage_start=$SECONDS
+}
 # A test's label must select at least one test: a renamed label fails instead of running nothing.
 run_label() {  # BUILD_DIR LABEL_REGEX
   ctest --test-dir "$1" --output-on-failure --parallel "$jobs" --no-tests=error -L "$2"
@@ -28,9 +34,13 @@ bash "$root/scripts/install-deps.sh"
 bash "$root/scripts/python_venv.sh" "$root/build/python-venv"
 # The benchmarks are no test's: the fast tier leaves them out, and --full builds them.
 python_module=(-DRELIEFDF_PYTHON_MODULE=ON -DPython_EXECUTABLE="$root/build/python-venv/bin/python")
+stage_done "setting up (packages, venv)"
 bash "$root/scripts/build.sh" "$root/build" "${python_module[@]}" -DRELIEFDF_BUILD_BENCHMARKS="$([ "$full" = 1 ] && echo ON || echo OFF)"
+stage_done "the release build"
 run_label "$root/build" '^(unit|cli)$'
+stage_done "the unit and cli tests"
 bash "$root/scripts/test_python.sh" "$root/build"
+stage_done "the Python tests"
 echo "test.sh: the fast tier passed in $SECONDS s" >&2
 [ "$full" = 1 ] || exit 0
 
@@ -41,16 +51,20 @@ if [ "$unlabelled" != 0 ]; then
   exit 1
 fi
 run_label "$root/build" '^(gpu|slow|consumer|fuzz)$'
+stage_done "the gpu, slow, consumer and fuzz tests"
 # The package as users install it: `pip install .` builds its own static libraries.
 bash "$root/scripts/test_python.sh" "$root/build" --wheel
+stage_done "the wheel and its Python tests"
 
 # -O1 -g1, as the sanitizers' documentation advises: line tables are all a report needs, and the
 # build takes about half the compiler time of -O2 -g.
 CMAKE_BUILD_TYPE=RelWithDebInfo bash "$root/scripts/build.sh" "$root/build-asan" -DRELIEFDF_SANITIZE=ON -DRELIEFDF_BUILD_BENCHMARKS=OFF \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
+stage_done "the sanitizer build"
 # TBB's worker threads outlive main(); their allocations are not leaks of ours.
 # The slow brute-force references are left out there: they run the code the unit tests run under the
 # sanitizers, on larger maps, and check numbers the sanitizers do not change.
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   run_label "$root/build-asan" '^(unit|cli|gpu|fuzz)$'
+stage_done "the sanitizer tests"
 echo "test.sh: the full tier passed in $SECONDS s" >&2
