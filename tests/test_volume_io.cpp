@@ -1176,7 +1176,10 @@ void rewrite_exr_grid_names(const fs::path& from, const fs::path& to,
         if (name == prefix + "variants") {
             std::string list;
             std::stringstream entries(source.typedAttribute<Imf::StringAttribute>(name).value());
-            for (std::string entry; std::getline(entries, entry, ',');) list += (list.empty() ? "" : ",") + rename(entry);
+            for (std::string entry; std::getline(entries, entry, ',');) {
+                if (!list.empty()) list += ',';  // appended char by char: GCC 12 warns (-Wrestrict) on "" + string here
+                list += rename(entry);
+            }
             header.insert(name, Imf::StringAttribute(list));
         } else {
             header.insert(renamed, it.attribute());
