@@ -154,30 +154,29 @@ else()
 endif()
 
 # Bit-flip sweep of a sample .vdb (tests/bitflip_sweep.py; docs/reliability.md has the full sweep):
-# every flipped file is refused with one line or reads identically, with no sanitizer report and
-# bounded memory. The suite flips every 16th header and metadata byte, every trailer byte and 200
-# payload bytes. Damaged files, like the fuzz gate: the fuzz label, in both builds of the full tier.
-# It runs one reliefdf per flip for minutes, so it starts first (COST) beside the other tests.
-find_program(RELIEFDF_GNU_TIME time PATHS /usr/bin NO_DEFAULT_PATH)
-if(RELIEFDF_GNU_TIME)
-  add_test(NAME reliability.bake_sweep_sample
-    COMMAND reliefdf bake ${PROJECT_SOURCE_DIR}/data/bricks.png -o ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb
-            --variant both --slices 8 --resize 64x64 --quiet)
-  set_tests_properties(reliability.bake_sweep_sample PROPERTIES FIXTURES_SETUP sweep_sample LABELS fuzz COST 10000)
-  # Under the sanitizers, resident memory is mostly ASan's shadow and quarantine: not judged there.
-  if(RELIEFDF_SANITIZE)
-    set(sweep_memory_factor 0)
+# every flipped file is refused with one line or reads identically, with bounded memory. The suite
+# flips every 16th header and metadata byte, every trailer byte and 200 payload bytes. Damaged files,
+# like the fuzz gate: the fuzz label. Release build only: every flip of a file with its integrity
+# trailer is refused by the trailer's SHA-256 before OpenVDB parses a byte, so under the sanitizers
+# the sweep would run that one check 900 times, and its memory bound is not judged there (resident
+# memory is mostly ASan's); the fuzz gate's read_vdb mutations take damaged .vdb files through the
+# sanitizer build, trailer and parser. It runs one reliefdf per flip for minutes, so it starts first
+# (COST) beside the other tests.
+if(NOT RELIEFDF_SANITIZE)
+  find_program(RELIEFDF_GNU_TIME time PATHS /usr/bin NO_DEFAULT_PATH)
+  if(RELIEFDF_GNU_TIME)
+    add_test(NAME reliability.bake_sweep_sample
+      COMMAND reliefdf bake ${PROJECT_SOURCE_DIR}/data/bricks.png -o ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb
+              --variant both --slices 8 --resize 64x64 --quiet)
+    set_tests_properties(reliability.bake_sweep_sample PROPERTIES FIXTURES_SETUP sweep_sample LABELS fuzz COST 10000)
+    add_test(NAME reliability.bitflip_sweep
+      COMMAND ${RELIEFDF_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bitflip_sweep.py $<TARGET_FILE:reliefdf>
+              ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb --stride 16 --random 200 --jobs 1 --memory-factor 4)
+    set_tests_properties(reliability.bitflip_sweep PROPERTIES FIXTURES_REQUIRED sweep_sample TIMEOUT 1800 LABELS fuzz
+                         COST 9000)
   else()
-    set(sweep_memory_factor 4)
+    reliefdf_missing_test_tool("GNU time (/usr/bin/time)")
   endif()
-  add_test(NAME reliability.bitflip_sweep
-    COMMAND ${RELIEFDF_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bitflip_sweep.py $<TARGET_FILE:reliefdf>
-            ${CMAKE_CURRENT_BINARY_DIR}/sweep-sample.vdb --stride 16 --random 200 --jobs 1
-            --memory-factor ${sweep_memory_factor})
-  set_tests_properties(reliability.bitflip_sweep PROPERTIES FIXTURES_REQUIRED sweep_sample TIMEOUT 1800 LABELS fuzz
-                       COST 9000)
-else()
-  reliefdf_missing_test_tool("GNU time (/usr/bin/time)")
 endif()
 
 # The GLSL tracer against ReliefTracer under EGL (llvmpipe without a GPU); only where reliefdf_gl is built.
