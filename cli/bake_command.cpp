@@ -154,7 +154,14 @@ int run_bake(const BakeArgs& args) {
         }
         jobs = input_jobs(args, options);
     }
-    for (BakeJob& job : jobs) job.options.force = args.force;
+    for (BakeJob& job : jobs) {
+        job.options.force = args.force;
+        try {
+            check_output_format(job.output, job.options);  // every output before any bake
+        } catch (const std::invalid_argument& e) {
+            throw UsageError(e.what());
+        }
+    }
 
     std::optional<tbb::global_control> thread_limit;
     if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
@@ -166,14 +173,14 @@ int run_bake(const BakeArgs& args) {
 
 std::function<int()> add_bake_command(CLI::App& app) {
     auto args = std::make_shared<BakeArgs>();
-    CLI::App* cmd = app.add_subcommand("bake", "Bake height maps into distance volumes (.vdb or .exr)");
+    CLI::App* cmd = app.add_subcommand("bake", "Bake height maps into distance volumes (.vdb, .exr or .ktx2)");
     cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
     cmd->add_option("input", args->inputs, "Height maps (any format OpenImageIO reads)");
-    cmd->add_option("-o,--output", args->output, "Output volume of one input: .vdb (OpenVDB grids) or .exr (flipbook atlas)");
+    cmd->add_option("-o,--output", args->output, "Output volume of one input: .vdb (OpenVDB grids), .exr (flipbook atlas) or .ktx2 (one 3D texture)");
     cmd->add_option("--output-dir", args->output_dir,
                     "Bake every input into this existing directory, as <input stem>.<--format>, in parallel");
     cmd->add_option("--format", args->format, "Format of --output-dir's files (default: vdb)")
-        ->check(CLI::IsMember({"vdb", "exr"}));
+        ->check(CLI::IsMember({"vdb", "exr", "ktx2"}));
     cmd->add_option("--manifest", args->manifest,
                     "Bake the entries of this JSON file (input, output and flags each; docs/cli.md \"Batch and manifest\")");
     add_bake_flags(cmd, args->flags);

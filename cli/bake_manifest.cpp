@@ -112,7 +112,7 @@ BakeJob read_entry(const json& entry, const fs::path& base, const BakeFlags& def
     job.input = entry_path(entry, kInputKey, base, where);
     job.output = entry_path(entry, kOutputKey, base, where);
     if (!volume_format_from_path(job.output))
-        throw UsageError(where + ": unknown output extension '" + printable(job.output.extension().string()) + "' (use .vdb or .exr)");
+        throw UsageError(where + ": unknown output extension '" + printable(job.output.extension().string()) + "' (use " + std::string(kVolumeExtensions) + ")");
     BakeFlags flags = defaults;
     CLI::App parser;
     std::vector<std::string> words = entry_words(entry, add_bake_flags(&parser, flags), where);

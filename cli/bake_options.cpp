@@ -51,7 +51,13 @@ std::vector<BakeFlag> add_bake_flags(CLI::App* command, BakeFlags& flags) {
     record(FlagValue::Boolean,
            command->add_flag("--exact", flags.exact, "Exact distances with a CGAL AABB tree (slow; for verification)"));
     record(FlagValue::Boolean,
-           command->add_flag("--half", flags.file.half, "Store 16-bit floats"));
+           command->add_flag("--half", flags.file.half, "Store 16-bit floats, each rounded down (.vdb and .exr)"));
+    record(FlagValue::Number,
+           command->add_option("--bits", flags.file.bits,
+                               "Bits per stored value of a .ktx2: 8 (R8_UNORM), 16 (R16_SFLOAT) or 32 (R32_SFLOAT), each "
+                               "rounded down (default: " +
+                                   std::to_string(kDefaultKtx2Bits) + ")")
+               ->check(CLI::IsMember({8, 16, 32})));
     record(FlagValue::Boolean, command->add_flag("--unverified", flags.unverified, kUnverifiedImageHelp));
     record(FlagValue::Number,
            add_number(command, "--max-voxels", flags.file.max_voxels, kMaxVoxelsRange,

@@ -249,7 +249,7 @@ std::function<int()> add_compare_command(CLI::App& app) {
     auto args = std::make_shared<CompareArgs>();
     CLI::App* cmd = app.add_subcommand("compare", "Step counts and errors of every variant in a volume, on the same random rays");
     cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
-    cmd->add_option("map", args->map, "A .vdb or .exr volume written by reliefdf bake (format 2)")->required();
+    cmd->add_option("map", args->map, "A .vdb, .exr or .ktx2 volume written by reliefdf bake (format 2)")->required();
     add_unverified_flag(cmd, args->read);
     add_number(cmd, "--rays", args->rays, 1, 100000000, "Random rays (entry uniform on the tile, direction uniform over the cone)")
         ->capture_default_str();

@@ -48,13 +48,17 @@ int run_info(const InfoArgs& args) {
     const auto file_bytes = fs::file_size(path, ec);
     const std::size_t horizon_values = volume.horizon ? volume.horizon->values().size() : 0;
     const std::size_t memory_bytes = (s.voxel_count() * volume.grids.size() + horizon_values) * sizeof(float);
-    const char* format = *volume_format_from_path(path) == VolumeFormat::Vdb ? "vdb" : "exr";
+    const VolumeFormat kind = *volume_format_from_path(path);
+    const char* format = kind == VolumeFormat::Vdb ? "vdb" : kind == VolumeFormat::Exr ? "exr"
+                                                                                       : "ktx2";
 
     if (args.json) {
         nlohmann::json j;
         j["file"] = path.string();
         j["format"] = format;
         j["format_version"] = volume.format_version;
+        // What the file stores per grid value: 32 (floats), 16 (halves) or 8 (a .ktx2's R8_UNORM).
+        j["value_bits"] = volume.value_bits;
         j["file_bytes"] = ec ? 0 : file_bytes;
         j["width"] = s.width;
         j["height"] = s.height;
@@ -85,7 +89,8 @@ int run_info(const InfoArgs& args) {
         return 0;
     }
 
-    std::cout << "file:    " << printable(path.string()) << " (" << format << ", " << (ec ? 0 : file_bytes) << " bytes)\n"
+    std::cout << "file:    " << printable(path.string()) << " (" << format << ", " << volume.value_bits << "-bit values, "
+              << (ec ? 0 : file_bytes) << " bytes)\n"
               << "volume:  " << s.width << " x " << s.height << " x " << s.slices << " voxels, depth "
               << s.depth_texels << " texels (slice " << s.slice_thickness() << " texels), wrap "
               << to_string(volume.wrap) << "\n"
@@ -116,7 +121,7 @@ std::function<int()> add_info_command(CLI::App& app) {
     auto args = std::make_shared<InfoArgs>();
     CLI::App* cmd = app.add_subcommand("info", "Describe a baked volume: dimensions, parameters, per-grid statistics");
     cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
-    cmd->add_option("file", args->file, "A .vdb or .exr volume written by reliefdf bake")->required();
+    cmd->add_option("file", args->file, "A .vdb, .exr or .ktx2 volume written by reliefdf bake")->required();
     cmd->add_flag("--json", args->json, "Print JSON instead of text");
     add_unverified_flag(cmd, args->read);
     return [args] { return run_info(*args); };

@@ -255,7 +255,7 @@ std::function<int()> add_render_command(CLI::App& app) {
     auto args = std::make_shared<RenderArgs>();
     CLI::App* cmd = app.add_subcommand("render", "Render a perspective view of the tiled, relief-mapped plane");
     cmd->set_version_flag("--version", "reliefdf " RELIEFDF_VERSION);
-    cmd->add_option("map", args->map, "A .vdb or .exr volume written by reliefdf bake (format 2)")->required();
+    cmd->add_option("map", args->map, "A .vdb, .exr or .ktx2 volume written by reliefdf bake (format 2)")->required();
     cmd->add_option("-o,--output", args->output, "Output image: .png (8-bit sRGB) or .exr (linear float)")->required();
     add_unverified_flag(cmd, args->read, &args->color_readers);
     cmd->add_option("--color", args->color,

@@ -13,7 +13,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-600}"
 build_dir="${2:-$root/build-fuzz}"
 seed="${RELIEFDF_FUZZ_SEED:-0}"  # 0: libFuzzer picks one and prints it
-targets=(read_vdb read_exr height_map command_line)
+targets=(read_vdb read_exr read_ktx2 height_map command_line)
 
 bash "$root/scripts/install-deps.sh"
 CC=clang CXX=clang++ cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -232,7 +232,7 @@ def check_manifest_keys(cli, doc, work):
 
     # All the examples in one entry: a real bake of the sample map, as the table says they fit together.
     data = Path(__file__).resolve().parent.parent / "data" / "bricks.png"
-    output = work / "all-keys.vdb"
+    output = work / "all-keys.ktx2"  # the format that takes `bits` (the `half` example is off)
     if output.exists():
         output.unlink()
     result = bake_manifest(cli, work, "all-keys", {**options, "input": str(data), "output": output.name})

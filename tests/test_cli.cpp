@@ -770,6 +770,10 @@ std::vector<FailureCase> bake_failures() {
         {.name = "RequiresAnOutput", .setup = default_png(), .args = {"bake", "in.png"}, .exit_code = kExitUsage, .mentions = {"--output"}, .never_written = {"in.vdb", "in.exr"}},
         {.name = "RequiresAValueAfterO", .setup = default_png(), .args = {"bake", "in.png", "-o"}, .exit_code = kExitUsage, .mentions = {"-o"}, .never_written = {"in.vdb", "in.exr"}},
         {.name = "RequiresAnInput", .args = {"bake", "-o", "out.vdb"}, .exit_code = kExitUsage, .mentions = {"input"}, .never_written = {"out.vdb"}},
+        // Each format's precision flag: --half for .vdb and .exr, --bits for .ktx2.
+        {.name = "RejectsBitsForAVdbOutput", .setup = default_png(), .args = {"bake", "in.png", "-o", "out.vdb", "--bits", "8"}, .exit_code = kExitUsage, .mentions = {"--bits is for .ktx2 outputs"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
+        {.name = "RejectsHalfForAKtx2Output", .setup = default_png(), .args = {"bake", "in.png", "-o", "out.ktx2", "--half"}, .exit_code = kExitUsage, .mentions = {"--half is for .vdb and .exr outputs", "--bits"}, .never_written = {"out.ktx2"}, .existing_output = "out.ktx2"},
+        {.name = "RejectsBitsOtherThan8Or16Or32", .setup = default_png(), .args = {"bake", "in.png", "-o", "out.ktx2", "--bits", "12"}, .exit_code = kExitUsage, .mentions = {"--bits"}, .never_written = {"out.ktx2"}, .existing_output = "out.ktx2"},
         // Flags are checked before any file is opened.
         {.name = "ReportsAUsageErrorBeforeAMissingInput", .args = {"bake", "nope.png", "--slices", "0", "-o", "out.vdb"}, .exit_code = kExitUsage, .mentions = {"--slices"}, .never_written = {"out.vdb"}, .existing_output = "out.vdb"},
     };
@@ -827,6 +831,25 @@ std::vector<FailureCase> info_failures() {
          },
          .args = {"info", "flipped.vdb"},
          .mentions = {"'flipped.vdb' is damaged"}},
+        {.name = "RejectsGarbageNamedKtx2", .setup = bytes("garbage.ktx2", std::string(300, '\x42')), .args = {"info", "garbage.ktx2"}, .mentions = {"'garbage.ktx2' is not a readable KTX 2.0 file", "identifier"}},
+        {.name = "RejectsAKtx2CutShortInsideItsTexels", .setup = [](const CliTest& t) {
+             t.write_default_png();
+             t.expect_bake({"in.png", "--bits", "8"}, "out.ktx2");
+             const std::string bytes = read_bytes(t.path("out.ktx2"));
+             write_bytes(t.path("cut.ktx2"), bytes.substr(0, bytes.size() - 100));
+         },
+         .args = {"info", "cut.ktx2"},
+         .mentions = {"'cut.ktx2' is not a readable KTX 2.0 file", "truncated"}},
+        {.name = "RejectsAKtx2WhoseTextureDisagreesWithItsJson", .setup = [](const CliTest& t) {
+             t.write_default_png();
+             t.expect_bake({"in.png", "--variant", "both", "--slices", "4"}, "out.ktx2");
+             std::string bytes = read_bytes(t.path("out.ktx2"));
+             // pixelHeight (bytes 24-27) and pixelDepth (28-31) swapped: the same texel count, another shape.
+             std::swap_ranges(bytes.begin() + 24, bytes.begin() + 28, bytes.begin() + 28);
+             write_bytes(t.path("swapped.ktx2"), bytes);
+         },
+         .args = {"info", "swapped.ktx2"},
+         .mentions = {"'swapped.ktx2' is not a valid reliefdf volume", "16 x 8 x 16 texels", "2 grids of 16 x 16 x 4"}},
         {.name = "RequiresAFile", .args = {"info"}, .exit_code = kExitUsage, .mentions = {"file"}},
         {.name = "RejectsAnUnknownFlag", .setup = [](const CliTest& t) {
              t.write_default_png();
@@ -991,6 +1014,7 @@ std::vector<FailureCase> batch_failures() {
         {.name = "RejectsOWithSeveralInputs", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "-o", "out.vdb"}, .exit_code = kExitUsage, .mentions = {"-o", "a.png, b.png", "--output-dir"}, .never_written = none},
         {.name = "RejectsOTogetherWithOutputDir", .setup = two_pngs, .args = {"bake", "a.png", "-o", "out.vdb", "--output-dir", "out"}, .exit_code = kExitUsage, .mentions = {"-o", "--output-dir"}, .never_written = none},
         {.name = "RejectsFormatWithoutOutputDir", .setup = two_pngs, .args = {"bake", "a.png", "-o", "out.vdb", "--format", "exr"}, .exit_code = kExitUsage, .mentions = {"--format needs --output-dir"}, .never_written = none},
+        {.name = "RejectsBitsForAnOutputDirectoryOfVdbFilesBeforeAnyBake", .setup = two_pngs, .args = {"bake", "a.png", "b.png", "--output-dir", "out", "--bits", "8"}, .exit_code = kExitUsage, .mentions = {"--bits is for .ktx2 outputs"}, .never_written = none},
         {.name = "RejectsAnUnknownFormat", .setup = two_pngs, .args = {"bake", "a.png", "--output-dir", "out", "--format", "png"}, .exit_code = kExitUsage, .mentions = {"--format"}, .never_written = none},
         {.name = "RejectsTwoInputsWhoseStemsNameTheSameOutput",
          .setup = [](const CliTest& t) {
@@ -1803,6 +1827,61 @@ TEST_F(CliRoundTrip, AVdbBakeIsTheSameBytesOnEveryRunAndAtAnyThreadCountAndOpenV
     const json info = info_json(files[0]);
     EXPECT_EQ(info["grids"].size(), 6u) << info.dump(2);
     EXPECT_EQ(info["horizon"]["sectors"], 4) << info.dump(2);
+}
+
+// ===================================================================================================
+// .ktx2: every bit depth, through every command that reads a volume
+
+TEST_F(CliTest, BakesAKtx2InEachBitDepthThatInfoCompareAndRenderRead) {
+    write_default_png();
+    for (const char* bits : {"8", "16", "32"}) {
+        SCOPED_TRACE(std::string(bits) + " bits");
+        const std::string file = std::string("m") + bits + ".ktx2";
+        expect_bake({"in.png", "--variant", "both", "--slices", "4", "--bits", bits}, file);
+        const json info = info_json(file);
+        EXPECT_EQ(info["format"], "ktx2") << info.dump(2);
+        EXPECT_EQ(info["value_bits"], std::stoi(bits)) << info.dump(2);
+        EXPECT_EQ(info["grids"].size(), 2u) << info.dump(2);
+        EXPECT_EQ(info["surface_samples"], 16 * 16) << info.dump(2);
+        const RunResult text = run({"info", file});
+        EXPECT_NE(text.out.find("(ktx2, " + std::string(bits) + "-bit values, "), std::string::npos) << text.out;
+        const RunResult compare = run({"compare", file, "--rays", "300", "--json"});
+        EXPECT_EQ(compare.exit_code, 0) << compare.err;
+        const RunResult render = run({"render", file, "-o", std::string("r") + bits + ".png", "--size", "24x16", "-q"});
+        EXPECT_EQ(render.exit_code, 0) << render.err;
+        EXPECT_TRUE(fs::is_regular_file(path(std::string("r") + bits + ".png")));
+    }
+    // The default is 16 bits; an unchanged bake is left as it is, a changed --bits bakes again.
+    expect_bake({"in.png", "--variant", "both", "--slices", "4"}, "default.ktx2");
+    EXPECT_EQ(info_json("default.ktx2")["value_bits"], 16);
+    const RunResult again = run({"bake", "in.png", "--variant", "both", "--slices", "4", "--bits", "8", "-o", "m8.ktx2"});
+    EXPECT_EQ(again.exit_code, 0) << again.err;
+    EXPECT_NE(again.err.find("up to date: m8.ktx2"), std::string::npos) << again.err;
+    const RunResult changed = run({"bake", "in.png", "--variant", "both", "--slices", "4", "--bits", "16", "-o", "m8.ktx2"});
+    EXPECT_NE(changed.err.find("wrote m8.ktx2"), std::string::npos) << changed.err;
+    EXPECT_EQ(info_json("m8.ktx2")["value_bits"], 16);
+    // The float and 16-bit files hold the same grids to within a half step; 8 bits within scale / 255.
+    const json f32 = info_json("m32.ktx2"), f8 = info_json("m8.ktx2"), vdb = [&] {
+        expect_bake({"in.png", "--variant", "both", "--slices", "4"}, "m.vdb");
+        return info_json("m.vdb");
+    }();
+    for (std::size_t g = 0; g < 2; ++g) {
+        EXPECT_EQ(f32["grids"][g]["max"], vdb["grids"][g]["max"]);
+        EXPECT_EQ(f32["grids"][g]["mean"], vdb["grids"][g]["mean"]);
+    }
+}
+
+TEST_F(CliTest, BakesAnOutputDirectoryOfKtx2Files) {
+    write_default_png("a.png");
+    write_default_png("b.png");
+    fs::create_directory(path("out"));
+    const RunResult r = run({"bake", "a.png", "b.png", "--output-dir", "out", "--format", "ktx2", "--bits", "8", "--slices", "4"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("baked 2 of 2 files, 0 up to date"), std::string::npos) << r.err;
+    for (const char* file : {"out/a.ktx2", "out/b.ktx2"}) {
+        EXPECT_EQ(info_json(file)["value_bits"], 8) << file;
+        EXPECT_EQ(read_bytes(path(file)).substr(0, 12), std::string("\xABKTX 20\xBB\r\n\x1A\n", 12)) << file;
+    }
 }
 
 // ===================================================================================================

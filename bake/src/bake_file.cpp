@@ -23,12 +23,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// Fails before any work when the output could not be written at the end.
-void check_output_path(const fs::path& out) {
+/// Fails before any work when the output could not be written at the end, or not as the options ask.
+void check_output_path(const fs::path& out, const FileBakeOptions& options) {
     check_output_location(out);
-    if (!volume_format_from_path(out))
-        throw std::invalid_argument("unknown output extension '" + out.extension().string() + "' for '" + out.string() +
-                                    "' (use .vdb or .exr)");
+    check_output_format(out, options);
 }
 
 /// The output at `output` when it reads back as a bake of these input bytes, file name and options;
@@ -82,6 +80,8 @@ void check_file_bake_options(const FileBakeOptions& o) {
     if (o.channel && (*o.channel < 0 || *o.channel > kMaxBakeChannel))
         throw std::invalid_argument("--channel " + std::to_string(*o.channel) + " is not in [0, " +
                                     std::to_string(kMaxBakeChannel) + "]");
+    if (o.bits != 0 && o.bits != 8 && o.bits != 16 && o.bits != 32)
+        throw std::invalid_argument("--bits " + std::to_string(o.bits) + " is not 8, 16 or 32");
     if (o.max_voxels < 1) throw std::invalid_argument("--max-voxels must be at least 1");
     if (o.max_memory_bytes < (std::uint64_t(1) << 20)) throw std::invalid_argument("--max-memory must be at least 1 MiB");
     if (b.cone_bins > 0 && b.variant != BakeVariant::Refined && b.variant != BakeVariant::Both)
@@ -121,6 +121,19 @@ void check_bake_sizes(const FileBakeOptions& o, int width, int height, const Bak
                     std::to_string(max_memory_mib) + " MiB");
 }
 
+void check_output_format(const fs::path& out, const FileBakeOptions& options) {
+    const std::optional<VolumeFormat> format = volume_format_from_path(out);
+    if (!format)
+        throw std::invalid_argument("unknown output extension '" + out.extension().string() + "' for '" + out.string() +
+                                    "' (use " + std::string(kVolumeExtensions) + ")");
+    // Each format's own precision flag: --half for the float formats, --bits for the texture.
+    if (*format == VolumeFormat::Ktx2 && options.half)
+        throw std::invalid_argument("--half is for .vdb and .exr outputs; a .ktx2 takes --bits 8, 16 or 32 (default " +
+                                    std::to_string(kDefaultKtx2Bits) + ")");
+    if (*format != VolumeFormat::Ktx2 && options.bits != 0)
+        throw std::invalid_argument("--bits is for .ktx2 outputs; a .vdb or .exr stores 32-bit floats, or halves with --half");
+}
+
 std::uint64_t physical_memory_bytes() {
     const long pages = ::sysconf(_SC_PHYS_PAGES), page_bytes = ::sysconf(_SC_PAGE_SIZE);
     if (pages <= 0 || page_bytes <= 0) return std::uint64_t(1) << 60;
@@ -142,6 +155,7 @@ std::string canonical_bake_options(const FileBakeOptions& o) {
     j["wrap"] = to_string(o.wrap);
     j["exact"] = b.donnelly_method == DonnellyMethod::ExactCgal;
     j["half"] = o.half;
+    if (o.bits != 0) j["bits"] = o.bits;  // only when given: the hashes of other bakes stay what they were
     j["lateral_subdivision"] = b.lateral_subdivision;
     j["interpolate_slices"] = b.interpolate_slices_up_to;
     j["max_angle"] = b.max_angle_deg;
@@ -163,7 +177,7 @@ FileBakeResult bake_file(const fs::path& input, const fs::path& output, const Fi
         return result;
     };
     check_file_bake_options(options);
-    check_output_path(output);
+    check_output_path(output, options);
 
     // The probe first: it refuses what is not a readable image (a directory, a device) before any byte
     // is hashed.
@@ -203,7 +217,7 @@ FileBakeResult bake_file(const fs::path& input, const fs::path& output, const Fi
         const HeightField field(map.width, map.height, heights_to_depths(map.heights, depth, options.invert), options.wrap);
         volume = bake_volume(field, bake);
     }
-    write_volume(volume, output, {.half = options.half});
+    write_volume(volume, output, {.half = options.half, .bits = options.bits});
     return finish(describe(volume, false));
 }
 

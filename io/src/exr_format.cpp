@@ -296,6 +296,7 @@ ExrVolumeHeader read_volume_header(const Imf::Header& header, const fs::path& pa
         if (auto problem = channel_problem(header, name, true, "variant '" + name + "' has no channel"))
             throw_invalid(path, *problem);
         volume.grids.emplace_back().name = name;
+        if (header.channels().findChannel(name)->type == Imf::HALF) volume.value_bits = 16;
     }
     volume.bake = read.parameters(kAttrBakePrefix);
     for (Grid& grid : volume.grids) grid.parameters = read.parameters(variant_prefix(grid.name));

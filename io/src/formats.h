@@ -1,7 +1,7 @@
 #pragma once
 /// @file formats.h
 /// @brief Private interface between the dispatcher (volume_io.cpp) and the per-format codecs
-///        (vdb_format.cpp, exr_format.cpp), plus the checks and message helpers they share.
+///        (vdb_format.cpp, exr_format.cpp, ktx2_format.cpp), plus the checks and message helpers they share.
 
 #include <filesystem>
 #include <fstream>
@@ -22,12 +22,20 @@ void write_vdb(const Volume& volume, std::ofstream& out, const VolumeWriteOption
 /// `file_name` is the target's name, used by OpenEXR in its own messages instead of the temporary's.
 void write_exr(const Volume& volume, std::ofstream& out, const std::string& file_name,
                const VolumeWriteOptions& options);
+/// The volume's values are stored as ktx2_bits(options) say, each rounded down (VolumeWriteOptions::bits).
+void write_ktx2(const Volume& volume, std::ofstream& out, const VolumeWriteOptions& options);
+/// The bits a .ktx2 is written with: options.bits, or kDefaultKtx2Bits.
+int ktx2_bits(const VolumeWriteOptions& options);
+/// Why `volume` cannot be written as a .ktx2 of `bits` (not 8, 16 or 32; a negative value in 8 bits),
+/// or nullopt. (The 16-bit range is volume_problem()'s.)
+std::optional<std::string> ktx2_problem(const Volume& volume, int bits);
 
 // Readers receive the path of an existing regular file and throw Error with a complete message. The
 // caller still runs volume_problem() on the result, so readers only check what is format-specific and
 // what they need before allocating (shape_problem()).
 Volume read_vdb(const std::filesystem::path& path, const VolumeReadOptions& options);
 Volume read_exr(const std::filesystem::path& path);
+Volume read_ktx2(const std::filesystem::path& path);
 
 /// Why `shape` cannot be stored or read (dimensions < 1, too many voxels, bad depth), or nullopt.
 std::optional<std::string> shape_problem(const VolumeShape& shape);

@@ -386,6 +386,7 @@ Volume read_vdb(const fs::path& path, const VolumeReadOptions& options) {
         } else {
             const openvdb::CoordBBox bbox = index_bbox(volume.shape);
             checked_active_box(*grid, bbox, path);
+            if (grid->saveFloatAsHalf()) volume.value_bits = 16;
             Grid& out = volume.grids.emplace_back();
             out.name = grid->getName();
             out.parameters = std::move(header.parameters);

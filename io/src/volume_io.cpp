@@ -166,8 +166,8 @@ namespace {
 
 VolumeFormat format_of(const fs::path& path) {
     if (auto format = volume_format_from_path(path)) return *format;
-    throw Error("unknown volume format '" + path.extension().string() + "' for " + quoted(path) +
-                " (use .vdb or .exr)");
+    throw Error("unknown volume format '" + path.extension().string() + "' for " + quoted(path) + " (use " +
+                std::string(kVolumeExtensions) + ")");
 }
 
 // Answers the common cases (typo, directory, permissions) in plain words before a library reports them
@@ -194,6 +194,7 @@ std::optional<VolumeFormat> volume_format_from_path(const fs::path& path) {
                            [](char c) { return c >= 'A' && c <= 'Z' ? char(c - 'A' + 'a') : c; });
     if (extension == ".vdb") return VolumeFormat::Vdb;
     if (extension == ".exr") return VolumeFormat::Exr;
+    if (extension == ".ktx2") return VolumeFormat::Ktx2;
     return std::nullopt;
 }
 
@@ -225,10 +226,18 @@ float half_at_most(float value) {
 
 void write_volume(const Volume& volume, const fs::path& path, const VolumeWriteOptions& options) {
     const VolumeFormat format = format_of(path);
-    if (auto problem = detail::volume_problem(volume, options.half))
-        throw Error("cannot write " + quoted(path) + ": " + *problem);
+    const auto refuse = [&](const std::string& reason) { throw Error("cannot write " + quoted(path) + ": " + reason); };
+    if (format == VolumeFormat::Ktx2 && options.half)
+        refuse("a .ktx2 takes bits (8, 16 or 32), not half (16 bits is bits = 16)");
+    if (format != VolumeFormat::Ktx2 && options.bits != 0)
+        refuse("only a .ktx2 takes bits; a .vdb or .exr stores 32-bit floats, or halves with half");
+    const int ktx2_bits = format == VolumeFormat::Ktx2 ? detail::ktx2_bits(options) : 0;
+    if (auto problem = detail::volume_problem(volume, options.half || ktx2_bits == 16)) refuse(*problem);
+    if (format == VolumeFormat::Ktx2)
+        if (auto problem = detail::ktx2_problem(volume, ktx2_bits)) refuse(*problem);
     // Under --half the codecs get values a half holds exactly (rounded down here), so that neither
-    // OpenVDB's nor OpenEXR's round-to-nearest conversion can raise a bound.
+    // OpenVDB's nor OpenEXR's round-to-nearest conversion can raise a bound. (The .ktx2 writer rounds
+    // its own texels.)
     std::optional<Volume> rounded;
     if (options.half) {
         rounded = volume;
@@ -236,10 +245,11 @@ void write_volume(const Volume& volume, const fs::path& path, const VolumeWriteO
     }
     const Volume& stored = rounded ? *rounded : volume;
     write_file_atomically(path, [&](std::ofstream& out) {
-        if (format == VolumeFormat::Vdb)
-            detail::write_vdb(stored, out, options);
-        else
-            detail::write_exr(stored, out, path.string(), options);
+        switch (format) {
+            case VolumeFormat::Vdb: detail::write_vdb(stored, out, options); break;
+            case VolumeFormat::Exr: detail::write_exr(stored, out, path.string(), options); break;
+            case VolumeFormat::Ktx2: detail::write_ktx2(stored, out, options); break;
+        }
     });
 }
 
@@ -247,8 +257,10 @@ Volume read_volume(const fs::path& path, const VolumeReadOptions& options) {
     const VolumeFormat format = format_of(path);
     check_readable(path);
     try {
-        Volume volume = format == VolumeFormat::Vdb ? detail::read_vdb(path, options) : detail::read_exr(path);
-        // Both formats: a grid named as earlier files named it reads under its current name.
+        Volume volume = format == VolumeFormat::Vdb   ? detail::read_vdb(path, options)
+                        : format == VolumeFormat::Exr ? detail::read_exr(path)
+                                                      : detail::read_ktx2(path);
+        // Every format: a grid named as earlier files named it reads under its current name.
         for (Grid& grid : volume.grids) grid.name = std::string(canonical_grid_name(grid.name));
         if (auto problem = detail::volume_problem(volume, /*half=*/false)) detail::throw_invalid(path, *problem);
         return volume;

@@ -28,7 +28,7 @@ View<3> grid_view(const Volume& volume, const Grid& grid, nb::handle owner) {
 void write(const Volume& volume, const std::filesystem::path& path, bool half) {
     if (!volume_format_from_path(path))
         throw nb::value_error(("unknown output extension '" + path.extension().string() + "' for '" + path.string() +
-                               "' (use .vdb or .exr)")
+                               "' (use " + std::string(kVolumeExtensions) + ")")
                                   .c_str());
     nb::gil_scoped_release release;
     write_volume(volume, path, {.half = half});
@@ -98,8 +98,9 @@ void bind_volume(nb::module_& m) {
             },
             "Each grid's own parameters (how it was baked), by grid name.")
         .def("write", &write, nb::arg("path"), nb::kw_only(), nb::arg("half") = false,
-             "Writes the volume to `path` (.vdb or .exr, by the extension), atomically: on failure no file is left.\n\n"
-             "half: store 16-bit floats, each value rounded down (a lower bound stays one).\n"
+             "Writes the volume to `path` (.vdb, .exr or .ktx2 with 16-bit texels, by the extension), atomically: on failure no "
+             "file is left.\n\n"
+             "half: store 16-bit floats (.vdb and .exr), each value rounded down (a lower bound stays one).\n"
              "Raises ValueError for an unknown extension and reliefdf.Error if the file cannot be written.")
         .def("__repr__", [](const Volume& v) {
             std::string names;
@@ -110,7 +111,7 @@ void bind_volume(nb::module_& m) {
         });
 
     m.def("read", &read, nb::arg("path"), nb::kw_only(), nb::arg("unverified") = false,
-          "Reads a volume written by reliefdf (.vdb or .exr, by the extension).\n\n"
+          "Reads a volume written by reliefdf (.vdb, .exr or .ktx2, by the extension).\n\n"
           "unverified: also read a .vdb without reliefdf's integrity trailer (another tool's); OpenVDB then parses "
           "unchecked bytes.\nRaises reliefdf.Error for a missing, unreadable or damaged file.");
 }

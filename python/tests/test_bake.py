@@ -86,6 +86,27 @@ def test_read_of_an_exr_matches_the_statistics_of_reliefdf_info(cli, tmp_path):
         assert volume.grid_parameters[grid["name"]] == grid["parameters"]
 
 
+@pytest.mark.parametrize("bits", [8, 16, 32])
+def test_read_of_a_ktx2_gives_lower_bounds_within_one_step_of_the_float_bake(bits, cli, tmp_path):
+    floats, ktx2 = tmp_path / "studs.vdb", tmp_path / f"studs{bits}.ktx2"
+    for out, flags in ((floats, []), (ktx2, ["--bits", str(bits)])):
+        cli("bake", DATA / "studs.png", "-o", out, "--variant", "both", "--slices", "4", "--resize", "64x64", "-q", *flags)
+    expected, volume = reliefdf.read(floats), reliefdf.read(ktx2)
+    assert volume.shape == expected.shape and volume.parameters == expected.parameters
+    np.testing.assert_array_equal(volume.surface, expected.surface)  # float32 in every bit depth
+    for name, values in expected.grids.items():
+        stored = volume.grids[name]
+        assert (stored <= values).all(), name
+        if bits == 32:
+            np.testing.assert_array_equal(stored, values)
+        elif bits == 16:  # the largest half at or below: the next half up is above the float
+            above = np.nextafter(stored.astype(np.float16), np.float16(np.inf)).astype(np.float32)
+            assert (stored.astype(np.float16).astype(np.float32) == stored).all() and (above > values).all(), name
+        else:  # t / 255 x scale + offset: within one step of scale / 255
+            step = (values.max() - min(values.min(), 0.0)) / 255
+            assert (values - stored <= step * 1.0001 + 1e-6).all(), name
+
+
 @pytest.mark.parametrize("suffix", [".vdb", ".exr"])
 def test_write_then_read_gives_back_every_grid_and_the_surface(suffix, cli, tmp_path):
     volume = reliefdf.bake(load_png("rocks")[:100, :70], variant="both", slices=3, wrap="clamp")

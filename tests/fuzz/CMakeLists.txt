@@ -3,7 +3,7 @@
 #  - fuzz_regression_<target> (any build with tests): replays tests/fuzz/corpus/<target>/, the inputs
 #    that once broke reliefdf, and tests/fuzz/seeds/<target>/, the committed seeds the fuzz gate mutates
 #    (made by make_seeds.py), in the normal suite (release and sanitizer builds).
-set(RELIEFDF_FUZZ_TARGETS read_vdb read_exr height_map command_line)
+set(RELIEFDF_FUZZ_TARGETS read_vdb read_exr read_ktx2 height_map command_line)
 set(RELIEFDF_FUZZ_MUTATIONS 20000 CACHE STRING "Inputs per target in the fuzz gate (ctest -L fuzz)")
 
 function(reliefdf_fuzz_target name source)
@@ -13,6 +13,8 @@ function(reliefdf_fuzz_target name source)
     set(definitions RELIEFDF_FUZZ_EXTENSION=".vdb")
   elseif(name STREQUAL "read_exr")
     set(definitions RELIEFDF_FUZZ_EXTENSION=".exr")
+  elseif(name STREQUAL "read_ktx2")
+    set(definitions RELIEFDF_FUZZ_EXTENSION=".ktx2")
   endif()
   if(RELIEFDF_BUILD_TESTS)
     add_executable(fuzz_regression_${name} ${source} regression_main.cpp)
@@ -51,5 +53,6 @@ endif()
 
 reliefdf_fuzz_target(read_vdb fuzz_read_volume.cpp reliefdf_volume_io)
 reliefdf_fuzz_target(read_exr fuzz_read_volume.cpp reliefdf_volume_io)
+reliefdf_fuzz_target(read_ktx2 fuzz_read_volume.cpp reliefdf_volume_io)
 reliefdf_fuzz_target(height_map fuzz_height_map.cpp reliefdf_image)
 reliefdf_fuzz_target(command_line fuzz_command_line.cpp reliefdf_cli)

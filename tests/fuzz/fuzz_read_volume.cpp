@@ -1,4 +1,4 @@
-// libFuzzer target: read_volume() on arbitrary bytes, as .vdb or as .exr (RELIEFDF_FUZZ_EXTENSION).
+// libFuzzer target: read_volume() on arbitrary bytes, as .vdb, .exr or .ktx2 (RELIEFDF_FUZZ_EXTENSION).
 // Every input must either read (and then be a valid volume) or throw reliefdf::Error; anything else,
 // including a sanitizer report, another exception or an allocation past -malloc_limit_mb, is a finding.
 #include <cstddef>

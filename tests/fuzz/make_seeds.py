@@ -23,6 +23,8 @@ BAKES = [  # (sample map, flags): small, so the fuzzer mutates a few kilobytes
     ("rocks", ["--variant", "refined", "--cones", "2", "--cone-sectors", "2"]),
     ("studs", ["--variant", "donnelly", "--half"]),
 ]
+# The .ktx2 seeds' --bits per sample map (a .ktx2 takes --bits where the others take --half).
+KTX2_BITS = {"bricks": "8", "dunes": "16", "rocks": "32", "studs": "8"}
 
 COMMAND_LINES = [
     ["bake", "in.png", "-o", "out.vdb"],
@@ -56,13 +58,16 @@ def main():
     cli, data, out = sys.argv[1], pathlib.Path(sys.argv[2]), pathlib.Path(sys.argv[3])
     if out.exists():
         shutil.rmtree(out)
-    for target in ("read_vdb", "read_exr", "height_map", "command_line"):
+    for target in ("read_vdb", "read_exr", "read_ktx2", "height_map", "command_line"):
         (out / target).mkdir(parents=True)
 
     for name, flags in BAKES:
         for target, extension in (("read_vdb", ".vdb"), ("read_exr", ".exr")):
             path = out / target / f"{name}{extension}"
             run([cli, "bake", str(data / f"{name}.png"), "-o", str(path), "--resize", "16x16", "--slices", "4"] + flags)
+        path = out / "read_ktx2" / f"{name}-{KTX2_BITS[name]}bit.ktx2"
+        ktx2_flags = [flag for flag in flags if flag != "--half"] + ["--bits", KTX2_BITS[name]]
+        run([cli, "bake", str(data / f"{name}.png"), "-o", str(path), "--resize", "16x16", "--slices", "4"] + ktx2_flags)
     # A .vdb as another tool (or reliefdf before the integrity trailer) writes it.
     bytes_ = (out / "read_vdb" / "bricks.vdb").read_bytes()
     (out / "read_vdb" / "bricks-no-trailer.vdb").write_bytes(bytes_[:-88])

@@ -65,8 +65,11 @@ struct FileBakeOptions {
     /// The image stores depth (1 = deepest) instead of height.
     bool invert = false;
     WrapMode wrap = WrapMode::Repeat;
-    /// Store 16-bit floats (VolumeWriteOptions::half).
+    /// Store 16-bit floats (VolumeWriteOptions::half): .vdb and .exr outputs only.
     bool half = false;
+    /// A .ktx2 output's bits per grid value, 8, 16 or 32 (VolumeWriteOptions::bits); 0 = kDefaultKtx2Bits.
+    /// Only .ktx2 outputs take it.
+    int bits = 0;
     /// Refuse source images (pixels) and volumes (voxels of all grids) larger than this; at least 1.
     std::uint64_t max_voxels = std::uint64_t(1) << 30;
     /// Refuse bakes whose estimated peak memory (bake_peak_bytes plus the decoded image) exceeds this
@@ -98,6 +101,11 @@ std::string canonical_bake_options(const FileBakeOptions& options);
 /// batch's options before any work. (bake_volume's own checks, e.g. max_angle_deg, still follow.)
 void check_file_bake_options(const FileBakeOptions& options);
 
+/// Throws std::invalid_argument, with the message bake_file would give, when `output` names no volume
+/// format (kVolumeExtensions) or one that `options` cannot be stored in: `half` with a .ktx2, `bits`
+/// with a .vdb or .exr. bake_file runs it first; a batch runs it for every output before any bake.
+void check_output_format(const std::filesystem::path& output, const FileBakeOptions& options);
+
 /// The source of a bake, as the size guards count it.
 struct BakeSource {
     std::string name;           ///< as their messages call it: "image 'rocks.png'", "heights"
@@ -119,7 +127,7 @@ struct SizeGuardNames {
 void check_bake_sizes(const FileBakeOptions& options, int width, int height, const BakeSource& source,
                       const SizeGuardNames& names = {});
 
-/// Bakes the height map `input` (a format of image_readers.h) into `output` (.vdb or .exr, by its
+/// Bakes the height map `input` (a format of image_readers.h) into `output` (.vdb, .exr or .ktx2, by its
 /// extension), as `reliefdf bake input -o output` does: options checked, output location checked,
 /// image probed and held to max_voxels and max_memory_bytes, loaded, baked and written atomically.
 /// The volume records Volume::source = input's file name and, in its bake metadata, the SHA-256 of

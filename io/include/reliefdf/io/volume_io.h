@@ -1,14 +1,19 @@
 #pragma once
 /// @file volume_io.h
-/// @brief Reading and writing baked volumes as OpenVDB grids (.vdb) or an OpenEXR flipbook atlas (.exr).
+/// @brief Reading and writing baked volumes as OpenVDB grids (.vdb), an OpenEXR flipbook atlas (.exr) or
+/// one KTX 2.0 3D texture (.ktx2).
 ///
-/// Both layouts are specified in README.md ("File formats"). In short:
+/// The layouts are specified in docs/file-format.md. In short:
 ///  - .vdb: one openvdb::FloatGrid per variant, named after it; index (i,j,k) = voxel (i,j,k); the
 ///    transform maps index space to texel space (voxel size 1, 1, R/D, voxel centres at
 ///    (i+0.5, j+0.5, (k+0.5)R/D)); metadata on every grid (kMeta* in volume_schema.h).
 ///  - .exr: single-part scanline image, one FLOAT (or HALF) channel per variant named after it; slice k
 ///    is the W x H tile at column k mod cols, row k div cols, cols = ceil(sqrt(D)), rows = ceil(D/cols);
 ///    unused tiles hold 0; the metadata as "reliefdf:*" header attributes.
+///  - .ktx2: one 3D texture of width x height x (grids x slices) texels, R8_UNORM, R16_SFLOAT or
+///    R32_SFLOAT (VolumeWriteOptions::bits), grid g at z slices [g D, (g + 1) D), as the GLSL tracer's
+///    sampler3D stacks them; the metadata as JSON in the key/value entry "reliefdf", the surface
+///    samples and the horizon map as float32 key/value entries (volume_schema.h, kKtx2*).
 /// Every .vdb ends in an 88-byte integrity trailer (shape, length, SHA-256) that other tools ignore.
 /// Writes are atomic (temporary file in the target directory + rename). Reads validate every field and
 /// size and throw reliefdf::Error with a one-line message on anything malformed.
@@ -23,9 +28,17 @@
 namespace reliefdf {
 
 enum class VolumeFormat { Vdb,
-                          Exr };
-/// The format named by a path's extension (.vdb / .exr, case-insensitive), or nullopt.
+                          Exr,
+                          Ktx2 };
+/// The format named by a path's extension (.vdb / .exr / .ktx2, case-insensitive), or nullopt.
 std::optional<VolumeFormat> volume_format_from_path(const std::filesystem::path& path);
+/// The extensions volume_format_from_path() takes, as messages list them.
+inline constexpr std::string_view kVolumeExtensions = ".vdb, .exr or .ktx2";
+
+/// The bits per stored grid value of a .ktx2 written without VolumeWriteOptions::bits: R16_SFLOAT,
+/// which every GPU API filters (WebGL 2 included, where linear filtering of R32F needs
+/// OES_texture_float_linear), at half the memory of floats and with 11 significant bits.
+inline constexpr int kDefaultKtx2Bits = 16;
 
 struct VolumeWriteOptions {
     /// Store 16-bit floats (VDB: saveFloatAsHalf; EXR: HALF channels). Each grid value is stored as
@@ -33,6 +46,13 @@ struct VolumeWriteOptions {
     /// nearest would raise up to half the values by up to 2^-11 of themselves). The surface samples and
     /// the horizon map stay 32-bit.
     bool half = false;
+    /// .ktx2 only: bits per stored grid value, 8 (R8_UNORM: texel t decodes to t / 255 x the grid's
+    /// scale, its largest value), 16 (R16_SFLOAT) or 32 (R32_SFLOAT); 0 = kDefaultKtx2Bits. Every value
+    /// is stored as the largest the format decodes to at or below it, so that a lower bound stays one
+    /// (within one step: scale / 255, or one half step). 8 bits refuse negative values, 16 values beyond
+    /// the half range. The surface samples and the horizon map stay 32-bit. write_volume refuses `bits`
+    /// for .vdb and .exr, and `half` for .ktx2 (which says 16 bits with `bits`).
+    int bits = 0;
 };
 
 /// The largest 16-bit float at or below `value` (which must lie within the half range): what
@@ -48,7 +68,9 @@ struct VolumeReadOptions {
     bool allow_unverified_vdb = false;
 };
 
-/// Reads a volume written by write_volume (format from the extension). Throws reliefdf::Error.
+/// Reads a volume written by write_volume (format from the extension; a .ktx2 must start with the KTX 2.0
+/// identifier, «KTX 20»). Grid values come back as floats: 8-bit texels as t / 255 x scale, halves as
+/// they are; Volume::value_bits says what the file stored. Throws reliefdf::Error.
 /// A .vdb must end in the integrity trailer write_volume appends (unless options say otherwise); its
 /// SHA-256 is checked before OpenVDB parses a byte. Grids named as earlier files named them read under
 /// their current names (canonical_grid_name() of volume_schema.h).

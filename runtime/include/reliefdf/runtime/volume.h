@@ -77,6 +77,10 @@ struct Volume {
     /// The layout version of the file this volume was read from; write_volume always writes
     /// kFormatVersion.
     int format_version = kFormatVersion;
+    /// The bits per grid value of the file this volume was read from: 32 (floats), 16 (halves: .exr and
+    /// .vdb written with --half, .ktx2 R16_SFLOAT) or 8 (.ktx2 R8_UNORM). The values here are always
+    /// floats; write_volume ignores it (VolumeWriteOptions says how to store them).
+    int value_bits = 32;
     VolumeShape shape;
     WrapMode wrap = WrapMode::Repeat;
     std::string source;  ///< File name of the height map it was baked from.

@@ -42,6 +42,15 @@ inline constexpr std::string_view kExrVariants = "reliefdf:variants";
 /// 1 when the FLOAT channel kSurfaceName holds the surface samples in its slice-0 tile (format 2).
 inline constexpr std::string_view kExrSurface = "reliefdf:surface";
 
+/// A .ktx2 (one 3D texture, docs/file-format.md "KTX 2.0") carries the metadata as a JSON object in
+/// the key/value entry kKtx2MetadataKey, and the float32 samples in entries of their own, named in
+/// that JSON. Each of the binary entries' keys is 23 bytes (24 with its NUL), so that its value, a
+/// run of little-endian float32s, starts 4-byte aligned as the KTX 2.0 specification asks.
+inline constexpr std::string_view kKtx2MetadataKey = "reliefdf";
+inline constexpr std::string_view kKtx2SurfaceKey = "reliefdf.surface.depths";  ///< Volume::surface_depth
+inline constexpr std::string_view kKtx2HorizonKey = "reliefdf.horizon.values";  ///< HorizonMap::values()
+inline constexpr std::string_view kKtx2Float32 = "float32le";                   ///< their "type" in the JSON
+
 // --- Grid names -----------------------------------------------------------------------------
 
 /// Donnelly's distance map: the Euclidean distance from each voxel centre to the relief (GPU Gems 2
