@@ -209,7 +209,8 @@ TEST_F(Ktx2, ReadsBackEachBitDepthAsTheLargestStoredValueAtOrBelowTheFloatBake) 
             std::size_t wrong = 0;
             for (std::size_t n = 0; n < expected.values.size(); ++n) {
                 const float v = expected.values[n];
-                const float want = bits == 8 ? unorm8_floor(v, scale, offset) : bits == 16 ? halves.at(v) : v;
+                const float want = bits == 8 ? unorm8_floor(v, scale, offset) : bits == 16 ? halves.at(v)
+                                                                                           : v;
                 if (read.grids[g].values[n] != want) ++wrong;
                 // Both bounds directly as well: at or below, within one step.
                 const float step = bits == 8    ? scale / 255
@@ -323,8 +324,8 @@ struct Damage {
     std::string name;
     int bits;
     std::function<void(std::string&)> bytes;  ///< a change to the file's bytes, or
-    std::function<void(Ktx2Parts&)> parts;     ///< a change to its sections
-    std::string fragment;                      ///< what the message must say
+    std::function<void(Ktx2Parts&)> parts;    ///< a change to its sections
+    std::string fragment;                     ///< what the message must say
 };
 
 std::vector<Damage> damages() {
@@ -350,13 +351,13 @@ std::vector<Damage> damages() {
         {"ALevelOf2To63Bytes", 16, [](std::string& b) { set_u64(b, 88, std::uint64_t(1) << 63); }, {}, "the level holds"},
         {"ALevelBeyondTheFile", 16, [](std::string& b) { set_u64(b, 80, ~std::uint64_t(0) - 7); }, {}, "lies beyond"},
         {"AnUnalignedLevel", 16, [](std::string& b) { set_u64(b, 80, get_u32(b, 80) - 2); }, {}, "not a multiple of 4"},
-        {"PixelDimensionsSwappedKeepingTheirProduct", 16,
-         [](std::string& b) {
+        {"PixelDimensionsSwappedKeepingTheirProduct", 16, [](std::string& b) {
              const std::uint32_t h = get_u32(b, 24), d = get_u32(b, 28);
              set_u32(b, 24, d);
              set_u32(b, 28, h);
          },
-         {}, "but its JSON describes 4 grids of 12 x 10 x 5"},
+         {},
+         "but its JSON describes 4 grids of 12 x 10 x 5"},
         {"ADescriptorOfAnotherFormat", 16, [](std::string& b) { b[104 + 4 + 16] = 4; }, {}, "data format descriptor does not describe R16_SFLOAT"},
         {"ADescriptorBeyondTheFile", 16, [](std::string& b) { set_u32(b, 48, 0xfffffff0); }, {}, "data format descriptor"},
         {"KeyValueDataNotAfterTheDescriptor", 16, [](std::string& b) { set_u32(b, 56, get_u32(b, 56) + 4); }, {}, "does not follow"},

@@ -577,6 +577,9 @@ TEST(VolumeFormatFromPath, IsCaseInsensitiveAndStrict) {
     EXPECT_EQ(volume_format_from_path("B.VdB"), VolumeFormat::Vdb);
     EXPECT_EQ(volume_format_from_path("x.exr"), VolumeFormat::Exr);
     EXPECT_EQ(volume_format_from_path("x.EXR"), VolumeFormat::Exr);
+    EXPECT_EQ(volume_format_from_path("x.ktx2"), VolumeFormat::Ktx2);
+    EXPECT_EQ(volume_format_from_path("x.KTX2"), VolumeFormat::Ktx2);
+    EXPECT_EQ(volume_format_from_path("x.ktx"), std::nullopt);  // KTX 1 is another format
     EXPECT_EQ(volume_format_from_path("x.png"), std::nullopt);
     EXPECT_EQ(volume_format_from_path("vdb"), std::nullopt);
     EXPECT_EQ(volume_format_from_path("x.vdb.tmp"), std::nullopt);
@@ -611,15 +614,15 @@ TEST(AtlasLayout, IsTheSmallestSquarishGrid) {
 TEST_F(VolumeIo, UnknownExtensionIsRejected) {
     const fs::path path = dir_ / "volume.png";
     EXPECT_EQ(write_error(make_volume(2, 2, 2), path),
-              "unknown volume format '.png' for '" + path.string() + "' (use .vdb or .exr)");
-    EXPECT_EQ(read_error(path), "unknown volume format '.png' for '" + path.string() + "' (use .vdb or .exr)");
+              "unknown volume format '.png' for '" + path.string() + "' (use .vdb, .exr or .ktx2)");
+    EXPECT_EQ(read_error(path), "unknown volume format '.png' for '" + path.string() + "' (use .vdb, .exr or .ktx2)");
     EXPECT_TRUE(directory_entries().empty());
 }
 
 TEST_F(VolumeIo, MissingFileIsReported) {
     for (const char* name : {"missing.vdb", "missing.exr"})
         EXPECT_EQ(read_error(dir_ / name), "cannot open '" + (dir_ / name).string() + "': no such file");
-    EXPECT_EQ(read_error(dir_), "unknown volume format '' for '" + dir_.string() + "' (use .vdb or .exr)");
+    EXPECT_EQ(read_error(dir_), "unknown volume format '' for '" + dir_.string() + "' (use .vdb, .exr or .ktx2)");
     fs::create_directory(dir_ / "d.vdb");
     expect_read_error(dir_ / "d.vdb", "is a directory");
 }

@@ -26,7 +26,7 @@ void write_exr(const Volume& volume, std::ofstream& out, const std::string& file
 void write_ktx2(const Volume& volume, std::ofstream& out, const VolumeWriteOptions& options);
 /// The bits a .ktx2 is written with: options.bits, or kDefaultKtx2Bits.
 int ktx2_bits(const VolumeWriteOptions& options);
-/// Why `volume` cannot be written as a .ktx2 of `bits` (not 8, 16 or 32; a negative value in 8 bits),
+/// Why `volume` cannot be written as a .ktx2 of `bits` (not 8, 16 or 32; in 8 bits a grid spanning more than a float),
 /// or nullopt. (The 16-bit range is volume_problem()'s.)
 std::optional<std::string> ktx2_problem(const Volume& volume, int bits);
 

@@ -16,7 +16,7 @@ namespace {
 static_assert(std::endian::native == std::endian::little, "the KTX 2.0 codec assumes a little-endian host");
 
 // The Khronos Data Format Specification's values for a one-channel RGBSDA texel (khr_df.h names).
-constexpr std::uint32_t kDfdVersion = 2;            // KHR_DF_VERSIONNUMBER_1_3
+constexpr std::uint32_t kDfdVersion = 2;           // KHR_DF_VERSIONNUMBER_1_3
 constexpr std::uint8_t kModelRgbsda = 1;           // KHR_DF_MODEL_RGBSDA
 constexpr std::uint8_t kPrimariesBt709 = 1;        // KHR_DF_PRIMARIES_BT709
 constexpr std::uint8_t kTransferLinear = 1;        // KHR_DF_TRANSFER_LINEAR
@@ -24,8 +24,8 @@ constexpr std::uint8_t kChannelRed = 0;            // KHR_DF_CHANNEL_RGBSDA_RED
 constexpr std::uint8_t kQualifierSigned = 1 << 6;  // KHR_DF_SAMPLE_DATATYPE_SIGNED
 constexpr std::uint8_t kQualifierFloat = 1 << 7;   // KHR_DF_SAMPLE_DATATYPE_FLOAT
 
-constexpr std::size_t kHeaderBytes = 80;      // identifier, 9 UInt32s, the index
-constexpr std::size_t kLevelIndexBytes = 24;  // one level: byteOffset, byteLength, uncompressedByteLength
+constexpr std::size_t kHeaderBytes = 80;        // identifier, 9 UInt32s, the index
+constexpr std::size_t kLevelIndexBytes = 24;    // one level: byteOffset, byteLength, uncompressedByteLength
 constexpr std::size_t kDfdBytes = 4 + 24 + 16;  // dfdTotalSize, the block's 6 words, one sample of 4
 
 constexpr std::array<Ktx2TexelFormat, 3> kFormats{{
@@ -59,7 +59,7 @@ std::string data_format_descriptor(const Ktx2TexelFormat& format) {
     const bool is_float = format.bits != 8;
     std::string dfd;
     put_u32(dfd, std::uint32_t(kDfdBytes));
-    put_u32(dfd, 0);                                              // vendorId KHRONOS, descriptorType BASICFORMAT
+    put_u32(dfd, 0);                                                   // vendorId KHRONOS, descriptorType BASICFORMAT
     put_u32(dfd, kDfdVersion | (std::uint32_t(kDfdBytes - 4) << 16));  // versionNumber, descriptorBlockSize
     put_u32(dfd, std::uint32_t(kModelRgbsda) | std::uint32_t(kPrimariesBt709) << 8 | std::uint32_t(kTransferLinear) << 16);
     put_u32(dfd, 0);               // texelBlockDimension0..3: 1 x 1 x 1 x 1
@@ -68,8 +68,8 @@ std::string data_format_descriptor(const Ktx2TexelFormat& format) {
     const std::uint8_t channel = kChannelRed | (is_float ? kQualifierFloat | kQualifierSigned : 0);
     put_u32(dfd, std::uint32_t(format.bits - 1) << 16 | std::uint32_t(channel) << 24);  // bitOffset 0, bitLength - 1
     put_u32(dfd, 0);                                                                    // samplePosition0..3
-    put_u32(dfd, is_float ? std::bit_cast<std::uint32_t>(-1.0f) : 0u);                 // sampleLower
-    put_u32(dfd, is_float ? std::bit_cast<std::uint32_t>(1.0f) : 255u);                // sampleUpper
+    put_u32(dfd, is_float ? std::bit_cast<std::uint32_t>(-1.0f) : 0u);                  // sampleLower
+    put_u32(dfd, is_float ? std::bit_cast<std::uint32_t>(1.0f) : 255u);                 // sampleUpper
     return dfd;
 }
 

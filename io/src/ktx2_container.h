@@ -21,9 +21,9 @@ inline constexpr std::string_view kKtx2Identifier{"\xABKTX 20\xBB\r\n\x1A\n", 12
 
 /// A texel format reliefdf writes: one channel (red) of 8, 16 or 32 bits.
 struct Ktx2TexelFormat {
-    int bits = 0;                ///< 8, 16 or 32
+    int bits = 0;                 ///< 8, 16 or 32
     std::uint32_t vk_format = 0;  ///< VK_FORMAT_R8_UNORM (9), R16_SFLOAT (76), R32_SFLOAT (100)
-    std::string_view name;       ///< "R8_UNORM", "R16_SFLOAT", "R32_SFLOAT"
+    std::string_view name;        ///< "R8_UNORM", "R16_SFLOAT", "R32_SFLOAT"
     std::uint32_t bytes() const { return std::uint32_t(bits / 8); }
 };
 

@@ -46,12 +46,13 @@ struct VolumeWriteOptions {
     /// nearest would raise up to half the values by up to 2^-11 of themselves). The surface samples and
     /// the horizon map stay 32-bit.
     bool half = false;
-    /// .ktx2 only: bits per stored grid value, 8 (R8_UNORM: texel t decodes to t / 255 x the grid's
-    /// scale, its largest value), 16 (R16_SFLOAT) or 32 (R32_SFLOAT); 0 = kDefaultKtx2Bits. Every value
-    /// is stored as the largest the format decodes to at or below it, so that a lower bound stays one
-    /// (within one step: scale / 255, or one half step). 8 bits refuse negative values, 16 values beyond
-    /// the half range. The surface samples and the horizon map stay 32-bit. write_volume refuses `bits`
-    /// for .vdb and .exr, and `half` for .ktx2 (which says 16 bits with `bits`).
+    /// .ktx2 only: bits per stored grid value, 8 (R8_UNORM: texel t decodes to t / 255 x scale + offset,
+    /// per grid: offset its smallest value where that is negative, else 0, scale its span above offset),
+    /// 16 (R16_SFLOAT) or 32 (R32_SFLOAT); 0 = kDefaultKtx2Bits. Every value is stored as the largest the
+    /// format decodes to at or below it, so that a lower bound stays one (within one step: scale / 255,
+    /// or one half step). 16 bits refuse values beyond the half range. The surface samples and the
+    /// horizon map stay 32-bit. write_volume refuses `bits` for .vdb and .exr, and `half` for .ktx2
+    /// (which says 16 bits with `bits`).
     int bits = 0;
 };
 
@@ -69,7 +70,7 @@ struct VolumeReadOptions {
 };
 
 /// Reads a volume written by write_volume (format from the extension; a .ktx2 must start with the KTX 2.0
-/// identifier, «KTX 20»). Grid values come back as floats: 8-bit texels as t / 255 x scale, halves as
+/// identifier, «KTX 20»). Grid values come back as floats: 8-bit texels as t / 255 x scale + offset, halves as
 /// they are; Volume::value_bits says what the file stored. Throws reliefdf::Error.
 /// A .vdb must end in the integrity trailer write_volume appends (unless options say otherwise); its
 /// SHA-256 is checked before OpenVDB parses a byte. Grids named as earlier files named them read under
