@@ -2,7 +2,7 @@
 // against the float values it was written from.
 //
 // usage: node check_ktx2.mjs NODE_DIR FILE.ktx2 REFERENCE.f32 --bits 8|16|32 --grids a,b,... --width W
-//        --height H --slices D [--surface] [--horizon S]
+//        --height H --slices D [--surface] [--horizon S] [--rewrite OUT.ktx2]
 //   NODE_DIR       where scripts/node_deps.sh installed the packages (BUILD_DIR/node)
 //   REFERENCE.f32  little-endian float32s: every grid (W x H x D each, x fastest), then the surface
 //                  samples (W x H) with --surface, then the horizon map (W x H x S) with --horizon
@@ -10,10 +10,11 @@
 // Format Descriptor, the key/value data (sorted keys, KTXorientation, KTXwriter, the JSON, the float32
 // entries, bit for bit) and every texel: at or below its float value, and within one step of it (the
 // largest value of the format at or below it: t / 255 x scale + offset for 8 bits, the half below for 16, the
-// float itself for 32). Exit 0 when all hold, 1 with the failures on stderr, 77 when ktx-parse is not
+// float itself for 32). With --rewrite, ktx-parse's writer then writes what it read to OUT.ktx2 (for
+// reliefdf's reader to read back: another writer's layout). Exit 0 when all hold, 1 with the failures on stderr, 77 when ktx-parse is not
 // installed in NODE_DIR.
 import { createRequire } from "node:module";
-import { readFileSync } from "node:fs";
+import { readFileSync, writeFileSync } from "node:fs";
 import { pathToFileURL } from "node:url";
 import path from "node:path";
 
@@ -24,6 +25,7 @@ for (let i = 0; i < rest.length; ++i) {
   if (flag === "--surface") options.surface = true;
   else if (["--bits", "--width", "--height", "--slices", "--horizon"].includes(flag)) options[flag.slice(2)] = Number(rest[++i]);
   else if (flag === "--grids") options.grids = rest[++i].split(",");
+  else if (flag === "--rewrite") options.rewrite = rest[++i];
   else {
     console.error(`unknown argument ${flag}`);
     process.exit(2);
@@ -163,6 +165,8 @@ meta.grids.forEach((g, i) => {
   expect(above === 0, `grid ${g.name}: ${above} of ${voxels} texels decode above their float value`);
   expect(loose === 0, `grid ${g.name}: ${loose} of ${voxels} texels lie more than one step below their float value`);
 });
+
+if (options.rewrite) writeFileSync(options.rewrite, ktx.write(container, { keepWriter: true }));
 
 if (failures.length) {
   for (const failure of failures) console.error(`${file}: ${failure}`);

@@ -301,10 +301,17 @@ TEST_F(Ktx2, KtxParseReadsEachBitDepthAndFindsLowerBoundsWithinOneStepOfTheFloat
         SCOPED_TRACE(std::to_string(bits) + " bits");
         const fs::path path = dir_ / ("v" + std::to_string(bits) + ".ktx2");
         write_volume(volume_, path, {.bits = bits});
-        const int status = run_check(path, reference_path, "--bits " + std::to_string(bits) + " " + shape);
+        const fs::path rewritten = dir_ / ("rewritten" + std::to_string(bits) + ".ktx2");
+        const int status = run_check(path, reference_path, "--bits " + std::to_string(bits) + " " + shape + " --rewrite '" + rewritten.string() + "'");
         if (status == 77)
             RELIEFDF_SKIP_OR_FAIL_MISSING_TOOL("ktx-parse is not installed in " << RELIEFDF_NODE_DIR << " (bash scripts/node_deps.sh)");
         EXPECT_EQ(status, 0);
+        // What ktx-parse's writer makes of it reads back as the same volume (its layout is the one
+        // the specification gives, so it is even the same bytes).
+        const Volume original = read_volume(path), again = read_volume(rewritten);
+        for (std::size_t g = 0; g < original.grids.size(); ++g) EXPECT_EQ(again.grids[g].values, original.grids[g].values);
+        EXPECT_EQ(again.surface_depth, original.surface_depth);
+        EXPECT_EQ(read_bytes(rewritten), read_bytes(path));
     }
     // The script fails too: a wrong format, a wrong shape, and values one step above the file's.
     const fs::path path8 = dir_ / "v8.ktx2";

@@ -92,7 +92,9 @@ def test_read_of_a_ktx2_gives_lower_bounds_within_one_step_of_the_float_bake(bit
     for out, flags in ((floats, []), (ktx2, ["--bits", str(bits)])):
         cli("bake", DATA / "studs.png", "-o", out, "--variant", "both", "--slices", "4", "--resize", "64x64", "-q", *flags)
     expected, volume = reliefdf.read(floats), reliefdf.read(ktx2)
-    assert volume.shape == expected.shape and volume.parameters == expected.parameters
+    # The same bake but for --bits, which the options' hash records.
+    without_options = lambda parameters: {k: v for k, v in parameters.items() if k != "options_sha256"}
+    assert volume.shape == expected.shape and without_options(volume.parameters) == without_options(expected.parameters)
     np.testing.assert_array_equal(volume.surface, expected.surface)  # float32 in every bit depth
     for name, values in expected.grids.items():
         stored = volume.grids[name]
