@@ -18,6 +18,7 @@
 #include "number_flag.h"
 #include "progress_bar.h"
 #include "reliefdf/bake/bake_file.h"
+#include "reliefdf/io/atomic_file.h"
 
 namespace reliefdf::cli {
 namespace {
@@ -156,8 +157,15 @@ int run_bake(const BakeArgs& args) {
     }
     for (BakeJob& job : jobs) {
         job.options.force = args.force;
+        // Every output's format before any bake (a usage error). An output that cannot go where it is
+        // named (a directory, say) is left to bake_file, which reports that first, for its job alone.
         try {
-            check_output_format(job.output, job.options);  // every output before any bake
+            check_output_location(job.output);
+        } catch (const Error&) {
+            continue;
+        }
+        try {
+            check_output_format(job.output, job.options);
         } catch (const std::invalid_argument& e) {
             throw UsageError(e.what());
         }
