@@ -16,6 +16,7 @@ CommandLine::CommandLine()
     info_ = add_info_command(app_);
     compare_ = add_compare_command(app_);
     render_ = add_render_command(app_);
+    view_ = add_view_command(app_);
 }
 
 std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
@@ -32,7 +33,7 @@ std::optional<int> CommandLine::parse(int argc, const char* const* argv, std::os
         const std::vector<std::string> rest = app_.remaining();
         if (app_.get_subcommands().empty() && !rest.empty()) {
             err << "reliefdf: usage error: unknown " << (rest.front().starts_with('-') ? "option" : "command") << " '"
-                << one_line(rest.front()) << "' (expected bake, info, compare or render; see reliefdf --help)\n";
+                << one_line(rest.front()) << "' (expected bake, info, compare, render or view; see reliefdf --help)\n";
             return kExitUsage;
         }
         err << "reliefdf: usage error: " << one_line(e.what()) << " (see reliefdf --help)\n";
@@ -45,6 +46,7 @@ int CommandLine::run() const {
     if (app_.got_subcommand("bake")) return bake_();
     if (app_.got_subcommand("compare")) return compare_();
     if (app_.got_subcommand("render")) return render_();
+    if (app_.got_subcommand("view")) return view_();
     return info_();
 }
 

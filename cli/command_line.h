@@ -26,7 +26,7 @@ public:
 
 private:
     CLI::App app_;
-    std::function<int()> bake_, info_, compare_, render_;
+    std::function<int()> bake_, info_, compare_, render_, view_;
 };
 
 }  // namespace reliefdf::cli

@@ -47,5 +47,6 @@ std::function<int()> add_bake_command(CLI::App& app);
 std::function<int()> add_info_command(CLI::App& app);
 std::function<int()> add_compare_command(CLI::App& app);
 std::function<int()> add_render_command(CLI::App& app);
+std::function<int()> add_view_command(CLI::App& app);
 
 }  // namespace reliefdf::cli

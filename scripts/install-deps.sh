@@ -22,6 +22,7 @@ packages=(
   libegl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri  # reliefdf_gl: headless GL (llvmpipe without a GPU)
   libgles2                                # the GLSL ES test of the shader example (an OpenGL ES context)
   glslang-tools spirv-cross spirv-tools    # the shaders: SPIR-V, HLSL and MSL, and their validation
+  chromium                                # the `reliefdf view` page's tests: WebGL2 in headless Chromium (SwiftShader)
 )
 
 missing=()

@@ -208,6 +208,24 @@ else()
   reliefdf_missing_test_tool("reliefdf_gl (EGL and libepoxy)")
 endif()
 
+# The page of `reliefdf view` in headless Chromium (WebGL2 on SwiftShader, tests/check_view_page.cmake):
+# ready, the frame against `reliefdf render`'s (PSNR by image_psnr, eval's metric), forced failures.
+# The release build only: the sanitizers see the page's C++ in the cli.*View* tests, and Chromium's
+# runs take most of this test's time.
+if(NOT RELIEFDF_SANITIZE)
+  find_program(RELIEFDF_CHROMIUM NAMES chromium chromium-browser)
+  if(RELIEFDF_CHROMIUM)
+    add_executable(image_psnr image_psnr.cpp)
+    target_link_libraries(image_psnr PRIVATE reliefdf_eval OpenImageIO::OpenImageIO)
+    add_test(NAME view.chromium
+      COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DCHROMIUM=${RELIEFDF_CHROMIUM} -DPSNR=$<TARGET_FILE:image_psnr>
+              -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view-chromium -P ${CMAKE_CURRENT_SOURCE_DIR}/check_view_page.cmake)
+    set_tests_properties(view.chromium PROPERTIES LABELS gpu TIMEOUT 900)
+  else()
+    reliefdf_missing_test_tool("chromium (the view page's tests)")
+  endif()
+endif()
+
 # The shaders through glslang (Vulkan and OpenGL SPIR-V, GLSL ES 3.00 and 4.30), spirv-val and the
 # HLSL/MSL that spirv-cross generated at build time (tests/check_shaders.cmake).
 find_program(RELIEFDF_SPIRV_VAL spirv-val)

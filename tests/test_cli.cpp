@@ -969,6 +969,45 @@ std::vector<FailureCase> render_failures() {
     };
 }
 
+/// view: a bad map or colour image, or a map beyond the page's limits (exit 1), bad flags and output
+/// names (exit 2); never a page.
+std::vector<FailureCase> view_failures() {
+    const std::vector<std::string> none_written = {"page.html"};
+    return {
+        {.name = "RejectsAMissingMap", .args = {"view", "missing.vdb", "-o", "page.html"}, .mentions = {"missing.vdb"}, .never_written = none_written, .existing_output = "page.html"},
+        {.name = "RejectsAMapThatIsNoVolume", .setup = bytes("junk.vdb", std::string(200, 'x')), .args = {"view", "junk.vdb", "-o", "page.html"}, .mentions = {"junk.vdb"}, .never_written = none_written, .existing_output = "page.html"},
+        {.name = "RejectsAFormatOneFileWithoutSurfaceSamples",
+         .setup = [](const CliTest& t) { t.write_format_one_exr("old.exr"); },
+         .args = {"view", "old.exr", "-o", "page.html"},
+         .mentions = {"'old.exr' has no surface samples (a format 1 file); bake it again to view"},
+         .never_written = none_written,
+         .existing_output = "page.html"},
+        {.name = "RejectsAMissingColourImage", .setup = default_map(), .args = {"view", "map.vdb", "-o", "page.html", "--color", "nope.png"}, .mentions = {"nope.png"}, .never_written = none_written, .existing_output = "page.html"},
+        {.name = "RejectsAVolumeBeyondThePagesTextureLimit", .setup = [](const CliTest& t) {
+             t.write_default_png();
+             t.expect_bake({"in.png", "--slices", "2100"}, "deep.vdb");
+         },
+         .args = {"view", "deep.vdb", "-o", "page.html"},
+         .mentions = {"'deep.vdb'", "2100 stacked slices", "3D texture limit of 2048"},
+         .never_written = none_written,
+         .existing_output = "page.html"},
+        {.name = "RejectsAPageBeyondMaxPageMib", .setup = [](const CliTest& t) {
+             t.write_default_png();
+             t.expect_bake({"in.png", "--slices", "2048"}, "big.vdb");
+         },
+         .args = {"view", "big.vdb", "-o", "page.html", "--max-page-mib", "1"},
+         .mentions = {"'big.vdb'", "more than the limit of 1 MiB (--max-page-mib)"},
+         .never_written = none_written,
+         .existing_output = "page.html"},
+        {.name = "RejectsAnOutputThatIsNoHtml", .setup = default_map(), .args = {"view", "map.vdb", "-o", "page.png"}, .exit_code = kExitUsage, .mentions = {".html"}, .never_written = {"page.png"}},
+        {.name = "RejectsAnOutputInAMissingDirectory", .setup = default_map(), .args = {"view", "map.vdb", "-o", "no/such/dir/page.html"}, .mentions = {"does not exist"}},
+        {.name = "RejectsAPageOverItsOwnInput", .setup = bytes("same.html", "x"), .args = {"view", "same.html", "-o", "./same.html"}, .exit_code = kExitUsage, .mentions = {"'./same.html' is the input 'same.html'"}},
+        {.name = "RejectsAnUnknownGridFormat", .args = {"view", "map.vdb", "-o", "page.html", "--grid-format", "r8"}, .exit_code = kExitUsage, .mentions = {"--grid-format"}, .never_written = none_written},
+        {.name = "RejectsZeroMaxPageMib", .args = {"view", "map.vdb", "-o", "page.html", "--max-page-mib", "0"}, .exit_code = kExitUsage, .mentions = {"--max-page-mib"}, .never_written = none_written},
+        {.name = "RejectsAMissingOutput", .args = {"view", "map.vdb"}, .exit_code = kExitUsage, .mentions = {"--output"}},
+    };
+}
+
 /// Manifest text with one good entry (in.png -> good.vdb) before `entry`, so that a failure also shows
 /// that nothing was baked.
 Setup manifest_with(const std::string& entry, const std::string& name = "m.json") {
@@ -1111,6 +1150,7 @@ INSTANTIATE_TEST_SUITE_P(TopLevel, CliFailure, ::testing::ValuesIn(top_level_fai
 INSTANTIATE_TEST_SUITE_P(Info, CliFailure, ::testing::ValuesIn(info_failures()), failure_case_name);
 INSTANTIATE_TEST_SUITE_P(Compare, CliFailure, ::testing::ValuesIn(compare_failures()), failure_case_name);
 INSTANTIATE_TEST_SUITE_P(Render, CliFailure, ::testing::ValuesIn(render_failures()), failure_case_name);
+INSTANTIATE_TEST_SUITE_P(View, CliFailure, ::testing::ValuesIn(view_failures()), failure_case_name);
 INSTANTIATE_TEST_SUITE_P(Batch, CliFailure, ::testing::ValuesIn(batch_failures()), failure_case_name);
 
 // ===================================================================================================
@@ -1806,6 +1846,53 @@ TEST_F(CliRoundTrip, AVdbBakeIsTheSameBytesOnEveryRunAndAtAnyThreadCountAndOpenV
 }
 
 // ===================================================================================================
+// view: one self-contained page
+
+/// The text of the page's element <script id="ID" ...>...</script>.
+std::string script_element(const std::string& page, const std::string& id) {
+    const std::size_t open = page.find("<script id=\"" + id + "\"");
+    if (open == std::string::npos) return "<missing>";
+    const std::size_t start = page.find('>', open) + 1;
+    return page.substr(start, page.find("</script>", start) - start);
+}
+
+TEST_F(CliTest, ViewWritesOneSelfContainedPageWithTheTracerAndTheTextures) {
+    default_map()(*this);
+    write_image("colour.png", 16, 8, 3, OIIO::TypeDesc::UINT8, noise(16 * 8 * 3));
+    for (const std::string format : {"r16f", "r32f"}) {
+        SCOPED_TRACE(format);
+        const RunResult r = run({"view", "map.vdb", "--color", "colour.png", "-o", "page.html", "--grid-format", format});
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        EXPECT_NE(r.err.find("wrote page.html"), std::string::npos) << r.err;
+        const std::string page = read_bytes(path("page.html"));
+        EXPECT_TRUE(page.starts_with("<!DOCTYPE html>"));
+        EXPECT_NE(page.find("<div id=\"status\">"), std::string::npos);
+        // No address outside the page: it opens from file:// with no network.
+        EXPECT_EQ(page.find("http:"), std::string::npos);
+        EXPECT_EQ(page.find("https:"), std::string::npos);
+        EXPECT_EQ(page.find("src="), std::string::npos);
+        // The tracer is the library's text, and the page's shader and script are in.
+        EXPECT_NE(script_element(page, "reliefdf-trace-glsl").find("ReliefHit relief_finish(sampler2D surface"), std::string::npos);
+        EXPECT_NE(script_element(page, "reliefdf-view-glsl").find("relief_trace(u_volume"), std::string::npos);
+        // 16 x 16 x 4 slices of one grid (the default bake is donnelly), 2 or 4 bytes each, in base64;
+        // the surface's 16 x 16 floats; the colour's pyramid 16x8, 8x4, 4x2, 2x1, 1x1 in RGB halfs.
+        const std::size_t grid_bytes = 16 * 16 * 4 * (format == "r16f" ? 2 : 4);
+        EXPECT_EQ(script_element(page, "reliefdf-volume").size(), (grid_bytes + 2) / 3 * 4);
+        EXPECT_EQ(script_element(page, "reliefdf-surface").size(), (16 * 16 * 4 + 2) / 3 * 4);
+        EXPECT_EQ(script_element(page, "reliefdf-color").size(), ((16 * 8 + 8 * 4 + 4 * 2 + 2 + 1) * 6 + 2) / 3 * 4);
+        const json meta = json::parse(script_element(page, "reliefdf-meta"));
+        EXPECT_EQ(meta["grid_format"], format);
+        EXPECT_EQ(meta["map"]["width"], 16);
+        EXPECT_EQ(meta["map"]["slices"], 4);
+        EXPECT_EQ(meta["map"]["donnelly_layer"], 0);
+        EXPECT_EQ(meta["map"]["refined_layer"], -1);
+        EXPECT_EQ(meta["layers"], 4);
+        EXPECT_EQ(meta["color_levels"].size(), 5u);
+        EXPECT_EQ(meta["title"], "map.vdb");
+    }
+}
+
+// ===================================================================================================
 // render: every filter and the reference, both formats, threads
 
 TEST_F(CliTest, RenderWritesEveryFilterAndTheReferenceAsPngOrExr) {
@@ -2162,6 +2249,8 @@ INSTANTIATE_TEST_SUITE_P(All, CliHelp,
                                            std::vector<std::string>{"compare", "--version"},
                                            std::vector<std::string>{"render", "--help"},
                                            std::vector<std::string>{"render", "--version"},
+                                           std::vector<std::string>{"view", "--help"},
+                                           std::vector<std::string>{"view", "--version"},
                                            std::vector<std::string>{"-h"}),
                          [](const ::testing::TestParamInfo<std::vector<std::string>>& info) {
                              std::string name;

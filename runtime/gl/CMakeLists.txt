@@ -17,11 +17,11 @@ endif()
 set(shader_dir ${PROJECT_SOURCE_DIR}/runtime/shaders)
 set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
 add_custom_command(OUTPUT ${embedded}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded} -DNAMESPACE=reliefdf::gl::shaders
           "-DINPUTS=kTraceLibrary=${shader_dir}/reliefdf_trace.glsl\;kTraceBatch=${shader_dir}/reliefdf_trace_batch.comp.glsl\;kParallaxExample=${shader_dir}/examples/relief_parallax.frag.glsl"
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   DEPENDS ${shader_dir}/reliefdf_trace.glsl ${shader_dir}/reliefdf_trace_batch.comp.glsl ${shader_dir}/examples/relief_parallax.frag.glsl
-          ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
+          ${PROJECT_SOURCE_DIR}/cmake/embed_text.cmake
   COMMENT "Embedding the GLSL tracer")
 
 add_library(reliefdf_gl src/egl_context.cpp src/volume_textures.cpp src/gpu_tracer.cpp ${embedded})

@@ -1,6 +1,6 @@
 #pragma once
 /// @file embedded_shaders.h
-/// @brief (internal) The texts of runtime/shaders, embedded at build time (embed_shaders.cmake).
+/// @brief (internal) The texts of runtime/shaders, embedded at build time (cmake/embed_text.cmake).
 namespace reliefdf::gl::shaders {
 extern const char* const kTraceLibrary;     ///< reliefdf_trace.glsl
 extern const char* const kTraceBatch;       ///< reliefdf_trace_batch.comp.glsl

@@ -1,0 +1,99 @@
+# ctest driver (view.chromium): the page of `reliefdf view` in headless Chromium (SwiftShader's WebGL2).
+#   -DCLI=reliefdf -DCHROMIUM=chromium -DPSNR=image_psnr -DDATA=data -DWORK=dir
+# - its #status reads "ready ..." after the first frame (with hardware lookups and the heat map);
+# - with manual lookups and ui=0, its frame at a grazing and a steep camera matches `reliefdf render`
+#   of the same view to at least 35 dB PSNR (the screenshot's and the PNG's 8-bit sRGB values);
+# - a forced failure (no WebGL2, a filter the page does not have) shows as "error: ..." in #status.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+set(size_w 160)
+set(size_h 120)
+
+function(run_checked)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+  if(NOT rc EQUAL 0)
+    string(REPLACE ";" " " command "${ARGN}")
+    message(FATAL_ERROR "${command} failed (${rc}): ${err}")
+  endif()
+  set(out "${out}" PARENT_SCOPE)
+endfunction()
+
+# Chromium as the issue prescribes: headless, SwiftShader through ANGLE (no GPU needed; not
+# --disable-gpu, which removes WebGL), a fixed virtual time for the page to draw in, and a profile of
+# its own for every run (a second Chromium on a profile still in use can wait for the first for
+# ever). Headless Chromium's viewport is not --window-size: here it was at least 500 pixels wide and
+# 143 pixels shorter (640x400 gives 640x257, 160x120 gives 500x33, and that screenshot does not show
+# the canvas as drawn). So the window is well larger than the frame, and the frame is the
+# screenshot's top-left corner, where the page's ui=0 puts the canvas, one canvas pixel per CSS pixel;
+# image_psnr compares that corner.
+set(window 640,400)
+set(chromium ${CHROMIUM} --headless=new --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader
+    --no-first-run --hide-scrollbars --virtual-time-budget=20000 --window-size=${window})
+set(run 0)
+macro(next_profile)
+  math(EXPR run "${run} + 1")
+  set(profile --user-data-dir=${WORK}/profile-${run})
+endmacro()
+
+# The text of the page's #status element, from Chromium's serialised DOM.
+macro(page_status fragment extra out_var)
+  next_profile()
+  execute_process(COMMAND ${chromium} ${profile} ${extra} --dump-dom "file://${WORK}/page.html#${fragment}"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE dom ERROR_VARIABLE err TIMEOUT 300)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "chromium --dump-dom failed (${rc}): ${err}")
+  endif()
+  if(NOT dom MATCHES "id=\"status\"[^>]*>([^<]*)<")
+    message(FATAL_ERROR "no #status element in the page's DOM:\n${dom}")
+  endif()
+  set(${out_var} "${CMAKE_MATCH_1}")
+endmacro()
+
+run_checked(${CLI} bake ${DATA}/studs.png -o ${WORK}/studs.vdb --variant both --resize 32x32 --slices 8
+            --cones 4 --cone-sectors 2 --directions 24 --quiet)
+run_checked(${CLI} view ${WORK}/studs.vdb --color ${DATA}/bricks_color.png -o ${WORK}/page.html --quiet)
+
+# (a) ready, with the renderer's name and the frame's mean steps.
+page_status("size=${size_w}x${size_h}&lookup=hardware&heat=1&variant=cones&ui=0" "" status)
+message(STATUS "#status: ${status}")
+if(NOT status MATCHES "^ready .*SwiftShader.* mean steps [0-9.]+")
+  message(FATAL_ERROR "the page did not report ready: '${status}'")
+endif()
+
+# (b) the page's frame against the CPU's, geometry first: bilinear colour lookups of level 0.
+#   name   camera      variant   shadows
+set(views "grazing|15,30,40|refined|0" "steep|60,30,60|cones|1")
+foreach(view ${views})
+  string(REPLACE "|" ";" fields "${view}")
+  list(GET fields 0 name)
+  list(GET fields 1 camera)
+  list(GET fields 2 variant)
+  list(GET fields 3 shadows)
+  set(fragment "camera=${camera}&distance=1.2&size=${size_w}x${size_h}&filter=bilinear&variant=${variant}&light=50,120&shadows=${shadows}&lookup=manual&ui=0")
+  next_profile()
+  run_checked(${chromium} ${profile} --screenshot=${WORK}/${name}-page.png "file://${WORK}/page.html#${fragment}")
+  set(shadow_flag)
+  if(shadows)
+    set(shadow_flag --shadows)
+  endif()
+  run_checked(${CLI} render ${WORK}/studs.vdb -o ${WORK}/${name}-cpu.png --color ${DATA}/bricks_color.png --size ${size_w}x${size_h}
+              --camera ${camera} --distance 1.2 --filter bilinear --variant ${variant} --light 50,120 ${shadow_flag} --quiet)
+  run_checked(${PSNR} ${WORK}/${name}-page.png ${WORK}/${name}-cpu.png)
+  string(STRIP "${out}" psnr)
+  message(STATUS "${name} view (camera ${camera}, ${variant}, shadows ${shadows}): the page against reliefdf render, PSNR ${psnr} dB")
+  if(psnr LESS 35)
+    message(FATAL_ERROR "${name}: the page's frame differs from reliefdf render's: PSNR ${psnr} dB (< 35)")
+  endif()
+endforeach()
+
+# (c) forced failures show in #status.
+page_status("size=${size_w}x${size_h}" "--disable-webgl2" status)
+message(STATUS "without WebGL2: ${status}")
+if(NOT status MATCHES "^error: no WebGL2")
+  message(FATAL_ERROR "without WebGL2 the page's status is '${status}'")
+endif()
+page_status("filter=ewa" "" status)
+message(STATUS "filter=ewa: ${status}")
+if(NOT status MATCHES "^error: filter: ewa is not available in the page")
+  message(FATAL_ERROR "with filter=ewa the page's status is '${status}'")
+endif()
