@@ -219,6 +219,7 @@ if(NOT RELIEFDF_SANITIZE)
     target_link_libraries(image_psnr PRIVATE reliefdf_eval OpenImageIO::OpenImageIO)
     add_test(NAME view.chromium
       COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DCHROMIUM=${RELIEFDF_CHROMIUM} -DPSNR=$<TARGET_FILE:image_psnr>
+              -DEVENTS=${CMAKE_CURRENT_SOURCE_DIR}/view_page_events.js
               -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view-chromium -P ${CMAKE_CURRENT_SOURCE_DIR}/check_view_page.cmake)
     set_tests_properties(view.chromium PROPERTIES LABELS gpu TIMEOUT 900)
   else()

@@ -493,7 +493,11 @@ void main() {
     let pinch = 0;
     canvas.addEventListener('contextmenu', (e) => e.preventDefault());
     canvas.addEventListener('pointerdown', (e) => {
-      canvas.setPointerCapture(e.pointerId);
+      try {
+        canvas.setPointerCapture(e.pointerId);
+      } catch (err) {
+        // A pointer the browser does not track (a synthetic event): the drag works without capture.
+      }
       pointers.set(e.pointerId, { x: e.clientX, y: e.clientY, pan: e.shiftKey || e.button === 2 || e.button === 1 });
       ++interacting;
       if (pointers.size === 2) {
