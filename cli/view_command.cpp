@@ -55,6 +55,9 @@ int run_view(const ViewArgs& args) {
     std::optional<MipPyramid> pyramid;
     ViewPageLimits limits;
     limits.max_bytes = args.max_page_mib << 20;
+    // The colour image's decoding may take several times the bytes it adds to the page (its floats,
+    // the resampled copies, the pyramid): 8 times the page's limit bounds it, and the page's own
+    // check refuses what would not fit.
     if (!args.color.empty())
         pyramid.emplace(load_color_image(args.color, {.readers = args.color_readers, .max_bytes = limits.max_bytes * 8}), volume.wrap);
     const ViewPageContent content{.volume = volume,

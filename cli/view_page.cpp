@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -44,9 +45,10 @@ Stack stack_of(const Volume& volume, const ReliefTracer& tracer) {
         throw Error("the refined and cone grids are baked for " + std::string(to_string(tracer.refined_lookup())) +
                     " lookups; the GLSL tracer steps trilinear grids only (bake --lookup trilinear)");
     Stack stack;
-    int donnelly = -1, refined = -1, cones = -1;
-    if (const Grid* d = volume.find(kDonnellyGrid)) donnelly = int(stack.grids.size()) * s.slices, stack.grids.push_back(d);
-    if (const Grid* r = volume.find(kRefinedGrid)) refined = int(stack.grids.size()) * s.slices, stack.grids.push_back(r);
+    // First slices in 64 bits: the layer count is checked against the texture limit only later.
+    std::int64_t donnelly = -1, refined = -1, cones = -1;
+    if (const Grid* d = volume.find(kDonnellyGrid)) donnelly = std::int64_t(stack.grids.size()) * s.slices, stack.grids.push_back(d);
+    if (const Grid* r = volume.find(kRefinedGrid)) refined = std::int64_t(stack.grids.size()) * s.slices, stack.grids.push_back(r);
     double max_angle = 0;
     int bands = 1, sectors = 1, spacing = 0;
     if (binning) {
@@ -55,7 +57,7 @@ Stack stack_of(const Volume& volume, const ReliefTracer& tracer) {
         sectors = binning->sectors;
         spacing = binning->spacing == BandSpacing::Grazing ? 1 : 0;  // RELIEF_BANDS_*
         if (tracer.binning() != nullptr) {
-            cones = int(stack.grids.size()) * s.slices;
+            cones = std::int64_t(stack.grids.size()) * s.slices;
             for (int b = 0; b < binning->count(); ++b) stack.grids.push_back(volume.find(cone_grid_name(b)));
         }
     }
@@ -94,12 +96,12 @@ std::uint64_t colour_bytes(const MipPyramid* colour) {
 
 std::uint64_t surface_bytes(const Volume& volume) { return volume.surface_depth.size() * 4; }
 
-/// Everything but the textures: the template, script, shaders and metadata (an upper estimate of the
-/// metadata and title).
+/// Everything but the textures: the template, script, shaders and metadata (an upper estimate: the
+/// title appears twice HTML-escaped, up to 6 characters each, and once in JSON, up to 6 each).
 std::uint64_t fixed_bytes(const ViewPageContent& c) {
     using namespace view_assets;
     return std::char_traits<char>::length(kPageTemplate) + std::char_traits<char>::length(kPageScript) +
-           std::char_traits<char>::length(kViewShader) + std::char_traits<char>::length(kTraceLibrary) + 6 * c.title.size() +
+           std::char_traits<char>::length(kViewShader) + std::char_traits<char>::length(kTraceLibrary) + 24 * c.title.size() +
            4096;
 }
 
@@ -117,9 +119,11 @@ std::string encode_grids(const ViewPageContent& c, const Stack& stack) {
             continue;
         }
         for (const float v : grid->values) {
-            // Rounded down to a half, which Imath::half then holds exactly; values beyond the half
-            // range (no bake of a 2048-texel tile has them) become the largest half, still a lower bound.
-            const unsigned short bits = Imath::half(half_at_most(std::min(v, 65504.0f))).bits();
+            // Rounded down to a half, which Imath::half then holds exactly. Beyond the half range (no
+            // bake of a 2048-texel tile has such distances) a value becomes the largest half, or -inf
+            // below the most negative one: still at most the value.
+            constexpr float kHalfMax = 65504.0f;
+            const unsigned short bits = v < -kHalfMax ? 0xfc00 : Imath::half(half_at_most(std::min(v, kHalfMax))).bits();
             append_bytes(bytes, &bits, sizeof bits);
         }
     }

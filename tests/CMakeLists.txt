@@ -217,11 +217,19 @@ if(NOT RELIEFDF_SANITIZE)
   if(RELIEFDF_CHROMIUM)
     add_executable(image_psnr image_psnr.cpp)
     target_link_libraries(image_psnr PRIVATE reliefdf_eval OpenImageIO::OpenImageIO)
+    add_executable(view_hits view_hits.cpp)
+    target_link_libraries(view_hits PRIVATE reliefdf_volume_io reliefdf_runtime OpenImageIO::OpenImageIO)
     add_test(NAME view.chromium
       COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DCHROMIUM=${RELIEFDF_CHROMIUM} -DPSNR=$<TARGET_FILE:image_psnr>
-              -DEVENTS=${CMAKE_CURRENT_SOURCE_DIR}/view_page_events.js
-              -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view-chromium -P ${CMAKE_CURRENT_SOURCE_DIR}/check_view_page.cmake)
+              -DHITS=$<TARGET_FILE:view_hits> -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view-chromium
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_view_page.cmake)
     set_tests_properties(view.chromium PROPERTIES LABELS gpu TIMEOUT 900)
+    # Every control of the page, worked by tests/view_page_events.js in a copy of it.
+    add_test(NAME view.chromium_controls
+      COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DCHROMIUM=${RELIEFDF_CHROMIUM} -DEVENTS=${CMAKE_CURRENT_SOURCE_DIR}/view_page_events.js
+              -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view-chromium-controls
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_view_page.cmake)
+    set_tests_properties(view.chromium_controls PROPERTIES LABELS gpu TIMEOUT 900)
   else()
     reliefdf_missing_test_tool("chromium (the view page's tests)")
   endif()

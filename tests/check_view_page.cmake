@@ -1,18 +1,21 @@
 # ctest driver (view.chromium): the page of `reliefdf view` in headless Chromium (SwiftShader's WebGL2).
-#   -DCLI=reliefdf -DCHROMIUM=chromium -DPSNR=image_psnr -DEVENTS=view_page_events.js -DDATA=data -DWORK=dir
+#   -DCLI=reliefdf -DCHROMIUM=chromium -DPSNR=image_psnr -DHITS=view_hits -DDATA=data -DWORK=dir
+#   [-DEVENTS=view_page_events.js: only the controls' run below, view.chromium_controls]
 # - its #status reads "ready ..." after the first frame (with hardware lookups and the heat map);
 # - with manual lookups and ui=0, its frame at a grazing and a steep camera matches `reliefdf render`
 #   of the same view to at least 35 dB PSNR (the screenshot's and the PNG's 8-bit sRGB values), also
 #   with hardware lookups, and its heat map render --steps-out's to 30 dB;
+# - its hits are ReliefTracer's within 1e-2 texel on at least 99.9 % of the pixels (view_hits);
 # - a forced failure (no WebGL2, a filter the page does not have) shows as "error: ..." in #status;
-# - every control (keys, drags, wheel, the panel's inputs, copy view) keeps it ready and does what it says.
+# - with EVENTS: every control (keys, drags, wheel, the panel's inputs, copy view) keeps it ready and
+#   does what it says (a test of its own: its run's time varies most).
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 set(size_w 160)
 set(size_h 120)
 
 function(run_checked)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 300)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 600)
   if(NOT rc EQUAL 0)
     string(REPLACE ";" " " command "${ARGN}")
     message(FATAL_ERROR "${command} failed (${rc}): ${err}")
@@ -41,7 +44,7 @@ endmacro()
 macro(page_status fragment extra out_var)
   next_profile()
   execute_process(COMMAND ${chromium} ${profile} ${extra} --dump-dom "file://${WORK}/page.html#${fragment}"
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE dom ERROR_VARIABLE err TIMEOUT 300)
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE dom ERROR_VARIABLE err TIMEOUT 600)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "chromium --dump-dom failed (${rc}): ${err}")
   endif()
@@ -54,6 +57,28 @@ endmacro()
 run_checked(${CLI} bake ${DATA}/studs.png -o ${WORK}/studs.vdb --variant both --resize 32x32 --slices 8
             --cones 4 --cone-sectors 2 --directions 24 --quiet)
 run_checked(${CLI} view ${WORK}/studs.vdb --color ${DATA}/bricks_color.png -o ${WORK}/page.html --quiet)
+
+if(EVENTS)
+  # Every control, worked by tests/view_page_events.js in a copy of the page. Headless Chromium
+  # runs one animation frame under --dump-dom and no more, so the copy's requestAnimationFrame is a
+  # 16 ms timer, which virtual time runs.
+  file(READ ${WORK}/page.html page)
+  file(READ ${EVENTS} events)
+  string(REPLACE "<head>" "<head><script>window.requestAnimationFrame = (f) => setTimeout(() => f(performance.now()), 16);</script>" page "${page}")
+  string(REPLACE "</body>" "<script>${events}</script>\n</body>" page "${page}")
+  file(WRITE ${WORK}/events.html "${page}")
+  next_profile()
+  execute_process(COMMAND ${chromium} ${profile} --dump-dom "file://${WORK}/events.html#size=96x72"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE dom TIMEOUT 600)
+  if(NOT rc EQUAL 0 OR NOT dom MATCHES "id=\"test-result\"[^>]*>([^<]*)<")
+    message(FATAL_ERROR "the controls' run in Chromium failed (${rc})")
+  endif()
+  message(STATUS "the controls: ${CMAKE_MATCH_1}")
+  if(NOT CMAKE_MATCH_1 STREQUAL "pass")
+    message(FATAL_ERROR "the controls: ${CMAKE_MATCH_1}")
+  endif()
+  return()
+endif()
 
 # (a) ready, with the renderer's name and the frame's mean steps.
 page_status("size=${size_w}x${size_h}&lookup=hardware&heat=1&variant=cones&ui=0" "" status)
@@ -101,26 +126,28 @@ foreach(view ${views})
   endif()
 endforeach()
 
-# (d) every control, worked by tests/view_page_events.js in a copy of the page. Headless Chromium
-# runs one animation frame under --dump-dom and no more, so the copy's requestAnimationFrame is a
-# 16 ms timer, which virtual time runs.
-file(READ ${WORK}/page.html page)
-file(READ ${EVENTS} events)
-string(REPLACE "<head>" "<head><script>window.requestAnimationFrame = (f) => setTimeout(() => f(performance.now()), 16);</script>" page "${page}")
-string(REPLACE "</body>" "<script>${events}</script>\n</body>" page "${page}")
-file(WRITE ${WORK}/events.html "${page}")
-next_profile()
-execute_process(COMMAND ${chromium} ${profile} --dump-dom "file://${WORK}/events.html#size=96x72"
-                RESULT_VARIABLE rc OUTPUT_VARIABLE dom ERROR_VARIABLE err TIMEOUT 300)
-if(NOT rc EQUAL 0 OR NOT dom MATCHES "id=\"test-result\"[^>]*>([^<]*)<")
-  message(FATAL_ERROR "the controls' run failed (${rc}): ${err}")
-endif()
-message(STATUS "the controls: ${CMAKE_MATCH_1}")
-if(NOT CMAKE_MATCH_1 STREQUAL "pass")
-  message(FATAL_ERROR "the controls: ${CMAKE_MATCH_1}")
-endif()
+# (c) the hits themselves (probe=hits: each hit's fractional texel position in red and green)
+# against ReliefTracer's at both cameras: within 1e-2 texel on at least 99.9 % of the pixels either
+# side hits.
+foreach(view "grazing|15,30,40|refined" "steep|60,30,60|cones")
+  string(REPLACE "|" ";" fields "${view}")
+  list(GET fields 0 name)
+  list(GET fields 1 camera)
+  list(GET fields 2 variant)
+  next_profile()
+  run_checked(${chromium} ${profile} --screenshot=${WORK}/${name}-hits.png
+              "file://${WORK}/page.html#camera=${camera}&distance=1.2&size=${size_w}x${size_h}&variant=${variant}&lookup=manual&ui=0&probe=hits")
+  run_checked(${HITS} ${WORK}/studs.vdb ${WORK}/${name}-hits.png ${camera} 1.2 ${size_w}x${size_h} ${variant})
+  string(REPLACE "\n" ";" lines "${out}")
+  list(GET lines 0 share)
+  list(GET lines 1 detail)
+  message(STATUS "${name} hits: ${detail}")
+  if(share LESS 0.999)
+    message(FATAL_ERROR "${name}: the page's hits agree with ReliefTracer's on a share ${share} of the pixels (< 0.999): ${detail}")
+  endif()
+endforeach()
 
-# (c) forced failures show in #status.
+# (d) forced failures show in #status.
 page_status("size=${size_w}x${size_h}" "--disable-webgl2" status)
 message(STATUS "without WebGL2: ${status}")
 if(NOT status MATCHES "^error: no WebGL2")

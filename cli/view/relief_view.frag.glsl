@@ -35,6 +35,7 @@ uniform float u_max_travel;  // TraceOptions::max_travel_depths
 uniform vec3 u_light;        // toward the light, upward (z < 0): ReliefRenderer's toward_light
 uniform bool u_shadows;
 uniform float u_depth_scale;
+uniform int u_probe;  // 1: the hit's fractional texel position in red and green, blue 1 (the tests' probe)
 
 layout(location = 0) out vec4 o_color;  // sRGB-encoded, as `render -o FILE.png`
 layout(location = 1) out ivec4 o_stats;  // steps, fetches (-1 where no view ray meets the relief), hit, bound
@@ -126,6 +127,10 @@ void main() {
     o_stats = ivec4(h.steps, h.fetches, h.hit ? 1 : 0, h.bound ? 1 : 0);
     if (!h.hit) {
         background();
+        return;
+    }
+    if (u_probe == 1) {
+        o_color = vec4(fract(h.p.x), fract(h.p.y), 1.0, 1.0);
         return;
     }
     // As `render --gpu`: a converged hit's depth from the surface (the float hit lies up to ~1e-6

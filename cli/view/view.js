@@ -15,10 +15,11 @@
   // --- the view: the URL fragment, with render's defaults -----------------------------------------
   const FILTERS = ['nearest', 'bilinear', 'trilinear'];  // render's ewa and ewa-visibility: not in the page
   const VARIANTS = ['donnelly', 'refined', 'cones'];
+  const DEPTH_RANGE = [0.1, 10];  // the relief depth scale
   const defaults = () => ({
     camera: [45, 30, 60], distance: 1.2, size: [512, 512], filter: 'trilinear', variant: 'refined',
     light: [50, 120], shadows: false, lookup: 'manual', ui: true,
-    mode: 'converge', steps: 16, heat: '0', depth: 1, pan: [0, 0], bench: 0,
+    mode: 'converge', steps: 16, heat: '0', depth: 1, pan: [0, 0], bench: 0, probe: '0',
   });
 
   // One decimal number, finite, within [lo, hi] (render's number flags).
@@ -69,9 +70,10 @@
         case 'mode': v.mode = oneOf(value, ['converge', 'fixed'], 'mode'); break;
         case 'steps': v.steps = Math.round(number(value, 1, 256, 'steps')); break;
         case 'heat': v.heat = oneOf(value, ['0', '1', 'steps'], 'heat'); break;
-        case 'depth': v.depth = number(value, 0.01, 100, 'depth'); break;
+        case 'depth': v.depth = number(value, DEPTH_RANGE[0], DEPTH_RANGE[1], 'depth'); break;
         case 'pan': v.pan = numbers(value, 2, -1e6, 1e6, 'pan'); break;
         case 'bench': v.bench = Math.round(number(value, 0, 1000, 'bench')); break;
+        case 'probe': v.probe = oneOf(value, ['0', 'hits'], 'probe'); break;
         default: fail(`unknown URL parameter '${key}'`);
       }
     }
@@ -93,8 +95,8 @@
     if (v.pan[0] !== 0 || v.pan[1] !== 0) text += `&pan=${v.pan.map(fmt).join(',')}`;
     return text;
   }
-  function renderCommand(v, title) {
-    let c = `reliefdf render ${title} -o view.png --color COLOR --camera ${v.camera.map(fmt).join(',')} ` +
+  function renderCommand(v, title, hasColor) {
+    let c = `reliefdf render ${title} -o view.png${hasColor ? ' --color COLOR' : ''} --camera ${v.camera.map(fmt).join(',')} ` +
       `--distance ${fmt(v.distance)} --size ${v.size[0]}x${v.size[1]} --filter ${v.filter} --variant ${v.variant} ` +
       `--light ${v.light.map(fmt).join(',')}${v.shadows ? ' --shadows' : ''}`;
     const extra = [];
@@ -349,6 +351,7 @@ void main() {
       if (u.u_light) gl.uniform3fv(u.u_light, towardLight(v));
       set1i('u_shadows', v.shadows ? 1 : 0);
       set1f('u_depth_scale', v.depth);
+      set1i('u_probe', v.probe === 'hits' ? 1 : 0);
       gl.bindFramebuffer(gl.FRAMEBUFFER, f.fbo);
       gl.viewport(0, 0, f.w, f.h);
       gl.bindVertexArray(vao);
@@ -358,7 +361,7 @@ void main() {
 
     // The counts of the last frame: mean steps and fetches over the pixels whose ray meets the relief,
     // and the heat map's scale (heatmap_scale: the 99th percentile, at least 1).
-    function readCounts(f, component) {
+    function readCounts(f, component, heat) {
       gl.bindFramebuffer(gl.READ_FRAMEBUFFER, f.fbo);
       gl.readBuffer(gl.COLOR_ATTACHMENT1);
       gl.readPixels(0, 0, f.w, f.h, gl.RGBA_INTEGER, gl.INT, f.counts);
@@ -370,7 +373,7 @@ void main() {
         steps += f.counts[i];
         fetches += f.counts[i + 1];
         bound += f.counts[i + 3];
-        seen.push(f.counts[i + component]);
+        if (heat) seen.push(f.counts[i + component]);
       }
       let scale = 1;
       if (seen.length) {
@@ -418,7 +421,7 @@ void main() {
       $('light_elevation').value = fmt(v.light[0]);
       $('light_azimuth').value = fmt(v.light[1]);
       $('depth').value = v.depth;
-      command.value = renderCommand(v, meta.title);
+      command.value = renderCommand(v, meta.title, levels.length > 0);
     }
 
     let dirty = true, first = true, firstFrameAt = 0, frameMs = 0, lastCounts = null, lastRead = 0, interacting = 0;
@@ -435,7 +438,7 @@ void main() {
       next.camera[2] = Math.min(179, Math.max(1, next.camera[2]));
       next.distance = Math.min(1000, Math.max(0.01, next.distance));
       next.steps = Math.min(256, Math.max(1, Math.round(next.steps)));
-      next.depth = Math.min(4, Math.max(0.1, next.depth));
+      next.depth = Math.min(DEPTH_RANGE[1], Math.max(DEPTH_RANGE[0], next.depth));
       view = next;
       showControls(view);
       requestDraw();
@@ -451,7 +454,7 @@ void main() {
         // Counts on the first frame, for the heat map, and at most four times a second while moving.
         const needCounts = first || view.heat !== '0' || !interacting || now - lastRead > 250;
         if (needCounts) {
-          lastCounts = readCounts(f, view.heat === 'steps' ? 0 : 1);
+          lastCounts = readCounts(f, view.heat === 'steps' ? 0 : 1, view.heat !== '0');
           lastRead = now;
         }
         present(view, f, lastCounts);
@@ -583,7 +586,7 @@ void main() {
     function copyView() {
       history.replaceState(null, '', `#${fragmentOf(view)}`);
       if (navigator.clipboard) navigator.clipboard.writeText(location.href).catch(() => {});
-      command.value = renderCommand(view, meta.title);
+      command.value = renderCommand(view, meta.title, levels.length > 0);
       command.select();
     }
     $('screenshot').addEventListener('click', screenshot);
