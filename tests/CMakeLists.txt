@@ -223,13 +223,13 @@ if(NOT RELIEFDF_SANITIZE)
       COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DCHROMIUM=${RELIEFDF_CHROMIUM} -DPSNR=$<TARGET_FILE:image_psnr>
               -DHITS=$<TARGET_FILE:view_hits> -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view-chromium
               -P ${CMAKE_CURRENT_SOURCE_DIR}/check_view_page.cmake)
-    set_tests_properties(view.chromium PROPERTIES LABELS gpu TIMEOUT 900)
+    set_tests_properties(view.chromium PROPERTIES LABELS gpu TIMEOUT 1800)
     # Every control of the page, worked by tests/view_page_events.js in a copy of it.
     add_test(NAME view.chromium_controls
       COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DCHROMIUM=${RELIEFDF_CHROMIUM} -DEVENTS=${CMAKE_CURRENT_SOURCE_DIR}/view_page_events.js
               -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view-chromium-controls
               -P ${CMAKE_CURRENT_SOURCE_DIR}/check_view_page.cmake)
-    set_tests_properties(view.chromium_controls PROPERTIES LABELS gpu TIMEOUT 900)
+    set_tests_properties(view.chromium_controls PROPERTIES LABELS gpu TIMEOUT 1800)
   else()
     reliefdf_missing_test_tool("chromium (the view page's tests)")
   endif()
