@@ -207,6 +207,33 @@ else()
   reliefdf_missing_test_tool("reliefdf_gl (EGL and libepoxy)")
 endif()
 
+# The page of `reliefdf view` in headless Chromium (WebGL2 on SwiftShader, tests/check_view_page.cmake):
+# ready, the frame against `reliefdf render`'s (PSNR by image_psnr, eval's metric), forced failures.
+# The release build only: the sanitizers see the page's C++ in the cli.*View* tests, and Chromium's
+# runs take most of this test's time.
+if(NOT RELIEFDF_SANITIZE)
+  find_program(RELIEFDF_CHROMIUM NAMES chromium chromium-browser)
+  if(RELIEFDF_CHROMIUM)
+    add_executable(image_psnr image_psnr.cpp)
+    target_link_libraries(image_psnr PRIVATE reliefdf_eval OpenImageIO::OpenImageIO)
+    add_executable(view_hits view_hits.cpp)
+    target_link_libraries(view_hits PRIVATE reliefdf_volume_io reliefdf_runtime OpenImageIO::OpenImageIO)
+    add_test(NAME view.chromium
+      COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DCHROMIUM=${RELIEFDF_CHROMIUM} -DPSNR=$<TARGET_FILE:image_psnr>
+              -DHITS=$<TARGET_FILE:view_hits> -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view-chromium
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_view_page.cmake)
+    set_tests_properties(view.chromium PROPERTIES LABELS gpu TIMEOUT 1800)
+    # Every control of the page, worked by tests/view_page_events.js in a copy of it.
+    add_test(NAME view.chromium_controls
+      COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:reliefdf> -DCHROMIUM=${RELIEFDF_CHROMIUM} -DEVENTS=${CMAKE_CURRENT_SOURCE_DIR}/view_page_events.js
+              -DDATA=${PROJECT_SOURCE_DIR}/data -DWORK=${CMAKE_CURRENT_BINARY_DIR}/view-chromium-controls
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_view_page.cmake)
+    set_tests_properties(view.chromium_controls PROPERTIES LABELS gpu TIMEOUT 1800)
+  else()
+    reliefdf_missing_test_tool("chromium (the view page's tests)")
+  endif()
+endif()
+
 # The shaders through glslang (Vulkan and OpenGL SPIR-V, GLSL ES 3.00 and 4.30), spirv-val and the
 # HLSL/MSL that spirv-cross generated at build time (tests/check_shaders.cmake).
 find_program(RELIEFDF_SPIRV_VAL spirv-val)
