@@ -998,6 +998,7 @@ std::vector<FailureCase> view_failures() {
     const std::vector<std::string> none_written = {"page.html"};
     return {
         {.name = "RejectsAMissingMap", .args = {"view", "missing.vdb", "-o", "page.html"}, .mentions = {"missing.vdb"}, .never_written = none_written, .existing_output = "page.html"},
+        {.name = "RejectsAKtx2CutShort", .setup = bytes("cut.ktx2", std::string("\xABKTX 20\xBB\r\n\x1A\n", 12) + std::string(40, '\0')), .args = {"view", "cut.ktx2", "-o", "page.html"}, .mentions = {"cut.ktx2"}, .never_written = none_written, .existing_output = "page.html"},
         {.name = "RejectsAMapThatIsNoVolume", .setup = bytes("junk.vdb", std::string(200, 'x')), .args = {"view", "junk.vdb", "-o", "page.html"}, .mentions = {"junk.vdb"}, .never_written = none_written, .existing_output = "page.html"},
         {.name = "RejectsAFormatOneFileWithoutSurfaceSamples",
          .setup = [](const CliTest& t) { t.write_format_one_exr("old.exr"); },
@@ -1969,6 +1970,23 @@ TEST_F(CliTest, ViewWritesOneSelfContainedPageWithTheTracerAndTheTextures) {
         EXPECT_EQ(meta["color_levels"].size(), 5u);
         EXPECT_EQ(meta["title"], "map.vdb");
     }
+}
+
+// A .ktx2 map is a map like any other: its 8-bit grids go into the page as the decoded floats (at
+// r32f, the same float bytes as a .vdb holding those values), both grids of the file.
+TEST_F(CliTest, ViewTakesAKtx2MapOfEightBitGrids) {
+    write_default_png();
+    expect_bake({"in.png", "--variant", "both", "--slices", "4", "--bits", "8"}, "m.ktx2");
+    const RunResult r = run({"view", "m.ktx2", "-o", "page.html", "--grid-format", "r32f"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string page = read_bytes(path("page.html"));
+    const json meta = json::parse(script_element(page, "reliefdf-meta"));
+    EXPECT_EQ(meta["map"]["width"], 16);
+    EXPECT_EQ(meta["map"]["slices"], 4);
+    EXPECT_EQ(meta["map"]["donnelly_layer"], 0);
+    EXPECT_EQ(meta["map"]["refined_layer"], 4);  // its first slice in the stack
+    EXPECT_EQ(script_element(page, "reliefdf-volume").size(), (2 * 16 * 16 * 4 * 4 + 2) / 3 * 4);
+    EXPECT_EQ(meta["title"], "m.ktx2");
 }
 
 // ===================================================================================================
