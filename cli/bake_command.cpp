@@ -154,10 +154,14 @@ int run_bake(const BakeArgs& args) {
         }
         jobs = input_jobs(args, options);
     }
+    const bool batch = !args.manifest.empty() || !args.output_dir.empty();
     for (BakeJob& job : jobs) {
         job.options.force = args.force;
+        // A batch checks every output's format against its flags before any bake (one -o gets the same
+        // check from bake_file, after the output's location).
+        if (!batch) continue;
         try {
-            check_output_format(job.output, job.options);  // every output before any bake
+            check_output_format(job.output, job.options);
         } catch (const std::invalid_argument& e) {
             throw UsageError(e.what());
         }
@@ -165,7 +169,7 @@ int run_bake(const BakeArgs& args) {
 
     std::optional<tbb::global_control> thread_limit;
     if (args.threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(args.threads));
-    if (args.manifest.empty() && args.output_dir.empty()) return run_single(jobs.front(), args.quiet);
+    if (!batch) return run_single(jobs.front(), args.quiet);
     return run_batch(jobs, args.quiet);
 }
 

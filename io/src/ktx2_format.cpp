@@ -18,7 +18,6 @@
 #include "formats.h"
 #include "ktx2_container.h"
 #include "reliefdf/runtime/error.h"
-#include "reliefdf/runtime/volume_sampler.h"
 
 namespace reliefdf::detail {
 namespace {
