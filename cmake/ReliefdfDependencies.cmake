@@ -17,6 +17,7 @@ find_package(OpenVDB REQUIRED)   # needs Boost.Iostreams (libboost-iostreams-dev
 find_package(OpenEXR REQUIRED CONFIG)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the .vdb integrity trailer
 find_package(Imath REQUIRED CONFIG)
+find_package(nlohmann_json 3.10 REQUIRED CONFIG)  # the JSON of the .ktx2 metadata (reliefdf_volume_io) and the CLI
 
 # The rest is for the baker, the CLI, the tests and the benchmarks.
 if(RELIEFDF_RUNTIME_ONLY)
@@ -41,7 +42,6 @@ endforeach()
 
 find_package(CGAL REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
-find_package(nlohmann_json 3.10 REQUIRED CONFIG)
 
 # Debian's python3-openvdb installs pyopenvdb for the system interpreter only (a pyenv python3 on PATH
 # does not see it), hence an absolute path rather than find_package(Python3). Tests and the fuzz seed
