@@ -23,7 +23,7 @@ function(run_checked)
   set(out "${out}" PARENT_SCOPE)
 endfunction()
 
-# Chromium as the issue prescribes: headless, SwiftShader through ANGLE (no GPU needed; not
+# Chromium headless, SwiftShader through ANGLE (no GPU needed; not
 # --disable-gpu, which removes WebGL), a fixed virtual time for the page to draw in, and a profile of
 # its own for every run (a second Chromium on a profile still in use can wait for the first for
 # ever). Headless Chromium's viewport is not --window-size: here it was at least 500 pixels wide and
